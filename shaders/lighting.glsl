@@ -1,0 +1,140 @@
+// OpenGL's fixed-function local lighting model (OpenGL 2.1, section 2.14.1),
+// evaluated in eye space. This file is the single GLSL statement of the
+// equation in DESIGN.md; src/lighting.rs is its CPU mirror (f64) and the
+// tests hold the two together. The uniform blocks below are mirrored by
+// src/gpu/uniforms.rs; a test reads their offsets back from the SPIR-V.
+
+#ifndef SHADELAB_LIGHTING_GLSL
+#define SHADELAB_LIGHTING_GLSL
+
+// Same value as uniforms::MAX_LIGHTS (checked by the layout test).
+#define MAX_LIGHTS 16
+
+// SceneBlock.flags
+#define FLAG_LOCAL_VIEWER 1u
+#define FLAG_TWO_SIDED 2u
+#define FLAG_PHONG_SPECULAR 4u
+
+// SceneBlock.components: which terms of the sum are drawn.
+#define COMPONENT_AMBIENT 1u
+#define COMPONENT_DIFFUSE 2u
+#define COMPONENT_SPECULAR 4u
+#define COMPONENT_EMISSION 8u
+
+// spot_cos_cutoff below this marks a light that is not a spot (GL's cutoff 180).
+#define NOT_A_SPOT -1.5
+
+struct Light {
+    vec4 position;          // eye space; w = 0: directional, xyz points toward the light
+    vec4 ambient;
+    vec4 diffuse;
+    vec4 specular;
+    vec3 spot_direction;    // eye space, unit length
+    float spot_cos_cutoff;  // cos(cutoff), or NOT_A_SPOT
+    vec3 attenuation;       // constant, linear, quadratic
+    float spot_exponent;
+};
+
+struct Material {
+    vec4 ambient;
+    vec4 diffuse;           // alpha of the result is this alpha, as in GL
+    vec4 specular;
+    vec4 emission;
+    float shininess;
+};
+
+layout(std140, set = 0, binding = 0) uniform SceneBlock {
+    mat4 projection;
+    vec4 global_ambient;
+    uint light_count;
+    uint flags;
+    uint components;
+    Light lights[MAX_LIGHTS];
+} scene;
+
+layout(std140, set = 0, binding = 1) uniform ObjectBlock {
+    mat4 model_view;
+    // Inverse-transpose of model_view's upper 3x3, stored as a mat4 because a
+    // std140 mat3 pads each column to a vec4 anyway and mat4 is simpler to mirror.
+    mat4 normal_matrix;
+    Material front;
+    Material back;
+} object;
+
+// GL's power for the specular and spot terms: 0^0 is 1 (shininess 0 lights
+// the whole lit side), and a non-positive base is 0 for any positive exponent.
+// GLSL's pow() leaves both cases undefined.
+float power_as_gl(float base, float exponent) {
+    if (exponent == 0.0) {
+        return 1.0;
+    }
+    return base > 0.0 ? pow(base, exponent) : 0.0;
+}
+
+// The lighting equation at eye-space point p with unit normal n, already
+// flipped for a back face under two-sided lighting. Returns the colour
+// clamped to [0,1] and the material's diffuse alpha.
+vec4 shade(vec3 p, vec3 n, Material m) {
+    bool want_ambient = (scene.components & COMPONENT_AMBIENT) != 0u;
+    bool want_diffuse = (scene.components & COMPONENT_DIFFUSE) != 0u;
+    bool want_specular = (scene.components & COMPONENT_SPECULAR) != 0u;
+
+    vec3 colour = vec3(0.0);
+    if ((scene.components & COMPONENT_EMISSION) != 0u) {
+        colour += m.emission.rgb;
+    }
+    if (want_ambient) {
+        colour += m.ambient.rgb * scene.global_ambient.rgb;
+    }
+
+    vec3 v = (scene.flags & FLAG_LOCAL_VIEWER) != 0u ? normalize(-p) : vec3(0.0, 0.0, 1.0);
+    bool phong_specular = (scene.flags & FLAG_PHONG_SPECULAR) != 0u;
+
+    for (uint i = 0u; i < min(scene.light_count, uint(MAX_LIGHTS)); ++i) {
+        Light light = scene.lights[i];
+        vec3 l;
+        float attenuation = 1.0;
+        if (light.position.w == 0.0) {
+            l = normalize(light.position.xyz);
+        } else {
+            vec3 to_light = light.position.xyz - p;
+            float d = length(to_light);
+            l = to_light / d;
+            attenuation = 1.0 / (light.attenuation.x + light.attenuation.y * d
+                                 + light.attenuation.z * d * d);
+        }
+
+        float spot = 1.0;
+        if (light.spot_cos_cutoff >= NOT_A_SPOT) {
+            float cos_angle = dot(-l, light.spot_direction);
+            // Strict: a point exactly on the cone is outside, as in Mesa.
+            spot = cos_angle > light.spot_cos_cutoff
+                ? power_as_gl(max(cos_angle, 0.0), light.spot_exponent)
+                : 0.0;
+        }
+
+        float n_dot_l = dot(n, l);
+        vec3 term = vec3(0.0);
+        if (want_ambient) {
+            term += m.ambient.rgb * light.ambient.rgb;
+        }
+        if (want_diffuse) {
+            term += m.diffuse.rgb * light.diffuse.rgb * max(n_dot_l, 0.0);
+        }
+        if (want_specular && n_dot_l > 0.0) {
+            float base;
+            if (phong_specular) {
+                base = dot(reflect(-l, n), v);
+            } else {
+                vec3 h = l + v;
+                float h_length = length(h);
+                base = h_length > 0.0 ? dot(n, h / h_length) : 0.0;
+            }
+            term += m.specular.rgb * light.specular.rgb * power_as_gl(max(base, 0.0), m.shininess);
+        }
+        colour += attenuation * spot * term;
+    }
+    return vec4(clamp(colour, 0.0, 1.0), clamp(m.diffuse.a, 0.0, 1.0));
+}
+
+#endif

@@ -1,0 +1,18 @@
+#version 450
+// Pixel-lit pipeline (phong): hands eye-space position and normal to the
+// rasteriser; the equation runs in the fragment shader.
+#include "lighting.glsl"
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+
+layout(location = 0) out vec3 out_eye_position;
+layout(location = 1) out vec3 out_eye_normal;
+
+void main() {
+    vec4 eye = object.model_view * vec4(in_position, 1.0);
+    gl_Position = scene.projection * eye;
+    out_eye_position = eye.xyz;
+    // Normalised per vertex as GL does, then again per fragment.
+    out_eye_normal = normalize(mat3(object.normal_matrix) * in_normal);
+}
