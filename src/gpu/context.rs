@@ -1,0 +1,437 @@
+//! Instance, device choice and logical device.
+
+use std::ffi::{c_char, CStr};
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ash::vk;
+
+use super::debug::{messenger_info, ValidationCounts};
+use super::{GpuError, VkContext};
+
+const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+/// Dynamic rendering and synchronization2 are core in 1.3; lavapipe has it.
+const REQUIRED_API: u32 = vk::API_VERSION_1_3;
+
+/// Which device to render on.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DeviceSelector {
+    /// The index in `shadelab info`'s list.
+    Index(usize),
+    /// A case-insensitive part of the device name, e.g. `llvmpipe`.
+    Name(String),
+}
+
+impl FromStr for DeviceSelector {
+    type Err = std::convert::Infallible;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(match s.parse::<usize>() {
+            Ok(i) => DeviceSelector::Index(i),
+            Err(_) => DeviceSelector::Name(s.to_string()),
+        })
+    }
+}
+
+impl fmt::Display for DeviceSelector {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DeviceSelector::Index(i) => write!(f, "{i}"),
+            DeviceSelector::Name(n) => f.write_str(n),
+        }
+    }
+}
+
+/// How to create a [`Context`].
+#[derive(Clone, Debug, Default)]
+pub struct ContextOptions {
+    /// Enable the Khronos validation layer and count its messages.
+    pub validation: bool,
+    /// A specific device; by default the best one (discrete > integrated >
+    /// virtual > CPU).
+    pub device: Option<DeviceSelector>,
+}
+
+/// What `shadelab info` prints about one physical device.
+#[derive(Clone, Debug)]
+pub struct DeviceReport {
+    /// Index in enumeration order (what `--device N` takes).
+    pub index: usize,
+    /// Device name.
+    pub name: String,
+    /// Discrete GPU, integrated GPU, virtual GPU, CPU or other.
+    pub kind: DeviceKind,
+    /// Vulkan version the device supports.
+    pub api_version: String,
+    /// Driver name and information string.
+    pub driver: String,
+    /// Why shadelab cannot use it, if it cannot.
+    pub unusable: Option<String>,
+    /// Largest image side.
+    pub max_image_dimension_2d: u32,
+    /// Supported sample counts for colour and depth attachments both.
+    pub sample_counts: Vec<u32>,
+    /// Largest uniform buffer range.
+    pub max_uniform_buffer_range: u32,
+    /// Nanoseconds per timestamp tick.
+    pub timestamp_period_ns: f32,
+    /// Memory heaps: size in bytes and whether device-local.
+    pub heaps: Vec<(u64, bool)>,
+    /// Memory types as readable flag lists.
+    pub memory_types: Vec<String>,
+}
+
+/// What `shadelab info` prints.
+#[derive(Clone, Debug)]
+pub struct SystemReport {
+    /// Instance (loader) version.
+    pub instance_version: String,
+    /// Whether the Khronos validation layer is installed.
+    pub validation_layer: bool,
+    /// Every physical device.
+    pub devices: Vec<DeviceReport>,
+}
+
+/// The Vulkan instance and device shadelab renders with.
+pub struct Context {
+    // Field order is irrelevant to destruction: Drop does it explicitly.
+    pub(crate) instance: ash::Instance,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    validation: Arc<ValidationCounts>,
+    pub(crate) limits: vk::PhysicalDeviceLimits,
+    pub(crate) memory: vk::PhysicalDeviceMemoryProperties,
+    pub(crate) device: ash::Device,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    pub(crate) depth_format: vk::Format,
+    device_name: String,
+    /// Time spent creating the instance (loader, layers, driver discovery).
+    pub instance_time: Duration,
+    /// Time spent choosing and creating the device.
+    pub device_time: Duration,
+    // Keeps the loader library loaded for as long as the function pointers
+    // above are used; dropped last.
+    _entry: ash::Entry,
+}
+
+fn load_entry() -> Result<ash::Entry, GpuError> {
+    // SAFETY: loading libvulkan runs its initialisers; the Khronos loader is
+    // designed to be loaded this way, and the Entry is kept alive for as
+    // long as any function pointer taken from it (Context::_entry).
+    unsafe { ash::Entry::load() }.map_err(|e| GpuError::Loader(e.to_string()))
+}
+
+fn version_string(v: u32) -> String {
+    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+}
+
+fn layer_available(entry: &ash::Entry) -> Result<bool, GpuError> {
+    // SAFETY: a plain query with no inputs.
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }.call("vkEnumerateInstanceLayerProperties")?;
+    Ok(layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)))
+}
+
+/// Creates an instance, with the validation layer and a messenger chained
+/// in (so instance creation itself is validated) when `counts` is given.
+fn create_instance(entry: &ash::Entry, counts: Option<&ValidationCounts>) -> Result<ash::Instance, GpuError> {
+    let app = vk::ApplicationInfo::default()
+        .application_name(c"shadelab")
+        .engine_name(c"shadelab")
+        .api_version(REQUIRED_API);
+    let layers: Vec<*const c_char> = if counts.is_some() { vec![VALIDATION_LAYER.as_ptr()] } else { vec![] };
+    let extensions: Vec<*const c_char> =
+        if counts.is_some() { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
+    let mut messenger = counts.map(messenger_info);
+    let mut info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layers)
+        .enabled_extension_names(&extensions);
+    if let Some(messenger) = messenger.as_mut() {
+        info = info.push_next(messenger);
+    }
+    // SAFETY: every pointer in `info` refers to locals that outlive the call.
+    unsafe { entry.create_instance(&info, None) }.call("vkCreateInstance")
+}
+
+/// The kind of a physical device, in the order the default choice prefers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum DeviceKind {
+    /// A discrete GPU.
+    DiscreteGpu,
+    /// A GPU sharing the host's memory.
+    IntegratedGpu,
+    /// A GPU in a virtual machine.
+    VirtualGpu,
+    /// Software rendering on the CPU, such as lavapipe.
+    Cpu,
+    /// Anything else.
+    Other,
+}
+
+impl From<vk::PhysicalDeviceType> for DeviceKind {
+    fn from(t: vk::PhysicalDeviceType) -> Self {
+        match t {
+            vk::PhysicalDeviceType::DISCRETE_GPU => DeviceKind::DiscreteGpu,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => DeviceKind::IntegratedGpu,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => DeviceKind::VirtualGpu,
+            vk::PhysicalDeviceType::CPU => DeviceKind::Cpu,
+            _ => DeviceKind::Other,
+        }
+    }
+}
+
+impl fmt::Display for DeviceKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            DeviceKind::DiscreteGpu => "discrete GPU",
+            DeviceKind::IntegratedGpu => "integrated GPU",
+            DeviceKind::VirtualGpu => "virtual GPU",
+            DeviceKind::Cpu => "CPU",
+            DeviceKind::Other => "other",
+        })
+    }
+}
+
+fn graphics_queue_family(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Option<u32> {
+    // SAFETY: `physical` was enumerated from `instance`.
+    let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+    families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS)).map(|i| i as u32)
+}
+
+fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice) -> DeviceReport {
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    // SAFETY: `physical` belongs to `instance`, which is a 1.3 instance, so
+    // vkGetPhysicalDeviceProperties2 is available; `props2` chains only
+    // structs that live across the call.
+    unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
+    let props = props2.properties;
+    // SAFETY: as above.
+    let memory = unsafe { instance.get_physical_device_memory_properties(physical) };
+    let limits = props.limits;
+    let counts = limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts;
+    let unusable = if props.api_version < REQUIRED_API {
+        Some(format!("supports Vulkan {}, shadelab needs 1.3", version_string(props.api_version)))
+    } else if graphics_queue_family(instance, physical).is_none() {
+        Some("has no graphics queue".to_string())
+    } else {
+        None
+    };
+    let c_str = |s: Result<&CStr, _>| s.map(|s: &CStr| s.to_string_lossy().into_owned()).unwrap_or_default();
+    DeviceReport {
+        index,
+        name: c_str(props.device_name_as_c_str()),
+        kind: props.device_type.into(),
+        api_version: version_string(props.api_version),
+        driver: format!("{} ({})", c_str(driver.driver_name_as_c_str()), c_str(driver.driver_info_as_c_str())),
+        unusable,
+        max_image_dimension_2d: limits.max_image_dimension2_d,
+        sample_counts: [1u32, 2, 4, 8, 16, 32, 64].into_iter().filter(|n| counts.as_raw() & n != 0).collect(),
+        max_uniform_buffer_range: limits.max_uniform_buffer_range,
+        timestamp_period_ns: limits.timestamp_period,
+        heaps: memory.memory_heaps_as_slice().iter().map(|h| (h.size, h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))).collect(),
+        memory_types: memory.memory_types_as_slice().iter().map(|t| format!("{:?}", t.property_flags)).collect(),
+    }
+}
+
+fn enumerate(instance: &ash::Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>, GpuError> {
+    // SAFETY: a query on a live instance.
+    let physicals = unsafe { instance.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
+    Ok(physicals.into_iter().enumerate().map(|(i, p)| (p, describe(instance, i, p))).collect())
+}
+
+/// Lists the instance version and every device, for `shadelab info`.
+pub fn system_report() -> Result<SystemReport, GpuError> {
+    let entry = load_entry()?;
+    // SAFETY: a plain query.
+    let version = unsafe { entry.try_enumerate_instance_version() }
+        .call("vkEnumerateInstanceVersion")?
+        .unwrap_or(vk::API_VERSION_1_0);
+    let validation_layer = layer_available(&entry)?;
+    let instance = create_instance(&entry, None)?;
+    let devices = enumerate(&instance);
+    // SAFETY: nothing was created from this instance except physical-device
+    // handles, which need no destruction.
+    unsafe { instance.destroy_instance(None) };
+    Ok(SystemReport { instance_version: version_string(version), validation_layer, devices: devices?.into_iter().map(|(_, d)| d).collect() })
+}
+
+fn choose(
+    devices: &[(vk::PhysicalDevice, DeviceReport)],
+    selector: Option<&DeviceSelector>,
+) -> Result<(vk::PhysicalDevice, DeviceReport), GpuError> {
+    let listing = || {
+        devices
+            .iter()
+            .map(|(_, d)| format!("{}: {} ({})", d.index, d.name, d.kind))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let chosen = match selector {
+        Some(DeviceSelector::Index(i)) => devices.get(*i),
+        Some(DeviceSelector::Name(name)) => {
+            let wanted = name.to_lowercase();
+            let matching: Vec<_> = devices.iter().filter(|(_, d)| d.name.to_lowercase().contains(&wanted)).collect();
+            matching.iter().find(|(_, d)| d.unusable.is_none()).or(matching.first()).copied()
+        }
+        None => {
+            let best = devices
+                .iter()
+                .filter(|(_, d)| d.unusable.is_none())
+                .min_by_key(|(_, d)| (d.kind, d.index));
+            return best.cloned().ok_or_else(|| {
+                GpuError::NoDevice(if devices.is_empty() {
+                    "no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)".into()
+                } else {
+                    format!("none supports Vulkan 1.3 with a graphics queue ({})", listing())
+                })
+            });
+        }
+    };
+    let Some((physical, report)) = chosen else {
+        return Err(GpuError::DeviceNotFound {
+            wanted: selector.map(|s| s.to_string()).unwrap_or_default(),
+            available: listing(),
+        });
+    };
+    if let Some(why) = &report.unusable {
+        return Err(GpuError::NoDevice(format!("device {} ({}) {why}", report.index, report.name)));
+    }
+    Ok((*physical, report.clone()))
+}
+
+/// The best depth format the device can attach, D32_SFLOAT first.
+fn pick_depth_format(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<vk::Format, GpuError> {
+    [vk::Format::D32_SFLOAT, vk::Format::D32_SFLOAT_S8_UINT, vk::Format::X8_D24_UNORM_PACK32, vk::Format::D24_UNORM_S8_UINT, vk::Format::D16_UNORM]
+        .into_iter()
+        .find(|&f| {
+            // SAFETY: a query on a device of this instance.
+            let props = unsafe { instance.get_physical_device_format_properties(physical, f) };
+            props.optimal_tiling_features.contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
+        })
+        .ok_or_else(|| GpuError::Unsupported("the device offers no depth attachment format".into()))
+}
+
+impl Context {
+    /// Opens the loader, creates the instance (with validation if asked),
+    /// picks a device and creates it with one graphics queue.
+    pub fn new(options: &ContextOptions) -> Result<Self, GpuError> {
+        let start = Instant::now();
+        let entry = load_entry()?;
+        if options.validation && !layer_available(&entry)? {
+            return Err(GpuError::ValidationLayerMissing);
+        }
+        let validation = Arc::new(ValidationCounts::default());
+        let instance = create_instance(&entry, options.validation.then_some(&*validation))?;
+        // From here on, a failure must destroy what exists: the guard below
+        // is disarmed once the Context owns everything.
+        let mut partial = Partial { instance: Some(&instance), debug: None };
+        if options.validation {
+            let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
+            let info = messenger_info(&validation);
+            // SAFETY: `info` points at `validation`, which the Context keeps
+            // alive (Arc) until after the messenger is destroyed.
+            let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
+                .call("vkCreateDebugUtilsMessengerEXT")?;
+            partial.debug = Some((loader, messenger));
+        }
+        let instance_time = start.elapsed();
+
+        let start = Instant::now();
+        let devices = enumerate(&instance)?;
+        let (physical, report) = choose(&devices, options.device.as_ref())?;
+        let queue_family = graphics_queue_family(&instance, physical)
+            .ok_or_else(|| GpuError::NoDevice(format!("{} has no graphics queue", report.name)))?;
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
+        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut features13);
+        // SAFETY: `physical` is a 1.3 device of `instance` (checked by
+        // choose); the features enabled are core in 1.3.
+        let device = unsafe { instance.create_device(physical, &info, None) }.call("vkCreateDevice")?;
+        // SAFETY: family and index 0 were requested at device creation.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        // SAFETY: plain queries on the chosen device.
+        let (props, memory) = unsafe {
+            (instance.get_physical_device_properties(physical), instance.get_physical_device_memory_properties(physical))
+        };
+        let depth_format = match pick_depth_format(&instance, physical) {
+            Ok(f) => f,
+            Err(e) => {
+                // SAFETY: the device was just created and nothing uses it.
+                unsafe { device.destroy_device(None) };
+                return Err(e);
+            }
+        };
+        let debug = partial.debug.take();
+        partial.instance = None;
+        drop(partial);
+        Ok(Context {
+            instance,
+            debug,
+            validation,
+            limits: props.limits,
+            memory,
+            device,
+            queue,
+            queue_family,
+            depth_format,
+            device_name: report.name,
+            instance_time,
+            device_time: start.elapsed(),
+            _entry: entry,
+        })
+    }
+
+    /// The name of the device in use.
+    pub fn device_name(&self) -> &str {
+        &self.device_name
+    }
+
+    /// The validation message counts (all zero without validation). Keep the
+    /// `Arc` past the context's drop to see messages sent at destruction,
+    /// such as leak reports.
+    pub fn validation_counts(&self) -> Arc<ValidationCounts> {
+        Arc::clone(&self.validation)
+    }
+}
+
+/// Destroys a half-built instance (and messenger) when `Context::new` fails
+/// after creating it.
+struct Partial<'a> {
+    instance: Option<&'a ash::Instance>,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+}
+
+impl Drop for Partial<'_> {
+    fn drop(&mut self) {
+        let Some(instance) = self.instance else { return };
+        // SAFETY: only reached on an error path of Context::new, where no
+        // device exists yet; the messenger and then the instance are
+        // destroyed once, children first.
+        unsafe {
+            if let Some((loader, messenger)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(messenger, None);
+            }
+            instance.destroy_instance(None);
+        }
+    }
+}
+
+impl Drop for Context {
+    fn drop(&mut self) {
+        // SAFETY: the Context owns the device, messenger and instance and
+        // destroys each once, children first. Renderer (which owns every
+        // object made from the device) is dropped before its Context, and
+        // waiting for idle means no queue work still uses them.
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            self.device.destroy_device(None);
+            if let Some((loader, messenger)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(messenger, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}

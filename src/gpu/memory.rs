@@ -1,0 +1,223 @@
+//! Buffers, images and their memory, owned by a [`FrameResources`] that
+//! destroys them once, in reverse order of creation, when it is dropped.
+//!
+//! One allocation per resource: a render makes a handful, far below any
+//! device's allocation limit, so a sub-allocator would add code and no speed.
+
+use ash::vk;
+
+use super::{Context, GpuError, VkContext};
+
+/// A Vulkan object that a [`FrameResources`] destroys.
+enum Owned {
+    Buffer(vk::Buffer),
+    Image(vk::Image),
+    View(vk::ImageView),
+    Memory(vk::DeviceMemory),
+    DescriptorPool(vk::DescriptorPool),
+}
+
+/// The objects of one render. Everything created through it is destroyed
+/// exactly once when it drops, in reverse creation order (views before
+/// images), memory last, after the device is idle.
+pub(crate) struct FrameResources<'c> {
+    ctx: &'c Context,
+    owned: Vec<Owned>,
+}
+
+/// A buffer bound to its own memory, with the memory's flags.
+#[derive(Clone, Copy)]
+pub(crate) struct Buffer {
+    pub buffer: vk::Buffer,
+    pub memory: vk::DeviceMemory,
+    pub size: u64,
+    pub coherent: bool,
+}
+
+/// An image with one view.
+#[derive(Clone, Copy)]
+pub(crate) struct Image {
+    pub image: vk::Image,
+    pub view: vk::ImageView,
+}
+
+impl<'c> FrameResources<'c> {
+    pub fn new(ctx: &'c Context) -> Self {
+        FrameResources { ctx, owned: Vec::new() }
+    }
+
+    /// The index of a memory type allowed by `type_bits` with all of
+    /// `required`, preferring one that also has `preferred`.
+    fn memory_type(&self, type_bits: u32, required: vk::MemoryPropertyFlags, preferred: vk::MemoryPropertyFlags) -> Option<u32> {
+        let types = self.ctx.memory.memory_types_as_slice();
+        let fits = |want: vk::MemoryPropertyFlags| {
+            types
+                .iter()
+                .enumerate()
+                .position(|(i, t)| type_bits & (1 << i) != 0 && t.property_flags.contains(want))
+                .map(|i| i as u32)
+        };
+        fits(required | preferred).or_else(|| fits(required))
+    }
+
+    fn allocate(
+        &mut self,
+        requirements: vk::MemoryRequirements,
+        required: vk::MemoryPropertyFlags,
+        preferred: vk::MemoryPropertyFlags,
+        what: &'static str,
+    ) -> Result<(vk::DeviceMemory, vk::MemoryPropertyFlags), GpuError> {
+        let index = self.memory_type(requirements.memory_type_bits, required, preferred).ok_or_else(|| {
+            GpuError::Unsupported(format!("no memory type with {required:?} for {what}"))
+        })?;
+        let info = vk::MemoryAllocateInfo::default().allocation_size(requirements.size).memory_type_index(index);
+        // SAFETY: the type index comes from this device's memory properties.
+        let memory = unsafe { self.ctx.device.allocate_memory(&info, None) }.map_err(|result| GpuError::OutOfMemory {
+            what,
+            bytes: requirements.size,
+            result,
+        })?;
+        self.owned.push(Owned::Memory(memory));
+        Ok((memory, self.ctx.memory.memory_types[index as usize].property_flags))
+    }
+
+    /// A buffer of `size` bytes in memory with `required` (and if possible
+    /// `preferred`) properties.
+    pub fn buffer(
+        &mut self,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        required: vk::MemoryPropertyFlags,
+        preferred: vk::MemoryPropertyFlags,
+        what: &'static str,
+    ) -> Result<Buffer, GpuError> {
+        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: a valid create-info; the buffer is recorded for destruction.
+        let buffer = unsafe { self.ctx.device.create_buffer(&info, None) }.call("vkCreateBuffer")?;
+        self.owned.push(Owned::Buffer(buffer));
+        // SAFETY: `buffer` was just created on this device.
+        let requirements = unsafe { self.ctx.device.get_buffer_memory_requirements(buffer) };
+        let (memory, flags) = self.allocate(requirements, required, preferred, what)?;
+        // SAFETY: fresh memory of a type the buffer allows, bound once at offset 0.
+        unsafe { self.ctx.device.bind_buffer_memory(buffer, memory, 0) }.call("vkBindBufferMemory")?;
+        Ok(Buffer { buffer, memory, size, coherent: flags.contains(vk::MemoryPropertyFlags::HOST_COHERENT) })
+    }
+
+    /// Copies `bytes` into a host-visible, coherent buffer at `offset`.
+    pub fn write(&self, buffer: &Buffer, offset: u64, bytes: &[u8]) -> Result<(), GpuError> {
+        debug_assert!(buffer.coherent && offset + bytes.len() as u64 <= buffer.size);
+        // SAFETY: the memory is host-visible and not mapped elsewhere; the
+        // copy stays inside the mapped range (asserted above, guaranteed by
+        // the callers, which size buffers from the data they write); coherent
+        // memory needs no flush.
+        unsafe {
+            let ptr = self.ctx.device.map_memory(buffer.memory, offset, bytes.len().max(1) as u64, vk::MemoryMapFlags::empty()).call("vkMapMemory")?;
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
+            self.ctx.device.unmap_memory(buffer.memory);
+        }
+        Ok(())
+    }
+
+    /// Reads the first `len` bytes of a host-visible buffer, invalidating
+    /// the mapped range first when the memory is not coherent.
+    pub fn read(&self, buffer: &Buffer, len: usize) -> Result<Vec<u8>, GpuError> {
+        debug_assert!(len as u64 <= buffer.size);
+        // SAFETY: the GPU work that wrote the buffer has completed (the
+        // caller waited on its fence); the mapping covers `len` bytes and is
+        // released before returning.
+        unsafe {
+            let ptr = self.ctx.device.map_memory(buffer.memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()).call("vkMapMemory")?;
+            if !buffer.coherent {
+                let range = vk::MappedMemoryRange::default().memory(buffer.memory).offset(0).size(vk::WHOLE_SIZE);
+                if let Err(result) = self.ctx.device.invalidate_mapped_memory_ranges(&[range]) {
+                    self.ctx.device.unmap_memory(buffer.memory);
+                    return Err(GpuError::Vulkan { call: "vkInvalidateMappedMemoryRanges", result });
+                }
+            }
+            let bytes = std::slice::from_raw_parts(ptr.cast::<u8>(), len).to_vec();
+            self.ctx.device.unmap_memory(buffer.memory);
+            Ok(bytes)
+        }
+    }
+
+    /// A 2D device-local image with one view.
+    pub fn image(
+        &mut self,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        samples: vk::SampleCountFlags,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        what: &'static str,
+    ) -> Result<Image, GpuError> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(samples)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: a valid create-info (size and samples checked by the caller
+        // against the device limits); recorded for destruction.
+        let image = unsafe { self.ctx.device.create_image(&info, None) }.call("vkCreateImage")?;
+        self.owned.push(Owned::Image(image));
+        // SAFETY: `image` was just created on this device.
+        let requirements = unsafe { self.ctx.device.get_image_memory_requirements(image) };
+        let (memory, _) = self.allocate(requirements, vk::MemoryPropertyFlags::DEVICE_LOCAL, vk::MemoryPropertyFlags::empty(), what)?;
+        // SAFETY: fresh memory of an allowed type, bound once at offset 0.
+        unsafe { self.ctx.device.bind_image_memory(image, memory, 0) }.call("vkBindImageMemory")?;
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(image)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(subresource_range(aspect));
+        // SAFETY: a view of the whole image just created.
+        let view = unsafe { self.ctx.device.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        self.owned.push(Owned::View(view));
+        Ok(Image { image, view })
+    }
+
+    /// A descriptor pool, destroyed (with its sets) with the frame.
+    pub fn descriptor_pool(&mut self, info: &vk::DescriptorPoolCreateInfo) -> Result<vk::DescriptorPool, GpuError> {
+        // SAFETY: a valid create-info; recorded for destruction.
+        let pool = unsafe { self.ctx.device.create_descriptor_pool(info, None) }.call("vkCreateDescriptorPool")?;
+        self.owned.push(Owned::DescriptorPool(pool));
+        Ok(pool)
+    }
+}
+
+/// The whole of a one-level, one-layer image.
+pub(crate) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange { aspect_mask: aspect, base_mip_level: 0, level_count: 1, base_array_layer: 0, layer_count: 1 }
+}
+
+impl Drop for FrameResources<'_> {
+    fn drop(&mut self) {
+        let device = &self.ctx.device;
+        // SAFETY: every handle was created on this device by this struct and
+        // is destroyed once: objects newest first (views before their
+        // images), then the memory they were bound to. Waiting for idle
+        // first guarantees no submitted work still uses them, even when an
+        // error cut a render short.
+        unsafe {
+            let _ = device.device_wait_idle();
+            let mut memories = Vec::new();
+            for owned in self.owned.drain(..).rev() {
+                match owned {
+                    Owned::Buffer(b) => device.destroy_buffer(b, None),
+                    Owned::Image(i) => device.destroy_image(i, None),
+                    Owned::View(v) => device.destroy_image_view(v, None),
+                    Owned::Memory(m) => memories.push(m),
+                    Owned::DescriptorPool(p) => device.destroy_descriptor_pool(p, None),
+                }
+            }
+            for memory in memories {
+                device.free_memory(memory, None);
+            }
+        }
+    }
+}

@@ -1,0 +1,96 @@
+//! Everything that talks to Vulkan, on `ash`. Nothing outside this module
+//! imports `ash`; the rest of the crate hands it a [`Scene`](crate::scene::Scene)
+//! and gets pixels back.
+//!
+//! Ownership: [`Context`] owns the instance, the debug messenger and the
+//! device and destroys them in its `Drop`; [`Renderer`] owns what lives as
+//! long as it does (pipelines, layouts, command pool); per-render objects
+//! live in a [`memory::FrameResources`] that destroys them when the render
+//! returns, on success or error.
+
+mod context;
+mod debug;
+mod memory;
+mod pipelines;
+mod renderer;
+pub mod shaders;
+mod target;
+pub mod uniforms;
+
+pub use context::{system_report, Context, ContextOptions, DeviceKind, DeviceReport, DeviceSelector, SystemReport};
+pub use debug::ValidationCounts;
+pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings};
+
+use ash::vk;
+
+/// Environment variable that turns the validation layer on (`1`, `true`).
+pub const VALIDATION_ENV: &str = "SHADELAB_VALIDATION";
+/// Environment variable that chooses the device like `--device`.
+pub const DEVICE_ENV: &str = "SHADELAB_DEVICE";
+
+/// What can go wrong on the Vulkan side, phrased for the user.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// The Vulkan loader library could not be opened.
+    #[error("cannot load the Vulkan loader ({0}); install libvulkan1 and a driver such as mesa-vulkan-drivers")]
+    Loader(String),
+    /// A Vulkan call failed.
+    #[error("{call} failed: {result}")]
+    Vulkan {
+        /// The Vulkan function.
+        call: &'static str,
+        /// Its result code.
+        result: vk::Result,
+    },
+    /// Memory for a resource could not be allocated.
+    #[error("out of memory allocating {what} ({bytes} bytes): {result}")]
+    OutOfMemory {
+        /// What the memory was for.
+        what: &'static str,
+        /// How much was asked for.
+        bytes: u64,
+        /// The Vulkan result.
+        result: vk::Result,
+    },
+    /// Validation was asked for but the Khronos layer is not installed.
+    #[error("the validation layer VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)")]
+    ValidationLayerMissing,
+    /// No device can render.
+    #[error("no usable Vulkan device: {0}")]
+    NoDevice(String),
+    /// `--device` named no device.
+    #[error("no Vulkan device matches '{wanted}'; devices: {available}")]
+    DeviceNotFound {
+        /// What the user asked for.
+        wanted: String,
+        /// The devices there are.
+        available: String,
+    },
+    /// The device lacks something a render needs.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The image size is outside what the device allows.
+    #[error("image size {width}x{height} is not possible: each side must be between 1 and {max} on this device")]
+    InvalidSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// The device's largest image side.
+        max: u32,
+    },
+    /// The scene is malformed.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+}
+
+/// Attaches the name of the Vulkan call to its error result.
+pub(crate) trait VkContext<T> {
+    fn call(self, call: &'static str) -> Result<T, GpuError>;
+}
+
+impl<T> VkContext<T> for Result<T, vk::Result> {
+    fn call(self, call: &'static str) -> Result<T, GpuError> {
+        self.map_err(|result| GpuError::Vulkan { call, result })
+    }
+}

@@ -1,0 +1,226 @@
+//! The two graphics pipelines (vertex-lit and pixel-lit) and the layout they
+//! share. Pipelines are created on first use, per attachment format and
+//! sample count, so a render builds only what it draws with.
+
+use std::collections::HashMap;
+use std::mem::offset_of;
+
+use ash::vk;
+
+use super::shaders;
+use super::{Context, GpuError, VkContext};
+use crate::shading::{LightingRate, ShadedVertex};
+
+/// Which pipeline a lighting rate needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum PipelineKind {
+    /// Lit in the vertex shader, colours interpolated.
+    VertexLit,
+    /// Lit in the vertex shader, one colour per triangle (FLAT_COLOUR).
+    VertexLitFlat,
+    /// Lit in the fragment shader.
+    PixelLit,
+}
+
+impl From<LightingRate> for PipelineKind {
+    fn from(rate: LightingRate) -> Self {
+        match rate {
+            LightingRate::PerTriangle => PipelineKind::VertexLitFlat,
+            LightingRate::PerVertex => PipelineKind::VertexLit,
+            LightingRate::PerPixel => PipelineKind::PixelLit,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct PipelineKey {
+    kind: PipelineKind,
+    colour_format: vk::Format,
+    samples: vk::SampleCountFlags,
+}
+
+/// The descriptor set layout, pipeline layout and the pipelines made so far.
+/// Destroyed by [`Pipelines::destroy`], called from the Renderer's `Drop`.
+pub(crate) struct Pipelines {
+    pub set_layout: vk::DescriptorSetLayout,
+    pub layout: vk::PipelineLayout,
+    built: HashMap<PipelineKey, vk::Pipeline>,
+}
+
+fn shader_module(device: &ash::Device, spirv: &[u8]) -> Result<vk::ShaderModule, GpuError> {
+    // read_spv copies into u32 words: include_bytes! data is only byte-aligned.
+    let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+        .map_err(|e| GpuError::Unsupported(format!("embedded SPIR-V is malformed: {e}")))?;
+    let info = vk::ShaderModuleCreateInfo::default().code(&words);
+    // SAFETY: the words are SPIR-V compiled by build.rs for Vulkan 1.3.
+    unsafe { device.create_shader_module(&info, None) }.call("vkCreateShaderModule")
+}
+
+impl Pipelines {
+    /// Creates the layouts; pipelines come later, on demand.
+    pub fn new(ctx: &Context) -> Result<Self, GpuError> {
+        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        let bindings = [
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(stages),
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
+                .descriptor_count(1)
+                .stage_flags(stages),
+        ];
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: a valid create-info; destroyed in Pipelines::destroy.
+        let set_layout = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }.call("vkCreateDescriptorSetLayout")?;
+        let set_layouts = [set_layout];
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+        // SAFETY: as above; on failure the set layout is destroyed here.
+        let layout = match unsafe { ctx.device.create_pipeline_layout(&info, None) } {
+            Ok(layout) => layout,
+            Err(result) => {
+                unsafe { ctx.device.destroy_descriptor_set_layout(set_layout, None) };
+                return Err(GpuError::Vulkan { call: "vkCreatePipelineLayout", result });
+            }
+        };
+        Ok(Pipelines { set_layout, layout, built: HashMap::new() })
+    }
+
+    /// The pipeline for `kind`, building it on first request.
+    pub fn get(
+        &mut self,
+        ctx: &Context,
+        kind: PipelineKind,
+        colour_format: vk::Format,
+        samples: vk::SampleCountFlags,
+    ) -> Result<vk::Pipeline, GpuError> {
+        let key = PipelineKey { kind, colour_format, samples };
+        if let Some(&pipeline) = self.built.get(&key) {
+            return Ok(pipeline);
+        }
+        let pipeline = self.build(ctx, key)?;
+        self.built.insert(key, pipeline);
+        Ok(pipeline)
+    }
+
+    fn build(&self, ctx: &Context, key: PipelineKey) -> Result<vk::Pipeline, GpuError> {
+        let device = &ctx.device;
+        let (vertex_spirv, fragment_spirv) = match key.kind {
+            PipelineKind::VertexLit | PipelineKind::VertexLitFlat => (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG),
+            PipelineKind::PixelLit => (shaders::PIXEL_LIT_VERT, shaders::PIXEL_LIT_FRAG),
+        };
+        let vertex = shader_module(device, vertex_spirv)?;
+        let fragment = match shader_module(device, fragment_spirv) {
+            Ok(m) => m,
+            Err(e) => {
+                // SAFETY: created above, used by nothing.
+                unsafe { device.destroy_shader_module(vertex, None) };
+                return Err(e);
+            }
+        };
+
+        let flat_colour: vk::Bool32 = (key.kind == PipelineKind::VertexLitFlat).into();
+        let spec_entries = [vk::SpecializationMapEntry { constant_id: 0, offset: 0, size: 4 }];
+        let spec_data = flat_colour.to_ne_bytes();
+        let spec = vk::SpecializationInfo::default().map_entries(&spec_entries).data(&spec_data);
+        let mut fragment_stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(fragment)
+            .name(c"main");
+        if key.kind != PipelineKind::PixelLit {
+            fragment_stage = fragment_stage.specialization_info(&spec);
+        }
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vertex).name(c"main"),
+            fragment_stage,
+        ];
+
+        let vertex_bindings = [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: std::mem::size_of::<ShadedVertex>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }];
+        let attribute = |location, offset| vk::VertexInputAttributeDescription {
+            location,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: offset as u32,
+        };
+        let all_attributes = [
+            attribute(0, offset_of!(ShadedVertex, position)),
+            attribute(1, offset_of!(ShadedVertex, normal)),
+            attribute(2, offset_of!(ShadedVertex, lit_at)),
+        ];
+        // The pixel-lit shader has no lit_at input; declaring it anyway would
+        // draw a validation warning about an unconsumed attribute.
+        let attributes = if key.kind == PipelineKind::PixelLit { &all_attributes[..2] } else { &all_attributes[..] };
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&vertex_bindings)
+            .vertex_attribute_descriptions(attributes);
+        let input_assembly =
+            vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        // No culling, as GL's default; counter-clockwise is front because the
+        // projection's Y flip keeps GL's winding (see Camera::projection).
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(key.samples);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let colour_formats = [key.colour_format];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&colour_formats)
+            .depth_attachment_format(ctx.depth_format);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(self.layout)
+            .push_next(&mut rendering);
+        // SAFETY: every pointer in `info` refers to locals alive across the
+        // call; the modules may be destroyed once the pipeline exists.
+        let result = unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+        // SAFETY: pipeline creation has returned; the modules are no longer needed.
+        unsafe {
+            device.destroy_shader_module(vertex, None);
+            device.destroy_shader_module(fragment, None);
+        }
+        match result {
+            Ok(pipelines) => Ok(pipelines[0]),
+            Err((_, result)) => Err(GpuError::Vulkan { call: "vkCreateGraphicsPipelines", result }),
+        }
+    }
+
+    /// Destroys every pipeline and both layouts.
+    ///
+    /// # Safety
+    /// The device must be idle with respect to them, and this must be
+    /// called once.
+    pub unsafe fn destroy(&mut self, device: &ash::Device) {
+        // SAFETY: guaranteed by the caller (see above).
+        unsafe {
+            for (_, pipeline) in self.built.drain() {
+                device.destroy_pipeline(pipeline, None);
+            }
+            device.destroy_pipeline_layout(self.layout, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}

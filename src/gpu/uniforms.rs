@@ -1,0 +1,197 @@
+//! The uniform blocks of `shaders/lighting.glsl`, laid out by hand to
+//! std140: every vec3 is followed by a scalar or padding, structs are
+//! padded to 16 bytes, and matrices are column-major `[[f32; 4]; 4]`.
+//! tests/uniform_layout.rs reads the member offsets that glslang chose from
+//! the compiled SPIR-V and compares them with these structs.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{DMat3, DVec3, Mat4};
+
+use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms, MAX_LIGHTS};
+use crate::scene::SpecularModel;
+
+/// `SceneBlock.flags` bit: local viewer.
+pub const FLAG_LOCAL_VIEWER: u32 = 1;
+/// `SceneBlock.flags` bit: two-sided lighting.
+pub const FLAG_TWO_SIDED: u32 = 2;
+/// `SceneBlock.flags` bit: Phong (reflection vector) specular.
+pub const FLAG_PHONG_SPECULAR: u32 = 4;
+/// `SceneBlock.components` bit: ambient terms.
+pub const COMPONENT_AMBIENT: u32 = 1;
+/// `SceneBlock.components` bit: diffuse terms.
+pub const COMPONENT_DIFFUSE: u32 = 2;
+/// `SceneBlock.components` bit: specular terms.
+pub const COMPONENT_SPECULAR: u32 = 4;
+/// `SceneBlock.components` bit: emission.
+pub const COMPONENT_EMISSION: u32 = 8;
+/// `spot_cos_cutoff` of a light that is not a spot (`NOT_A_SPOT` is -1.5:
+/// anything below it).
+pub const NOT_A_SPOT: f32 = -2.0;
+
+/// GLSL `struct Light`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuLight {
+    /// Eye space, w = 0 for directional.
+    pub position: [f32; 4],
+    /// Ia_i.
+    pub ambient: [f32; 4],
+    /// Id_i.
+    pub diffuse: [f32; 4],
+    /// Is_i.
+    pub specular: [f32; 4],
+    /// Unit cone axis in eye space.
+    pub spot_direction: [f32; 3],
+    /// cos(cutoff) or [`NOT_A_SPOT`].
+    pub spot_cos_cutoff: f32,
+    /// kc, kl, kq.
+    pub attenuation: [f32; 3],
+    /// Spot exponent.
+    pub spot_exponent: f32,
+}
+
+/// GLSL `struct Material`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// Ka.
+    pub ambient: [f32; 4],
+    /// Kd, with the result's alpha.
+    pub diffuse: [f32; 4],
+    /// Ks.
+    pub specular: [f32; 4],
+    /// Ke.
+    pub emission: [f32; 4],
+    /// Specular exponent.
+    pub shininess: f32,
+    /// std140 rounds a struct up to 16 bytes.
+    pub _pad: [f32; 3],
+}
+
+/// GLSL `uniform SceneBlock` (set 0, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct SceneBlock {
+    /// Eye to clip space.
+    pub projection: [[f32; 4]; 4],
+    /// Ia_global.
+    pub global_ambient: [f32; 4],
+    /// Lights in use.
+    pub light_count: u32,
+    /// `FLAG_*` bits.
+    pub flags: u32,
+    /// `COMPONENT_*` bits.
+    pub components: u32,
+    /// The light array starts on a 16-byte boundary.
+    pub _pad: u32,
+    /// The lights, `light_count` of them used.
+    pub lights: [GpuLight; MAX_LIGHTS],
+}
+
+/// GLSL `uniform ObjectBlock` (set 0, binding 1, dynamic offset per object).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ObjectBlock {
+    /// Object to eye space.
+    pub model_view: [[f32; 4]; 4],
+    /// Inverse-transpose of model_view's upper 3x3, as a mat4.
+    pub normal_matrix: [[f32; 4]; 4],
+    /// Front material.
+    pub front: GpuMaterial,
+    /// Back material (two-sided lighting).
+    pub back: GpuMaterial,
+}
+
+fn rgb(v: DVec3) -> [f32; 4] {
+    v.as_vec3().extend(0.0).to_array()
+}
+
+impl From<&EyeLight> for GpuLight {
+    fn from(light: &EyeLight) -> Self {
+        let (direction, cos_cutoff, exponent) = match light.spot {
+            Some(s) => (s.direction.as_vec3().to_array(), s.cos_cutoff as f32, s.exponent as f32),
+            None => ([0.0, 0.0, -1.0], NOT_A_SPOT, 0.0),
+        };
+        GpuLight {
+            position: light.position.as_vec4().to_array(),
+            ambient: rgb(light.ambient),
+            diffuse: rgb(light.diffuse),
+            specular: rgb(light.specular),
+            spot_direction: direction,
+            spot_cos_cutoff: cos_cutoff,
+            attenuation: light.attenuation.as_vec3().to_array(),
+            spot_exponent: exponent,
+        }
+    }
+}
+
+impl From<&EyeMaterial> for GpuMaterial {
+    fn from(m: &EyeMaterial) -> Self {
+        let mut diffuse = rgb(m.diffuse);
+        diffuse[3] = m.alpha as f32;
+        GpuMaterial {
+            ambient: rgb(m.ambient),
+            diffuse,
+            specular: rgb(m.specular),
+            emission: rgb(m.emission),
+            shininess: m.shininess as f32,
+            _pad: [0.0; 3],
+        }
+    }
+}
+
+impl SceneBlock {
+    /// Packs the eye-space lighting and the projection.
+    pub fn new(lighting: &EyeLighting, projection: Mat4) -> Self {
+        let mut lights = [GpuLight::zeroed(); MAX_LIGHTS];
+        for (slot, light) in lights.iter_mut().zip(&lighting.lights) {
+            *slot = light.into();
+        }
+        let mut flags = 0;
+        if lighting.local_viewer {
+            flags |= FLAG_LOCAL_VIEWER;
+        }
+        if lighting.two_sided {
+            flags |= FLAG_TWO_SIDED;
+        }
+        if lighting.specular == SpecularModel::Phong {
+            flags |= FLAG_PHONG_SPECULAR;
+        }
+        let c = lighting.components;
+        let components = [
+            (c.ambient, COMPONENT_AMBIENT),
+            (c.diffuse, COMPONENT_DIFFUSE),
+            (c.specular, COMPONENT_SPECULAR),
+            (c.emission, COMPONENT_EMISSION),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .fold(0, |bits, (_, bit)| bits | bit);
+        SceneBlock {
+            projection: projection.to_cols_array_2d(),
+            global_ambient: rgb(lighting.global_ambient),
+            light_count: lighting.lights.len().min(MAX_LIGHTS) as u32,
+            flags,
+            components,
+            _pad: 0,
+            lights,
+        }
+    }
+}
+
+impl ObjectBlock {
+    /// Packs an object's transforms and materials.
+    pub fn new(transforms: &ObjectTransforms, front: &EyeMaterial, back: &EyeMaterial) -> Self {
+        ObjectBlock {
+            model_view: transforms.model_view.as_mat4().to_cols_array_2d(),
+            normal_matrix: mat3_as_mat4(transforms.normal_matrix),
+            front: front.into(),
+            back: back.into(),
+        }
+    }
+}
+
+fn mat3_as_mat4(m: DMat3) -> [[f32; 4]; 4] {
+    let m = m.as_mat3();
+    [m.x_axis.extend(0.0).to_array(), m.y_axis.extend(0.0).to_array(), m.z_axis.extend(0.0).to_array(), [0.0, 0.0, 0.0, 1.0]]
+}

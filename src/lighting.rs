@@ -1,0 +1,323 @@
+//! The CPU reference of the lighting equation, in f64.
+//!
+//! This mirrors `shaders/lighting.glsl` term by term (see DESIGN.md, "The
+//! lighting equation"). The GPU evaluates in f32, so the two agree to a
+//! fraction of an 8-bit level except where the equation is steep (a sharp
+//! highlight); the tests state their tolerances accordingly.
+//!
+//! Everything here is in eye space, as in GL: [`EyeLighting::from_scene`]
+//! moves the scene's lights through the camera's view matrix once, and both
+//! the GPU uniform data and the reference evaluation read that result, so
+//! the transformation is written once.
+
+use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
+
+use crate::scene::{Components, LightKind, Material, Scene, SpecularModel};
+
+/// How many lights the shaders hold (`MAX_LIGHTS` in `lighting.glsl`).
+pub const MAX_LIGHTS: usize = 16;
+
+/// A light in eye space, ready for the equation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EyeLight {
+    /// Homogeneous position: w = 0 for a directional light (xyz toward the
+    /// light, unit length), w = 1 for a positional one.
+    pub position: DVec4,
+    /// Ia_i.
+    pub ambient: DVec3,
+    /// Id_i.
+    pub diffuse: DVec3,
+    /// Is_i.
+    pub specular: DVec3,
+    /// kc, kl, kq.
+    pub attenuation: DVec3,
+    /// The cone, for spot lights.
+    pub spot: Option<EyeSpot>,
+}
+
+/// A spot light's cone in eye space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EyeSpot {
+    /// Axis of the cone, unit length, pointing away from the light.
+    pub direction: DVec3,
+    /// cos(cutoff).
+    pub cos_cutoff: f64,
+    /// Spot exponent.
+    pub exponent: f64,
+}
+
+/// A material in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EyeMaterial {
+    /// Ka.
+    pub ambient: DVec3,
+    /// Kd.
+    pub diffuse: DVec3,
+    /// Ks.
+    pub specular: DVec3,
+    /// Ke.
+    pub emission: DVec3,
+    /// Specular exponent.
+    pub shininess: f64,
+    /// Alpha of the result.
+    pub alpha: f64,
+}
+
+impl From<&Material> for EyeMaterial {
+    fn from(m: &Material) -> Self {
+        EyeMaterial {
+            ambient: m.ambient.as_dvec3(),
+            diffuse: m.diffuse.as_dvec3(),
+            specular: m.specular.as_dvec3(),
+            emission: m.emission.as_dvec3(),
+            shininess: f64::from(m.shininess),
+            alpha: f64::from(m.alpha),
+        }
+    }
+}
+
+/// The scene-wide inputs of the equation, in eye space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EyeLighting {
+    /// The scene's lights moved to eye space.
+    pub lights: Vec<EyeLight>,
+    /// Ia_global.
+    pub global_ambient: DVec3,
+    /// Local (true) or infinite (false) viewer.
+    pub local_viewer: bool,
+    /// Two-sided lighting.
+    pub two_sided: bool,
+    /// Blinn or Phong specular.
+    pub specular: SpecularModel,
+    /// The terms drawn.
+    pub components: Components,
+}
+
+impl EyeLighting {
+    /// Moves the scene's lights to eye space with the camera's view matrix:
+    /// positions by the full matrix, directions by its upper 3x3, as
+    /// `glLightfv` does.
+    pub fn from_scene(scene: &Scene) -> Self {
+        let view = scene.camera.view().as_dmat4();
+        let rotate = DMat3::from_mat4(view);
+        let lights = scene
+            .lights
+            .iter()
+            .map(|light| {
+                let point = |p: Vec3| view.transform_point3(p.as_dvec3());
+                let (position, spot) = match light.kind {
+                    LightKind::Directional { direction } => {
+                        ((rotate * direction.as_dvec3()).normalize().extend(0.0), None)
+                    }
+                    LightKind::Point { position } => (point(position).extend(1.0), None),
+                    LightKind::Spot { position, direction, cutoff_degrees, exponent } => (
+                        point(position).extend(1.0),
+                        Some(EyeSpot {
+                            direction: (rotate * direction.as_dvec3()).normalize(),
+                            cos_cutoff: f64::from(cutoff_degrees).to_radians().cos(),
+                            exponent: f64::from(exponent),
+                        }),
+                    ),
+                };
+                let [kc, kl, kq] = light.attenuation;
+                EyeLight {
+                    position,
+                    ambient: light.ambient.as_dvec3(),
+                    diffuse: light.diffuse.as_dvec3(),
+                    specular: light.specular.as_dvec3(),
+                    attenuation: DVec3::new(kc.into(), kl.into(), kq.into()),
+                    spot,
+                }
+            })
+            .collect();
+        EyeLighting {
+            lights,
+            global_ambient: scene.options.global_ambient.as_dvec3(),
+            local_viewer: scene.options.local_viewer,
+            two_sided: scene.options.two_sided,
+            specular: scene.options.specular,
+            components: scene.options.components,
+        }
+    }
+
+    /// The lighting equation at eye-space point `p` with unit normal `n`
+    /// (already flipped for a back face under two-sided lighting), with
+    /// material `m`. Returns RGBA, the colour clamped to [0, 1] as GL does.
+    pub fn shade(&self, p: DVec3, n: DVec3, m: &EyeMaterial) -> DVec4 {
+        let want = self.components;
+        let mut colour = DVec3::ZERO;
+        if want.emission {
+            colour += m.emission;
+        }
+        if want.ambient {
+            colour += m.ambient * self.global_ambient;
+        }
+        let v = if self.local_viewer { (-p).normalize() } else { DVec3::Z };
+        for light in &self.lights {
+            let (l, attenuation) = if light.position.w == 0.0 {
+                (light.position.truncate().normalize(), 1.0)
+            } else {
+                let to_light = light.position.truncate() - p;
+                let d = to_light.length();
+                let k = light.attenuation;
+                (to_light / d, 1.0 / (k.x + k.y * d + k.z * d * d))
+            };
+            let spot = match light.spot {
+                None => 1.0,
+                Some(cone) => {
+                    let cos_angle = (-l).dot(cone.direction);
+                    // Strict, as Mesa: a point exactly on the cone is outside.
+                    if cos_angle > cone.cos_cutoff {
+                        power_as_gl(cos_angle.max(0.0), cone.exponent)
+                    } else {
+                        0.0
+                    }
+                }
+            };
+            let n_dot_l = n.dot(l);
+            let mut term = DVec3::ZERO;
+            if want.ambient {
+                term += m.ambient * light.ambient;
+            }
+            if want.diffuse {
+                term += m.diffuse * light.diffuse * n_dot_l.max(0.0);
+            }
+            if want.specular && n_dot_l > 0.0 {
+                let base = match self.specular {
+                    SpecularModel::Phong => reflect(-l, n).dot(v),
+                    SpecularModel::Blinn => {
+                        let h = l + v;
+                        let length = h.length();
+                        if length > 0.0 {
+                            n.dot(h / length)
+                        } else {
+                            0.0
+                        }
+                    }
+                };
+                term += m.specular * light.specular * power_as_gl(base.max(0.0), m.shininess);
+            }
+            colour += attenuation * spot * term;
+        }
+        colour.clamp(DVec3::ZERO, DVec3::ONE).extend(m.alpha.clamp(0.0, 1.0))
+    }
+}
+
+/// GLSL's `reflect`: the mirror image of incident vector `i` about `n`.
+fn reflect(i: DVec3, n: DVec3) -> DVec3 {
+    i - 2.0 * n.dot(i) * n
+}
+
+/// Powers as GL's fixed function computes them: 0^0 is 1 (shininess 0 lights
+/// the whole lit side evenly), and a zero base gives 0 for any positive
+/// exponent.
+pub fn power_as_gl(base: f64, exponent: f64) -> f64 {
+    if exponent == 0.0 {
+        1.0
+    } else if base > 0.0 {
+        base.powf(exponent)
+    } else {
+        0.0
+    }
+}
+
+/// The eye-space transforms of one object: positions by the model-view
+/// matrix, normals by the inverse-transpose of its upper 3x3.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObjectTransforms {
+    /// Object to eye space.
+    pub model_view: DMat4,
+    /// Normal matrix: inverse-transpose of the model-view's upper 3x3.
+    pub normal_matrix: DMat3,
+}
+
+impl ObjectTransforms {
+    /// The transforms of an object with model matrix `model` seen by a
+    /// camera with view matrix `view`.
+    pub fn new(view: DMat4, model: DMat4) -> Self {
+        let model_view = view * model;
+        ObjectTransforms { model_view, normal_matrix: DMat3::from_mat4(model_view).inverse().transpose() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Camera, Light, LightingOptions};
+
+    fn one_light(kind: LightKind, options: LightingOptions) -> EyeLighting {
+        let scene = Scene {
+            camera: Camera { eye: DVec3::ZERO.as_vec3(), target: -Vec3::Z, ..Camera::default() },
+            lights: vec![Light::white(kind)],
+            options,
+            objects: vec![],
+            background: glam::Vec4::ZERO,
+        };
+        EyeLighting::from_scene(&scene)
+    }
+
+    fn white_material(shininess: f64) -> EyeMaterial {
+        EyeMaterial {
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::splat(0.5),
+            specular: DVec3::splat(0.5),
+            emission: DVec3::ZERO,
+            shininess,
+            alpha: 1.0,
+        }
+    }
+
+    #[test]
+    fn zero_to_the_zero_is_one_as_in_gl() {
+        assert_eq!(power_as_gl(0.0, 0.0), 1.0);
+        assert_eq!(power_as_gl(0.0, 3.0), 0.0);
+        assert_eq!(power_as_gl(0.25, 0.5), 0.5);
+    }
+
+    #[test]
+    fn head_on_directional_light_gives_diffuse_plus_specular() {
+        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
+        let lighting = one_light(LightKind::Directional { direction: Vec3::Z }, options);
+        let c = lighting.shade(DVec3::new(0.0, 0.0, -2.0), DVec3::Z, &white_material(10.0));
+        assert!((c.x - 1.0).abs() < 1e-12, "{c}");
+    }
+
+    #[test]
+    fn specular_is_zero_on_the_unlit_side_even_with_shininess_zero() {
+        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
+        let lighting = one_light(LightKind::Directional { direction: Vec3::Z }, options);
+        let lit = lighting.shade(DVec3::new(0.0, 0.0, -2.0), DVec3::X, &white_material(0.0));
+        assert_eq!(lit.truncate(), DVec3::ZERO, "n.l = 0 exactly: no specular");
+        let grazing = DVec3::new(1.0, 0.0, 0.01).normalize();
+        let lit = lighting.shade(DVec3::new(0.0, 0.0, -2.0), grazing, &white_material(0.0));
+        assert!((lit.x - (0.5 * grazing.z + 0.5)).abs() < 1e-12, "shininess 0: S = 1 where n.l > 0");
+    }
+
+    #[test]
+    fn point_light_attenuates_with_distance() {
+        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
+        let mut lighting = one_light(LightKind::Point { position: Vec3::ZERO }, options);
+        lighting.lights[0].attenuation = DVec3::new(1.0, 0.5, 0.25);
+        let m = EyeMaterial { specular: DVec3::ZERO, ..white_material(1.0) };
+        let c = lighting.shade(DVec3::new(0.0, 0.0, -2.0), DVec3::Z, &m);
+        // d = 2: 1 / (1 + 1 + 1) of the diffuse 0.5.
+        assert!((c.x - 0.5 / 3.0).abs() < 1e-12, "{c}");
+    }
+
+    #[test]
+    fn spot_cone_is_strict_and_uses_the_exponent() {
+        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
+        let kind = LightKind::Spot { position: Vec3::ZERO, direction: -Vec3::Z, cutoff_degrees: 45.0, exponent: 2.0 };
+        let lighting = one_light(kind, options);
+        let m = EyeMaterial { specular: DVec3::ZERO, diffuse: DVec3::ONE, ..white_material(1.0) };
+        let on_axis = lighting.shade(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, &m);
+        assert!((on_axis.x - 1.0).abs() < 1e-12);
+        // 30 degrees off axis: cos^2(30) * n.l with n = +Z: cos(30).
+        let p = DVec3::new(30f64.to_radians().tan(), 0.0, -1.0);
+        let c = lighting.shade(p, DVec3::Z, &m);
+        let cos30 = 30f64.to_radians().cos();
+        assert!((c.x - cos30 * cos30 * cos30).abs() < 1e-9, "{c}");
+        let outside = lighting.shade(DVec3::new(1.01, 0.0, -1.0), DVec3::Z, &m);
+        assert_eq!(outside.x, 0.0);
+    }
+}

@@ -1,0 +1,67 @@
+//! Writing images to disk without ever leaving a partial file behind.
+
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use image::{ExtendedColorType, ImageEncoder};
+
+use crate::gpu::RenderedImage;
+
+/// Why an image could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// Creating, writing or renaming the file failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file that was being written.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// PNG encoding failed.
+    #[error("cannot encode {path} as PNG: {source}")]
+    Encode {
+        /// The file that was being written.
+        path: PathBuf,
+        /// The cause.
+        source: image::ImageError,
+    },
+}
+
+/// Encodes `image` as an RGBA8 PNG and writes it to `path` atomically: the
+/// bytes go to a temporary file in the same folder, which is renamed over
+/// `path` only once it is complete, and removed on any failure.
+pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> {
+    let io_error = |source| OutputError::Io { path: path.to_path_buf(), source };
+    let temporary = temporary_path(path);
+    let result = (|| {
+        let file = fs::File::create(&temporary).map_err(io_error)?;
+        let mut writer = BufWriter::new(file);
+        // Fast compression with adaptive filtering: a few times faster than
+        // the default level for a few percent larger files.
+        PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Adaptive)
+            .write_image(&image.pixels, image.width, image.height, ExtendedColorType::Rgba8)
+            .map_err(|source| OutputError::Encode { path: path.to_path_buf(), source })?;
+        let file = writer.into_inner().map_err(|e| io_error(e.into_error()))?;
+        file.sync_all().map_err(io_error)?;
+        fs::rename(&temporary, path).map_err(io_error)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&temporary);
+    }
+    result
+}
+
+/// `dir/.name.tmp-PID`: hidden, in the same folder (so rename is atomic),
+/// and unique per process.
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "image".into());
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Flushes stdout, ignoring a closed pipe (e.g. `shadelab info | head`).
+pub fn flush_stdout() {
+    let _ = io::stdout().flush();
+}

@@ -1,0 +1,207 @@
+//! The scene model: camera, lights, materials, objects and lighting
+//! options. Pure data on the CPU; nothing here knows about Vulkan.
+
+mod camera;
+mod light;
+mod material;
+pub mod mesh;
+
+pub use camera::Camera;
+pub use light::{Light, LightKind};
+pub use material::Material;
+pub use mesh::{Mesh, MeshError, MeshSpec};
+
+use glam::{Mat4, Vec3, Vec4};
+
+use crate::lighting::MAX_LIGHTS;
+
+/// Which specular term the equation uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SpecularModel {
+    /// Blinn's half vector, max(n.h, 0)^shininess: OpenGL's.
+    #[default]
+    Blinn,
+    /// Phong's reflection vector, max(r.v, 0)^shininess.
+    Phong,
+}
+
+/// Which terms of the lighting sum are drawn; the notes' figure
+/// "ambient + diffuse + specular = final" renders them one at a time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Components {
+    /// Ka * Ia (global and per light).
+    pub ambient: bool,
+    /// Kd * Id * max(n.l, 0).
+    pub diffuse: bool,
+    /// Ks * Is * S.
+    pub specular: bool,
+    /// Ke.
+    pub emission: bool,
+}
+
+impl Components {
+    /// Every term: the full equation.
+    pub const ALL: Components = Components { ambient: true, diffuse: true, specular: true, emission: true };
+    /// No term: a black image (useful only as a starting point).
+    pub const NONE: Components = Components { ambient: false, diffuse: false, specular: false, emission: false };
+}
+
+impl Default for Components {
+    fn default() -> Self {
+        Components::ALL
+    }
+}
+
+/// The global switches of GL's light model (`glLightModel`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightingOptions {
+    /// Ia_global, GL's `GL_LIGHT_MODEL_AMBIENT` (default 0.2).
+    pub global_ambient: Vec3,
+    /// `GL_LIGHT_MODEL_LOCAL_VIEWER`: v points at the eye instead of +Z.
+    pub local_viewer: bool,
+    /// `GL_LIGHT_MODEL_TWO_SIDE`: back faces use the flipped normal and the
+    /// back material.
+    pub two_sided: bool,
+    /// Blinn or Phong specular.
+    pub specular: SpecularModel,
+    /// The terms drawn.
+    pub components: Components,
+}
+
+impl Default for LightingOptions {
+    fn default() -> Self {
+        LightingOptions {
+            global_ambient: Vec3::splat(0.2),
+            local_viewer: false,
+            two_sided: false,
+            specular: SpecularModel::Blinn,
+            components: Components::ALL,
+        }
+    }
+}
+
+/// A mesh placed in the world with its materials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    /// Geometry in object space.
+    pub mesh: Mesh,
+    /// Object to world.
+    pub transform: Mat4,
+    /// Material of front faces (and of back faces without two-sided lighting).
+    pub material: Material,
+    /// Material of back faces under two-sided lighting.
+    pub back_material: Material,
+}
+
+impl Object {
+    /// An untransformed object with one material on both sides.
+    pub fn new(mesh: Mesh, material: Material) -> Self {
+        Object { mesh, transform: Mat4::IDENTITY, material, back_material: material }
+    }
+}
+
+/// Everything that determines the image, apart from its size and the
+/// shading model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The viewpoint.
+    pub camera: Camera,
+    /// At most [`MAX_LIGHTS`] lights.
+    pub lights: Vec<Light>,
+    /// Global lighting switches.
+    pub options: LightingOptions,
+    /// What is drawn.
+    pub objects: Vec<Object>,
+    /// Clear colour (RGBA, written as is like every other colour).
+    pub background: Vec4,
+}
+
+/// Why a scene cannot be rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The camera is unusable.
+    #[error("camera: {0}")]
+    Camera(String),
+    /// A light is unusable.
+    #[error("light {index}: {problem}")]
+    Light {
+        /// Position in the scene's light list, from 1.
+        index: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// More lights than the shaders hold.
+    #[error("{0} lights given; at most {MAX_LIGHTS} are supported")]
+    TooManyLights(usize),
+    /// A material is unusable.
+    #[error("object {index} material: {problem}")]
+    Material {
+        /// Position in the scene's object list, from 1.
+        index: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A mesh is malformed.
+    #[error("object {index} mesh: {source}")]
+    Mesh {
+        /// Position in the scene's object list, from 1.
+        index: usize,
+        /// What is wrong.
+        source: MeshError,
+    },
+    /// A transform or option holds NaN or infinity.
+    #[error("{0} must hold finite numbers")]
+    NotFinite(&'static str),
+}
+
+impl Scene {
+    /// The built-in default scene: a smooth red sphere lit by one white
+    /// light from the upper left front, with a clear highlight.
+    pub fn default_scene() -> Self {
+        let mesh = MeshSpec::UvSphere { slices: 64, stacks: 32 }
+            .build()
+            .expect("the default sphere parameters are valid");
+        Scene {
+            camera: Camera::default(),
+            lights: vec![Light::white(LightKind::Point { position: Vec3::new(-3.0, 4.0, 5.0) })],
+            options: LightingOptions::default(),
+            objects: vec![Object::new(mesh, Material::plastic(Vec3::new(0.8, 0.15, 0.1), 40.0))],
+            background: Vec4::new(0.1, 0.1, 0.12, 1.0),
+        }
+    }
+
+    /// Checks everything a user can get wrong: non-finite numbers,
+    /// impossible cameras, lights and materials, malformed meshes.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if let Some(problem) = self.camera.problem() {
+            return Err(SceneError::Camera(problem));
+        }
+        if self.lights.len() > MAX_LIGHTS {
+            return Err(SceneError::TooManyLights(self.lights.len()));
+        }
+        for (i, light) in self.lights.iter().enumerate() {
+            if let Some(problem) = light.problem() {
+                return Err(SceneError::Light { index: i + 1, problem });
+            }
+        }
+        let ambient = self.options.global_ambient;
+        if !ambient.is_finite() || ambient.min_element() < 0.0 {
+            return Err(SceneError::NotFinite("global ambient (non-negative)"));
+        }
+        if !self.background.is_finite() {
+            return Err(SceneError::NotFinite("background colour"));
+        }
+        for (i, object) in self.objects.iter().enumerate() {
+            for material in [&object.material, &object.back_material] {
+                if let Some(problem) = material.problem() {
+                    return Err(SceneError::Material { index: i + 1, problem });
+                }
+            }
+            if !object.transform.is_finite() || object.transform.determinant() == 0.0 {
+                return Err(SceneError::NotFinite("object transform (and invertible)"));
+            }
+            object.mesh.validate().map_err(|source| SceneError::Mesh { index: i + 1, source })?;
+        }
+        Ok(())
+    }
+}
