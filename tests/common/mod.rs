@@ -1,0 +1,146 @@
+//! Helpers shared by the GPU tests: a validated renderer, scene builders,
+//! and image comparison that leaves actual/expected/diff PNGs under
+//! `target/test-output/<test>/` when it fails.
+
+#![allow(dead_code)] // each test binary uses a different subset
+
+use std::path::PathBuf;
+
+use glam::{Vec3, Vec4};
+use shadelab::gpu::{Context, ContextOptions, RenderSettings, RenderedImage, Renderer};
+use shadelab::output::write_png;
+use shadelab::reference::ReferenceImage;
+use shadelab::scene::{Camera, Light, LightingOptions, Material, MeshSpec, Object, Scene};
+use shadelab::shading::ShadingModel;
+
+/// Runs `f` with a renderer on the validation layer, then destroys the
+/// renderer and asserts the layer reported nothing, leaks at device
+/// destruction included.
+pub fn with_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
+    let context = Context::new(&ContextOptions { validation: true, device: None })
+        .expect("a Vulkan 1.3 device with the validation layer (install mesa-vulkan-drivers and vulkan-validationlayers)");
+    let counts = context.validation_counts();
+    let mut renderer = Renderer::new(context).expect("renderer");
+    let result = f(&mut renderer);
+    drop(renderer);
+    assert_eq!(
+        (counts.errors(), counts.warnings()),
+        (0, 0),
+        "the validation layer reported errors/warnings (printed above)"
+    );
+    result
+}
+
+/// Renders and unwraps.
+pub fn render(renderer: &mut Renderer, scene: &Scene, width: u32, height: u32, model: ShadingModel) -> RenderedImage {
+    let settings = RenderSettings { width, height, samples: 1, srgb: false, shading: model };
+    renderer.render(scene, &settings).expect("render").0
+}
+
+/// A scene with one object, no global ambient, black transparent background.
+pub fn scene_with(mesh: MeshSpec, material: Material, lights: Vec<Light>) -> Scene {
+    Scene {
+        camera: Camera::default(),
+        lights,
+        options: LightingOptions { global_ambient: Vec3::ZERO, ..Default::default() },
+        objects: vec![Object::new(mesh.build().expect("valid mesh"), material)],
+        background: Vec4::ZERO,
+    }
+}
+
+/// Where a test leaves images for a person to look at.
+pub fn output_dir(test: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("..").join("test-output").join(test);
+    std::fs::create_dir_all(&dir).expect("target/ is writable");
+    dir
+}
+
+/// Saves RGBA8 pixels as a PNG in the test's output folder.
+pub fn save(test: &str, name: &str, width: u32, height: u32, pixels: &[u8]) -> PathBuf {
+    let path = output_dir(test).join(name);
+    write_png(&path, &RenderedImage { width, height, pixels: pixels.to_vec() }).expect("write test image");
+    path
+}
+
+/// The difference image: |a - b| per channel scaled by 16 so that one or two
+/// levels are visible, alpha opaque.
+pub fn diff_image(a: &[u8], b: &[u8]) -> Vec<u8> {
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .flat_map(|(p, q)| {
+            let d = |i: usize| (p[i].abs_diff(q[i]) as u32 * 16).min(255) as u8;
+            [d(0), d(1), d(2), 255]
+        })
+        .collect()
+}
+
+/// Per-pixel largest channel difference.
+pub fn max_channel_diff(a: &[u8], b: &[u8], pixel: usize) -> u8 {
+    (0..4).map(|c| a[pixel * 4 + c].abs_diff(b[pixel * 4 + c])).max().unwrap_or(0)
+}
+
+/// How a GPU image compares with the CPU reference over the pixels the
+/// comparison counts.
+#[derive(Debug)]
+pub struct Comparison {
+    /// Pixels compared.
+    pub compared: usize,
+    /// Of those, pixels covered by geometry.
+    pub covered: usize,
+    /// Largest channel difference in 8-bit levels.
+    pub max_diff: u8,
+    /// Where it was.
+    pub max_at: (u32, u32),
+    /// Pixels differing by more than one level.
+    pub over_one: usize,
+    /// Pixels whose coverage (object or background) disagrees, away from edges.
+    pub coverage_mismatches: usize,
+}
+
+/// Compares a render with the reference, skipping pixels whose centre lies
+/// within `edge_margin` pixels of an edge of their triangle (there the GPU's
+/// sub-pixel snapping may choose the neighbour). Writes the three images
+/// when `max_diff` exceeds `tolerance` or coverage disagrees.
+pub fn compare_with_reference(
+    test: &str,
+    gpu: &RenderedImage,
+    reference: &ReferenceImage,
+    edge_margin: f64,
+    tolerance: u8,
+) -> Comparison {
+    let expected = reference.to_rgba8();
+    let mut comparison = Comparison { compared: 0, covered: 0, max_diff: 0, max_at: (0, 0), over_one: 0, coverage_mismatches: 0 };
+    for y in 0..gpu.height {
+        for x in 0..gpu.width {
+            let i = reference.index(x, y);
+            if reference.edge_distance[i] < edge_margin {
+                continue;
+            }
+            // Alpha is 0 for the test background and the material alpha (1)
+            // for geometry, so it tells what the GPU covered.
+            let gpu_covered = gpu.pixels[i * 4 + 3] != 0;
+            if gpu_covered != reference.coverage[i].is_some() {
+                comparison.coverage_mismatches += 1;
+                continue;
+            }
+            comparison.compared += 1;
+            comparison.covered += usize::from(gpu_covered);
+            let d = max_channel_diff(&gpu.pixels, &expected, i);
+            if d > comparison.max_diff {
+                comparison.max_diff = d;
+                comparison.max_at = (x, y);
+            }
+            if d > 1 {
+                comparison.over_one += 1;
+            }
+        }
+    }
+    if comparison.max_diff > tolerance || comparison.coverage_mismatches > 0 {
+        let (w, h) = (gpu.width, gpu.height);
+        save(test, "actual.png", w, h, &gpu.pixels);
+        save(test, "expected.png", w, h, &expected);
+        let path = save(test, "diff.png", w, h, &diff_image(&gpu.pixels, &expected));
+        eprintln!("{test}: images written next to {}", path.display());
+    }
+    comparison
+}

@@ -1,0 +1,174 @@
+//! GPU renders against the CPU reference renderer (f64), pixel by pixel.
+//!
+//! Tolerance: at most 2 levels (of 255) in any channel, and at most 1% of
+//! the compared pixels more than 1 level off. The GPU evaluates in f32 and
+//! snaps vertices to a sub-pixel grid, so a value that lands near a
+//! rounding boundary can round the other way (1 level) and a steep highlight
+//! can move by a little more; a wrong term in the equation, a wrong
+//! transform or a wrong interpolation shows up as tens of levels. Pixels
+//! within 0.05 px of a triangle edge are skipped, because there the two
+//! rasterisers may legitimately choose different triangles; everywhere else
+//! coverage must agree exactly.
+
+mod common;
+
+use common::{compare_with_reference, render, scene_with, with_renderer};
+use glam::{Mat4, Vec3};
+use shadelab::reference;
+use shadelab::scene::{Components, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel};
+use shadelab::shading::ShadingModel;
+
+const EDGE_MARGIN: f64 = 0.05;
+const TOLERANCE: u8 = 2;
+
+fn check(test: &str, scene: &Scene, width: u32, height: u32, model: ShadingModel) {
+    let gpu = with_renderer(|r| render(r, scene, width, height, model));
+    let cpu = reference::render(scene, width, height, model);
+    let c = compare_with_reference(test, &gpu, &cpu, EDGE_MARGIN, TOLERANCE);
+    eprintln!("{test}: {c:?}");
+    assert!(c.covered > (width * height / 10) as usize, "{test}: too few covered pixels compared: {c:?}");
+    assert_eq!(c.coverage_mismatches, 0, "{test}: coverage differs: {c:?}");
+    assert!(c.max_diff <= TOLERANCE, "{test}: max difference {} at {:?} exceeds {TOLERANCE}: {c:?}", c.max_diff, c.max_at);
+    assert!(c.over_one * 100 <= c.compared, "{test}: more than 1% of pixels off by more than 1 level: {c:?}");
+}
+
+/// One light of each kind, coloured differently so a swapped term shows.
+fn three_lights() -> Vec<Light> {
+    vec![
+        Light { diffuse: Vec3::new(0.6, 0.3, 0.2), specular: Vec3::splat(0.5), ..Light::white(LightKind::Directional { direction: Vec3::new(-1.0, 1.0, 1.0) }) },
+        Light {
+            diffuse: Vec3::new(0.2, 0.5, 0.3),
+            specular: Vec3::new(0.3, 0.6, 0.3),
+            attenuation: [0.5, 0.2, 0.05],
+            ambient: Vec3::splat(0.1),
+            ..Light::white(LightKind::Point { position: Vec3::new(2.0, -1.0, 2.5) })
+        },
+        Light {
+            diffuse: Vec3::new(0.2, 0.3, 0.9),
+            specular: Vec3::splat(0.8),
+            attenuation: [1.0, 0.05, 0.0],
+            ..Light::white(LightKind::Spot {
+                position: Vec3::new(0.0, 2.0, 3.0),
+                direction: Vec3::new(0.0, -0.6, -1.0),
+                cutoff_degrees: 25.0,
+                exponent: 3.0,
+            })
+        },
+    ]
+}
+
+fn sphere_scene(lights: Vec<Light>, shininess: f32) -> Scene {
+    let mut material = Material::plastic(Vec3::new(0.7, 0.6, 0.5), shininess);
+    material.ambient = Vec3::splat(0.3);
+    material.emission = Vec3::new(0.05, 0.0, 0.02);
+    let mut scene = scene_with(MeshSpec::UvSphere { slices: 24, stacks: 12 }, material, lights);
+    scene.options.global_ambient = Vec3::splat(0.1);
+    scene
+}
+
+#[test]
+fn pixel_lit_three_light_kinds_blinn_infinite_viewer_odd_size() {
+    check("pixel_lit_three_kinds", &sphere_scene(three_lights(), 30.0), 203, 97, ShadingModel::Phong);
+}
+
+#[test]
+fn pixel_lit_phong_specular_local_viewer_shininess_below_one() {
+    let mut scene = sphere_scene(three_lights(), 0.5);
+    scene.options.specular = SpecularModel::Phong;
+    scene.options.local_viewer = true;
+    check("pixel_lit_phong_local", &scene, 160, 161, ShadingModel::Phong);
+}
+
+#[test]
+fn pixel_lit_shininess_zero_matches_gl() {
+    check("pixel_lit_shininess_zero", &sphere_scene(three_lights(), 0.0), 128, 128, ShadingModel::Phong);
+}
+
+#[test]
+fn vertex_lit_gouraud_blinn_and_phong_specular() {
+    let mut scene = sphere_scene(three_lights(), 20.0);
+    check("gouraud_blinn", &scene, 150, 120, ShadingModel::Gouraud);
+    scene.options.specular = SpecularModel::Phong;
+    scene.options.local_viewer = true;
+    check("gouraud_phong_local", &scene, 150, 120, ShadingModel::Gouraud);
+}
+
+#[test]
+fn face_normal_models_flat_and_interpolation() {
+    let scene = sphere_scene(three_lights(), 10.0);
+    check("flat", &scene, 131, 127, ShadingModel::Flat);
+    check("interpolation", &scene, 131, 127, ShadingModel::Interpolation);
+}
+
+#[test]
+fn sixteen_lights_of_every_kind() {
+    let lights = (0..16)
+        .map(|i| {
+            let angle = i as f32 * std::f32::consts::TAU / 16.0;
+            let place = Vec3::new(angle.cos() * 3.0, angle.sin() * 3.0, 2.0);
+            let colour = Vec3::new(0.08 + 0.01 * i as f32, 0.12, 0.1);
+            let kind = match i % 3 {
+                0 => LightKind::Directional { direction: place },
+                1 => LightKind::Point { position: place },
+                _ => LightKind::Spot { position: place, direction: -place, cutoff_degrees: 20.0, exponent: 1.0 },
+            };
+            Light { diffuse: colour, specular: colour, ..Light::white(kind) }
+        })
+        .collect();
+    let scene = sphere_scene(lights, 15.0);
+    check("sixteen_lights_phong", &scene, 120, 120, ShadingModel::Phong);
+    check("sixteen_lights_gouraud", &scene, 120, 120, ShadingModel::Gouraud);
+}
+
+/// Two planes, one turned away from the camera: its back face must use the
+/// back material and the flipped normal, in both pipelines.
+#[test]
+fn two_sided_lighting_uses_the_back_material() {
+    let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
+    let back = Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0);
+    let light = Light::white(LightKind::Point { position: Vec3::new(0.0, 0.5, 2.0) });
+    let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
+    let plane = scene.objects[0].mesh.clone();
+    scene.objects[0].transform = Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    let mut turned = Object::new(plane, front);
+    turned.back_material = back;
+    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
+        * Mat4::from_rotation_y(150f32.to_radians())
+        * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects.push(turned);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    scene.options.two_sided = true;
+    scene.options.local_viewer = true;
+    check("two_sided_phong", &scene, 200, 100, ShadingModel::Phong);
+    check("two_sided_gouraud", &scene, 200, 100, ShadingModel::Gouraud);
+    scene.options.two_sided = false;
+    check("one_sided_phong", &scene, 200, 100, ShadingModel::Phong);
+}
+
+#[test]
+fn component_mask_draws_only_the_chosen_terms() {
+    let mut scene = sphere_scene(three_lights(), 25.0);
+    for components in [
+        Components { ambient: true, ..Components::NONE },
+        Components { diffuse: true, ..Components::NONE },
+        Components { specular: true, ..Components::NONE },
+        Components { emission: true, ..Components::NONE },
+    ] {
+        scene.options.components = components;
+        check("component_mask", &scene, 90, 90, ShadingModel::Phong);
+    }
+}
+
+#[test]
+fn transformed_object_and_moved_camera() {
+    let mut scene = scene_with(
+        MeshSpec::Torus { major_segments: 32, minor_segments: 16, major_radius: 1.0, minor_radius: 0.35 },
+        Material::plastic(Vec3::new(0.3, 0.5, 0.8), 40.0),
+        three_lights(),
+    );
+    scene.objects[0].transform = Mat4::from_rotation_x(0.7) * Mat4::from_scale(Vec3::new(1.0, 0.6, 1.2));
+    scene.camera.eye = Vec3::new(1.5, 2.0, 3.0);
+    scene.camera.up = Vec3::new(0.1, 1.0, 0.0);
+    check("torus_transformed_phong", &scene, 180, 140, ShadingModel::Phong);
+    check("torus_transformed_gouraud", &scene, 180, 140, ShadingModel::Gouraud);
+}
