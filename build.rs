@@ -32,7 +32,10 @@ fn main() {
     for path in &entries {
         println!("cargo:rerun-if-changed={}", path.display());
         let Some(kind) = stage_of(path) else { continue };
-        let file_name = path.file_name().and_then(|n| n.to_str()).expect("ASCII shader file names");
+        let file_name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .expect("ASCII shader file names");
         let source = fs::read_to_string(path).expect("readable shader source");
         let shown_name = format!("shaders/{file_name}");
         match compile(&compiler, &source, kind, &shown_name, shader_dir) {

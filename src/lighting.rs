@@ -106,11 +106,17 @@ impl EyeLighting {
             .map(|light| {
                 let point = |p: Vec3| view.transform_point3(p.as_dvec3());
                 let (position, spot) = match light.kind {
-                    LightKind::Directional { direction } => {
-                        ((rotate * direction.as_dvec3()).normalize().extend(0.0), None)
-                    }
+                    LightKind::Directional { direction } => (
+                        (rotate * direction.as_dvec3()).normalize().extend(0.0),
+                        None,
+                    ),
                     LightKind::Point { position } => (point(position).extend(1.0), None),
-                    LightKind::Spot { position, direction, cutoff_degrees, exponent } => (
+                    LightKind::Spot {
+                        position,
+                        direction,
+                        cutoff_degrees,
+                        exponent,
+                    } => (
                         point(position).extend(1.0),
                         Some(EyeSpot {
                             direction: (rotate * direction.as_dvec3()).normalize(),
@@ -152,7 +158,11 @@ impl EyeLighting {
         if want.ambient {
             colour += m.ambient * self.global_ambient;
         }
-        let v = if self.local_viewer { (-p).normalize() } else { DVec3::Z };
+        let v = if self.local_viewer {
+            (-p).normalize()
+        } else {
+            DVec3::Z
+        };
         for light in &self.lights {
             let (l, attenuation) = if light.position.w == 0.0 {
                 (light.position.truncate().normalize(), 1.0)
@@ -199,7 +209,9 @@ impl EyeLighting {
             }
             colour += attenuation * spot * term;
         }
-        colour.clamp(DVec3::ZERO, DVec3::ONE).extend(m.alpha.clamp(0.0, 1.0))
+        colour
+            .clamp(DVec3::ZERO, DVec3::ONE)
+            .extend(m.alpha.clamp(0.0, 1.0))
     }
 }
 
@@ -236,7 +248,10 @@ impl ObjectTransforms {
     /// camera with view matrix `view`.
     pub fn new(view: DMat4, model: DMat4) -> Self {
         let model_view = view * model;
-        ObjectTransforms { model_view, normal_matrix: DMat3::from_mat4(model_view).inverse().transpose() }
+        ObjectTransforms {
+            model_view,
+            normal_matrix: DMat3::from_mat4(model_view).inverse().transpose(),
+        }
     }
 }
 
@@ -247,7 +262,11 @@ mod tests {
 
     fn one_light(kind: LightKind, options: LightingOptions) -> EyeLighting {
         let scene = Scene {
-            camera: Camera { eye: DVec3::ZERO.as_vec3(), target: -Vec3::Z, ..Camera::default() },
+            camera: Camera {
+                eye: DVec3::ZERO.as_vec3(),
+                target: -Vec3::Z,
+                ..Camera::default()
+            },
             lights: vec![Light::white(kind)],
             options,
             objects: vec![],
@@ -276,7 +295,10 @@ mod tests {
 
     #[test]
     fn head_on_directional_light_gives_diffuse_plus_specular() {
-        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
+        let options = LightingOptions {
+            global_ambient: DVec3::ZERO.as_vec3(),
+            ..Default::default()
+        };
         let lighting = one_light(LightKind::Directional { direction: Vec3::Z }, options);
         let c = lighting.shade(DVec3::new(0.0, 0.0, -2.0), DVec3::Z, &white_material(10.0));
         assert!((c.x - 1.0).abs() < 1e-12, "{c}");
@@ -284,21 +306,38 @@ mod tests {
 
     #[test]
     fn specular_is_zero_on_the_unlit_side_even_with_shininess_zero() {
-        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
+        let options = LightingOptions {
+            global_ambient: DVec3::ZERO.as_vec3(),
+            ..Default::default()
+        };
         let lighting = one_light(LightKind::Directional { direction: Vec3::Z }, options);
         let lit = lighting.shade(DVec3::new(0.0, 0.0, -2.0), DVec3::X, &white_material(0.0));
         assert_eq!(lit.truncate(), DVec3::ZERO, "n.l = 0 exactly: no specular");
         let grazing = DVec3::new(1.0, 0.0, 0.01).normalize();
         let lit = lighting.shade(DVec3::new(0.0, 0.0, -2.0), grazing, &white_material(0.0));
-        assert!((lit.x - (0.5 * grazing.z + 0.5)).abs() < 1e-12, "shininess 0: S = 1 where n.l > 0");
+        assert!(
+            (lit.x - (0.5 * grazing.z + 0.5)).abs() < 1e-12,
+            "shininess 0: S = 1 where n.l > 0"
+        );
     }
 
     #[test]
     fn point_light_attenuates_with_distance() {
-        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
-        let mut lighting = one_light(LightKind::Point { position: Vec3::ZERO }, options);
+        let options = LightingOptions {
+            global_ambient: DVec3::ZERO.as_vec3(),
+            ..Default::default()
+        };
+        let mut lighting = one_light(
+            LightKind::Point {
+                position: Vec3::ZERO,
+            },
+            options,
+        );
         lighting.lights[0].attenuation = DVec3::new(1.0, 0.5, 0.25);
-        let m = EyeMaterial { specular: DVec3::ZERO, ..white_material(1.0) };
+        let m = EyeMaterial {
+            specular: DVec3::ZERO,
+            ..white_material(1.0)
+        };
         let c = lighting.shade(DVec3::new(0.0, 0.0, -2.0), DVec3::Z, &m);
         // d = 2: 1 / (1 + 1 + 1) of the diffuse 0.5.
         assert!((c.x - 0.5 / 3.0).abs() < 1e-12, "{c}");
@@ -306,10 +345,22 @@ mod tests {
 
     #[test]
     fn spot_cone_is_strict_and_uses_the_exponent() {
-        let options = LightingOptions { global_ambient: DVec3::ZERO.as_vec3(), ..Default::default() };
-        let kind = LightKind::Spot { position: Vec3::ZERO, direction: -Vec3::Z, cutoff_degrees: 45.0, exponent: 2.0 };
+        let options = LightingOptions {
+            global_ambient: DVec3::ZERO.as_vec3(),
+            ..Default::default()
+        };
+        let kind = LightKind::Spot {
+            position: Vec3::ZERO,
+            direction: -Vec3::Z,
+            cutoff_degrees: 45.0,
+            exponent: 2.0,
+        };
         let lighting = one_light(kind, options);
-        let m = EyeMaterial { specular: DVec3::ZERO, diffuse: DVec3::ONE, ..white_material(1.0) };
+        let m = EyeMaterial {
+            specular: DVec3::ZERO,
+            diffuse: DVec3::ONE,
+            ..white_material(1.0)
+        };
         let on_axis = lighting.shade(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, &m);
         assert!((on_axis.x - 1.0).abs() < 1e-12);
         // 30 degrees off axis: cos^2(30) * n.l with n = +Z: cos(30).

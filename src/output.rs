@@ -34,7 +34,10 @@ pub enum OutputError {
 /// bytes go to a temporary file in the same folder, which is renamed over
 /// `path` only once it is complete, and removed on any failure.
 pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> {
-    let io_error = |source| OutputError::Io { path: path.to_path_buf(), source };
+    let io_error = |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let temporary = temporary_path(path);
     let result = (|| {
         let file = fs::File::create(&temporary).map_err(io_error)?;
@@ -42,8 +45,16 @@ pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> 
         // Fast compression with adaptive filtering: a few times faster than
         // the default level for a few percent larger files.
         PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Adaptive)
-            .write_image(&image.pixels, image.width, image.height, ExtendedColorType::Rgba8)
-            .map_err(|source| OutputError::Encode { path: path.to_path_buf(), source })?;
+            .write_image(
+                &image.pixels,
+                image.width,
+                image.height,
+                ExtendedColorType::Rgba8,
+            )
+            .map_err(|source| OutputError::Encode {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let file = writer.into_inner().map_err(|e| io_error(e.into_error()))?;
         file.sync_all().map_err(io_error)?;
         fs::rename(&temporary, path).map_err(io_error)
@@ -57,11 +68,49 @@ pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> 
 /// `dir/.name.tmp-PID`: hidden, in the same folder (so rename is atomic),
 /// and unique per process.
 fn temporary_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "image".into());
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "image".into());
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
 /// Flushes stdout, ignoring a closed pipe (e.g. `shadelab info | head`).
 pub fn flush_stdout() {
     let _ = io::stdout().flush();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_leaves_no_file_behind() {
+        let dir = std::env::temp_dir().join(format!("shadelab-output-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        // The target is a non-empty folder: encoding succeeds, the rename fails.
+        let target = dir.join("taken.png");
+        fs::create_dir_all(target.join("inside")).unwrap();
+        let image = RenderedImage {
+            width: 2,
+            height: 1,
+            pixels: vec![255; 8],
+        };
+        let error = write_png(&target, &image).unwrap_err();
+        assert!(error.to_string().contains("taken.png"), "{error}");
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("taken.png")]);
+        write_png(&dir.join("ok.png"), &image).unwrap();
+        assert_eq!(
+            image::open(dir.join("ok.png"))
+                .unwrap()
+                .to_rgba8()
+                .into_raw(),
+            image.pixels
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -48,7 +48,10 @@ impl ReferenceImage {
     pub fn to_rgba8(&self) -> Vec<u8> {
         self.colour
             .iter()
-            .flat_map(|c| c.to_array().map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
+            .flat_map(|c| {
+                c.to_array()
+                    .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+            })
             .collect()
     }
 }
@@ -78,7 +81,10 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
     let mut depth = vec![1.0f64; pixels];
     let lighting = EyeLighting::from_scene(scene);
     let view = scene.camera.view().as_dmat4();
-    let projection = scene.camera.projection(width as f32 / height as f32).as_dmat4();
+    let projection = scene
+        .camera
+        .projection(width as f32 / height as f32)
+        .as_dmat4();
     let recipe = model.recipe();
 
     for (object_index, object) in scene.objects.iter().enumerate() {
@@ -90,13 +96,29 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
             .vertices
             .iter()
             .map(|v| {
-                let eye_position = transforms.model_view.transform_point3(DVec3::from(v.position.map(f64::from)));
-                let eye_normal = (transforms.normal_matrix * DVec3::from(v.normal.map(f64::from))).normalize();
-                let lit_at = transforms.model_view.transform_point3(DVec3::from(v.lit_at.map(f64::from)));
+                let eye_position = transforms
+                    .model_view
+                    .transform_point3(DVec3::from(v.position.map(f64::from)));
+                let eye_normal =
+                    (transforms.normal_matrix * DVec3::from(v.normal.map(f64::from))).normalize();
+                let lit_at = transforms
+                    .model_view
+                    .transform_point3(DVec3::from(v.lit_at.map(f64::from)));
                 let front = lighting.shade(lit_at, eye_normal, &front_material);
-                let back = if lighting.two_sided { lighting.shade(lit_at, -eye_normal, &back_material) } else { front };
+                let back = if lighting.two_sided {
+                    lighting.shade(lit_at, -eye_normal, &back_material)
+                } else {
+                    front
+                };
                 let (screen, w) = to_screen(projection, eye_position, width, height);
-                Processed { screen, w, eye_position, eye_normal, front, back }
+                Processed {
+                    screen,
+                    w,
+                    eye_position,
+                    eye_normal,
+                    front,
+                    back,
+                }
             })
             .collect();
 
@@ -105,7 +127,11 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
             if a.w <= 0.0 || b.w <= 0.0 || c.w <= 0.0 {
                 continue;
             }
-            let (pa, pb, pc) = (a.screen.truncate(), b.screen.truncate(), c.screen.truncate());
+            let (pa, pb, pc) = (
+                a.screen.truncate(),
+                b.screen.truncate(),
+                c.screen.truncate(),
+            );
             let area = cross(pb - pa, pc - pa);
             if area == 0.0 {
                 continue;
@@ -131,9 +157,11 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     if weights.iter().any(|&w| w < 0.0) {
                         continue;
                     }
-                    let z = weights[0] * a.screen.z + weights[1] * b.screen.z + weights[2] * c.screen.z;
+                    let z =
+                        weights[0] * a.screen.z + weights[1] * b.screen.z + weights[2] * c.screen.z;
                     let i = image.index(x, y);
-                    if !(z < depth[i]) || !(0.0..=1.0).contains(&z) {
+                    let in_front = z < depth[i] && (0.0..=1.0).contains(&z);
+                    if !in_front {
                         continue;
                     }
                     depth[i] = z;
@@ -145,11 +173,16 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     let pw = [weights[0] / a.w, weights[1] / b.w, weights[2] / c.w];
                     let sum = pw[0] + pw[1] + pw[2];
                     let pw = pw.map(|v| v / sum);
-                    let mix4 = |f: fn(&Processed) -> DVec4| pw[0] * f(a) + pw[1] * f(b) + pw[2] * f(c);
+                    let mix4 =
+                        |f: fn(&Processed) -> DVec4| pw[0] * f(a) + pw[1] * f(b) + pw[2] * f(c);
                     let colour = match recipe.rate {
                         LightingRate::PerTriangle => {
                             // Every corner of a flat triangle has the same colour.
-                            if front_facing { a.front } else { a.back }
+                            if front_facing {
+                                a.front
+                            } else {
+                                a.back
+                            }
                         }
                         LightingRate::PerVertex => {
                             if front_facing {
@@ -159,8 +192,13 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                             }
                         }
                         LightingRate::PerPixel => {
-                            let position = pw[0] * a.eye_position + pw[1] * b.eye_position + pw[2] * c.eye_position;
-                            let normal = (pw[0] * a.eye_normal + pw[1] * b.eye_normal + pw[2] * c.eye_normal).normalize();
+                            let position = pw[0] * a.eye_position
+                                + pw[1] * b.eye_position
+                                + pw[2] * c.eye_position;
+                            let normal = (pw[0] * a.eye_normal
+                                + pw[1] * b.eye_normal
+                                + pw[2] * c.eye_normal)
+                                .normalize();
                             if lighting.two_sided && !front_facing {
                                 lighting.shade(position, -normal, &back_material)
                             } else {

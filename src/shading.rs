@@ -55,8 +55,12 @@ pub struct Recipe {
 
 impl ShadingModel {
     /// Every model, in the order of the notes.
-    pub const ALL: [ShadingModel; 4] =
-        [ShadingModel::Flat, ShadingModel::Interpolation, ShadingModel::Gouraud, ShadingModel::Phong];
+    pub const ALL: [ShadingModel; 4] = [
+        ShadingModel::Flat,
+        ShadingModel::Interpolation,
+        ShadingModel::Gouraud,
+        ShadingModel::Phong,
+    ];
 
     /// The model's place on the two axes: the table of DESIGN.md.
     pub fn recipe(self) -> Recipe {
@@ -141,11 +145,19 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
     };
     match recipe.normals {
         NormalSource::Vertex => {
-            let vertices = mesh.positions.iter().zip(&mesh.normals).map(|(&p, &n)| vertex(p, n, p)).collect();
+            let vertices = mesh
+                .positions
+                .iter()
+                .zip(&mesh.normals)
+                .map(|(&p, &n)| vertex(p, n, p))
+                .collect();
             // Per-triangle lighting on smooth normals would need the centroid
             // per triangle, so it is unwelded too (no model uses it yet).
             if recipe.rate != LightingRate::PerTriangle {
-                return PreparedMesh { vertices, indices: mesh.indices.clone() };
+                return PreparedMesh {
+                    vertices,
+                    indices: mesh.indices.clone(),
+                };
             }
             unwelded(mesh, recipe.rate, |t| {
                 let [a, b, c] = mesh.triangle(t).map(|i| mesh.normals[i as usize]);
@@ -170,8 +182,16 @@ fn unwelded(mesh: &Mesh, rate: LightingRate, normal_of: impl Fn(usize) -> Vec3) 
         let normal = normal_of(t).to_array();
         let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
         for p in corners {
-            let lit_at = if rate == LightingRate::PerTriangle { centroid } else { p };
-            vertices.push(ShadedVertex { position: p.to_array(), normal, lit_at: lit_at.to_array() });
+            let lit_at = if rate == LightingRate::PerTriangle {
+                centroid
+            } else {
+                p
+            };
+            vertices.push(ShadedVertex {
+                position: p.to_array(),
+                normal,
+                lit_at: lit_at.to_array(),
+            });
         }
     }
     let indices = (0..count as u32 * 3).collect();
@@ -213,7 +233,11 @@ mod tests {
         let prepared = prepare(&tilted_triangle(), ShadingModel::Flat.recipe());
         let centroid = Vec3::splat(1.0 / 3.0);
         for v in &prepared.vertices {
-            assert!((Vec3::from(v.lit_at) - centroid).length() < 1e-6, "{:?}", v.lit_at);
+            assert!(
+                (Vec3::from(v.lit_at) - centroid).length() < 1e-6,
+                "{:?}",
+                v.lit_at
+            );
         }
     }
 
@@ -233,6 +257,9 @@ mod tests {
             indices: vec![0, 1, 2],
         };
         let prepared = prepare(&mesh, ShadingModel::Flat.recipe());
-        assert!(prepared.vertices.iter().all(|v| Vec3::from(v.normal) == Vec3::Y));
+        assert!(prepared
+            .vertices
+            .iter()
+            .all(|v| Vec3::from(v.normal) == Vec3::Y));
     }
 }

@@ -15,7 +15,9 @@ mod common;
 use common::{compare_with_reference, render, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::reference;
-use shadelab::scene::{Components, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel};
+use shadelab::scene::{
+    Components, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
+};
 use shadelab::shading::ShadingModel;
 
 const EDGE_MARGIN: f64 = 0.05;
@@ -26,22 +28,41 @@ fn check(test: &str, scene: &Scene, width: u32, height: u32, model: ShadingModel
     let cpu = reference::render(scene, width, height, model);
     let c = compare_with_reference(test, &gpu, &cpu, EDGE_MARGIN, TOLERANCE);
     eprintln!("{test}: {c:?}");
-    assert!(c.covered > (width * height / 10) as usize, "{test}: too few covered pixels compared: {c:?}");
+    assert!(
+        c.covered > (width * height / 10) as usize,
+        "{test}: too few covered pixels compared: {c:?}"
+    );
     assert_eq!(c.coverage_mismatches, 0, "{test}: coverage differs: {c:?}");
-    assert!(c.max_diff <= TOLERANCE, "{test}: max difference {} at {:?} exceeds {TOLERANCE}: {c:?}", c.max_diff, c.max_at);
-    assert!(c.over_one * 100 <= c.compared, "{test}: more than 1% of pixels off by more than 1 level: {c:?}");
+    assert!(
+        c.max_diff <= TOLERANCE,
+        "{test}: max difference {} at {:?} exceeds {TOLERANCE}: {c:?}",
+        c.max_diff,
+        c.max_at
+    );
+    assert!(
+        c.over_one * 100 <= c.compared,
+        "{test}: more than 1% of pixels off by more than 1 level: {c:?}"
+    );
 }
 
 /// One light of each kind, coloured differently so a swapped term shows.
 fn three_lights() -> Vec<Light> {
     vec![
-        Light { diffuse: Vec3::new(0.6, 0.3, 0.2), specular: Vec3::splat(0.5), ..Light::white(LightKind::Directional { direction: Vec3::new(-1.0, 1.0, 1.0) }) },
+        Light {
+            diffuse: Vec3::new(0.6, 0.3, 0.2),
+            specular: Vec3::splat(0.5),
+            ..Light::white(LightKind::Directional {
+                direction: Vec3::new(-1.0, 1.0, 1.0),
+            })
+        },
         Light {
             diffuse: Vec3::new(0.2, 0.5, 0.3),
             specular: Vec3::new(0.3, 0.6, 0.3),
             attenuation: [0.5, 0.2, 0.05],
             ambient: Vec3::splat(0.1),
-            ..Light::white(LightKind::Point { position: Vec3::new(2.0, -1.0, 2.5) })
+            ..Light::white(LightKind::Point {
+                position: Vec3::new(2.0, -1.0, 2.5),
+            })
         },
         Light {
             diffuse: Vec3::new(0.2, 0.3, 0.9),
@@ -61,14 +82,27 @@ fn sphere_scene(lights: Vec<Light>, shininess: f32) -> Scene {
     let mut material = Material::plastic(Vec3::new(0.7, 0.6, 0.5), shininess);
     material.ambient = Vec3::splat(0.3);
     material.emission = Vec3::new(0.05, 0.0, 0.02);
-    let mut scene = scene_with(MeshSpec::UvSphere { slices: 24, stacks: 12 }, material, lights);
+    let mut scene = scene_with(
+        MeshSpec::UvSphere {
+            slices: 24,
+            stacks: 12,
+        },
+        material,
+        lights,
+    );
     scene.options.global_ambient = Vec3::splat(0.1);
     scene
 }
 
 #[test]
 fn pixel_lit_three_light_kinds_blinn_infinite_viewer_odd_size() {
-    check("pixel_lit_three_kinds", &sphere_scene(three_lights(), 30.0), 203, 97, ShadingModel::Phong);
+    check(
+        "pixel_lit_three_kinds",
+        &sphere_scene(three_lights(), 30.0),
+        203,
+        97,
+        ShadingModel::Phong,
+    );
 }
 
 #[test]
@@ -76,12 +110,24 @@ fn pixel_lit_phong_specular_local_viewer_shininess_below_one() {
     let mut scene = sphere_scene(three_lights(), 0.5);
     scene.options.specular = SpecularModel::Phong;
     scene.options.local_viewer = true;
-    check("pixel_lit_phong_local", &scene, 160, 161, ShadingModel::Phong);
+    check(
+        "pixel_lit_phong_local",
+        &scene,
+        160,
+        161,
+        ShadingModel::Phong,
+    );
 }
 
 #[test]
 fn pixel_lit_shininess_zero_matches_gl() {
-    check("pixel_lit_shininess_zero", &sphere_scene(three_lights(), 0.0), 128, 128, ShadingModel::Phong);
+    check(
+        "pixel_lit_shininess_zero",
+        &sphere_scene(three_lights(), 0.0),
+        128,
+        128,
+        ShadingModel::Phong,
+    );
 }
 
 #[test]
@@ -90,14 +136,26 @@ fn vertex_lit_gouraud_blinn_and_phong_specular() {
     check("gouraud_blinn", &scene, 150, 120, ShadingModel::Gouraud);
     scene.options.specular = SpecularModel::Phong;
     scene.options.local_viewer = true;
-    check("gouraud_phong_local", &scene, 150, 120, ShadingModel::Gouraud);
+    check(
+        "gouraud_phong_local",
+        &scene,
+        150,
+        120,
+        ShadingModel::Gouraud,
+    );
 }
 
 #[test]
 fn face_normal_models_flat_and_interpolation() {
     let scene = sphere_scene(three_lights(), 10.0);
     check("flat", &scene, 131, 127, ShadingModel::Flat);
-    check("interpolation", &scene, 131, 127, ShadingModel::Interpolation);
+    check(
+        "interpolation",
+        &scene,
+        131,
+        127,
+        ShadingModel::Interpolation,
+    );
 }
 
 #[test]
@@ -110,14 +168,35 @@ fn sixteen_lights_of_every_kind() {
             let kind = match i % 3 {
                 0 => LightKind::Directional { direction: place },
                 1 => LightKind::Point { position: place },
-                _ => LightKind::Spot { position: place, direction: -place, cutoff_degrees: 20.0, exponent: 1.0 },
+                _ => LightKind::Spot {
+                    position: place,
+                    direction: -place,
+                    cutoff_degrees: 20.0,
+                    exponent: 1.0,
+                },
             };
-            Light { diffuse: colour, specular: colour, ..Light::white(kind) }
+            Light {
+                diffuse: colour,
+                specular: colour,
+                ..Light::white(kind)
+            }
         })
         .collect();
     let scene = sphere_scene(lights, 15.0);
-    check("sixteen_lights_phong", &scene, 120, 120, ShadingModel::Phong);
-    check("sixteen_lights_gouraud", &scene, 120, 120, ShadingModel::Gouraud);
+    check(
+        "sixteen_lights_phong",
+        &scene,
+        120,
+        120,
+        ShadingModel::Phong,
+    );
+    check(
+        "sixteen_lights_gouraud",
+        &scene,
+        120,
+        120,
+        ShadingModel::Gouraud,
+    );
 }
 
 /// Two planes, one turned away from the camera: its back face must use the
@@ -126,10 +205,13 @@ fn sixteen_lights_of_every_kind() {
 fn two_sided_lighting_uses_the_back_material() {
     let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
     let back = Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0);
-    let light = Light::white(LightKind::Point { position: Vec3::new(0.0, 0.5, 2.0) });
+    let light = Light::white(LightKind::Point {
+        position: Vec3::new(0.0, 0.5, 2.0),
+    });
     let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
     let plane = scene.objects[0].mesh.clone();
-    scene.objects[0].transform = Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects[0].transform =
+        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
     let mut turned = Object::new(plane, front);
     turned.back_material = back;
     turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
@@ -149,10 +231,22 @@ fn two_sided_lighting_uses_the_back_material() {
 fn component_mask_draws_only_the_chosen_terms() {
     let mut scene = sphere_scene(three_lights(), 25.0);
     for components in [
-        Components { ambient: true, ..Components::NONE },
-        Components { diffuse: true, ..Components::NONE },
-        Components { specular: true, ..Components::NONE },
-        Components { emission: true, ..Components::NONE },
+        Components {
+            ambient: true,
+            ..Components::NONE
+        },
+        Components {
+            diffuse: true,
+            ..Components::NONE
+        },
+        Components {
+            specular: true,
+            ..Components::NONE
+        },
+        Components {
+            emission: true,
+            ..Components::NONE
+        },
     ] {
         scene.options.components = components;
         check("component_mask", &scene, 90, 90, ShadingModel::Phong);
@@ -162,13 +256,31 @@ fn component_mask_draws_only_the_chosen_terms() {
 #[test]
 fn transformed_object_and_moved_camera() {
     let mut scene = scene_with(
-        MeshSpec::Torus { major_segments: 32, minor_segments: 16, major_radius: 1.0, minor_radius: 0.35 },
+        MeshSpec::Torus {
+            major_segments: 32,
+            minor_segments: 16,
+            major_radius: 1.0,
+            minor_radius: 0.35,
+        },
         Material::plastic(Vec3::new(0.3, 0.5, 0.8), 40.0),
         three_lights(),
     );
-    scene.objects[0].transform = Mat4::from_rotation_x(0.7) * Mat4::from_scale(Vec3::new(1.0, 0.6, 1.2));
+    scene.objects[0].transform =
+        Mat4::from_rotation_x(0.7) * Mat4::from_scale(Vec3::new(1.0, 0.6, 1.2));
     scene.camera.eye = Vec3::new(1.5, 2.0, 3.0);
     scene.camera.up = Vec3::new(0.1, 1.0, 0.0);
-    check("torus_transformed_phong", &scene, 180, 140, ShadingModel::Phong);
-    check("torus_transformed_gouraud", &scene, 180, 140, ShadingModel::Gouraud);
+    check(
+        "torus_transformed_phong",
+        &scene,
+        180,
+        140,
+        ShadingModel::Phong,
+    );
+    check(
+        "torus_transformed_gouraud",
+        &scene,
+        180,
+        140,
+        ShadingModel::Gouraud,
+    );
 }

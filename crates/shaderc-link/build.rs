@@ -51,7 +51,11 @@ fn library_dir() -> PathBuf {
         return PathBuf::from(dir);
     }
     let arch = env::var("CARGO_CFG_TARGET_ARCH").unwrap_or_else(|_| "x86_64".into());
-    let arch = if arch == "x86" { "i386".to_string() } else { arch };
+    let arch = if arch == "x86" {
+        "i386".to_string()
+    } else {
+        arch
+    };
     let multiarch = PathBuf::from(format!("/usr/lib/{arch}-linux-gnu"));
     if multiarch.is_dir() {
         multiarch

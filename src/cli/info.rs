@@ -16,7 +16,11 @@ pub fn run(args: &DeviceArgs) -> Result<ExitCode> {
     println!("Vulkan instance version {}", report.instance_version);
     println!(
         "validation layer: {}",
-        if report.validation_layer { "installed" } else { "not installed (Debian: vulkan-validationlayers)" }
+        if report.validation_layer {
+            "installed"
+        } else {
+            "not installed (Debian: vulkan-validationlayers)"
+        }
     );
     for d in &report.devices {
         println!();
@@ -31,7 +35,11 @@ pub fn run(args: &DeviceArgs) -> Result<ExitCode> {
         println!("  max uniform buffer range {}", d.max_uniform_buffer_range);
         println!("  timestamp period         {} ns", d.timestamp_period_ns);
         for (i, (size, local)) in d.heaps.iter().enumerate() {
-            println!("  memory heap {i}            {}{}", mib(*size), if *local { ", device-local" } else { "" });
+            println!(
+                "  memory heap {i}            {}{}",
+                mib(*size),
+                if *local { ", device-local" } else { "" }
+            );
         }
         for (i, flags) in d.memory_types.iter().enumerate() {
             println!("  memory type {i}            {flags}");

@@ -53,7 +53,10 @@ struct DeviceArgs {
 
 impl DeviceArgs {
     fn options(&self) -> ContextOptions {
-        ContextOptions { validation: self.validation, device: self.device.clone() }
+        ContextOptions {
+            validation: self.validation,
+            device: self.device.clone(),
+        }
     }
 }
 
@@ -137,11 +140,13 @@ struct RenderArgs {
 }
 
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
-    s.parse().map_err(|e: shadelab::shading::UnknownShadingModel| e.to_string())
+    s.parse()
+        .map_err(|e: shadelab::shading::UnknownShadingModel| e.to_string())
 }
 
 fn parse_mesh(s: &str) -> Result<MeshSpec, String> {
-    s.parse().map_err(|e: shadelab::scene::MeshError| e.to_string())
+    s.parse()
+        .map_err(|e: shadelab::scene::MeshError| e.to_string())
 }
 
 /// Runs the command line and turns errors into a message and exit status 1.

@@ -25,7 +25,9 @@ fn scene_from(args: &RenderArgs) -> Result<(Scene, Duration)> {
     let mut scene = Scene::default_scene();
     let start = Instant::now();
     if let Some(mesh) = &args.mesh {
-        scene.objects[0].mesh = mesh.build().with_context(|| format!("cannot build mesh {mesh}"))?;
+        scene.objects[0].mesh = mesh
+            .build()
+            .with_context(|| format!("cannot build mesh {mesh}"))?;
     }
     let mesh_time = start.elapsed();
     let camera = &mut scene.camera;
@@ -60,16 +62,25 @@ fn scene_from(args: &RenderArgs) -> Result<(Scene, Duration)> {
 
 /// Fails early, before any rendering, when the output cannot be written.
 fn check_output(path: &Path) -> Result<()> {
-    let is_png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if !is_png {
         bail!("output file {} must end in .png", path.display());
     }
     if path.is_dir() {
         bail!("output file {} is a directory", path.display());
     }
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     if !parent.is_dir() {
-        bail!("cannot write {}: folder {} does not exist", path.display(), parent.display());
+        bail!(
+            "cannot write {}: folder {} does not exist",
+            path.display(),
+            parent.display()
+        );
     }
     Ok(())
 }

@@ -7,7 +7,10 @@ use glam::{Vec3, Vec4};
 use shadelab::scene::{Components, Light, LightKind, Material};
 
 fn number(s: &str, what: &str) -> Result<f32, String> {
-    let v: f32 = s.trim().parse().map_err(|_| format!("{what}: '{s}' is not a number"))?;
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{what}: '{s}' is not a number"))?;
     if v.is_finite() {
         Ok(v)
     } else {
@@ -23,7 +26,9 @@ fn numbers(s: &str, what: &str) -> Result<Vec<f32>, String> {
 pub fn vec3(s: &str) -> Result<Vec3, String> {
     match numbers(s, "vector")?[..] {
         [x, y, z] => Ok(Vec3::new(x, y, z)),
-        _ => Err(format!("expected three comma-separated numbers X,Y,Z, got '{s}'")),
+        _ => Err(format!(
+            "expected three comma-separated numbers X,Y,Z, got '{s}'"
+        )),
     }
 }
 
@@ -32,7 +37,11 @@ pub fn colour(s: &str) -> Result<Vec3, String> {
     let c = match numbers(s, "colour")?[..] {
         [v] => Vec3::splat(v),
         [r, g, b] => Vec3::new(r, g, b),
-        _ => return Err(format!("expected a colour R,G,B or one grey level, got '{s}'")),
+        _ => {
+            return Err(format!(
+                "expected a colour R,G,B or one grey level, got '{s}'"
+            ))
+        }
     };
     if c.min_element() < 0.0 {
         return Err(format!("colour components must not be negative, got '{s}'"));
@@ -55,7 +64,11 @@ pub fn size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("expected WIDTHxHEIGHT such as 640x480, got '{s}'"))?;
-    let side = |v: &str| v.trim().parse::<u32>().map_err(|_| format!("'{v}' is not a whole number of pixels (in '{s}')"));
+    let side = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("'{v}' is not a whole number of pixels (in '{s}')"))
+    };
     Ok((side(w)?, side(h)?))
 }
 
@@ -109,7 +122,9 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
     let mut direction = None;
     let mut cutoff = 30.0;
     let mut exponent = 0.0;
-    let mut light = Light::white(LightKind::Point { position: Vec3::ZERO });
+    let mut light = Light::white(LightKind::Point {
+        position: Vec3::ZERO,
+    });
     for (key, value) in fields(rest)? {
         match key.as_str() {
             "pos" | "position" => position = Some(vec3(value)?),
@@ -135,10 +150,12 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
         }
     }
     light.kind = match kind.as_str() {
-        "directional" | "dir" => {
-            LightKind::Directional { direction: direction.ok_or("a directional light needs dir=X,Y,Z (toward the light)")? }
-        }
-        "point" => LightKind::Point { position: position.ok_or("a point light needs pos=X,Y,Z")? },
+        "directional" | "dir" => LightKind::Directional {
+            direction: direction.ok_or("a directional light needs dir=X,Y,Z (toward the light)")?,
+        },
+        "point" => LightKind::Point {
+            position: position.ok_or("a point light needs pos=X,Y,Z")?,
+        },
         "spot" => {
             let position = position.ok_or("a spot light needs pos=X,Y,Z")?;
             LightKind::Spot {
@@ -149,7 +166,11 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
                 exponent,
             }
         }
-        other => return Err(format!("unknown light kind '{other}' (expected directional, point, spot or none)")),
+        other => {
+            return Err(format!(
+                "unknown light kind '{other}' (expected directional, point, spot or none)"
+            ))
+        }
     };
     if let Some(problem) = light.problem() {
         return Err(problem);
@@ -228,7 +249,12 @@ mod tests {
             .unwrap();
         assert_eq!(
             l.kind,
-            LightKind::Spot { position: Vec3::Z * 3.0, direction: -Vec3::Z, cutoff_degrees: 10.0, exponent: 2.0 }
+            LightKind::Spot {
+                position: Vec3::Z * 3.0,
+                direction: -Vec3::Z,
+                cutoff_degrees: 10.0,
+                exponent: 2.0
+            }
         );
         assert_eq!(l.specular, Vec3::new(1.0, 0.5, 0.0));
         assert_eq!(l.ambient, Vec3::splat(0.1));
@@ -238,18 +264,26 @@ mod tests {
     #[test]
     fn bad_lights_say_what_is_wrong() {
         assert!(light("point").unwrap_err().contains("pos="));
-        assert!(light("lamp:pos=1,2,3").unwrap_err().contains("unknown light kind"));
+        assert!(light("lamp:pos=1,2,3")
+            .unwrap_err()
+            .contains("unknown light kind"));
         assert!(light("point:pos=1,2").unwrap_err().contains("three"));
         assert!(light("point:pos=nan,0,0").unwrap_err().contains("finite"));
-        assert!(light("spot:pos=0,0,1:cutoff=120").unwrap_err().contains("cutoff"));
-        assert!(light("point:pos=0,0,1:att=0,0,0").unwrap_err().contains("zero"));
+        assert!(light("spot:pos=0,0,1:cutoff=120")
+            .unwrap_err()
+            .contains("cutoff"));
+        assert!(light("point:pos=0,0,1:att=0,0,0")
+            .unwrap_err()
+            .contains("zero"));
         assert_eq!(light("none").unwrap(), None);
     }
 
     #[test]
     fn material_edits_apply_in_order() {
         let mut m = Material::default();
-        material_edit("colour=0.5:specular=1:shininess=0.5:alpha=0.25").unwrap().apply(&mut m);
+        material_edit("colour=0.5:specular=1:shininess=0.5:alpha=0.25")
+            .unwrap()
+            .apply(&mut m);
         assert_eq!(m.diffuse, Vec3::splat(0.5));
         assert_eq!(m.shininess, 0.5);
         assert_eq!(m.alpha, 0.25);
@@ -262,7 +296,14 @@ mod tests {
         assert_eq!(size("203x97").unwrap(), (203, 97));
         assert!(size("203").is_err());
         assert!(size("-1x5").is_err());
-        assert_eq!(components("ambient,specular").unwrap(), Components { ambient: true, specular: true, ..Components::NONE });
+        assert_eq!(
+            components("ambient,specular").unwrap(),
+            Components {
+                ambient: true,
+                specular: true,
+                ..Components::NONE
+            }
+        );
         assert!(components("shadows").is_err());
     }
 }

@@ -123,25 +123,43 @@ fn load_entry() -> Result<ash::Entry, GpuError> {
 }
 
 fn version_string(v: u32) -> String {
-    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+    format!(
+        "{}.{}.{}",
+        vk::api_version_major(v),
+        vk::api_version_minor(v),
+        vk::api_version_patch(v)
+    )
 }
 
 fn layer_available(entry: &ash::Entry) -> Result<bool, GpuError> {
     // SAFETY: a plain query with no inputs.
-    let layers = unsafe { entry.enumerate_instance_layer_properties() }.call("vkEnumerateInstanceLayerProperties")?;
-    Ok(layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)))
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }
+        .call("vkEnumerateInstanceLayerProperties")?;
+    Ok(layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)))
 }
 
 /// Creates an instance, with the validation layer and a messenger chained
 /// in (so instance creation itself is validated) when `counts` is given.
-fn create_instance(entry: &ash::Entry, counts: Option<&ValidationCounts>) -> Result<ash::Instance, GpuError> {
+fn create_instance(
+    entry: &ash::Entry,
+    counts: Option<&ValidationCounts>,
+) -> Result<ash::Instance, GpuError> {
     let app = vk::ApplicationInfo::default()
         .application_name(c"shadelab")
         .engine_name(c"shadelab")
         .api_version(REQUIRED_API);
-    let layers: Vec<*const c_char> = if counts.is_some() { vec![VALIDATION_LAYER.as_ptr()] } else { vec![] };
-    let extensions: Vec<*const c_char> =
-        if counts.is_some() { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
+    let layers: Vec<*const c_char> = if counts.is_some() {
+        vec![VALIDATION_LAYER.as_ptr()]
+    } else {
+        vec![]
+    };
+    let extensions: Vec<*const c_char> = if counts.is_some() {
+        vec![ash::ext::debug_utils::NAME.as_ptr()]
+    } else {
+        vec![]
+    };
     let mut messenger = counts.map(messenger_info);
     let mut info = vk::InstanceCreateInfo::default()
         .application_info(&app)
@@ -196,7 +214,10 @@ impl fmt::Display for DeviceKind {
 fn graphics_queue_family(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Option<u32> {
     // SAFETY: `physical` was enumerated from `instance`.
     let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
-    families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS)).map(|i| i as u32)
+    families
+        .iter()
+        .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .map(|i| i as u32)
 }
 
 fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice) -> DeviceReport {
@@ -212,33 +233,61 @@ fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice
     let limits = props.limits;
     let counts = limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts;
     let unusable = if props.api_version < REQUIRED_API {
-        Some(format!("supports Vulkan {}, shadelab needs 1.3", version_string(props.api_version)))
+        Some(format!(
+            "supports Vulkan {}, shadelab needs 1.3",
+            version_string(props.api_version)
+        ))
     } else if graphics_queue_family(instance, physical).is_none() {
         Some("has no graphics queue".to_string())
     } else {
         None
     };
-    let c_str = |s: Result<&CStr, _>| s.map(|s: &CStr| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let c_str = |s: Result<&CStr, _>| {
+        s.map(|s: &CStr| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
     DeviceReport {
         index,
         name: c_str(props.device_name_as_c_str()),
         kind: props.device_type.into(),
         api_version: version_string(props.api_version),
-        driver: format!("{} ({})", c_str(driver.driver_name_as_c_str()), c_str(driver.driver_info_as_c_str())),
+        driver: format!(
+            "{} ({})",
+            c_str(driver.driver_name_as_c_str()),
+            c_str(driver.driver_info_as_c_str())
+        ),
         unusable,
         max_image_dimension_2d: limits.max_image_dimension2_d,
-        sample_counts: [1u32, 2, 4, 8, 16, 32, 64].into_iter().filter(|n| counts.as_raw() & n != 0).collect(),
+        sample_counts: [1u32, 2, 4, 8, 16, 32, 64]
+            .into_iter()
+            .filter(|n| counts.as_raw() & n != 0)
+            .collect(),
         max_uniform_buffer_range: limits.max_uniform_buffer_range,
         timestamp_period_ns: limits.timestamp_period,
-        heaps: memory.memory_heaps_as_slice().iter().map(|h| (h.size, h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))).collect(),
-        memory_types: memory.memory_types_as_slice().iter().map(|t| format!("{:?}", t.property_flags)).collect(),
+        heaps: memory
+            .memory_heaps_as_slice()
+            .iter()
+            .map(|h| (h.size, h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL)))
+            .collect(),
+        memory_types: memory
+            .memory_types_as_slice()
+            .iter()
+            .map(|t| format!("{:?}", t.property_flags))
+            .collect(),
     }
 }
 
-fn enumerate(instance: &ash::Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>, GpuError> {
+fn enumerate(
+    instance: &ash::Instance,
+) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>, GpuError> {
     // SAFETY: a query on a live instance.
-    let physicals = unsafe { instance.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
-    Ok(physicals.into_iter().enumerate().map(|(i, p)| (p, describe(instance, i, p))).collect())
+    let physicals =
+        unsafe { instance.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
+    Ok(physicals
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| (p, describe(instance, i, p)))
+        .collect())
 }
 
 /// Lists the instance version and every device, for `shadelab info`.
@@ -254,7 +303,11 @@ pub fn system_report() -> Result<SystemReport, GpuError> {
     // SAFETY: nothing was created from this instance except physical-device
     // handles, which need no destruction.
     unsafe { instance.destroy_instance(None) };
-    Ok(SystemReport { instance_version: version_string(version), validation_layer, devices: devices?.into_iter().map(|(_, d)| d).collect() })
+    Ok(SystemReport {
+        instance_version: version_string(version),
+        validation_layer,
+        devices: devices?.into_iter().map(|(_, d)| d).collect(),
+    })
 }
 
 fn choose(
@@ -272,8 +325,15 @@ fn choose(
         Some(DeviceSelector::Index(i)) => devices.get(*i),
         Some(DeviceSelector::Name(name)) => {
             let wanted = name.to_lowercase();
-            let matching: Vec<_> = devices.iter().filter(|(_, d)| d.name.to_lowercase().contains(&wanted)).collect();
-            matching.iter().find(|(_, d)| d.unusable.is_none()).or(matching.first()).copied()
+            let matching: Vec<_> = devices
+                .iter()
+                .filter(|(_, d)| d.name.to_lowercase().contains(&wanted))
+                .collect();
+            matching
+                .iter()
+                .find(|(_, d)| d.unusable.is_none())
+                .or(matching.first())
+                .copied()
         }
         None => {
             let best = devices
@@ -284,7 +344,10 @@ fn choose(
                 GpuError::NoDevice(if devices.is_empty() {
                     "no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)".into()
                 } else {
-                    format!("none supports Vulkan 1.3 with a graphics queue ({})", listing())
+                    format!(
+                        "none supports Vulkan 1.3 with a graphics queue ({})",
+                        listing()
+                    )
                 })
             });
         }
@@ -296,21 +359,35 @@ fn choose(
         });
     };
     if let Some(why) = &report.unusable {
-        return Err(GpuError::NoDevice(format!("device {} ({}) {why}", report.index, report.name)));
+        return Err(GpuError::NoDevice(format!(
+            "device {} ({}) {why}",
+            report.index, report.name
+        )));
     }
     Ok((*physical, report.clone()))
 }
 
 /// The best depth format the device can attach, D32_SFLOAT first.
-fn pick_depth_format(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Result<vk::Format, GpuError> {
-    [vk::Format::D32_SFLOAT, vk::Format::D32_SFLOAT_S8_UINT, vk::Format::X8_D24_UNORM_PACK32, vk::Format::D24_UNORM_S8_UINT, vk::Format::D16_UNORM]
-        .into_iter()
-        .find(|&f| {
-            // SAFETY: a query on a device of this instance.
-            let props = unsafe { instance.get_physical_device_format_properties(physical, f) };
-            props.optimal_tiling_features.contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
-        })
-        .ok_or_else(|| GpuError::Unsupported("the device offers no depth attachment format".into()))
+fn pick_depth_format(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+) -> Result<vk::Format, GpuError> {
+    [
+        vk::Format::D32_SFLOAT,
+        vk::Format::D32_SFLOAT_S8_UINT,
+        vk::Format::X8_D24_UNORM_PACK32,
+        vk::Format::D24_UNORM_S8_UINT,
+        vk::Format::D16_UNORM,
+    ]
+    .into_iter()
+    .find(|&f| {
+        // SAFETY: a query on a device of this instance.
+        let props = unsafe { instance.get_physical_device_format_properties(physical, f) };
+        props
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
+    })
+    .ok_or_else(|| GpuError::Unsupported("the device offers no depth attachment format".into()))
 }
 
 impl Context {
@@ -326,7 +403,10 @@ impl Context {
         let instance = create_instance(&entry, options.validation.then_some(&*validation))?;
         // From here on, a failure must destroy what exists: the guard below
         // is disarmed once the Context owns everything.
-        let mut partial = Partial { instance: Some(&instance), debug: None };
+        let mut partial = Partial {
+            instance: Some(&instance),
+            debug: None,
+        };
         if options.validation {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
             let info = messenger_info(&validation);
@@ -344,17 +424,27 @@ impl Context {
         let queue_family = graphics_queue_family(&instance, physical)
             .ok_or_else(|| GpuError::NoDevice(format!("{} has no graphics queue", report.name)))?;
         let priorities = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
-        let mut features13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
-        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut features13);
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .push_next(&mut features13);
         // SAFETY: `physical` is a 1.3 device of `instance` (checked by
         // choose); the features enabled are core in 1.3.
-        let device = unsafe { instance.create_device(physical, &info, None) }.call("vkCreateDevice")?;
+        let device =
+            unsafe { instance.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: family and index 0 were requested at device creation.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         // SAFETY: plain queries on the chosen device.
         let (props, memory) = unsafe {
-            (instance.get_physical_device_properties(physical), instance.get_physical_device_memory_properties(physical))
+            (
+                instance.get_physical_device_properties(physical),
+                instance.get_physical_device_memory_properties(physical),
+            )
         };
         let depth_format = match pick_depth_format(&instance, physical) {
             Ok(f) => f,
@@ -406,7 +496,9 @@ struct Partial<'a> {
 
 impl Drop for Partial<'_> {
     fn drop(&mut self) {
-        let Some(instance) = self.instance else { return };
+        let Some(instance) = self.instance else {
+            return;
+        };
         // SAFETY: only reached on an error path of Context::new, where no
         // device exists yet; the messenger and then the instance are
         // destroyed once, children first.

@@ -31,9 +31,14 @@ impl ValidationCounts {
 }
 
 /// The messenger's settings: warnings and errors of every type.
-pub(crate) fn messenger_info(counts: &ValidationCounts) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+pub(crate) fn messenger_info(
+    counts: &ValidationCounts,
+) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
-        .message_severity(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR)
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
         .message_type(
             vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
                 | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
@@ -67,6 +72,9 @@ unsafe extern "system" fn on_message(
             .map(|m| m.to_string_lossy().into_owned())
             .unwrap_or_default()
     };
-    eprintln!("shadelab: validation {}: {message}", if error { "error" } else { "warning" });
+    eprintln!(
+        "shadelab: validation {}: {message}",
+        if error { "error" } else { "warning" }
+    );
     vk::FALSE
 }

@@ -43,12 +43,20 @@ pub(crate) struct Image {
 
 impl<'c> FrameResources<'c> {
     pub fn new(ctx: &'c Context) -> Self {
-        FrameResources { ctx, owned: Vec::new() }
+        FrameResources {
+            ctx,
+            owned: Vec::new(),
+        }
     }
 
     /// The index of a memory type allowed by `type_bits` with all of
     /// `required`, preferring one that also has `preferred`.
-    fn memory_type(&self, type_bits: u32, required: vk::MemoryPropertyFlags, preferred: vk::MemoryPropertyFlags) -> Option<u32> {
+    fn memory_type(
+        &self,
+        type_bits: u32,
+        required: vk::MemoryPropertyFlags,
+        preferred: vk::MemoryPropertyFlags,
+    ) -> Option<u32> {
         let types = self.ctx.memory.memory_types_as_slice();
         let fits = |want: vk::MemoryPropertyFlags| {
             types
@@ -67,18 +75,27 @@ impl<'c> FrameResources<'c> {
         preferred: vk::MemoryPropertyFlags,
         what: &'static str,
     ) -> Result<(vk::DeviceMemory, vk::MemoryPropertyFlags), GpuError> {
-        let index = self.memory_type(requirements.memory_type_bits, required, preferred).ok_or_else(|| {
-            GpuError::Unsupported(format!("no memory type with {required:?} for {what}"))
-        })?;
-        let info = vk::MemoryAllocateInfo::default().allocation_size(requirements.size).memory_type_index(index);
+        let index = self
+            .memory_type(requirements.memory_type_bits, required, preferred)
+            .ok_or_else(|| {
+                GpuError::Unsupported(format!("no memory type with {required:?} for {what}"))
+            })?;
+        let info = vk::MemoryAllocateInfo::default()
+            .allocation_size(requirements.size)
+            .memory_type_index(index);
         // SAFETY: the type index comes from this device's memory properties.
-        let memory = unsafe { self.ctx.device.allocate_memory(&info, None) }.map_err(|result| GpuError::OutOfMemory {
-            what,
-            bytes: requirements.size,
-            result,
+        let memory = unsafe { self.ctx.device.allocate_memory(&info, None) }.map_err(|result| {
+            GpuError::OutOfMemory {
+                what,
+                bytes: requirements.size,
+                result,
+            }
         })?;
         self.owned.push(Owned::Memory(memory));
-        Ok((memory, self.ctx.memory.memory_types[index as usize].property_flags))
+        Ok((
+            memory,
+            self.ctx.memory.memory_types[index as usize].property_flags,
+        ))
     }
 
     /// A buffer of `size` bytes in memory with `required` (and if possible
@@ -91,16 +108,26 @@ impl<'c> FrameResources<'c> {
         preferred: vk::MemoryPropertyFlags,
         what: &'static str,
     ) -> Result<Buffer, GpuError> {
-        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let info = vk::BufferCreateInfo::default()
+            .size(size.max(4))
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: a valid create-info; the buffer is recorded for destruction.
-        let buffer = unsafe { self.ctx.device.create_buffer(&info, None) }.call("vkCreateBuffer")?;
+        let buffer =
+            unsafe { self.ctx.device.create_buffer(&info, None) }.call("vkCreateBuffer")?;
         self.owned.push(Owned::Buffer(buffer));
         // SAFETY: `buffer` was just created on this device.
         let requirements = unsafe { self.ctx.device.get_buffer_memory_requirements(buffer) };
         let (memory, flags) = self.allocate(requirements, required, preferred, what)?;
         // SAFETY: fresh memory of a type the buffer allows, bound once at offset 0.
-        unsafe { self.ctx.device.bind_buffer_memory(buffer, memory, 0) }.call("vkBindBufferMemory")?;
-        Ok(Buffer { buffer, memory, size, coherent: flags.contains(vk::MemoryPropertyFlags::HOST_COHERENT) })
+        unsafe { self.ctx.device.bind_buffer_memory(buffer, memory, 0) }
+            .call("vkBindBufferMemory")?;
+        Ok(Buffer {
+            buffer,
+            memory,
+            size,
+            coherent: flags.contains(vk::MemoryPropertyFlags::HOST_COHERENT),
+        })
     }
 
     /// Copies `bytes` into a host-visible, coherent buffer at `offset`.
@@ -111,7 +138,16 @@ impl<'c> FrameResources<'c> {
         // the callers, which size buffers from the data they write); coherent
         // memory needs no flush.
         unsafe {
-            let ptr = self.ctx.device.map_memory(buffer.memory, offset, bytes.len().max(1) as u64, vk::MemoryMapFlags::empty()).call("vkMapMemory")?;
+            let ptr = self
+                .ctx
+                .device
+                .map_memory(
+                    buffer.memory,
+                    offset,
+                    bytes.len().max(1) as u64,
+                    vk::MemoryMapFlags::empty(),
+                )
+                .call("vkMapMemory")?;
             std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
             self.ctx.device.unmap_memory(buffer.memory);
         }
@@ -126,12 +162,27 @@ impl<'c> FrameResources<'c> {
         // caller waited on its fence); the mapping covers `len` bytes and is
         // released before returning.
         unsafe {
-            let ptr = self.ctx.device.map_memory(buffer.memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()).call("vkMapMemory")?;
+            let ptr = self
+                .ctx
+                .device
+                .map_memory(
+                    buffer.memory,
+                    0,
+                    vk::WHOLE_SIZE,
+                    vk::MemoryMapFlags::empty(),
+                )
+                .call("vkMapMemory")?;
             if !buffer.coherent {
-                let range = vk::MappedMemoryRange::default().memory(buffer.memory).offset(0).size(vk::WHOLE_SIZE);
+                let range = vk::MappedMemoryRange::default()
+                    .memory(buffer.memory)
+                    .offset(0)
+                    .size(vk::WHOLE_SIZE);
                 if let Err(result) = self.ctx.device.invalidate_mapped_memory_ranges(&[range]) {
                     self.ctx.device.unmap_memory(buffer.memory);
-                    return Err(GpuError::Vulkan { call: "vkInvalidateMappedMemoryRanges", result });
+                    return Err(GpuError::Vulkan {
+                        call: "vkInvalidateMappedMemoryRanges",
+                        result,
+                    });
                 }
             }
             let bytes = std::slice::from_raw_parts(ptr.cast::<u8>(), len).to_vec();
@@ -153,7 +204,11 @@ impl<'c> FrameResources<'c> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
-            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+            .extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })
             .mip_levels(1)
             .array_layers(1)
             .samples(samples)
@@ -167,7 +222,12 @@ impl<'c> FrameResources<'c> {
         self.owned.push(Owned::Image(image));
         // SAFETY: `image` was just created on this device.
         let requirements = unsafe { self.ctx.device.get_image_memory_requirements(image) };
-        let (memory, _) = self.allocate(requirements, vk::MemoryPropertyFlags::DEVICE_LOCAL, vk::MemoryPropertyFlags::empty(), what)?;
+        let (memory, _) = self.allocate(
+            requirements,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            vk::MemoryPropertyFlags::empty(),
+            what,
+        )?;
         // SAFETY: fresh memory of an allowed type, bound once at offset 0.
         unsafe { self.ctx.device.bind_image_memory(image, memory, 0) }.call("vkBindImageMemory")?;
         let view_info = vk::ImageViewCreateInfo::default()
@@ -176,15 +236,20 @@ impl<'c> FrameResources<'c> {
             .format(format)
             .subresource_range(subresource_range(aspect));
         // SAFETY: a view of the whole image just created.
-        let view = unsafe { self.ctx.device.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        let view = unsafe { self.ctx.device.create_image_view(&view_info, None) }
+            .call("vkCreateImageView")?;
         self.owned.push(Owned::View(view));
         Ok(Image { image, view })
     }
 
     /// A descriptor pool, destroyed (with its sets) with the frame.
-    pub fn descriptor_pool(&mut self, info: &vk::DescriptorPoolCreateInfo) -> Result<vk::DescriptorPool, GpuError> {
+    pub fn descriptor_pool(
+        &mut self,
+        info: &vk::DescriptorPoolCreateInfo,
+    ) -> Result<vk::DescriptorPool, GpuError> {
         // SAFETY: a valid create-info; recorded for destruction.
-        let pool = unsafe { self.ctx.device.create_descriptor_pool(info, None) }.call("vkCreateDescriptorPool")?;
+        let pool = unsafe { self.ctx.device.create_descriptor_pool(info, None) }
+            .call("vkCreateDescriptorPool")?;
         self.owned.push(Owned::DescriptorPool(pool));
         Ok(pool)
     }
@@ -192,7 +257,13 @@ impl<'c> FrameResources<'c> {
 
 /// The whole of a one-level, one-layer image.
 pub(crate) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange { aspect_mask: aspect, base_mip_level: 0, level_count: 1, base_array_layer: 0, layer_count: 1 }
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
 }
 
 impl Drop for FrameResources<'_> {

@@ -17,7 +17,9 @@ pub mod shaders;
 mod target;
 pub mod uniforms;
 
-pub use context::{system_report, Context, ContextOptions, DeviceKind, DeviceReport, DeviceSelector, SystemReport};
+pub use context::{
+    system_report, Context, ContextOptions, DeviceKind, DeviceReport, DeviceSelector, SystemReport,
+};
 pub use debug::ValidationCounts;
 pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings};
 

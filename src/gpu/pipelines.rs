@@ -74,7 +74,8 @@ impl Pipelines {
         ];
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         // SAFETY: a valid create-info; destroyed in Pipelines::destroy.
-        let set_layout = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }.call("vkCreateDescriptorSetLayout")?;
+        let set_layout = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }
+            .call("vkCreateDescriptorSetLayout")?;
         let set_layouts = [set_layout];
         let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
         // SAFETY: as above; on failure the set layout is destroyed here.
@@ -82,10 +83,17 @@ impl Pipelines {
             Ok(layout) => layout,
             Err(result) => {
                 unsafe { ctx.device.destroy_descriptor_set_layout(set_layout, None) };
-                return Err(GpuError::Vulkan { call: "vkCreatePipelineLayout", result });
+                return Err(GpuError::Vulkan {
+                    call: "vkCreatePipelineLayout",
+                    result,
+                });
             }
         };
-        Ok(Pipelines { set_layout, layout, built: HashMap::new() })
+        Ok(Pipelines {
+            set_layout,
+            layout,
+            built: HashMap::new(),
+        })
     }
 
     /// The pipeline for `kind`, building it on first request.
@@ -96,7 +104,11 @@ impl Pipelines {
         colour_format: vk::Format,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, GpuError> {
-        let key = PipelineKey { kind, colour_format, samples };
+        let key = PipelineKey {
+            kind,
+            colour_format,
+            samples,
+        };
         if let Some(&pipeline) = self.built.get(&key) {
             return Ok(pipeline);
         }
@@ -108,7 +120,9 @@ impl Pipelines {
     fn build(&self, ctx: &Context, key: PipelineKey) -> Result<vk::Pipeline, GpuError> {
         let device = &ctx.device;
         let (vertex_spirv, fragment_spirv) = match key.kind {
-            PipelineKind::VertexLit | PipelineKind::VertexLitFlat => (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG),
+            PipelineKind::VertexLit | PipelineKind::VertexLitFlat => {
+                (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG)
+            }
             PipelineKind::PixelLit => (shaders::PIXEL_LIT_VERT, shaders::PIXEL_LIT_FRAG),
         };
         let vertex = shader_module(device, vertex_spirv)?;
@@ -122,9 +136,15 @@ impl Pipelines {
         };
 
         let flat_colour: vk::Bool32 = (key.kind == PipelineKind::VertexLitFlat).into();
-        let spec_entries = [vk::SpecializationMapEntry { constant_id: 0, offset: 0, size: 4 }];
+        let spec_entries = [vk::SpecializationMapEntry {
+            constant_id: 0,
+            offset: 0,
+            size: 4,
+        }];
         let spec_data = flat_colour.to_ne_bytes();
-        let spec = vk::SpecializationInfo::default().map_entries(&spec_entries).data(&spec_data);
+        let spec = vk::SpecializationInfo::default()
+            .map_entries(&spec_entries)
+            .data(&spec_data);
         let mut fragment_stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::FRAGMENT)
             .module(fragment)
@@ -133,7 +153,10 @@ impl Pipelines {
             fragment_stage = fragment_stage.specialization_info(&spec);
         }
         let stages = [
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vertex).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vertex)
+                .name(c"main"),
             fragment_stage,
         ];
 
@@ -155,13 +178,19 @@ impl Pipelines {
         ];
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
-        let attributes = if key.kind == PipelineKind::PixelLit { &all_attributes[..2] } else { &all_attributes[..] };
+        let attributes = if key.kind == PipelineKind::PixelLit {
+            &all_attributes[..2]
+        } else {
+            &all_attributes[..]
+        };
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&vertex_bindings)
             .vertex_attribute_descriptions(attributes);
-        let input_assembly =
-            vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
         // No culling, as GL's default; counter-clockwise is front because the
         // projection's Y flip keeps GL's winding (see Camera::projection).
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
@@ -169,13 +198,16 @@ impl Pipelines {
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(key.samples);
+        let multisample =
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(key.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(true)
             .depth_compare_op(vk::CompareOp::LESS);
-        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let colour_formats = [key.colour_format];
@@ -196,7 +228,8 @@ impl Pipelines {
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` refers to locals alive across the
         // call; the modules may be destroyed once the pipeline exists.
-        let result = unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+        let result =
+            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
         // SAFETY: pipeline creation has returned; the modules are no longer needed.
         unsafe {
             device.destroy_shader_module(vertex, None);
@@ -204,7 +237,10 @@ impl Pipelines {
         }
         match result {
             Ok(pipelines) => Ok(pipelines[0]),
-            Err((_, result)) => Err(GpuError::Vulkan { call: "vkCreateGraphicsPipelines", result }),
+            Err((_, result)) => Err(GpuError::Vulkan {
+                call: "vkCreateGraphicsPipelines",
+                result,
+            }),
         }
     }
 

@@ -5,7 +5,6 @@ use std::time::{Duration, Instant};
 
 use ash::vk;
 
-
 use super::memory::{subresource_range, Buffer, FrameResources};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
@@ -36,7 +35,13 @@ pub struct RenderSettings {
 
 impl Default for RenderSettings {
     fn default() -> Self {
-        RenderSettings { width: 512, height: 512, samples: 1, srgb: false, shading: ShadingModel::Phong }
+        RenderSettings {
+            width: 512,
+            height: 512,
+            samples: 1,
+            srgb: false,
+            shading: ShadingModel::Phong,
+        }
     }
 }
 
@@ -55,7 +60,12 @@ impl RenderedImage {
     /// The RGBA value at column `x`, row `y` (row 0 is the top).
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = (y as usize * self.width as usize + x as usize) * 4;
-        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2], self.pixels[i + 3]]
+        [
+            self.pixels[i],
+            self.pixels[i + 1],
+            self.pixels[i + 2],
+            self.pixels[i + 3],
+        ]
     }
 }
 
@@ -94,15 +104,17 @@ impl Renderer {
         let mut pipelines = Pipelines::new(&ctx)?;
         let made = Self::command_objects(&ctx);
         match made {
-            Ok((command_pool, [upload_commands, draw_commands, copy_commands], fence)) => Ok(Renderer {
-                pipelines,
-                command_pool,
-                upload_commands,
-                draw_commands,
-                copy_commands,
-                fence,
-                ctx,
-            }),
+            Ok((command_pool, [upload_commands, draw_commands, copy_commands], fence)) => {
+                Ok(Renderer {
+                    pipelines,
+                    command_pool,
+                    upload_commands,
+                    draw_commands,
+                    copy_commands,
+                    fence,
+                    ctx,
+                })
+            }
             Err(e) => {
                 // SAFETY: nothing has used the layouts yet; destroyed once.
                 unsafe { pipelines.destroy(&ctx.device) };
@@ -111,12 +123,15 @@ impl Renderer {
         }
     }
 
-    fn command_objects(ctx: &Context) -> Result<(vk::CommandPool, [vk::CommandBuffer; 3], vk::Fence), GpuError> {
+    fn command_objects(
+        ctx: &Context,
+    ) -> Result<(vk::CommandPool, [vk::CommandBuffer; 3], vk::Fence), GpuError> {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(ctx.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         // SAFETY: a valid create-info; destroyed in Renderer::drop or below.
-        let pool = unsafe { ctx.device.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
+        let pool =
+            unsafe { ctx.device.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
         let info = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
@@ -124,7 +139,10 @@ impl Renderer {
         // SAFETY: `pool` is live; buffers are freed with the pool.
         let buffers = unsafe { ctx.device.allocate_command_buffers(&info) };
         // SAFETY: a valid create-info.
-        let fence = unsafe { ctx.device.create_fence(&vk::FenceCreateInfo::default(), None) };
+        let fence = unsafe {
+            ctx.device
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        };
         match (buffers, fence) {
             (Ok(b), Ok(f)) => Ok((pool, [b[0], b[1], b[2]], f)),
             (b, f) => {
@@ -136,7 +154,10 @@ impl Renderer {
                     ctx.device.destroy_command_pool(pool, None);
                 }
                 let result = b.err().or(f.err()).unwrap_or(vk::Result::ERROR_UNKNOWN);
-                Err(GpuError::Vulkan { call: "vkAllocateCommandBuffers/vkCreateFence", result })
+                Err(GpuError::Vulkan {
+                    call: "vkAllocateCommandBuffers/vkCreateFence",
+                    result,
+                })
             }
         }
     }
@@ -147,7 +168,10 @@ impl Renderer {
     }
 
     /// Checks the size and sample count against the device's limits.
-    pub fn check_settings(&self, settings: &RenderSettings) -> Result<vk::SampleCountFlags, GpuError> {
+    pub fn check_settings(
+        &self,
+        settings: &RenderSettings,
+    ) -> Result<vk::SampleCountFlags, GpuError> {
         let max = Target::max_side(&self.ctx);
         let (width, height) = (settings.width, settings.height);
         if width == 0 || height == 0 || width > max || height > max {
@@ -155,9 +179,13 @@ impl Renderer {
         }
         let supported = Target::sample_counts(&self.ctx);
         let flag = vk::SampleCountFlags::from_raw(settings.samples);
-        if !settings.samples.is_power_of_two() || settings.samples > 64 || !supported.contains(flag) {
-            let list: Vec<String> =
-                (0..7).map(|b| 1u32 << b).filter(|n| supported.as_raw() & n != 0).map(|n| n.to_string()).collect();
+        if !settings.samples.is_power_of_two() || settings.samples > 64 || !supported.contains(flag)
+        {
+            let list: Vec<String> = (0..7)
+                .map(|b| 1u32 << b)
+                .filter(|n| supported.as_raw() & n != 0)
+                .map(|n| n.to_string())
+                .collect();
             return Err(GpuError::Unsupported(format!(
                 "{} samples per pixel are not supported by {}; it supports {}",
                 settings.samples,
@@ -169,20 +197,36 @@ impl Renderer {
     }
 
     /// Renders `scene` and reads the image back.
-    pub fn render(&mut self, scene: &Scene, settings: &RenderSettings) -> Result<(RenderedImage, Timings), GpuError> {
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+    ) -> Result<(RenderedImage, Timings), GpuError> {
         scene.validate()?;
         let samples = self.check_settings(settings)?;
-        let extent = vk::Extent2D { width: settings.width, height: settings.height };
+        let extent = vk::Extent2D {
+            width: settings.width,
+            height: settings.height,
+        };
         let mut timings = Timings::default();
 
         let start = Instant::now();
         let recipe = settings.shading.recipe();
-        let meshes: Vec<PreparedMesh> = scene.objects.iter().map(|o| prepare(&o.mesh, recipe)).collect();
+        let meshes: Vec<PreparedMesh> = scene
+            .objects
+            .iter()
+            .map(|o| prepare(&o.mesh, recipe))
+            .collect();
         timings.prepare = start.elapsed();
 
         let start = Instant::now();
         let colour_format = Target::colour_format(settings.srgb);
-        let pipeline = self.pipelines.get(&self.ctx, PipelineKind::from(recipe.rate), colour_format, samples)?;
+        let pipeline = self.pipelines.get(
+            &self.ctx,
+            PipelineKind::from(recipe.rate),
+            colour_format,
+            samples,
+        )?;
         timings.pipelines = start.elapsed();
 
         let mut frame = FrameResources::new(&self.ctx);
@@ -202,12 +246,23 @@ impl Renderer {
         self.submit_and_wait(self.copy_commands)?;
         let pixels = frame.read(&target.readback, target.readback.size as usize)?;
         timings.readback = start.elapsed();
-        Ok((RenderedImage { width: settings.width, height: settings.height, pixels }, timings))
+        Ok((
+            RenderedImage {
+                width: settings.width,
+                height: settings.height,
+                pixels,
+            },
+            timings,
+        ))
     }
 
     /// Copies every mesh into one vertex and one index buffer in
     /// device-local memory, through a host-visible staging buffer.
-    fn upload(&self, frame: &mut FrameResources<'_>, meshes: &[PreparedMesh]) -> Result<Geometry, GpuError> {
+    fn upload(
+        &self,
+        frame: &mut FrameResources<'_>,
+        meshes: &[PreparedMesh],
+    ) -> Result<Geometry, GpuError> {
         let mut vertex_bytes = Vec::new();
         let mut index_bytes = Vec::new();
         let mut draws = Vec::with_capacity(meshes.len());
@@ -221,7 +276,11 @@ impl Renderer {
             index_bytes.extend_from_slice(bytemuck::cast_slice(&mesh.indices));
         }
         if index_bytes.is_empty() {
-            return Ok(Geometry { vertices: None, indices: None, draws });
+            return Ok(Geometry {
+                vertices: None,
+                indices: None,
+                draws,
+            });
         }
         let staging_len = (vertex_bytes.len() + index_bytes.len()) as u64;
         let staging = frame.buffer(
@@ -236,10 +295,20 @@ impl Renderer {
         let local = vk::MemoryPropertyFlags::DEVICE_LOCAL;
         let none = vk::MemoryPropertyFlags::empty();
         let dst = vk::BufferUsageFlags::TRANSFER_DST;
-        let vertices =
-            frame.buffer(vertex_bytes.len() as u64, vk::BufferUsageFlags::VERTEX_BUFFER | dst, local, none, "the vertex buffer")?;
-        let indices =
-            frame.buffer(index_bytes.len() as u64, vk::BufferUsageFlags::INDEX_BUFFER | dst, local, none, "the index buffer")?;
+        let vertices = frame.buffer(
+            vertex_bytes.len() as u64,
+            vk::BufferUsageFlags::VERTEX_BUFFER | dst,
+            local,
+            none,
+            "the vertex buffer",
+        )?;
+        let indices = frame.buffer(
+            index_bytes.len() as u64,
+            vk::BufferUsageFlags::INDEX_BUFFER | dst,
+            local,
+            none,
+            "the index buffer",
+        )?;
 
         let device = &self.ctx.device;
         let cb = self.upload_commands;
@@ -249,33 +318,63 @@ impl Renderer {
         // input in later submissions.
         unsafe {
             begin(device, cb)?;
-            device.cmd_copy_buffer(cb, staging.buffer, vertices.buffer, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: vertices.size }]);
+            device.cmd_copy_buffer(
+                cb,
+                staging.buffer,
+                vertices.buffer,
+                &[vk::BufferCopy {
+                    src_offset: 0,
+                    dst_offset: 0,
+                    size: vertices.size,
+                }],
+            );
             device.cmd_copy_buffer(
                 cb,
                 staging.buffer,
                 indices.buffer,
-                &[vk::BufferCopy { src_offset: vertices.size, dst_offset: 0, size: indices.size }],
+                &[vk::BufferCopy {
+                    src_offset: vertices.size,
+                    dst_offset: 0,
+                    size: indices.size,
+                }],
             );
             let barriers = [vertices, indices].map(|b| {
                 vk::BufferMemoryBarrier2::default()
                     .src_stage_mask(vk::PipelineStageFlags2::COPY)
                     .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                    .dst_stage_mask(vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT | vk::PipelineStageFlags2::INDEX_INPUT)
-                    .dst_access_mask(vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ)
+                    .dst_stage_mask(
+                        vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
+                            | vk::PipelineStageFlags2::INDEX_INPUT,
+                    )
+                    .dst_access_mask(
+                        vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ,
+                    )
                     .buffer(b.buffer)
                     .offset(0)
                     .size(vk::WHOLE_SIZE)
             });
-            device.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().buffer_memory_barriers(&barriers));
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().buffer_memory_barriers(&barriers),
+            );
             device.end_command_buffer(cb).call("vkEndCommandBuffer")?;
         }
         self.submit_and_wait(cb)?;
-        Ok(Geometry { vertices: Some(vertices), indices: Some(indices), draws })
+        Ok(Geometry {
+            vertices: Some(vertices),
+            indices: Some(indices),
+            draws,
+        })
     }
 
     /// Writes the scene block and one object block per object into a
     /// host-visible uniform buffer and points a descriptor set at it.
-    fn uniforms(&self, frame: &mut FrameResources<'_>, scene: &Scene, extent: vk::Extent2D) -> Result<Descriptors, GpuError> {
+    fn uniforms(
+        &self,
+        frame: &mut FrameResources<'_>,
+        scene: &Scene,
+        extent: vk::Extent2D,
+    ) -> Result<Descriptors, GpuError> {
         let lighting = EyeLighting::from_scene(scene);
         let aspect = extent.width as f32 / extent.height as f32;
         let scene_block = SceneBlock::new(&lighting, scene.camera.projection(aspect));
@@ -306,22 +405,44 @@ impl Renderer {
                 &EyeMaterial::from(&object.back_material),
             );
             let offset = objects_start + stride * i as u64;
-            bytes[offset as usize..(offset + object_size) as usize].copy_from_slice(bytemuck::bytes_of(&block));
+            bytes[offset as usize..(offset + object_size) as usize]
+                .copy_from_slice(bytemuck::bytes_of(&block));
             offsets.push(offset as u32);
         }
         frame.write(&buffer, 0, &bytes)?;
 
         let sizes = [
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 1 },
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, descriptor_count: 1 },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::UNIFORM_BUFFER,
+                descriptor_count: 1,
+            },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+                descriptor_count: 1,
+            },
         ];
-        let pool = frame.descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes))?;
+        let pool = frame.descriptor_pool(
+            &vk::DescriptorPoolCreateInfo::default()
+                .max_sets(1)
+                .pool_sizes(&sizes),
+        )?;
         let layouts = [self.pipelines.set_layout];
-        let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(pool)
+            .set_layouts(&layouts);
         // SAFETY: the pool has room for exactly this set; freed with the pool.
-        let set = unsafe { self.ctx.device.allocate_descriptor_sets(&info) }.call("vkAllocateDescriptorSets")?[0];
-        let scene_info = [vk::DescriptorBufferInfo { buffer: buffer.buffer, offset: 0, range: scene_size }];
-        let object_info = [vk::DescriptorBufferInfo { buffer: buffer.buffer, offset: 0, range: object_size }];
+        let set = unsafe { self.ctx.device.allocate_descriptor_sets(&info) }
+            .call("vkAllocateDescriptorSets")?[0];
+        let scene_info = [vk::DescriptorBufferInfo {
+            buffer: buffer.buffer,
+            offset: 0,
+            range: scene_size,
+        }];
+        let object_info = [vk::DescriptorBufferInfo {
+            buffer: buffer.buffer,
+            offset: 0,
+            range: object_size,
+        }];
         let writes = [
             vk::WriteDescriptorSet::default()
                 .dst_set(set)
@@ -336,7 +457,10 @@ impl Renderer {
         ];
         // SAFETY: the set and buffer are live and the ranges lie inside the buffer.
         unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
-        Ok(Descriptors { set, object_offsets: offsets })
+        Ok(Descriptors {
+            set,
+            object_offsets: offsets,
+        })
     }
 
     fn record_draw(
@@ -366,9 +490,13 @@ impl Renderer {
             vk::ImageMemoryBarrier2::default()
                 .src_stage_mask(vk::PipelineStageFlags2::NONE)
                 .src_access_mask(vk::AccessFlags2::NONE)
-                .dst_stage_mask(vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS)
+                .dst_stage_mask(
+                    vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                        | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                )
                 .dst_access_mask(
-                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 )
                 .old_layout(vk::ImageLayout::UNDEFINED)
                 .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
@@ -380,7 +508,11 @@ impl Renderer {
         }
 
         let bg = scene.background;
-        let clear = vk::ClearValue { color: vk::ClearColorValue { float32: [bg.x, bg.y, bg.z, bg.w] } };
+        let clear = vk::ClearValue {
+            color: vk::ClearColorValue {
+                float32: [bg.x, bg.y, bg.z, bg.w],
+            },
+        };
         let mut colour_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(target.colour.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
@@ -400,8 +532,16 @@ impl Renderer {
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
-        let area = vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent: target.extent };
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            });
+        let area = vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent: target.extent,
+        };
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
@@ -431,7 +571,10 @@ impl Renderer {
         // transitions before and after the rendering that uses them.
         unsafe {
             begin(device, cb)?;
-            device.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&barriers),
+            );
             device.cmd_begin_rendering(cb, &rendering);
             device.cmd_set_viewport(cb, 0, &[viewport]);
             device.cmd_set_scissor(cb, 0, &[area]);
@@ -449,13 +592,26 @@ impl Renderer {
                         &[descriptors.set],
                         &[offset],
                     );
-                    device.cmd_bind_vertex_buffers(cb, 0, &[vertices.buffer], &[draw.vertex_offset]);
-                    device.cmd_bind_index_buffer(cb, indices.buffer, draw.index_offset, vk::IndexType::UINT32);
+                    device.cmd_bind_vertex_buffers(
+                        cb,
+                        0,
+                        &[vertices.buffer],
+                        &[draw.vertex_offset],
+                    );
+                    device.cmd_bind_index_buffer(
+                        cb,
+                        indices.buffer,
+                        draw.index_offset,
+                        vk::IndexType::UINT32,
+                    );
                     device.cmd_draw_indexed(cb, draw.index_count, 1, 0, 0, 0);
                 }
             }
             device.cmd_end_rendering(cb);
-            device.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&to_transfer));
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_transfer),
+            );
             device.end_command_buffer(cb).call("vkEndCommandBuffer")?;
         }
         Ok(())
@@ -477,7 +633,11 @@ impl Renderer {
                 layer_count: 1,
             },
             image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
-            image_extent: vk::Extent3D { width: target.extent.width, height: target.extent.height, depth: 1 },
+            image_extent: vk::Extent3D {
+                width: target.extent.width,
+                height: target.extent.height,
+                depth: 1,
+            },
         };
         let to_host = [vk::BufferMemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::COPY)
@@ -500,7 +660,10 @@ impl Renderer {
                 target.readback.buffer,
                 &[region],
             );
-            device.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().buffer_memory_barriers(&to_host));
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+            );
             device.end_command_buffer(cb).call("vkEndCommandBuffer")?;
         }
         Ok(())
@@ -515,14 +678,19 @@ impl Renderer {
         // this thread.
         unsafe {
             device.reset_fences(&[self.fence]).call("vkResetFences")?;
-            device.queue_submit2(self.ctx.queue, &submit, self.fence).call("vkQueueSubmit2")?;
+            device
+                .queue_submit2(self.ctx.queue, &submit, self.fence)
+                .call("vkQueueSubmit2")?;
             match device.wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS) {
                 Ok(()) => Ok(()),
                 Err(vk::Result::TIMEOUT) => Err(GpuError::Unsupported(format!(
                     "the device did not finish the work within {} s",
                     FENCE_TIMEOUT_NS / 1_000_000_000
                 ))),
-                Err(result) => Err(GpuError::Vulkan { call: "vkWaitForFences", result }),
+                Err(result) => Err(GpuError::Vulkan {
+                    call: "vkWaitForFences",
+                    result,
+                }),
             }
         }
     }
@@ -533,7 +701,8 @@ impl Renderer {
 /// # Safety
 /// `cb` must not be pending execution.
 unsafe fn begin(device: &ash::Device, cb: vk::CommandBuffer) -> Result<(), GpuError> {
-    let info = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+    let info =
+        vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
     // SAFETY: guaranteed by the caller; the pool allows implicit reset.
     unsafe { device.begin_command_buffer(cb, &info) }.call("vkBeginCommandBuffer")
 }
@@ -564,9 +733,10 @@ impl Drop for Renderer {
         unsafe {
             let _ = self.ctx.device.device_wait_idle();
             self.ctx.device.destroy_fence(self.fence, None);
-            self.ctx.device.destroy_command_pool(self.command_pool, None);
+            self.ctx
+                .device
+                .destroy_command_pool(self.command_pool, None);
             self.pipelines.destroy(&self.ctx.device);
         }
     }
 }
-

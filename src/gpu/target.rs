@@ -32,7 +32,11 @@ impl Target {
     /// The largest side an image may have on this device.
     pub fn max_side(ctx: &Context) -> u32 {
         let l = &ctx.limits;
-        l.max_image_dimension2_d.min(l.max_framebuffer_width).min(l.max_framebuffer_height).min(l.max_viewport_dimensions[0]).min(l.max_viewport_dimensions[1])
+        l.max_image_dimension2_d
+            .min(l.max_framebuffer_width)
+            .min(l.max_framebuffer_height)
+            .min(l.max_viewport_dimensions[0])
+            .min(l.max_viewport_dimensions[1])
     }
 
     /// The sample counts usable for both colour and depth.
@@ -55,7 +59,14 @@ impl Target {
         } else {
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC
         };
-        let colour = frame.image(extent, colour_format, samples, colour_usage, vk::ImageAspectFlags::COLOR, "the colour attachment")?;
+        let colour = frame.image(
+            extent,
+            colour_format,
+            samples,
+            colour_usage,
+            vk::ImageAspectFlags::COLOR,
+            "the colour attachment",
+        )?;
         let resolved = if multisampled {
             Some(frame.image(
                 extent,
@@ -78,7 +89,8 @@ impl Target {
             extent,
             ctx.depth_format,
             samples,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
             "the depth attachment",
         )?;
@@ -90,7 +102,14 @@ impl Target {
             vk::MemoryPropertyFlags::HOST_CACHED,
             "the readback buffer",
         )?;
-        Ok(Target { extent, colour, resolved, depth, depth_aspect, readback })
+        Ok(Target {
+            extent,
+            colour,
+            resolved,
+            depth,
+            depth_aspect,
+            readback,
+        })
     }
 
     /// The single-sampled image holding the final pixels.

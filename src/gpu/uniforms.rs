@@ -109,7 +109,11 @@ fn rgb(v: DVec3) -> [f32; 4] {
 impl From<&EyeLight> for GpuLight {
     fn from(light: &EyeLight) -> Self {
         let (direction, cos_cutoff, exponent) = match light.spot {
-            Some(s) => (s.direction.as_vec3().to_array(), s.cos_cutoff as f32, s.exponent as f32),
+            Some(s) => (
+                s.direction.as_vec3().to_array(),
+                s.cos_cutoff as f32,
+                s.exponent as f32,
+            ),
             None => ([0.0, 0.0, -1.0], NOT_A_SPOT, 0.0),
         };
         GpuLight {
@@ -193,5 +197,10 @@ impl ObjectBlock {
 
 fn mat3_as_mat4(m: DMat3) -> [[f32; 4]; 4] {
     let m = m.as_mat3();
-    [m.x_axis.extend(0.0).to_array(), m.y_axis.extend(0.0).to_array(), m.z_axis.extend(0.0).to_array(), [0.0, 0.0, 0.0, 1.0]]
+    [
+        m.x_axis.extend(0.0).to_array(),
+        m.y_axis.extend(0.0).to_array(),
+        m.z_axis.extend(0.0).to_array(),
+        [0.0, 0.0, 0.0, 1.0],
+    ]
 }

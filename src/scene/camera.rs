@@ -51,7 +51,8 @@ impl Camera {
     /// counter-clockwise front faces into Vulkan's counter-clockwise front
     /// faces in framebuffer coordinates.
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        let mut m = Mat4::perspective_rh(self.fov_y_degrees.to_radians(), aspect, self.near, self.far);
+        let mut m =
+            Mat4::perspective_rh(self.fov_y_degrees.to_radians(), aspect, self.near, self.far);
         m.y_axis.y = -m.y_axis.y;
         m
     }
@@ -71,14 +72,23 @@ impl Camera {
         if forward.length_squared() < 1e-12 {
             return Some("camera eye and target are the same point".into());
         }
-        if self.up.length_squared() < 1e-12 || forward.cross(self.up).length_squared() < 1e-12 * forward.length_squared() * self.up.length_squared() {
+        if self.up.length_squared() < 1e-12
+            || forward.cross(self.up).length_squared()
+                < 1e-12 * forward.length_squared() * self.up.length_squared()
+        {
             return Some("camera up vector is zero or parallel to the view direction".into());
         }
         if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
-            return Some(format!("field of view must be in (0, 180) degrees, got {}", self.fov_y_degrees));
+            return Some(format!(
+                "field of view must be in (0, 180) degrees, got {}",
+                self.fov_y_degrees
+            ));
         }
         if !(self.near > 0.0 && self.far > self.near) {
-            return Some(format!("clip planes need 0 < near < far, got near {} far {}", self.near, self.far));
+            return Some(format!(
+                "clip planes need 0 < near < far, got near {} far {}",
+                self.near, self.far
+            ));
         }
         None
     }

@@ -64,7 +64,10 @@ impl Light {
     /// Why this light is not usable, if it is not.
     pub fn problem(&self) -> Option<String> {
         let colours = [self.ambient, self.diffuse, self.specular];
-        if colours.iter().any(|c| !c.is_finite() || c.min_element() < 0.0) {
+        if colours
+            .iter()
+            .any(|c| !c.is_finite() || c.min_element() < 0.0)
+        {
             return Some("light colours must be finite and non-negative".into());
         }
         let [kc, kl, kq] = self.attenuation;
@@ -82,7 +85,12 @@ impl Light {
                     return Some("light position must be finite".into());
                 }
             }
-            LightKind::Spot { position, direction, cutoff_degrees, exponent } => {
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff_degrees,
+                exponent,
+            } => {
                 if !position.is_finite() {
                     return Some("light position must be finite".into());
                 }
@@ -90,15 +98,26 @@ impl Light {
                     return Some("a spot light needs a finite, non-zero direction".into());
                 }
                 if !(0.0..=90.0).contains(&cutoff_degrees) {
-                    return Some(format!("spot cutoff must be in [0, 90] degrees, got {cutoff_degrees}"));
+                    return Some(format!(
+                        "spot cutoff must be in [0, 90] degrees, got {cutoff_degrees}"
+                    ));
                 }
                 if !(exponent.is_finite() && exponent >= 0.0) {
-                    return Some(format!("spot exponent must be finite and >= 0, got {exponent}"));
+                    return Some(format!(
+                        "spot exponent must be finite and >= 0, got {exponent}"
+                    ));
                 }
             }
         }
-        if !matches!(self.kind, LightKind::Directional { .. }) && kc == 0.0 && kl == 0.0 && kq == 0.0 {
-            return Some("attenuation factors cannot all be zero (the light would be infinitely bright)".into());
+        if !matches!(self.kind, LightKind::Directional { .. })
+            && kc == 0.0
+            && kl == 0.0
+            && kq == 0.0
+        {
+            return Some(
+                "attenuation factors cannot all be zero (the light would be infinitely bright)"
+                    .into(),
+            );
         }
         None
     }

@@ -51,11 +51,17 @@ impl Material {
     /// Why this material is not usable, if it is not.
     pub fn problem(&self) -> Option<String> {
         let colours = [self.ambient, self.diffuse, self.specular, self.emission];
-        if colours.iter().any(|c| !c.is_finite() || c.min_element() < 0.0) {
+        if colours
+            .iter()
+            .any(|c| !c.is_finite() || c.min_element() < 0.0)
+        {
             return Some("material colours must be finite and non-negative".into());
         }
         if !(self.shininess.is_finite() && self.shininess >= 0.0) {
-            return Some(format!("shininess must be finite and >= 0, got {}", self.shininess));
+            return Some(format!(
+                "shininess must be finite and >= 0, got {}",
+                self.shininess
+            ));
         }
         if !(self.alpha.is_finite() && (0.0..=1.0).contains(&self.alpha)) {
             return Some(format!("alpha must be in [0, 1], got {}", self.alpha));

@@ -41,9 +41,19 @@ pub struct Components {
 
 impl Components {
     /// Every term: the full equation.
-    pub const ALL: Components = Components { ambient: true, diffuse: true, specular: true, emission: true };
+    pub const ALL: Components = Components {
+        ambient: true,
+        diffuse: true,
+        specular: true,
+        emission: true,
+    };
     /// No term: a black image (useful only as a starting point).
-    pub const NONE: Components = Components { ambient: false, diffuse: false, specular: false, emission: false };
+    pub const NONE: Components = Components {
+        ambient: false,
+        diffuse: false,
+        specular: false,
+        emission: false,
+    };
 }
 
 impl Default for Components {
@@ -96,7 +106,12 @@ pub struct Object {
 impl Object {
     /// An untransformed object with one material on both sides.
     pub fn new(mesh: Mesh, material: Material) -> Self {
-        Object { mesh, transform: Mat4::IDENTITY, material, back_material: material }
+        Object {
+            mesh,
+            transform: Mat4::IDENTITY,
+            material,
+            back_material: material,
+        }
     }
 }
 
@@ -158,14 +173,22 @@ impl Scene {
     /// The built-in default scene: a smooth red sphere lit by one white
     /// light from the upper left front, with a clear highlight.
     pub fn default_scene() -> Self {
-        let mesh = MeshSpec::UvSphere { slices: 64, stacks: 32 }
-            .build()
-            .expect("the default sphere parameters are valid");
+        let mesh = MeshSpec::UvSphere {
+            slices: 64,
+            stacks: 32,
+        }
+        .build()
+        .expect("the default sphere parameters are valid");
         Scene {
             camera: Camera::default(),
-            lights: vec![Light::white(LightKind::Point { position: Vec3::new(-3.0, 4.0, 5.0) })],
+            lights: vec![Light::white(LightKind::Point {
+                position: Vec3::new(-3.0, 4.0, 5.0),
+            })],
             options: LightingOptions::default(),
-            objects: vec![Object::new(mesh, Material::plastic(Vec3::new(0.8, 0.15, 0.1), 40.0))],
+            objects: vec![Object::new(
+                mesh,
+                Material::plastic(Vec3::new(0.8, 0.15, 0.1), 40.0),
+            )],
             background: Vec4::new(0.1, 0.1, 0.12, 1.0),
         }
     }
@@ -181,7 +204,10 @@ impl Scene {
         }
         for (i, light) in self.lights.iter().enumerate() {
             if let Some(problem) = light.problem() {
-                return Err(SceneError::Light { index: i + 1, problem });
+                return Err(SceneError::Light {
+                    index: i + 1,
+                    problem,
+                });
             }
         }
         let ambient = self.options.global_ambient;
@@ -194,13 +220,19 @@ impl Scene {
         for (i, object) in self.objects.iter().enumerate() {
             for material in [&object.material, &object.back_material] {
                 if let Some(problem) = material.problem() {
-                    return Err(SceneError::Material { index: i + 1, problem });
+                    return Err(SceneError::Material {
+                        index: i + 1,
+                        problem,
+                    });
                 }
             }
             if !object.transform.is_finite() || object.transform.determinant() == 0.0 {
                 return Err(SceneError::NotFinite("object transform (and invertible)"));
             }
-            object.mesh.validate().map_err(|source| SceneError::Mesh { index: i + 1, source })?;
+            object.mesh.validate().map_err(|source| SceneError::Mesh {
+                index: i + 1,
+                source,
+            })?;
         }
         Ok(())
     }

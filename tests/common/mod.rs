@@ -32,8 +32,20 @@ pub fn with_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
 }
 
 /// Renders and unwraps.
-pub fn render(renderer: &mut Renderer, scene: &Scene, width: u32, height: u32, model: ShadingModel) -> RenderedImage {
-    let settings = RenderSettings { width, height, samples: 1, srgb: false, shading: model };
+pub fn render(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    model: ShadingModel,
+) -> RenderedImage {
+    let settings = RenderSettings {
+        width,
+        height,
+        samples: 1,
+        srgb: false,
+        shading: model,
+    };
     renderer.render(scene, &settings).expect("render").0
 }
 
@@ -42,7 +54,10 @@ pub fn scene_with(mesh: MeshSpec, material: Material, lights: Vec<Light>) -> Sce
     Scene {
         camera: Camera::default(),
         lights,
-        options: LightingOptions { global_ambient: Vec3::ZERO, ..Default::default() },
+        options: LightingOptions {
+            global_ambient: Vec3::ZERO,
+            ..Default::default()
+        },
         objects: vec![Object::new(mesh.build().expect("valid mesh"), material)],
         background: Vec4::ZERO,
     }
@@ -50,7 +65,10 @@ pub fn scene_with(mesh: MeshSpec, material: Material, lights: Vec<Light>) -> Sce
 
 /// Where a test leaves images for a person to look at.
 pub fn output_dir(test: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("..").join("test-output").join(test);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("..")
+        .join("test-output")
+        .join(test);
     std::fs::create_dir_all(&dir).expect("target/ is writable");
     dir
 }
@@ -58,7 +76,15 @@ pub fn output_dir(test: &str) -> PathBuf {
 /// Saves RGBA8 pixels as a PNG in the test's output folder.
 pub fn save(test: &str, name: &str, width: u32, height: u32, pixels: &[u8]) -> PathBuf {
     let path = output_dir(test).join(name);
-    write_png(&path, &RenderedImage { width, height, pixels: pixels.to_vec() }).expect("write test image");
+    write_png(
+        &path,
+        &RenderedImage {
+            width,
+            height,
+            pixels: pixels.to_vec(),
+        },
+    )
+    .expect("write test image");
     path
 }
 
@@ -76,7 +102,10 @@ pub fn diff_image(a: &[u8], b: &[u8]) -> Vec<u8> {
 
 /// Per-pixel largest channel difference.
 pub fn max_channel_diff(a: &[u8], b: &[u8], pixel: usize) -> u8 {
-    (0..4).map(|c| a[pixel * 4 + c].abs_diff(b[pixel * 4 + c])).max().unwrap_or(0)
+    (0..4)
+        .map(|c| a[pixel * 4 + c].abs_diff(b[pixel * 4 + c]))
+        .max()
+        .unwrap_or(0)
 }
 
 /// How a GPU image compares with the CPU reference over the pixels the
@@ -109,7 +138,14 @@ pub fn compare_with_reference(
     tolerance: u8,
 ) -> Comparison {
     let expected = reference.to_rgba8();
-    let mut comparison = Comparison { compared: 0, covered: 0, max_diff: 0, max_at: (0, 0), over_one: 0, coverage_mismatches: 0 };
+    let mut comparison = Comparison {
+        compared: 0,
+        covered: 0,
+        max_diff: 0,
+        max_at: (0, 0),
+        over_one: 0,
+        coverage_mismatches: 0,
+    };
     for y in 0..gpu.height {
         for x in 0..gpu.width {
             let i = reference.index(x, y);

@@ -1,0 +1,277 @@
+//! The `shadelab` command as a user runs it: exit codes, messages, files.
+//! Every run has the validation layer on (SHADELAB_VALIDATION=1), which
+//! turns any validation message into exit status 3.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn shadelab(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .current_dir(dir)
+        .env("SHADELAB_VALIDATION", "1")
+        .env_remove("SHADELAB_DEVICE")
+        .output()
+        .expect("the shadelab binary runs")
+}
+
+/// A fresh, empty folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).expect("target/tmp is writable");
+    dir
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The folder holds exactly these file names (nothing half-written).
+fn assert_files(dir: &Path, expected: &[&str]) {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .expect("readable")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, expected, "files in {}", dir.display());
+}
+
+#[test]
+fn render_with_no_arguments_writes_the_default_scene_here() {
+    let dir = scratch("default");
+    let out = shadelab(&dir, &["render"]);
+    assert!(out.status.success(), "stderr: {}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("shadelab.png"), "prints the path: {stdout}");
+    assert_files(&dir, &["shadelab.png"]);
+    let image = image::open(dir.join("shadelab.png"))
+        .expect("a readable PNG")
+        .to_rgba8();
+    assert_eq!(image.dimensions(), (512, 512));
+    // A visible highlight: some pixel is near white.
+    let brightest = image
+        .pixels()
+        .map(|p| p[0] as u32 + p[1] as u32 + p[2] as u32)
+        .max()
+        .unwrap_or(0);
+    assert!(
+        brightest > 700,
+        "a highlight near white, brightest sum {brightest}"
+    );
+}
+
+#[test]
+fn flags_choose_model_mesh_size_lights_material_and_timings() {
+    let dir = scratch("flags");
+    let out = shadelab(
+        &dir,
+        &[
+            "render",
+            "-m",
+            "gouraud",
+            "--mesh",
+            "torus:24x12",
+            "--size",
+            "203x97",
+            "--samples",
+            "4",
+            "--eye",
+            "0,2,3",
+            "--light",
+            "spot:pos=0,0,3:dir=0,0,-1:cutoff=20:exponent=2",
+            "--light",
+            "directional:dir=-1,1,1:colour=0.3",
+            "--material",
+            "colour=0.2,0.5,0.9:shininess=0.5",
+            "--components",
+            "diffuse,specular",
+            "--two-sided",
+            "--local-viewer",
+            "--specular",
+            "phong",
+            "--timings",
+            "-o",
+            "torus.png",
+        ],
+    );
+    assert!(out.status.success(), "stderr: {}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for stage in [
+        "instance",
+        "device",
+        "pipelines",
+        "upload",
+        "draw",
+        "readback",
+        "encode",
+        "total",
+    ] {
+        assert!(stdout.contains(stage), "--timings lists {stage}: {stdout}");
+    }
+    let image = image::open(dir.join("torus.png")).expect("PNG").to_rgba8();
+    assert_eq!(image.dimensions(), (203, 97));
+}
+
+#[test]
+fn help_explains_the_light_syntax() {
+    let out = shadelab(&scratch("help"), &["render", "--help"]);
+    assert!(out.status.success());
+    let help = text(&out.stdout);
+    for needle in [
+        "--light",
+        "spot:pos=",
+        "--mesh",
+        "uv-sphere",
+        "--model",
+        "Examples",
+    ] {
+        assert!(help.contains(needle), "help mentions {needle}");
+    }
+}
+
+/// Runs a failing command and checks status, message and that no file
+/// (final or temporary) was left.
+fn assert_fails(name: &str, args: &[&str], status: i32, needle: &str) {
+    let dir = scratch(name);
+    let out = shadelab(&dir, args);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(status), "{args:?}: stderr {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "{args:?}: expected '{needle}' in: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    assert_files(&dir, &[]);
+}
+
+#[test]
+fn bad_flags_are_usage_errors() {
+    assert_fails(
+        "bad_flag",
+        &["render", "--shininess", "3"],
+        2,
+        "--shininess",
+    );
+    assert_fails(
+        "bad_model",
+        &["render", "-m", "goraud"],
+        2,
+        "unknown shading model 'goraud'",
+    );
+    assert_fails("bad_size", &["render", "--size", "big"], 2, "WIDTHxHEIGHT");
+    assert_fails(
+        "bad_light",
+        &["render", "--light", "point:pos=1,2"],
+        2,
+        "three comma-separated numbers",
+    );
+    assert_fails(
+        "nan_light",
+        &["render", "--light", "point:pos=nan,0,0"],
+        2,
+        "finite",
+    );
+    assert_fails(
+        "bad_material",
+        &["render", "--material", "shininess=-2"],
+        2,
+        "shininess must be >= 0",
+    );
+    assert_fails("no_command", &[], 2, "Usage");
+}
+
+#[test]
+fn unknown_meshes_list_the_known_ones() {
+    assert_fails(
+        "unknown_mesh",
+        &["render", "--mesh", "teapot"],
+        2,
+        "uv-sphere",
+    );
+    assert_fails(
+        "huge_mesh",
+        &["render", "--mesh", "uv-sphere:100000x100000"],
+        2,
+        "triangles",
+    );
+}
+
+#[test]
+fn impossible_sizes_fail_cleanly() {
+    assert_fails(
+        "zero_size",
+        &["render", "--size", "0x64"],
+        1,
+        "image size 0x64 is not possible",
+    );
+    assert_fails(
+        "huge_size",
+        &["render", "--size", "100000x100000"],
+        1,
+        "image size 100000x100000 is not possible",
+    );
+    assert_fails(
+        "samples",
+        &["render", "--samples", "3"],
+        1,
+        "samples per pixel are not supported",
+    );
+}
+
+#[test]
+fn unwritable_outputs_fail_before_rendering() {
+    assert_fails(
+        "missing_dir",
+        &["render", "-o", "no/such/folder/x.png"],
+        1,
+        "does not exist",
+    );
+    assert_fails(
+        "not_png",
+        &["render", "-o", "image.jpg"],
+        1,
+        "must end in .png",
+    );
+    let dir = scratch("is_dir");
+    fs::create_dir(dir.join("taken.png")).expect("mkdir");
+    let out = shadelab(&dir, &["render", "-o", "taken.png"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("is a directory"));
+    assert_files(&dir, &["taken.png"]);
+}
+
+#[test]
+fn unknown_devices_are_named_in_the_error() {
+    assert_fails(
+        "device",
+        &["render", "--device", "no-such-gpu"],
+        1,
+        "no Vulkan device matches 'no-such-gpu'",
+    );
+    assert_fails(
+        "device_index",
+        &["render", "--device", "99"],
+        1,
+        "no Vulkan device matches '99'",
+    );
+}
+
+#[test]
+fn info_lists_devices_and_limits() {
+    let out = shadelab(&scratch("info"), &["info"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for needle in [
+        "Vulkan instance version",
+        "device 0:",
+        "max image side",
+        "sample counts",
+        "shadelab renders on",
+    ] {
+        assert!(stdout.contains(needle), "info shows {needle}: {stdout}");
+    }
+}
