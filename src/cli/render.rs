@@ -4,12 +4,12 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{bail, Result};
 
-use super::{RenderArgs, SpecularArg};
-use shadelab::gpu::{Context, RenderSettings, Renderer};
+use super::RenderArgs;
+use shadelab::gpu::{Context, Renderer};
 use shadelab::output::write_png;
-use shadelab::scene::{Scene, SpecularModel};
+use shadelab::scene::Scene;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -19,46 +19,6 @@ Examples:
   shadelab render --light directional:dir=1,1,1 --light point:pos=-2,0,2:colour=0,0,1
   shadelab render --material colour=0.2,0.4,0.9:shininess=0.5 --components specular
   shadelab render --mesh torus --two-sided --back-material colour=0,1,0 --timings";
-
-/// Builds the scene the flags describe: the default scene, changed.
-fn scene_from(args: &RenderArgs) -> Result<(Scene, Duration)> {
-    let mut scene = Scene::default_scene();
-    let start = Instant::now();
-    if let Some(mesh) = &args.mesh {
-        scene.objects[0].mesh = mesh
-            .build()
-            .with_context(|| format!("cannot build mesh {mesh}"))?;
-    }
-    let mesh_time = start.elapsed();
-    let camera = &mut scene.camera;
-    camera.eye = args.eye.unwrap_or(camera.eye);
-    camera.target = args.target.unwrap_or(camera.target);
-    camera.up = args.up.unwrap_or(camera.up);
-    camera.fov_y_degrees = args.fov.unwrap_or(camera.fov_y_degrees);
-    if !args.light.is_empty() {
-        scene.lights = args.light.iter().flatten().copied().collect();
-    }
-    let object = &mut scene.objects[0];
-    for edit in &args.material {
-        edit.apply(&mut object.material);
-    }
-    object.back_material = object.material;
-    for edit in &args.back_material {
-        edit.apply(&mut object.back_material);
-    }
-    let options = &mut scene.options;
-    options.components = args.components;
-    options.global_ambient = args.global_ambient.unwrap_or(options.global_ambient);
-    options.local_viewer = args.local_viewer;
-    options.two_sided = args.two_sided;
-    options.specular = match args.specular {
-        SpecularArg::Blinn => SpecularModel::Blinn,
-        SpecularArg::Phong => SpecularModel::Phong,
-    };
-    scene.background = args.background.unwrap_or(scene.background);
-    scene.validate()?;
-    Ok((scene, mesh_time))
-}
 
 /// Fails early, before any rendering, when the output cannot be written.
 fn check_output(path: &Path) -> Result<()> {
@@ -88,14 +48,9 @@ fn check_output(path: &Path) -> Result<()> {
 pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let total = Instant::now();
     check_output(&args.output)?;
-    let (scene, mesh_time) = scene_from(&args)?;
-    let settings = RenderSettings {
-        width: args.size.0,
-        height: args.size.1,
-        samples: args.samples,
-        srgb: args.srgb,
-        shading: args.model,
-    };
+    let mut scene = Scene::default_scene();
+    let mesh_time = args.scene.apply(&mut scene)?;
+    let settings = args.image.settings(args.model);
 
     let context = Context::new(&args.device.options())?;
     let (instance_time, device_time) = (context.instance_time, context.device_time);
