@@ -9,7 +9,6 @@ use anyhow::{bail, Result};
 use super::RenderArgs;
 use shadelab::gpu::{Context, Renderer};
 use shadelab::output::write_png;
-use shadelab::scene::Scene;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -48,7 +47,7 @@ fn check_output(path: &Path) -> Result<()> {
 pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let total = Instant::now();
     check_output(&args.output)?;
-    let mut scene = Scene::default_scene();
+    let mut scene = super::scene_args::base_scene(None)?;
     let mesh_time = args.scene.apply(&mut scene)?;
     let settings = args.image.settings(args.model);
 

@@ -155,3 +155,12 @@ impl SceneArgs {
         Ok(mesh_time)
     }
 }
+
+/// The scene a command starts from before its flags apply: the built-in
+/// default scene, or (once scene files exist) the file at `path`.
+pub fn base_scene(path: Option<&std::path::Path>) -> Result<Scene> {
+    match path {
+        None => Ok(Scene::default_scene()),
+        Some(path) => anyhow::bail!("cannot read {}: scene files are not supported yet", path.display()),
+    }
+}
