@@ -479,6 +479,17 @@ impl Context {
         &self.device_name
     }
 
+    /// Size of the largest device-local memory heap, in bytes.
+    pub fn largest_device_local_heap(&self) -> u64 {
+        self.memory
+            .memory_heaps_as_slice()
+            .iter()
+            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0)
+    }
+
     /// The validation message counts (all zero without validation). Keep the
     /// `Arc` past the context's drop to see messages sent at destruction,
     /// such as leak reports.

@@ -193,6 +193,19 @@ impl Renderer {
                 list.join(", ")
             )));
         }
+        // Refuse up front what cannot fit, rather than failing (or, on a CPU
+        // device, swapping) halfway through allocation.
+        let needed = Target::bytes_needed(&self.ctx, width, height, settings.samples);
+        let heap = self.ctx.largest_device_local_heap();
+        if needed > heap {
+            return Err(GpuError::Unsupported(format!(
+                "a {width}x{height} image with {} sample(s) needs {} MiB of device memory; {} has {} MiB",
+                settings.samples,
+                needed >> 20,
+                self.ctx.device_name(),
+                heap >> 20
+            )));
+        }
         Ok(flag)
     }
 

@@ -44,6 +44,21 @@ impl Target {
         ctx.limits.framebuffer_color_sample_counts & ctx.limits.framebuffer_depth_sample_counts
     }
 
+    /// Device memory the attachments and readback buffer of a render take,
+    /// before alignment: colour and depth per sample, the resolve image
+    /// when multisampled, and the readback buffer.
+    pub fn bytes_needed(ctx: &Context, width: u32, height: u32, samples: u32) -> u64 {
+        let depth_bytes: u64 = match ctx.depth_format {
+            vk::Format::D16_UNORM => 2,
+            vk::Format::D32_SFLOAT_S8_UINT => 8,
+            _ => 4,
+        };
+        let resolve = if samples > 1 { 4 } else { 0 };
+        u64::from(width)
+            * u64::from(height)
+            * ((4 + depth_bytes) * u64::from(samples) + resolve + 4)
+    }
+
     /// Creates the attachments (sizes and samples already checked).
     pub fn new(
         frame: &mut FrameResources<'_>,
