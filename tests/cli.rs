@@ -275,3 +275,23 @@ fn info_lists_devices_and_limits() {
         assert!(stdout.contains(needle), "info shows {needle}: {stdout}");
     }
 }
+
+#[test]
+fn the_device_can_be_chosen_by_environment_variable() {
+    let dir = scratch("device_env");
+    let run = |value: &str| {
+        Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .args(["render", "--size", "16x16"])
+            .current_dir(&dir)
+            .env("SHADELAB_VALIDATION", "1")
+            .env("SHADELAB_DEVICE", value)
+            .output()
+            .expect("runs")
+    };
+    let out = run("no-such-gpu");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("no Vulkan device matches 'no-such-gpu'"));
+    // Device 0 always exists on a machine that runs these tests.
+    let out = run("0");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
