@@ -30,21 +30,13 @@ pub enum OutputError {
     },
 }
 
-/// Encodes `image` as an RGBA8 PNG and writes it to `path` atomically: the
-/// bytes go to a temporary file in the same folder, which is renamed over
-/// `path` only once it is complete, and removed on any failure.
+/// Encodes `image` as an RGBA8 PNG and writes it to `path` atomically (see
+/// [`write_atomically`]).
 pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> {
-    let io_error = |source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let temporary = temporary_path(path);
-    let result = (|| {
-        let file = fs::File::create(&temporary).map_err(io_error)?;
-        let mut writer = BufWriter::new(file);
+    write_atomically(path, |writer| {
         // Fast compression with adaptive filtering: a few times faster than
         // the default level for a few percent larger files.
-        PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Adaptive)
+        PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Adaptive)
             .write_image(
                 &image.pixels,
                 image.width,
@@ -54,7 +46,38 @@ pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> 
             .map_err(|source| OutputError::Encode {
                 path: path.to_path_buf(),
                 source,
-            })?;
+            })
+    })
+}
+
+/// Writes `bytes` (an HTML page, a CSV table, an SVG plot) to `path`
+/// atomically (see [`write_atomically`]).
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomically(path, |writer| {
+        writer.write_all(bytes).map_err(|source| OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+/// Runs `write` on a temporary file in the same folder as `path` and renames
+/// it over `path` only once it is complete and synced; on any failure the
+/// temporary file is removed, so `path` is either the old file or the
+/// complete new one.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> Result<(), OutputError>,
+) -> Result<(), OutputError> {
+    let io_error = |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let temporary = temporary_path(path);
+    let result = (|| {
+        let file = fs::File::create(&temporary).map_err(io_error)?;
+        let mut writer = BufWriter::new(file);
+        write(&mut writer)?;
         let file = writer.into_inner().map_err(|e| io_error(e.into_error()))?;
         file.sync_all().map_err(io_error)?;
         fs::rename(&temporary, path).map_err(io_error)

@@ -1,9 +1,17 @@
-//! Command-line interface: `shadelab render` and `shadelab info`.
+//! Command-line interface: `shadelab render`, `compare`, `diff`, `sweep`,
+//! `figures` and `info`. Parsing and reporting only; the work is in the
+//! library.
 
+mod compare;
+mod diff;
+mod figures;
 mod info;
+mod out_dir;
+mod progress;
 mod render;
 mod scene_args;
 mod spec;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,6 +19,9 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use scene_args::{ImageArgs, SceneArgs};
+use shadelab::compare::crop::{Rect, MAX_ZOOM};
+use shadelab::compare::difference::DiffScale;
+use shadelab::compare::verdict::Thresholds;
 use shadelab::gpu::{self, ContextOptions, DeviceSelector};
 use shadelab::shading::ShadingModel;
 
@@ -36,6 +47,14 @@ struct Cli {
 enum Command {
     /// Render a scene to a PNG (the built-in default scene without options).
     Render(Box<RenderArgs>),
+    /// Render one scene under several shading models and measure the differences.
+    Compare(Box<CompareArgs>),
+    /// Measure two images against each other, with pass/warn/fail thresholds for CI.
+    Diff(Box<DiffArgs>),
+    /// Gouraud and Phong error against the analytic sphere as the mesh gets finer.
+    Sweep(Box<SweepArgs>),
+    /// Regenerate the figures of the OpenGL lighting course notes, with a gallery page.
+    Figures(Box<FiguresArgs>),
     /// Print the Vulkan instance version and every device with its limits.
     Info(DeviceArgs),
 }
@@ -81,6 +100,226 @@ struct RenderArgs {
     device: DeviceArgs,
 }
 
+/// A list of shading models: `gouraud,phong` or `all`.
+#[derive(Clone, Debug)]
+struct Models(Vec<ShadingModel>);
+
+fn parse_models(s: &str) -> Result<Models, String> {
+    if s.trim().eq_ignore_ascii_case("all") {
+        return Ok(Models(ShadingModel::ALL.to_vec()));
+    }
+    s.split(',')
+        .map(|m| parse_model(m.trim()))
+        .collect::<Result<Vec<_>, _>>()
+        .map(Models)
+}
+
+fn parse_compared_models(s: &str) -> Result<Models, String> {
+    let models = parse_models(s)?;
+    if models.0.len() < 2 {
+        return Err(format!(
+            "give at least two models to compare (e.g. gouraud,phong or all), got '{s}'"
+        ));
+    }
+    Ok(models)
+}
+
+#[derive(Args, Debug)]
+#[command(after_long_help = compare::EXAMPLES)]
+struct CompareArgs {
+    /// Scene file to start from (default: the built-in scene); the flags below change it.
+    #[arg(value_name = "SCENE")]
+    scene_file: Option<PathBuf>,
+    /// Shading models to render, comma-separated, or `all` (flat, interpolation, gouraud, phong).
+    #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_compared_models)]
+    models: Models,
+    /// The model every other is measured against [default: the last of --models].
+    #[arg(long, value_name = "MODEL", value_parser = parse_model)]
+    reference: Option<ShadingModel>,
+    /// Folder for the images (and report.html); created if missing.
+    #[arg(long, value_name = "DIR", default_value = "compare")]
+    out_dir: PathBuf,
+    /// Also write the metrics as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// Also write report.html: renders, composite, maps and metrics on one self-contained page.
+    #[arg(long)]
+    html: bool,
+    /// Close-ups of this rectangle of every image (X,Y,W,H in pixels).
+    #[arg(long, value_name = "X,Y,W,H", conflicts_with = "highlight")]
+    crop: Option<Rect>,
+    /// Close-ups of the region where the first pair differs most, found automatically.
+    #[arg(long)]
+    highlight: bool,
+    /// Enlargement of the close-ups (nearest neighbour).
+    #[arg(long, value_name = "K", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=MAX_ZOOM as i64))]
+    zoom: u32,
+    /// Leave pixels that are the background colour in both images out of every average
+    /// and percentage (the default).
+    #[arg(long, overrides_with = "no_mask_background")]
+    mask_background: bool,
+    /// Count every pixel, background included.
+    #[arg(long, overrides_with = "mask_background")]
+    no_mask_background: bool,
+    /// Scale of the difference maps: `log` (1 level visible, nothing saturates) or N
+    /// (linear, saturating at N levels).
+    #[arg(long, value_name = "log|N", default_value = "log")]
+    diff_scale: DiffScale,
+    #[command(flatten)]
+    image: ImageArgs,
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+impl CompareArgs {
+    fn mask_background(&self) -> bool {
+        !self.no_mask_background
+    }
+}
+
+/// Which pixels `diff --mask-background` leaves out.
+#[derive(Clone, Copy, Debug)]
+enum BackgroundArg {
+    /// The top-left pixel's colour, when both images share it.
+    Auto,
+    /// This RGBA8 colour.
+    Colour([u8; 4]),
+}
+
+fn parse_background(s: &str) -> Result<BackgroundArg, String> {
+    if s.trim().eq_ignore_ascii_case("auto") {
+        return Ok(BackgroundArg::Auto);
+    }
+    let parts: Result<Vec<u8>, _> = s.split(',').map(|p| p.trim().parse::<u8>()).collect();
+    match parts.as_deref() {
+        Ok(&[r, g, b]) => Ok(BackgroundArg::Colour([r, g, b, 255])),
+        Ok(&[r, g, b, a]) => Ok(BackgroundArg::Colour([r, g, b, a])),
+        _ => Err(format!(
+            "expected 'auto' or R,G,B[,A] in 8-bit levels (0 to 255), got '{s}'"
+        )),
+    }
+}
+
+fn parse_levels(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("expected a number of levels >= 0, got '{s}'")),
+    }
+}
+
+fn parse_percent(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("expected a percentage from 0 to 100, got '{s}'")),
+    }
+}
+
+#[derive(Args, Debug)]
+#[command(after_long_help = diff::EXAMPLES)]
+struct DiffArgs {
+    /// The first (reference) image.
+    #[arg(value_name = "A.png")]
+    a: PathBuf,
+    /// The second (test) image.
+    #[arg(value_name = "B.png")]
+    b: PathBuf,
+    /// A pixel differing by more than T levels counts toward failure.
+    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels)]
+    fail: f64,
+    /// Fail only when more than P percent of the pixels exceed --fail.
+    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent)]
+    failpercent: f64,
+    /// Fail when any pixel differs by more than H levels, whatever --failpercent allows.
+    #[arg(long, value_name = "H", value_parser = parse_levels)]
+    hardfail: Option<f64>,
+    /// A pixel differing by more than T levels counts toward a warning.
+    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels)]
+    warn: f64,
+    /// Warn only when more than P percent of the pixels exceed --warn.
+    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent)]
+    warnpercent: f64,
+    /// Leave out pixels of this colour in both images: `auto` (the top-left pixel's) or
+    /// R,G,B[,A] (default: count every pixel, as idiff does).
+    #[arg(long, value_name = "auto|R,G,B[,A]", value_parser = parse_background)]
+    mask_background: Option<BackgroundArg>,
+    /// Write diff.png and flip.png into DIR (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    /// Also write the metrics and verdict as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// Scale of the difference map: `log` or N (linear, saturating at N levels).
+    #[arg(long, value_name = "log|N", default_value = "log")]
+    diff_scale: DiffScale,
+}
+
+impl DiffArgs {
+    fn thresholds(&self) -> Thresholds {
+        Thresholds {
+            fail: self.fail,
+            fail_percent: self.failpercent,
+            hard_fail: self.hardfail,
+            warn: self.warn,
+            warn_percent: self.warnpercent,
+        }
+    }
+}
+
+/// A list of UV-sphere slice counts.
+#[derive(Clone, Debug)]
+struct Slices(Vec<u32>);
+
+fn parse_slices(s: &str) -> Result<Slices, String> {
+    let slices = s
+        .split(',')
+        .map(|v| match v.trim().parse::<u32>() {
+            Ok(n) if (4..=4096).contains(&n) => Ok(n),
+            _ => Err(format!(
+                "slice counts must be whole numbers from 4 to 4096, got '{v}' in '{s}'"
+            )),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Slices(slices))
+}
+
+#[derive(Args, Debug)]
+#[command(after_long_help = sweep::EXAMPLES)]
+struct SweepArgs {
+    /// Folder for sweep.csv, sweep.png and sweep.svg; created if missing.
+    #[arg(long, value_name = "DIR", default_value = "sweep")]
+    out_dir: PathBuf,
+    /// Slice counts of the UV spheres (stacks are half of each).
+    #[arg(long, value_name = "LIST", default_value = "6,8,12,16,24,32,48,64,128,192,256,512", value_parser = parse_slices)]
+    slices: Slices,
+    /// Shading models to measure, comma-separated, or `all`.
+    #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_models)]
+    models: Models,
+    #[command(flatten)]
+    image: ImageArgs,
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+#[derive(Args, Debug)]
+#[command(after_long_help = figures::EXAMPLES)]
+struct FiguresArgs {
+    /// Folder for the figures and index.html; created if missing.
+    #[arg(long, value_name = "DIR", default_value = "figures")]
+    out_dir: PathBuf,
+    /// Size of each rendered panel.
+    #[arg(short, long, value_name = "WxH", default_value = "320x320", value_parser = spec::size)]
+    size: (u32, u32),
+    /// Samples per pixel (multisampling smooths the silhouettes; 1 or 4 on lavapipe).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    samples: u32,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
     s.parse()
         .map_err(|e: shadelab::shading::UnknownShadingModel| e.to_string())
@@ -91,6 +330,10 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render::run(*args),
+        Command::Compare(args) => compare::run(*args),
+        Command::Diff(args) => diff::run(*args),
+        Command::Sweep(args) => sweep::run(*args),
+        Command::Figures(args) => figures::run(*args),
         Command::Info(args) => info::run(&args),
     };
     shadelab::output::flush_stdout();

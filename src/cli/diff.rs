@@ -1,0 +1,149 @@
+//! `shadelab diff A.png B.png`: the metrics and maps of `compare` for any
+//! two images, with pass/warn/fail thresholds for CI.
+
+use std::process::ExitCode;
+
+use anyhow::{Context as _, Result};
+use serde::Serialize;
+
+use super::DiffArgs;
+use shadelab::compare::composite::with_colour_bar;
+use shadelab::compare::difference::difference_map;
+use shadelab::compare::flip::{flip, FlipMap, FlipStats};
+use shadelab::compare::metrics::{measure, Mask, Metrics};
+use shadelab::compare::verdict::{judge, Verdict};
+use shadelab::compare::{load_image, same_size, save_rgb, CompareError};
+use shadelab::output::write_bytes;
+
+/// Exit status: both images within every threshold.
+pub const EXIT_PASS: u8 = 0;
+/// Exit status: over a warning threshold only.
+pub const EXIT_WARN: u8 = 1;
+/// Exit status: over a failure threshold.
+pub const EXIT_FAIL: u8 = 2;
+/// Exit status: the images differ in size.
+pub const EXIT_SIZE: u8 = 3;
+/// Exit status: an input could not be read (or an output written).
+pub const EXIT_UNREADABLE: u8 = 4;
+
+pub const EXAMPLES: &str = "\
+Examples:
+  shadelab diff expected.png actual.png                    any difference fails
+  shadelab diff a.png b.png --fail 2 --failpercent 0.5 --hardfail 32
+  shadelab diff a.png b.png --warn 1 --fail 8 --out-dir diff/ --json diff.json
+  shadelab diff a.png b.png --mask-background auto         skip the shared clear colour
+
+Exit status: 0 pass, 1 warn, 2 fail, 3 the sizes differ, 4 a file could not be
+read (or an output written). A mistake on the command line also exits with 2
+(clap's usage error), with a usage message on stderr.
+
+A pixel exceeds a threshold when its largest R, G or B difference in 8-bit
+levels is strictly above it. Fail when more than --failpercent of the pixels
+exceed --fail, or any pixel exceeds --hardfail; otherwise warn when more than
+--warnpercent exceed --warn. The defaults (all 0) fail on any difference.";
+
+#[derive(Serialize)]
+struct DiffJson<'a> {
+    a: String,
+    b: String,
+    verdict: &'static str,
+    metrics: &'a Metrics,
+    flip: &'a FlipStats,
+}
+
+pub fn run(args: DiffArgs) -> Result<ExitCode> {
+    match compare(&args) {
+        Ok(verdict) => Ok(ExitCode::from(match verdict {
+            Verdict::Pass => EXIT_PASS,
+            Verdict::Warn => EXIT_WARN,
+            Verdict::Fail => EXIT_FAIL,
+        })),
+        Err(error) => {
+            eprintln!("shadelab: error: {error:#}");
+            let size = matches!(
+                error.downcast_ref::<CompareError>(),
+                Some(CompareError::SizeMismatch { .. })
+            );
+            Ok(ExitCode::from(if size { EXIT_SIZE } else { EXIT_UNREADABLE }))
+        }
+    }
+}
+
+fn compare(args: &DiffArgs) -> Result<Verdict> {
+    let a = load_image(&args.a)?;
+    let b = load_image(&args.b)?;
+    same_size(
+        &args.a.display().to_string(),
+        &a,
+        &args.b.display().to_string(),
+        &b,
+    )?;
+    let mask = match args.mask_background {
+        None => Mask::all(a.width(), a.height()),
+        Some(super::BackgroundArg::Colour(c)) => Mask::without_background(&a, &b, c),
+        Some(super::BackgroundArg::Auto) => {
+            // The top-left pixel, when both images agree on it.
+            let corner = a.get_pixel(0, 0).0;
+            if b.get_pixel(0, 0).0 == corner {
+                Mask::without_background(&a, &b, corner)
+            } else {
+                Mask::all(a.width(), a.height())
+            }
+        }
+    };
+    let metrics = measure(&a, &b, &mask);
+    let flip_map = flip(&a, &b);
+    let flip_stats = flip_map.stats(&mask);
+    let verdict = judge(&a, &b, &mask, &metrics, &args.thresholds());
+    let word = match verdict {
+        Verdict::Pass => "PASS",
+        Verdict::Warn => "WARN",
+        Verdict::Fail => "FAIL",
+    };
+    let m = &metrics;
+    println!(
+        "{} vs {}: {}x{}, {} pixels counted",
+        args.a.display(),
+        args.b.display(),
+        m.width,
+        m.height,
+        m.counted_pixels
+    );
+    let at = m.max_at.map_or("-".into(), |(x, y)| format!("({x}, {y})"));
+    println!("  max difference   {} levels at {at}", m.max_difference);
+    println!("  mean abs error   {:.4} levels", m.mean_absolute_error);
+    println!("  RMSE             {:.4} levels", m.rmse);
+    println!(
+        "  PSNR             {}",
+        m.psnr_db.map_or("inf".into(), |v| format!("{v:.2} dB"))
+    );
+    for o in &m.over {
+        println!("  over {} levels    {:.3} % ({} pixels)", o.levels, o.percent, o.pixels);
+    }
+    println!(
+        "  FLIP             mean {:.4}, median {:.4}, p95 {:.4}, p99 {:.4}, max {:.4}",
+        flip_stats.mean, flip_stats.median, flip_stats.p95, flip_stats.p99, flip_stats.max
+    );
+    println!("{word}");
+    if let Some(dir) = &args.out_dir {
+        super::out_dir::prepare(dir)?;
+        let map = difference_map(&a, &b, &mask, args.diff_scale);
+        save_rgb(&dir.join("diff.png"), &with_colour_bar(&map, &args.diff_scale.colour_bar())?)?;
+        save_rgb(
+            &dir.join("flip.png"),
+            &with_colour_bar(&flip_map.to_image(&mask), &FlipMap::colour_bar())?,
+        )?;
+    }
+    if let Some(path) = &args.json {
+        let json = DiffJson {
+            a: args.a.display().to_string(),
+            b: args.b.display().to_string(),
+            verdict: word,
+            metrics: &metrics,
+            flip: &flip_stats,
+        };
+        let text = serde_json::to_string_pretty(&json).context("cannot encode JSON")?;
+        write_bytes(path, text.as_bytes())?;
+    }
+    Ok(verdict)
+}

@@ -1,0 +1,90 @@
+//! `shadelab figures`: the course notes' figures, one PNG each, and a
+//! gallery page.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context as _, Result};
+
+use super::FiguresArgs;
+use shadelab::compare::figures::{catalogue, compose, Source};
+use shadelab::compare::html::{gallery, GalleryEntry};
+use shadelab::compare::{from_render, save_rgb, save_rgba};
+use shadelab::gpu::{Context, RenderSettings, Renderer};
+use shadelab::output::write_bytes;
+
+pub const EXAMPLES: &str = "\
+Examples:
+  shadelab figures                                   ./figures/index.html and one PNG per figure
+  shadelab figures --out-dir lecture --size 480x480 --samples 1
+
+Writes FIGURE.png (labelled composite), panels/FIGURE-N-LABEL.png (each panel
+alone, for the page's sliders) and index.html (captions, sliders) into
+--out-dir.";
+
+pub fn run(args: FiguresArgs) -> Result<ExitCode> {
+    let start = Instant::now();
+    super::out_dir::prepare(&args.out_dir)?;
+    let panels_dir = args.out_dir.join("panels");
+    super::out_dir::prepare(&panels_dir)?;
+    let (width, height) = args.size;
+    let figures = catalogue(width, height);
+
+    let context = Context::new(&args.device.options())?;
+    let counts = context.validation_counts();
+    let mut renderer = Renderer::new(context)?;
+    let total: usize = figures.iter().map(|f| f.panels.len()).sum();
+    let bar = super::progress::bar(total as u64);
+    let mut entries = Vec::new();
+    for figure in &figures {
+        let mut images = Vec::new();
+        for panel in &figure.panels {
+            bar.set_message(format!("{} / {}", figure.name, panel.label));
+            images.push(match &panel.source {
+                Source::Render { scene, model } => {
+                    let settings = RenderSettings {
+                        width,
+                        height,
+                        samples: args.samples,
+                        srgb: false,
+                        shading: *model,
+                    };
+                    let (image, _) = renderer
+                        .render(scene, &settings)
+                        .with_context(|| format!("cannot render figure {}", figure.name))?;
+                    from_render(image)
+                }
+                Source::Image(image) => image.clone(),
+            });
+            bar.inc(1);
+        }
+        let (composite, panels) = compose(figure, images)?;
+        let file = format!("{}.png", figure.name);
+        save_rgb(&args.out_dir.join(&file), &composite)?;
+        let mut panel_files = Vec::new();
+        for (i, image) in panels.iter().enumerate() {
+            let name = figure.panel_file(i);
+            save_rgba(&panels_dir.join(&name), image)?;
+            panel_files.push((figure.panels[i].label.clone(), format!("panels/{name}")));
+        }
+        entries.push(GalleryEntry {
+            title: figure.title.to_string(),
+            notes_figure: figure.notes_figure.to_string(),
+            caption: figure.caption.to_string(),
+            image: file,
+            panels: panel_files,
+            comparison: figure.comparison,
+        });
+    }
+    bar.finish_and_clear();
+    drop(renderer);
+    let command = format!("shadelab figures --size {width}x{height} --samples {}", args.samples);
+    write_bytes(&args.out_dir.join("index.html"), gallery(&entries, &command).as_bytes())?;
+    println!(
+        "wrote {} figures ({total} panels, {width}x{height}) and {} in {:.1} s",
+        entries.len(),
+        args.out_dir.join("index.html").display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(super::validation_status(&counts))
+}

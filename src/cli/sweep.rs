@@ -1,0 +1,85 @@
+//! `shadelab sweep`: Gouraud and Phong error against the analytic sphere
+//! as the UV sphere gets finer.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Result};
+use glam::Mat4;
+
+use super::SweepArgs;
+use shadelab::compare::sweep::{plot_png, plot_svg, shading_error, to_csv, to_table, SweepRow};
+use shadelab::compare::truth::{render_sphere, Sphere};
+use shadelab::compare::{from_render, save_rgb};
+use shadelab::gpu::{Context, Renderer};
+use shadelab::output::write_bytes;
+use shadelab::scene::MeshSpec;
+
+pub const EXAMPLES: &str = "\
+Examples:
+  shadelab sweep                                     12 tessellations, 6 to 512 slices, ./sweep/
+  shadelab sweep --slices 6,12,24,48 --size 256x256
+  shadelab sweep --material shininess=10 --light directional:dir=1,1,1
+  shadelab sweep --models flat,interpolation,gouraud,phong
+
+Writes sweep.csv, sweep.png and sweep.svg into --out-dir and prints the
+table. Each UV sphere has SLICES x SLICES/2 divisions. The truth ray-casts
+the exact unit sphere through the same camera and evaluates the lighting
+equation at each pixel centre; the error (RMSE in 8-bit levels) counts the
+pixels both the render and the true sphere cover.";
+
+pub fn run(args: SweepArgs) -> Result<ExitCode> {
+    if args.scene.mesh.is_some() {
+        bail!("sweep builds its own UV spheres; leave out --mesh (use --slices)");
+    }
+    let mut scene = super::scene_args::base_scene(None)?;
+    args.scene.apply(&mut scene)?;
+    if scene.objects.len() != 1 || scene.objects[0].transform != Mat4::IDENTITY {
+        bail!("sweep needs one untransformed object (the unit sphere)");
+    }
+    // Transparent background: alpha tells which pixels the mesh covers.
+    scene.background.w = 0.0;
+    super::out_dir::prepare(&args.out_dir)?;
+
+    let (width, height) = args.image.size;
+    let truth = render_sphere(&scene, Sphere::UNIT, &scene.objects[0].material, width, height);
+    let context = Context::new(&args.device.options())?;
+    let counts = context.validation_counts();
+    let mut renderer = Renderer::new(context)?;
+    let start = Instant::now();
+    let bar = super::progress::bar((args.slices.0.len() * args.models.0.len()) as u64);
+    let mut rows = Vec::new();
+    for &slices in &args.slices.0 {
+        let stacks = (slices / 2).max(2);
+        let spec = MeshSpec::UvSphere { slices, stacks };
+        let triangles = spec.triangle_count()?;
+        scene.objects[0].mesh = spec.build()?;
+        for &model in &args.models.0 {
+            bar.set_message(format!("{slices}x{stacks} {model}"));
+            let (image, _) = renderer.render(&scene, &args.image.settings(model))?;
+            let error = shading_error(&from_render(image), &truth);
+            rows.push(SweepRow {
+                slices,
+                stacks,
+                triangles,
+                model: model.name().to_string(),
+                error,
+            });
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    drop(renderer);
+
+    let out = |name: &str| args.out_dir.join(name);
+    write_bytes(&out("sweep.csv"), to_csv(&rows).as_bytes())?;
+    save_rgb(&out("sweep.png"), &plot_png(&rows, 960, 640)?)?;
+    write_bytes(&out("sweep.svg"), plot_svg(&rows, 960, 640)?.as_bytes())?;
+    println!(
+        "RMSE against the analytic sphere, 8-bit levels ({width}x{height}, {:.1} s):",
+        start.elapsed().as_secs_f64()
+    );
+    print!("{}", to_table(&rows));
+    println!("wrote {}/sweep.csv, sweep.png, sweep.svg", args.out_dir.display());
+    Ok(super::validation_status(&counts))
+}
