@@ -40,7 +40,9 @@ read (or an output written). A mistake on the command line also exits with 2
 A pixel exceeds a threshold when its largest R, G or B difference in 8-bit
 levels is strictly above it. Fail when more than --failpercent of the pixels
 exceed --fail, or any pixel exceeds --hardfail; otherwise warn when more than
---warnpercent exceed --warn. The defaults (all 0) fail on any difference.";
+--warnpercent exceed --warn. --warn and --warnpercent default to --fail and
+--failpercent (no warnings unless asked for); --fail and --failpercent
+default to 0, so without flags any difference fails, as with idiff.";
 
 #[derive(Serialize)]
 struct DiffJson<'a> {

@@ -234,12 +234,13 @@ struct DiffArgs {
     /// Fail when any pixel differs by more than H levels, whatever --failpercent allows.
     #[arg(long, value_name = "H", value_parser = parse_levels)]
     hardfail: Option<f64>,
-    /// A pixel differing by more than T levels counts toward a warning.
-    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels)]
-    warn: f64,
-    /// Warn only when more than P percent of the pixels exceed --warn.
-    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent)]
-    warnpercent: f64,
+    /// A pixel differing by more than T levels counts toward a warning [default: --fail's T,
+    /// so that without --warn a comparison passes or fails].
+    #[arg(long, value_name = "T", value_parser = parse_levels)]
+    warn: Option<f64>,
+    /// Warn only when more than P percent of the pixels exceed --warn [default: --failpercent's P].
+    #[arg(long, value_name = "P", value_parser = parse_percent)]
+    warnpercent: Option<f64>,
     /// Leave out pixels of this colour in both images: `auto` (the top-left pixel's) or
     /// R,G,B[,A] (default: count every pixel, as idiff does).
     #[arg(long, value_name = "auto|R,G,B[,A]", value_parser = parse_background)]
@@ -261,8 +262,8 @@ impl DiffArgs {
             fail: self.fail,
             fail_percent: self.failpercent,
             hard_fail: self.hardfail,
-            warn: self.warn,
-            warn_percent: self.warnpercent,
+            warn: self.warn.unwrap_or(self.fail),
+            warn_percent: self.warnpercent.unwrap_or(self.failpercent),
         }
     }
 }

@@ -323,7 +323,8 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         position: SPOT_CENTRE + Vec3::Z,
         direction: -Vec3::Z,
         cutoff_degrees: 15.0,
-        exponent: 2.0,
+        // A soft fall-off toward the rim (cos(15 deg)^20 = 0.5).
+        exponent: 20.0,
     };
     let mut spot_scene = scene(MeshSpec::Triangle.build().expect("valid"), grey, spot);
     // A lighter background, so that the unlit (black) triangle still shows.

@@ -126,9 +126,15 @@ pub fn gallery(entries: &[GalleryEntry], command: &str) -> String {
         if let (true, [a, b, ..]) = (e.comparison, e.panels.as_slice()) {
             body.push_str(&slider((&a.0, &a.1), (&b.0, &b.1)));
         }
+        let panel_links: Vec<String> = e
+            .panels
+            .iter()
+            .map(|(label, file)| format!("<a href=\"{}\">{}</a>", escape(file), escape(label)))
+            .collect();
         body.push_str(&format!(
-            "<figcaption>{}</figcaption>\n</figure>\n",
-            escape(&e.caption)
+            "<figcaption>{} <span class=\"note\">Panels: {}.</span></figcaption>\n</figure>\n",
+            escape(&e.caption),
+            panel_links.join(", ")
         ));
     }
     page("shadelab figures", &body)

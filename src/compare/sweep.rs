@@ -158,6 +158,8 @@ where
         .map_err(e)?;
     chart
         .configure_mesh()
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v}"))
         .x_desc("triangles in the UV sphere (log scale)")
         .y_desc("RMSE, 8-bit levels (log scale)")
         .label_style((FAMILY, 16))

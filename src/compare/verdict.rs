@@ -21,7 +21,7 @@ pub struct Thresholds {
 }
 
 impl Default for Thresholds {
-    /// idiff's defaults: any difference at all fails.
+    /// Any difference at all fails (idiff's default).
     fn default() -> Self {
         Thresholds {
             fail: 0.0,

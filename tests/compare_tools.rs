@@ -1,0 +1,294 @@
+//! The comparison tools as a user runs them: `diff` exit codes, `compare`
+//! on a coarse sphere, the `sweep` against the analytic sphere, `figures`
+//! and its gallery. Every run has the validation layer on.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use image::{Rgba, RgbaImage};
+
+fn shadelab(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .current_dir(dir)
+        .env("SHADELAB_VALIDATION", "1")
+        .env_remove("SHADELAB_DEVICE")
+        .output()
+        .expect("the shadelab binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("compare-tools")
+        .join(name);
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).expect("target/tmp is writable");
+    dir
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "status {:?}\nstdout: {}\nstderr: {}",
+        out.status.code(),
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&fs::read_to_string(path).expect("JSON written")).expect("valid JSON")
+}
+
+/// A 10x10 grey image; `changes` sets (x, y, added red levels).
+fn grey(dir: &Path, name: &str, changes: &[(u32, u32, u8)]) -> String {
+    let mut image = RgbaImage::from_pixel(10, 10, Rgba([100, 100, 100, 255]));
+    for &(x, y, d) in changes {
+        image.put_pixel(x, y, Rgba([100 + d, 100, 100, 255]));
+    }
+    image.save(dir.join(name)).expect("write test image");
+    name.to_string()
+}
+
+#[test]
+fn diff_exit_codes_follow_the_thresholds() {
+    let dir = scratch("diff-codes");
+    let a = grey(&dir, "a.png", &[]);
+    // Three pixels differ: by 3, 3 and 10 levels (3 % of 100 pixels).
+    let b = grey(&dir, "b.png", &[(1, 1, 3), (2, 2, 3), (3, 3, 10)]);
+    let code = |extra: &[&str]| {
+        let mut args = vec!["diff", a.as_str(), b.as_str()];
+        args.extend_from_slice(extra);
+        let out = shadelab(&dir, &args);
+        (out.status.code(), text(&out.stdout), text(&out.stderr))
+    };
+    assert_eq!(code(&[]).0, Some(2), "any difference fails by default");
+    let same = shadelab(&dir, &["diff", &a, &a]);
+    assert_eq!(same.status.code(), Some(0), "{}", text(&same.stdout));
+    assert!(text(&same.stdout).contains("PASS"));
+    assert_eq!(code(&["--fail", "10"]).0, Some(0), "nothing above 10 levels");
+    assert_eq!(code(&["--fail", "9"]).0, Some(2), "one pixel above 9");
+    assert_eq!(code(&["--fail", "2", "--failpercent", "3"]).0, Some(0), "3 % allowed");
+    assert_eq!(code(&["--fail", "2", "--failpercent", "2.9"]).0, Some(2));
+    assert_eq!(
+        code(&["--fail", "2", "--failpercent", "5", "--hardfail", "9"]).0,
+        Some(2),
+        "hardfail overrides the allowed share"
+    );
+    let (status, stdout, _) = code(&["--fail", "10", "--warn", "3"]);
+    assert_eq!(status, Some(1), "{stdout}");
+    assert!(stdout.contains("WARN"));
+    assert_eq!(code(&["--fail", "10", "--warn", "3", "--warnpercent", "1"]).0, Some(0));
+    assert_eq!(code(&["--fail", "10", "--warn", "3", "--warnpercent", "0.9"]).0, Some(1));
+
+    let small = RgbaImage::from_pixel(10, 9, Rgba([100, 100, 100, 255]));
+    small.save(dir.join("small.png")).unwrap();
+    let (status, _, stderr) = {
+        let out = shadelab(&dir, &["diff", &a, "small.png"]);
+        (out.status.code(), text(&out.stdout), text(&out.stderr))
+    };
+    assert_eq!(status, Some(3));
+    assert!(stderr.contains("10x10") && stderr.contains("10x9"), "{stderr}");
+
+    let out = shadelab(&dir, &["diff", &a, "missing.png"]);
+    assert_eq!(out.status.code(), Some(4));
+    assert!(text(&out.stderr).contains("missing.png"), "{}", text(&out.stderr));
+    fs::write(dir.join("garbage.png"), b"not a png").unwrap();
+    let out = shadelab(&dir, &["diff", "garbage.png", &a]);
+    assert_eq!(out.status.code(), Some(4));
+    assert!(text(&out.stderr).contains("garbage.png"));
+
+    // A usage mistake is clap's exit status 2, with a usage message.
+    let out = shadelab(&dir, &["diff", &a, &b, "--failpercent", "200"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("percentage"), "{}", text(&out.stderr));
+
+    // Maps and JSON on request.
+    let out = shadelab(&dir, &["diff", &a, &b, "--out-dir", "maps", "--json", "d.json", "--fail", "20"]);
+    ok(&out);
+    assert!(dir.join("maps/diff.png").is_file() && dir.join("maps/flip.png").is_file());
+    let j = json(&dir.join("d.json"));
+    assert_eq!(j["verdict"], "PASS");
+    assert_eq!(j["metrics"]["max_difference"], 10);
+    assert_eq!(j["metrics"]["max_at"], serde_json::json!([3, 3]));
+}
+
+/// Measured on lavapipe, default scene with a 12x8 sphere at 256x256:
+/// gouraud vs phong max 191 levels, RMSE 26.8, 81 % of object pixels over
+/// 1 level, FLIP mean 0.16.
+#[test]
+fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
+    let dir = scratch("compare-coarse");
+    let out = shadelab(
+        &dir,
+        &[
+            "compare", "--mesh", "uv-sphere:12x8", "--size", "256x256", "--json", "m.json",
+            "--html", "--highlight",
+        ],
+    );
+    ok(&out);
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("gouraud vs phong"), "{stdout}");
+    let j = json(&dir.join("m.json"));
+    let pair = &j["pairs"][0];
+    assert_eq!(pair["test"], "gouraud");
+    assert_eq!(pair["reference"], "phong");
+    let m = &pair["metrics"];
+    let max = m["max_difference"].as_u64().unwrap();
+    let rmse = m["rmse"].as_f64().unwrap();
+    let over1 = m["over"][0]["percent"].as_f64().unwrap();
+    let flip = pair["flip"]["mean"].as_f64().unwrap();
+    eprintln!("coarse sphere: max {max}, RMSE {rmse:.3}, >1 {over1:.2} %, FLIP {flip:.4}");
+    assert!(max >= 150, "max {max}");
+    assert!(rmse >= 15.0, "RMSE {rmse}");
+    assert!(over1 >= 50.0, "over 1 level {over1} %");
+    assert!(flip >= 0.08, "FLIP mean {flip}");
+    // The mask left the shared background out.
+    assert!(m["masked_pixels"].as_u64().unwrap() > 20_000);
+    for file in [
+        "gouraud.png", "phong.png", "side-by-side.png", "diff-gouraud-phong.png",
+        "flip-gouraud-phong.png", "closeup-gouraud.png", "closeup-phong.png",
+        "closeup-side-by-side.png", "report.html",
+    ] {
+        assert!(dir.join("compare").join(file).is_file(), "{file}");
+    }
+    // A crop of the highlight is as large as the zoom says.
+    let crop = image::open(dir.join("compare/closeup-phong.png")).unwrap();
+    assert_eq!(crop.width(), 4 * (256 / 6));
+}
+
+#[test]
+fn a_model_compared_with_itself_reports_zero() {
+    let dir = scratch("compare-self");
+    let out = shadelab(
+        &dir,
+        &["compare", "--models", "phong,phong", "--mesh", "uv-sphere:12x8", "--size", "96x96", "--json", "m.json"],
+    );
+    ok(&out);
+    let m = &json(&dir.join("m.json"))["pairs"][0]["metrics"];
+    assert_eq!(m["max_difference"], 0);
+    assert_eq!(m["rmse"], 0.0);
+    assert_eq!(m["psnr_db"], serde_json::Value::Null);
+    assert_eq!(json(&dir.join("m.json"))["pairs"][0]["flip"]["mean"], 0.0);
+}
+
+#[test]
+fn compare_refuses_bad_requests_clearly() {
+    let dir = scratch("compare-bad");
+    let out = shadelab(&dir, &["compare", "--models", "phong"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("at least two"));
+    let out = shadelab(&dir, &["compare", "--size", "64x64", "--crop", "60,60,10,10"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("60,60,10,10"), "{}", text(&out.stderr));
+    let out = shadelab(&dir, &["compare", "scene.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("scene.toml"));
+}
+
+/// Measured on lavapipe at 128x128 (default scene, RMSE in levels):
+///
+/// | mesh   | triangles | gouraud | phong |
+/// |--------|-----------|---------|-------|
+/// | 6x3    | 24        | 43.0    | 20.9  |
+/// | 8x4    | 48        | 42.2    | 18.0  |
+/// | 12x6   | 120       | 33.0    | 6.2   |
+/// | 16x8   | 224       | 19.2    | 3.97  |
+/// | 32x16  | 960       | 7.07    | 1.09  |
+/// | 64x32  | 3968      | 2.23    | 0.42  |
+/// | 128x64 | 16128     | 0.73    | 0.29  |
+///
+/// Phong's floor, 0.29, is the rounding to 8 bits (1/sqrt(12) = 0.289).
+#[test]
+fn sweep_phong_error_falls_with_tessellation_and_gouraud_is_worse() {
+    let dir = scratch("sweep");
+    let out = shadelab(
+        &dir,
+        &["sweep", "--size", "128x128", "--slices", "6,8,12,16,32,64,128"],
+    );
+    ok(&out);
+    eprintln!("{}", text(&out.stdout));
+    let csv = fs::read_to_string(dir.join("sweep/sweep.csv")).unwrap();
+    let mut gouraud = Vec::new();
+    let mut phong = Vec::new();
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let rmse: f64 = f[4].parse().unwrap();
+        match f[3] {
+            "gouraud" => gouraud.push(rmse),
+            "phong" => phong.push(rmse),
+            other => panic!("unexpected model {other}"),
+        }
+    }
+    assert_eq!((gouraud.len(), phong.len()), (7, 7));
+    assert!(
+        phong.windows(2).all(|w| w[1] < w[0]),
+        "phong error falls at every step: {phong:?}"
+    );
+    assert!(phong[6] < 0.4, "phong ends below 0.4 levels: {phong:?}");
+    assert!(phong[0] > 10.0, "a 6x3 sphere is far from round: {phong:?}");
+    for (k, (g, p)) in gouraud.iter().zip(&phong).take(6).enumerate() {
+        assert!(g > &(1.5 * p), "level {k}: gouraud {g} vs phong {p}");
+    }
+    for file in ["sweep.png", "sweep.svg"] {
+        assert!(fs::metadata(dir.join("sweep").join(file)).unwrap().len() > 1000);
+    }
+    let out = shadelab(&dir, &["sweep", "--mesh", "cube"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("--mesh"));
+}
+
+/// The `src` and `href` values of a page.
+fn links(html: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for key in ["src=\"", "href=\""] {
+        for part in html.split(key).skip(1) {
+            found.push(part.split('"').next().unwrap_or("").to_string());
+        }
+    }
+    found
+}
+
+#[test]
+fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_gouraud() {
+    let dir = scratch("figures");
+    let out = shadelab(&dir, &["figures", "--size", "160x160", "--samples", "1"]);
+    ok(&out);
+    let figures = dir.join("figures");
+    let html = fs::read_to_string(figures.join("index.html")).unwrap();
+    let listed = links(&html);
+    let catalogue = shadelab::compare::figures::catalogue(160, 160);
+    for figure in &catalogue {
+        assert!(listed.contains(&format!("{}.png", figure.name)), "{}", figure.name);
+        for i in 0..figure.panels.len() {
+            let panel = format!("panels/{}", figure.panel_file(i));
+            assert!(listed.contains(&panel), "{panel} listed");
+        }
+    }
+    for file in &listed {
+        assert!(!file.contains("://"), "no network references: {file}");
+        let image = image::open(figures.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(image.width() > 0);
+    }
+    // The spot is aimed at the triangle's centroid; find it on screen.
+    let spot = catalogue.iter().find(|f| f.name == "spotlight").unwrap();
+    let shadelab::compare::figures::Source::Render { scene, .. } = &spot.panels[0].source else {
+        panic!("the spotlight figure is rendered");
+    };
+    let centre = shadelab::compare::figures::SPOT_CENTRE;
+    let clip = scene.camera.projection(1.0) * scene.camera.view() * centre.extend(1.0);
+    let x = ((clip.x / clip.w + 1.0) * 0.5 * 160.0) as u32;
+    let y = ((clip.y / clip.w + 1.0) * 0.5 * 160.0) as u32;
+    let pixel = |file: &str| {
+        image::open(figures.join("panels").join(file)).unwrap().to_rgba8().get_pixel(x, y).0
+    };
+    let gouraud = pixel("spotlight-1-gouraud.png");
+    let phong = pixel("spotlight-2-phong.png");
+    assert_eq!(&gouraud[..3], &[0, 0, 0], "gouraud: black at the spot");
+    assert!(phong[0] > 150, "phong: lit at the spot, got {phong:?}");
+}
