@@ -71,9 +71,17 @@ fn diff_exit_codes_follow_the_thresholds() {
     let same = shadelab(&dir, &["diff", &a, &a]);
     assert_eq!(same.status.code(), Some(0), "{}", text(&same.stdout));
     assert!(text(&same.stdout).contains("PASS"));
-    assert_eq!(code(&["--fail", "10"]).0, Some(0), "nothing above 10 levels");
+    assert_eq!(
+        code(&["--fail", "10"]).0,
+        Some(0),
+        "nothing above 10 levels"
+    );
     assert_eq!(code(&["--fail", "9"]).0, Some(2), "one pixel above 9");
-    assert_eq!(code(&["--fail", "2", "--failpercent", "3"]).0, Some(0), "3 % allowed");
+    assert_eq!(
+        code(&["--fail", "2", "--failpercent", "3"]).0,
+        Some(0),
+        "3 % allowed"
+    );
     assert_eq!(code(&["--fail", "2", "--failpercent", "2.9"]).0, Some(2));
     assert_eq!(
         code(&["--fail", "2", "--failpercent", "5", "--hardfail", "9"]).0,
@@ -83,8 +91,14 @@ fn diff_exit_codes_follow_the_thresholds() {
     let (status, stdout, _) = code(&["--fail", "10", "--warn", "3"]);
     assert_eq!(status, Some(1), "{stdout}");
     assert!(stdout.contains("WARN"));
-    assert_eq!(code(&["--fail", "10", "--warn", "3", "--warnpercent", "1"]).0, Some(0));
-    assert_eq!(code(&["--fail", "10", "--warn", "3", "--warnpercent", "0.9"]).0, Some(1));
+    assert_eq!(
+        code(&["--fail", "10", "--warn", "3", "--warnpercent", "1"]).0,
+        Some(0)
+    );
+    assert_eq!(
+        code(&["--fail", "10", "--warn", "3", "--warnpercent", "0.9"]).0,
+        Some(1)
+    );
 
     let small = RgbaImage::from_pixel(10, 9, Rgba([100, 100, 100, 255]));
     small.save(dir.join("small.png")).unwrap();
@@ -93,11 +107,18 @@ fn diff_exit_codes_follow_the_thresholds() {
         (out.status.code(), text(&out.stdout), text(&out.stderr))
     };
     assert_eq!(status, Some(3));
-    assert!(stderr.contains("10x10") && stderr.contains("10x9"), "{stderr}");
+    assert!(
+        stderr.contains("10x10") && stderr.contains("10x9"),
+        "{stderr}"
+    );
 
     let out = shadelab(&dir, &["diff", &a, "missing.png"]);
     assert_eq!(out.status.code(), Some(4));
-    assert!(text(&out.stderr).contains("missing.png"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("missing.png"),
+        "{}",
+        text(&out.stderr)
+    );
     fs::write(dir.join("garbage.png"), b"not a png").unwrap();
     let out = shadelab(&dir, &["diff", "garbage.png", &a]);
     assert_eq!(out.status.code(), Some(4));
@@ -106,10 +127,27 @@ fn diff_exit_codes_follow_the_thresholds() {
     // A usage mistake is clap's exit status 2, with a usage message.
     let out = shadelab(&dir, &["diff", &a, &b, "--failpercent", "200"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("percentage"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("percentage"),
+        "{}",
+        text(&out.stderr)
+    );
 
     // Maps and JSON on request.
-    let out = shadelab(&dir, &["diff", &a, &b, "--out-dir", "maps", "--json", "d.json", "--fail", "20"]);
+    let out = shadelab(
+        &dir,
+        &[
+            "diff",
+            &a,
+            &b,
+            "--out-dir",
+            "maps",
+            "--json",
+            "d.json",
+            "--fail",
+            "20",
+        ],
+    );
     ok(&out);
     assert!(dir.join("maps/diff.png").is_file() && dir.join("maps/flip.png").is_file());
     let j = json(&dir.join("d.json"));
@@ -127,8 +165,15 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     let out = shadelab(
         &dir,
         &[
-            "compare", "--mesh", "uv-sphere:12x8", "--size", "256x256", "--json", "m.json",
-            "--html", "--highlight",
+            "compare",
+            "--mesh",
+            "uv-sphere:12x8",
+            "--size",
+            "256x256",
+            "--json",
+            "m.json",
+            "--html",
+            "--highlight",
         ],
     );
     ok(&out);
@@ -151,9 +196,15 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     // The mask left the shared background out.
     assert!(m["masked_pixels"].as_u64().unwrap() > 20_000);
     for file in [
-        "gouraud.png", "phong.png", "side-by-side.png", "diff-gouraud-phong.png",
-        "flip-gouraud-phong.png", "closeup-gouraud.png", "closeup-phong.png",
-        "closeup-side-by-side.png", "report.html",
+        "gouraud.png",
+        "phong.png",
+        "side-by-side.png",
+        "diff-gouraud-phong.png",
+        "flip-gouraud-phong.png",
+        "closeup-gouraud.png",
+        "closeup-phong.png",
+        "closeup-side-by-side.png",
+        "report.html",
     ] {
         assert!(dir.join("compare").join(file).is_file(), "{file}");
     }
@@ -167,7 +218,17 @@ fn a_model_compared_with_itself_reports_zero() {
     let dir = scratch("compare-self");
     let out = shadelab(
         &dir,
-        &["compare", "--models", "phong,phong", "--mesh", "uv-sphere:12x8", "--size", "96x96", "--json", "m.json"],
+        &[
+            "compare",
+            "--models",
+            "phong,phong",
+            "--mesh",
+            "uv-sphere:12x8",
+            "--size",
+            "96x96",
+            "--json",
+            "m.json",
+        ],
     );
     ok(&out);
     let m = &json(&dir.join("m.json"))["pairs"][0]["metrics"];
@@ -183,9 +244,16 @@ fn compare_refuses_bad_requests_clearly() {
     let out = shadelab(&dir, &["compare", "--models", "phong"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("at least two"));
-    let out = shadelab(&dir, &["compare", "--size", "64x64", "--crop", "60,60,10,10"]);
+    let out = shadelab(
+        &dir,
+        &["compare", "--size", "64x64", "--crop", "60,60,10,10"],
+    );
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("60,60,10,10"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("60,60,10,10"),
+        "{}",
+        text(&out.stderr)
+    );
     let out = shadelab(&dir, &["compare", "scene.toml"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("scene.toml"));
@@ -209,7 +277,13 @@ fn sweep_phong_error_falls_with_tessellation_and_gouraud_is_worse() {
     let dir = scratch("sweep");
     let out = shadelab(
         &dir,
-        &["sweep", "--size", "128x128", "--slices", "6,8,12,16,32,64,128"],
+        &[
+            "sweep",
+            "--size",
+            "128x128",
+            "--slices",
+            "6,8,12,16,32,64,128",
+        ],
     );
     ok(&out);
     eprintln!("{}", text(&out.stdout));
@@ -264,7 +338,11 @@ fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_go
     let listed = links(&html);
     let catalogue = shadelab::compare::figures::catalogue(160, 160);
     for figure in &catalogue {
-        assert!(listed.contains(&format!("{}.png", figure.name)), "{}", figure.name);
+        assert!(
+            listed.contains(&format!("{}.png", figure.name)),
+            "{}",
+            figure.name
+        );
         for i in 0..figure.panels.len() {
             let panel = format!("panels/{}", figure.panel_file(i));
             assert!(listed.contains(&panel), "{panel} listed");
@@ -285,7 +363,11 @@ fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_go
     let x = ((clip.x / clip.w + 1.0) * 0.5 * 160.0) as u32;
     let y = ((clip.y / clip.w + 1.0) * 0.5 * 160.0) as u32;
     let pixel = |file: &str| {
-        image::open(figures.join("panels").join(file)).unwrap().to_rgba8().get_pixel(x, y).0
+        image::open(figures.join("panels").join(file))
+            .unwrap()
+            .to_rgba8()
+            .get_pixel(x, y)
+            .0
     };
     let gouraud = pixel("spotlight-1-gouraud.png");
     let phong = pixel("spotlight-2-phong.png");

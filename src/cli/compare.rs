@@ -118,7 +118,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             image,
         })
         .collect();
-    save_rgb(&out("side-by-side.png"), &arrange(&panels, Layout::Row, None)?)?;
+    save_rgb(
+        &out("side-by-side.png"),
+        &arrange(&panels, Layout::Row, None)?,
+    )?;
 
     let background = background_rgba8(scene.background, args.image.srgb);
     // The first render of the reference model is the reference; any other
@@ -145,7 +148,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         let flip_stats = flip_map.stats(&mask);
         let difference = format!("diff-{model}-{reference}.png");
         let map = difference_map(image, reference_image, &mask, args.diff_scale);
-        save_rgb(&out(&difference), &with_colour_bar(&map, &args.diff_scale.colour_bar())?)?;
+        save_rgb(
+            &out(&difference),
+            &with_colour_bar(&map, &args.diff_scale.colour_bar())?,
+        )?;
         let flip_file = format!("flip-{model}-{reference}.png");
         save_rgb(
             &out(&flip_file),
@@ -167,9 +173,19 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         (Some(rect), _) => Some(rect),
         (None, true) => {
             let first = &pairs[0];
-            let image = &renders.iter().find(|(m, _)| *m == first.test).expect("rendered").1;
+            let image = &renders
+                .iter()
+                .find(|(m, _)| *m == first.test)
+                .expect("rendered")
+                .1;
             let side = (width.min(height) / 6).max(8);
-            Some(largest_difference(image, reference_image, &first.mask, side, side))
+            Some(largest_difference(
+                image,
+                reference_image,
+                &first.mask,
+                side,
+                side,
+            ))
         }
         (None, false) => None,
     };
@@ -180,7 +196,11 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             images.push((model.name().to_string(), crop_zoom(image, rect, args.zoom)?));
         }
         for pair in &pairs {
-            let image = &renders.iter().find(|(m, _)| *m == pair.test).expect("rendered").1;
+            let image = &renders
+                .iter()
+                .find(|(m, _)| *m == pair.test)
+                .expect("rendered")
+                .1;
             let map = difference_map(image, reference_image, &pair.mask, args.diff_scale);
             images.push((
                 format!("diff {}-{reference}", pair.test),
@@ -201,7 +221,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             .map(|(label, image)| Panel { label, image })
             .collect();
         let title = format!("close-up of {rect} (x,y,w,h), enlarged {}x", args.zoom);
-        save_rgb(&out("closeup-side-by-side.png"), &arrange(&panels, Layout::Row, Some(&title))?)?;
+        save_rgb(
+            &out("closeup-side-by-side.png"),
+            &arrange(&panels, Layout::Row, Some(&title))?,
+        )?;
     }
 
     let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
@@ -240,7 +263,8 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
                 })
                 .collect(),
         };
-        let text = serde_json::to_string_pretty(&json).context("cannot encode the metrics as JSON")?;
+        let text =
+            serde_json::to_string_pretty(&json).context("cannot encode the metrics as JSON")?;
         write_bytes(path, text.as_bytes())?;
         println!("wrote {}", path.display());
     }
@@ -291,7 +315,18 @@ fn command_line() -> String {
 fn table(pairs: &[Pair], reference: ShadingModel) -> String {
     let mut out = format!(
         "{:<24} {:>4} {:>11} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
-        "pair", "max", "at", "meanabs", "RMSE", "PSNR", ">1 %", ">2 %", ">4 %", ">8 %", "FLIP", "p95"
+        "pair",
+        "max",
+        "at",
+        "meanabs",
+        "RMSE",
+        "PSNR",
+        ">1 %",
+        ">2 %",
+        ">4 %",
+        ">8 %",
+        "FLIP",
+        "p95"
     );
     for p in pairs {
         let m = &p.metrics;
@@ -316,7 +351,9 @@ fn table(pairs: &[Pair], reference: ShadingModel) -> String {
     out.push_str(&format!(
         "\n({} of {} pixels counted; differences in 8-bit levels over R, G, B)",
         pairs.first().map_or(0, |p| p.metrics.counted_pixels),
-        pairs.first().map_or(0, |p| p.metrics.counted_pixels + p.metrics.masked_pixels),
+        pairs
+            .first()
+            .map_or(0, |p| p.metrics.counted_pixels + p.metrics.masked_pixels),
     ));
     out
 }

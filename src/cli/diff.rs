@@ -66,7 +66,11 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
                 error.downcast_ref::<CompareError>(),
                 Some(CompareError::SizeMismatch { .. })
             );
-            Ok(ExitCode::from(if size { EXIT_SIZE } else { EXIT_UNREADABLE }))
+            Ok(ExitCode::from(if size {
+                EXIT_SIZE
+            } else {
+                EXIT_UNREADABLE
+            }))
         }
     }
 }
@@ -120,7 +124,10 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
         m.psnr_db.map_or("inf".into(), |v| format!("{v:.2} dB"))
     );
     for o in &m.over {
-        println!("  over {} levels    {:.3} % ({} pixels)", o.levels, o.percent, o.pixels);
+        println!(
+            "  over {} levels    {:.3} % ({} pixels)",
+            o.levels, o.percent, o.pixels
+        );
     }
     println!(
         "  FLIP             mean {:.4}, median {:.4}, p95 {:.4}, p99 {:.4}, max {:.4}",
@@ -130,7 +137,10 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
     if let Some(dir) = &args.out_dir {
         super::out_dir::prepare(dir)?;
         let map = difference_map(&a, &b, &mask, args.diff_scale);
-        save_rgb(&dir.join("diff.png"), &with_colour_bar(&map, &args.diff_scale.colour_bar())?)?;
+        save_rgb(
+            &dir.join("diff.png"),
+            &with_colour_bar(&map, &args.diff_scale.colour_bar())?,
+        )?;
         save_rgb(
             &dir.join("flip.png"),
             &with_colour_bar(&flip_map.to_image(&mask), &FlipMap::colour_bar())?,

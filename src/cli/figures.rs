@@ -78,8 +78,14 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
     }
     bar.finish_and_clear();
     drop(renderer);
-    let command = format!("shadelab figures --size {width}x{height} --samples {}", args.samples);
-    write_bytes(&args.out_dir.join("index.html"), gallery(&entries, &command).as_bytes())?;
+    let command = format!(
+        "shadelab figures --size {width}x{height} --samples {}",
+        args.samples
+    );
+    write_bytes(
+        &args.out_dir.join("index.html"),
+        gallery(&entries, &command).as_bytes(),
+    )?;
     println!(
         "wrote {} figures ({total} panels, {width}x{height}) and {} in {:.1} s",
         entries.len(),

@@ -10,5 +10,6 @@ pub fn prepare(dir: &Path) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         bail!("output folder {} is a file", dir.display());
     }
-    fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))
+    fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output folder {}", dir.display()))
 }

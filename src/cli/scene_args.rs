@@ -161,6 +161,9 @@ impl SceneArgs {
 pub fn base_scene(path: Option<&std::path::Path>) -> Result<Scene> {
     match path {
         None => Ok(Scene::default_scene()),
-        Some(path) => anyhow::bail!("cannot read {}: scene files are not supported yet", path.display()),
+        Some(path) => anyhow::bail!(
+            "cannot read {}: scene files are not supported yet",
+            path.display()
+        ),
     }
 }

@@ -42,7 +42,13 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     super::out_dir::prepare(&args.out_dir)?;
 
     let (width, height) = args.image.size;
-    let truth = render_sphere(&scene, Sphere::UNIT, &scene.objects[0].material, width, height);
+    let truth = render_sphere(
+        &scene,
+        Sphere::UNIT,
+        &scene.objects[0].material,
+        width,
+        height,
+    );
     let context = Context::new(&args.device.options())?;
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context)?;
@@ -80,6 +86,9 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
         start.elapsed().as_secs_f64()
     );
     print!("{}", to_table(&rows));
-    println!("wrote {}/sweep.csv, sweep.png, sweep.svg", args.out_dir.display());
+    println!(
+        "wrote {}/sweep.csv, sweep.png, sweep.svg",
+        args.out_dir.display()
+    );
     Ok(super::validation_status(&counts))
 }

@@ -34,7 +34,10 @@ pub fn magma(t: f64) -> [u8; 3] {
 
 fn interpolate(stops: &[(f64, [f64; 3])], t: f64) -> [u8; 3] {
     let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-    let upper = stops.iter().position(|s| s.0 >= t).unwrap_or(stops.len() - 1);
+    let upper = stops
+        .iter()
+        .position(|s| s.0 >= t)
+        .unwrap_or(stops.len() - 1);
     if upper == 0 {
         return stops[0].1.map(|c| c as u8);
     }
@@ -66,7 +69,10 @@ mod tests {
         assert_eq!(heat(2.0), [255, 255, 255]);
         let luma = |c: [u8; 3]| 0.3 * c[0] as f64 + 0.59 * c[1] as f64 + 0.11 * c[2] as f64;
         let samples: Vec<f64> = (0..=20).map(|i| luma(heat(i as f64 / 20.0))).collect();
-        assert!(samples.windows(2).all(|w| w[1] >= w[0] - 1.0), "{samples:?}");
+        assert!(
+            samples.windows(2).all(|w| w[1] >= w[0] - 1.0),
+            "{samples:?}"
+        );
     }
 
     #[test]
@@ -74,6 +80,9 @@ mod tests {
         let dark = magma(0.0);
         let light = magma(1.0);
         assert!(dark.iter().all(|&c| c < 20), "{dark:?}");
-        assert!(light.iter().map(|&c| c as u32).sum::<u32>() > 500, "{light:?}");
+        assert!(
+            light.iter().map(|&c| c as u32).sum::<u32>() > 500,
+            "{light:?}"
+        );
     }
 }

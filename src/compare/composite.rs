@@ -35,9 +35,8 @@ pub fn over_backdrop(image: &RgbaImage) -> RgbImage {
     RgbImage::from_fn(image.width(), image.height(), |x, y| {
         let p = image.get_pixel(x, y);
         let a = f64::from(p[3]) / 255.0;
-        Rgb([0, 1, 2].map(|c| {
-            (f64::from(p[c]) * a + f64::from(BACKDROP[c]) * (1.0 - a)).round() as u8
-        }))
+        Rgb([0, 1, 2]
+            .map(|c| (f64::from(p[c]) * a + f64::from(BACKDROP[c]) * (1.0 - a)).round() as u8))
     })
 }
 
@@ -141,7 +140,13 @@ pub fn with_colour_bar(map: &RgbImage, bar: &ColourBar) -> Result<RgbImage, Comp
     let mut out = RgbImage::from_pixel(width, height, Rgb(BACKDROP));
     blit(&mut out, map, PAD + (bar_width - map.width()) / 2, PAD);
     let mut y = PAD + map.height() + PAD;
-    text::draw(&mut out, &bar.title, (PAD as i32, y as i32), title_size, LABEL)?;
+    text::draw(
+        &mut out,
+        &bar.title,
+        (PAD as i32, y as i32),
+        title_size,
+        LABEL,
+    )?;
     y += 20;
     for x in 0..bar_width {
         let colour = (bar.map)(f64::from(x) / f64::from(bar_width - 1));
@@ -172,8 +177,14 @@ mod tests {
         let red = RgbaImage::from_pixel(40, 30, image::Rgba([255, 0, 0, 255]));
         let blue = RgbaImage::from_pixel(40, 30, image::Rgba([0, 0, 255, 255]));
         let panels = [
-            Panel { label: "a", image: &red },
-            Panel { label: "b", image: &blue },
+            Panel {
+                label: "a",
+                image: &red,
+            },
+            Panel {
+                label: "b",
+                image: &blue,
+            },
         ];
         let out = arrange(&panels, Layout::Row, None).unwrap();
         assert_eq!(out.width(), PAD + 40 + PAD + 40 + PAD);

@@ -92,7 +92,9 @@ pub fn largest_difference(a: &RgbaImage, b: &RgbaImage, mask: &Mask, w: u32, h: 
     }
     let sum = |x: usize, y: usize| {
         let (x1, y1) = (x + w as usize, y + h as usize);
-        table[y1 * stride + x1] + table[y * stride + x] - table[y * stride + x1] - table[y1 * stride + x]
+        table[y1 * stride + x1] + table[y * stride + x]
+            - table[y * stride + x1]
+            - table[y1 * stride + x]
     };
     let mut best = (0u64, 0u32, 0u32);
     for y in 0..=(height - h) {
@@ -120,7 +122,12 @@ mod tests {
     fn rectangles_parse_and_refuse_nonsense() {
         assert_eq!(
             "1,2,3,4".parse::<Rect>(),
-            Ok(Rect { x: 1, y: 2, w: 3, h: 4 })
+            Ok(Rect {
+                x: 1,
+                y: 2,
+                w: 3,
+                h: 4
+            })
         );
         for bad in ["1,2,3", "1,2,0,4", "a,b,c,d", "-1,0,2,2"] {
             assert!(bad.parse::<Rect>().is_err(), "{bad}");
@@ -131,12 +138,22 @@ mod tests {
     fn zoom_repeats_each_pixel_and_outside_crops_are_refused() {
         let mut image = RgbaImage::from_pixel(4, 4, Rgba([0, 0, 0, 255]));
         image.put_pixel(2, 1, Rgba([255, 0, 0, 255]));
-        let rect = Rect { x: 2, y: 1, w: 2, h: 2 };
+        let rect = Rect {
+            x: 2,
+            y: 1,
+            w: 2,
+            h: 2,
+        };
         let zoomed = crop_zoom(&image, rect, 3).unwrap();
         assert_eq!(zoomed.dimensions(), (6, 6));
         assert_eq!(zoomed.get_pixel(2, 2).0, [255, 0, 0, 255]);
         assert_eq!(zoomed.get_pixel(3, 2).0, [0, 0, 0, 255]);
-        let outside = Rect { x: 3, y: 3, w: 2, h: 1 };
+        let outside = Rect {
+            x: 3,
+            y: 3,
+            w: 2,
+            h: 1,
+        };
         let error = crop_zoom(&image, outside, 2).unwrap_err();
         assert!(error.to_string().contains("3,3,2,1"), "{error}");
     }
@@ -151,9 +168,25 @@ mod tests {
             }
         }
         let rect = largest_difference(&a, &b, &Mask::all(40, 30), 4, 4);
-        assert_eq!(rect, Rect { x: 30, y: 20, w: 4, h: 4 });
+        assert_eq!(
+            rect,
+            Rect {
+                x: 30,
+                y: 20,
+                w: 4,
+                h: 4
+            }
+        );
         // A window larger than the image is clamped to it.
         let whole = largest_difference(&a, &b, &Mask::all(40, 30), 100, 100);
-        assert_eq!(whole, Rect { x: 0, y: 0, w: 40, h: 30 });
+        assert_eq!(
+            whole,
+            Rect {
+                x: 0,
+                y: 0,
+                w: 40,
+                h: 30
+            }
+        );
     }
 }

@@ -66,7 +66,13 @@ impl Figure {
         let label: String = self.panels[i]
             .label
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '-'
+                }
+            })
             .collect();
         let label = label
             .split('-')
@@ -145,9 +151,21 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
                   black; the ambient term alone is a flat silhouette; their sum is the \
                   crude stand-in for indirect light that local lighting relies on.",
         panels: vec![
-            render("diffuse", with_components(ambient_scene.clone(), only(false, true, false)), ShadingModel::Phong),
-            render("ambient", with_components(ambient_scene.clone(), only(true, false, false)), ShadingModel::Phong),
-            render("ambient + diffuse", with_components(ambient_scene, only(true, true, false)), ShadingModel::Phong),
+            render(
+                "diffuse",
+                with_components(ambient_scene.clone(), only(false, true, false)),
+                ShadingModel::Phong,
+            ),
+            render(
+                "ambient",
+                with_components(ambient_scene.clone(), only(true, false, false)),
+                ShadingModel::Phong,
+            ),
+            render(
+                "ambient + diffuse",
+                with_components(ambient_scene, only(true, true, false)),
+                ShadingModel::Phong,
+            ),
         ],
         layout: Layout::Row,
         comparison: false,
@@ -171,7 +189,13 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
                   small, sharp spot.",
         panels: [0.5, 2.0, 10.0, 40.0, 160.0]
             .iter()
-            .map(|&s| render(&format!("shininess {s}"), scene(fine(), blue(s), UPPER_LEFT), ShadingModel::Phong))
+            .map(|&s| {
+                render(
+                    &format!("shininess {s}"),
+                    scene(fine(), blue(s), UPPER_LEFT),
+                    ShadingModel::Phong,
+                )
+            })
             .collect(),
         layout: Layout::Row,
         comparison: false,
@@ -187,9 +211,21 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
                   their sum: GL clamps the sum to [0, 1], which is why the highlight \
                   turns white.",
         panels: vec![
-            render("ambient", with_components(base.clone(), only(true, false, false)), ShadingModel::Phong),
-            render("diffuse", with_components(base.clone(), only(false, true, false)), ShadingModel::Phong),
-            render("specular", with_components(base.clone(), only(false, false, true)), ShadingModel::Phong),
+            render(
+                "ambient",
+                with_components(base.clone(), only(true, false, false)),
+                ShadingModel::Phong,
+            ),
+            render(
+                "diffuse",
+                with_components(base.clone(), only(false, true, false)),
+                ShadingModel::Phong,
+            ),
+            render(
+                "specular",
+                with_components(base.clone(), only(false, false, true)),
+                ShadingModel::Phong,
+            ),
             render("final", base, ShadingModel::Phong),
         ],
         layout: Layout::Row,
@@ -268,7 +304,11 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
                   normal per vertex, shared by the triangles around it, and the edges \
                   disappear.",
         panels: vec![
-            render("interpolation", coarse_near.clone(), ShadingModel::Interpolation),
+            render(
+                "interpolation",
+                coarse_near.clone(),
+                ShadingModel::Interpolation,
+            ),
             render("gouraud", coarse_near, ShadingModel::Gouraud),
         ],
         layout: Layout::Row,
@@ -349,7 +389,11 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
     let side = LightKind::Directional {
         direction: Vec3::new(1.0, 0.6, 0.4),
     };
-    let mut blinn = scene(fine(), Material::plastic(Vec3::new(0.2, 0.35, 0.7), 30.0), side);
+    let mut blinn = scene(
+        fine(),
+        Material::plastic(Vec3::new(0.2, 0.35, 0.7), 30.0),
+        side,
+    );
     let mut phong = blinn.clone();
     blinn.options.specular = SpecularModel::Blinn;
     phong.options.specular = SpecularModel::Phong;
@@ -425,7 +469,9 @@ mod tests {
             assert!(!f.comparison || f.panels.len() >= 2, "{}", f.name);
             for p in &f.panels {
                 if let Source::Render { scene, .. } = &p.source {
-                    scene.validate().unwrap_or_else(|e| panic!("{}: {e}", f.name));
+                    scene
+                        .validate()
+                        .unwrap_or_else(|e| panic!("{}: {e}", f.name));
                 }
             }
         }

@@ -139,7 +139,11 @@ fn percent(count: usize, total: usize) -> f64 {
 /// the mask must have the same size (see [`super::same_size`]).
 pub fn measure(a: &RgbaImage, b: &RgbaImage, mask: &Mask) -> Metrics {
     assert_eq!(a.dimensions(), b.dimensions(), "callers check sizes first");
-    assert_eq!(a.dimensions(), mask.dimensions(), "the mask fits the images");
+    assert_eq!(
+        a.dimensions(),
+        mask.dimensions(),
+        "the mask fits the images"
+    );
     let width = a.width();
     let mut max_difference = 0u8;
     let mut max_at = None;
@@ -199,9 +203,7 @@ mod tests {
     use image::Rgba;
 
     fn image(width: u32, height: u32, pixels: &[[u8; 4]]) -> RgbaImage {
-        RgbaImage::from_fn(width, height, |x, y| {
-            Rgba(pixels[(y * width + x) as usize])
-        })
+        RgbaImage::from_fn(width, height, |x, y| Rgba(pixels[(y * width + x) as usize]))
     }
 
     #[test]
@@ -222,12 +224,22 @@ mod tests {
         let a = image(
             2,
             2,
-            &[[10, 10, 10, 255], [50, 50, 50, 255], [0, 0, 0, 0], [7, 7, 7, 255]],
+            &[
+                [10, 10, 10, 255],
+                [50, 50, 50, 255],
+                [0, 0, 0, 0],
+                [7, 7, 7, 255],
+            ],
         );
         let b = image(
             2,
             2,
-            &[[13, 10, 6, 255], [50, 50, 50, 255], [0, 9, 0, 255], [8, 6, 8, 255]],
+            &[
+                [13, 10, 6, 255],
+                [50, 50, 50, 255],
+                [0, 9, 0, 255],
+                [8, 6, 8, 255],
+            ],
         );
         let m = measure(&a, &b, &Mask::all(2, 2));
         // 12 samples: sum 3+4+9+1+1+1 = 19; squares 9+16+81+1+1+1 = 109.

@@ -95,8 +95,7 @@ pub fn load_image(path: &Path) -> Result<RgbaImage, CompareError> {
 /// Converts a render into the image type used here (no copy).
 pub fn from_render(render: RenderedImage) -> RgbaImage {
     let (w, h) = (render.width, render.height);
-    RgbaImage::from_raw(w, h, render.pixels)
-        .unwrap_or_else(|| RgbaImage::new(w, h))
+    RgbaImage::from_raw(w, h, render.pixels).unwrap_or_else(|| RgbaImage::new(w, h))
 }
 
 /// Writes an RGBA image as PNG, atomically.

@@ -74,7 +74,14 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
     for r in rows {
         csv.push_str(&format!(
             "{},{},{},{},{:.4},{:.4},{:.2},{}\n",
-            r.slices, r.stacks, r.triangles, r.model, r.error.rmse, r.error.mean, r.error.max, r.error.pixels
+            r.slices,
+            r.stacks,
+            r.triangles,
+            r.model,
+            r.error.rmse,
+            r.error.mean,
+            r.error.max,
+            r.error.pixels
         ));
     }
     csv
@@ -101,7 +108,10 @@ pub fn to_table(rows: &[SweepRow]) -> String {
         }
     }
     for (slices, stacks, triangles) in meshes {
-        table.push_str(&format!("{:>10} {triangles:>10}", format!("{slices}x{stacks}")));
+        table.push_str(&format!(
+            "{:>10} {triangles:>10}",
+            format!("{slices}x{stacks}")
+        ));
         for m in &models {
             let cell = rows
                 .iter()
@@ -122,7 +132,10 @@ const SERIES: [RGBColor; 4] = [
     RGBColor(204, 121, 167),
 ];
 
-fn plot_on<DB: DrawingBackend>(area: DrawingArea<DB, plotters::coord::Shift>, rows: &[SweepRow]) -> Result<(), String>
+fn plot_on<DB: DrawingBackend>(
+    area: DrawingArea<DB, plotters::coord::Shift>,
+    rows: &[SweepRow],
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -139,15 +152,15 @@ where
         (lo.min(r.triangles as f64), hi.max(r.triangles as f64))
     });
     let (e_min, e_max) = rows.iter().fold((f64::MAX, 1e-3f64), |(lo, hi), r| {
-        (lo.min(positive(r.error.rmse)), hi.max(positive(r.error.rmse)))
+        (
+            lo.min(positive(r.error.rmse)),
+            hi.max(positive(r.error.rmse)),
+        )
     });
     let t_min = if t_min == f64::MAX { 1.0 } else { t_min };
     let e_min = if e_min == f64::MAX { 1e-3 } else { e_min };
     let mut chart = ChartBuilder::on(&area)
-        .caption(
-            "Shading error against the analytic sphere",
-            (FAMILY, 26),
-        )
+        .caption("Shading error against the analytic sphere", (FAMILY, 26))
         .margin(16)
         .x_label_area_size(52)
         .y_label_area_size(72)
@@ -177,7 +190,9 @@ where
             .draw_series(LineSeries::new(points.clone(), colour.stroke_width(3)))
             .map_err(e)?
             .label(*model)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+            });
         chart
             .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
             .map_err(e)?;
@@ -237,7 +252,7 @@ mod tests {
         let mut render = RgbaImage::new(3, 1);
         render.put_pixel(0, 0, image::Rgba([130, 127, 127, 255])); // 127.5 in truth
         render.put_pixel(2, 0, image::Rgba([255, 255, 255, 255])); // no truth there
-        // Pixel 1: truth covers, the render does not (alpha 0): left out.
+                                                                   // Pixel 1: truth covers, the render does not (alpha 0): left out.
         let e = shading_error(&render, &truth);
         assert_eq!(e.pixels, 1);
         assert!((e.max - 2.5).abs() < 1e-9);
@@ -250,9 +265,19 @@ mod tests {
             stacks: slices / 2,
             triangles: 2 * u64::from(slices) * u64::from(slices / 2 - 1),
             model: model.into(),
-            error: ShadingError { rmse, mean: rmse, max: rmse, pixels: 1 },
+            error: ShadingError {
+                rmse,
+                mean: rmse,
+                max: rmse,
+                pixels: 1,
+            },
         };
-        vec![row(8, "gouraud", 20.0), row(8, "phong", 5.0), row(64, "gouraud", 2.0), row(64, "phong", 0.5)]
+        vec![
+            row(8, "gouraud", 20.0),
+            row(8, "phong", 5.0),
+            row(64, "gouraud", 2.0),
+            row(64, "phong", 0.5),
+        ]
     }
 
     #[test]
@@ -262,7 +287,10 @@ mod tests {
         assert_eq!(csv.lines().count(), 5);
         assert!(csv.contains("64,32,3968,phong,0.5000"), "{csv}");
         let table = to_table(&rows);
-        assert!(table.contains("8x4") && table.contains("20.000") && table.contains("0.500"), "{table}");
+        assert!(
+            table.contains("8x4") && table.contains("20.000") && table.contains("0.500"),
+            "{table}"
+        );
         let svg = plot_svg(&rows, 640, 400).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("gouraud") && svg.contains("phong"));
         let png = plot_png(&rows, 640, 400).unwrap();

@@ -141,7 +141,10 @@ mod tests {
         let radius = f64::from(size) / 2.0 * (1.0f64 / 3.5).asin().tan() / 20f64.to_radians().tan();
         let covered = truth.colour.iter().filter(|c| c.is_some()).count() as f64;
         let disc = std::f64::consts::PI * radius * radius;
-        assert!((covered - disc).abs() < 2.0 * std::f64::consts::PI * radius, "{covered} vs {disc}");
+        assert!(
+            (covered - disc).abs() < 2.0 * std::f64::consts::PI * radius,
+            "{covered} vs {disc}"
+        );
         assert!(truth.at(size / 2, size / 2).is_some());
         assert!(truth.at(0, 0).is_none());
     }
@@ -164,10 +167,12 @@ mod tests {
                     continue;
                 };
                 // Pixels at the rim see the flat facets at a grazing angle.
-                let rim = [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)].iter().any(|(dx, dy)| {
-                    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
-                    truth.at(nx as u32, ny as u32).is_none()
-                });
+                let rim = [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
+                    .iter()
+                    .any(|(dx, dy)| {
+                        let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                        truth.at(nx as u32, ny as u32).is_none()
+                    });
                 if rim {
                     continue;
                 }

@@ -92,13 +92,43 @@ mod tests {
     fn thresholds_decide_as_idiff_does() {
         assert_eq!(verdict(Thresholds::default()), Verdict::Fail);
         // 3 of 10 pixels over 2 levels = 30 %.
-        let loose = Thresholds { fail: 2.0, fail_percent: 30.0, warn: 20.0, ..Default::default() };
+        let loose = Thresholds {
+            fail: 2.0,
+            fail_percent: 30.0,
+            warn: 20.0,
+            ..Default::default()
+        };
         assert_eq!(verdict(loose), Verdict::Pass);
-        assert_eq!(verdict(Thresholds { fail_percent: 29.0, ..loose }), Verdict::Fail);
-        assert_eq!(verdict(Thresholds { hard_fail: Some(9.0), ..loose }), Verdict::Fail);
-        assert_eq!(verdict(Thresholds { hard_fail: Some(10.0), ..loose }), Verdict::Pass);
+        assert_eq!(
+            verdict(Thresholds {
+                fail_percent: 29.0,
+                ..loose
+            }),
+            Verdict::Fail
+        );
+        assert_eq!(
+            verdict(Thresholds {
+                hard_fail: Some(9.0),
+                ..loose
+            }),
+            Verdict::Fail
+        );
+        assert_eq!(
+            verdict(Thresholds {
+                hard_fail: Some(10.0),
+                ..loose
+            }),
+            Verdict::Pass
+        );
         // Warn: 1 pixel (10 %) over 5 levels.
         assert_eq!(verdict(Thresholds { warn: 5.0, ..loose }), Verdict::Warn);
-        assert_eq!(verdict(Thresholds { warn: 5.0, warn_percent: 10.0, ..loose }), Verdict::Pass);
+        assert_eq!(
+            verdict(Thresholds {
+                warn: 5.0,
+                warn_percent: 10.0,
+                ..loose
+            }),
+            Verdict::Pass
+        );
     }
 }
