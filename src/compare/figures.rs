@@ -202,7 +202,9 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         closeup: None,
     });
 
-    let base = scene(fine(), red, UPPER_LEFT);
+    let mut base = scene(fine(), red, UPPER_LEFT);
+    // Brighter than GL's 0.2 so the ambient panel reads on a projector.
+    base.options.global_ambient = Vec3::splat(0.35);
     figures.push(Figure {
         name: "components",
         notes_figure: "Figure 3.7",

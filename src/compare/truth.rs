@@ -171,7 +171,9 @@ mod tests {
                     .iter()
                     .any(|(dx, dy)| {
                         let (nx, ny) = (x as i32 + dx, y as i32 + dy);
-                        truth.at(nx as u32, ny as u32).is_none()
+                        let inside =
+                            (0..size as i32).contains(&nx) && (0..size as i32).contains(&ny);
+                        !inside || truth.at(nx as u32, ny as u32).is_none()
                     });
                 if rim {
                     continue;
