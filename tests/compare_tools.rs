@@ -158,7 +158,7 @@ fn diff_exit_codes_follow_the_thresholds() {
 
 /// Measured on lavapipe, default scene with a 12x8 sphere at 256x256:
 /// gouraud vs phong max 191 levels, RMSE 26.8, 81 % of object pixels over
-/// 1 level, FLIP mean 0.16.
+/// 1 level, FLIP mean 0.17 (at 512x512: 191, 26.8, 81 %, 0.16).
 #[test]
 fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     let dir = scratch("compare-coarse");
