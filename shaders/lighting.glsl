@@ -71,6 +71,15 @@ float power_as_gl(float base, float exponent) {
     return base > 0.0 ? pow(base, exponent) : 0.0;
 }
 
+// glTF's COLOR_0: a per-vertex factor on Kd and Ka (white for meshes
+// without vertex colours), applied before the equation as the CPU
+// reference does (EyeMaterial::tinted).
+Material tinted(Material m, vec3 colour) {
+    m.ambient.rgb *= colour;
+    m.diffuse.rgb *= colour;
+    return m;
+}
+
 // The lighting equation at eye-space point p with unit normal n, already
 // flipped for a back face under two-sided lighting. Returns the colour
 // clamped to [0,1] and the material's diffuse alpha.

@@ -5,9 +5,12 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+// Vertex colour (a factor on Kd and Ka), interpolated for the fragment shader.
+layout(location = 3) in vec3 in_colour;
 
 layout(location = 0) out vec3 out_eye_position;
 layout(location = 1) out vec3 out_eye_normal;
+layout(location = 2) out vec3 out_colour;
 
 void main() {
     vec4 eye = object.model_view * vec4(in_position, 1.0);
@@ -15,4 +18,5 @@ void main() {
     out_eye_position = eye.xyz;
     // Normalised per vertex as GL does, then again per fragment.
     out_eye_normal = normalize(mat3(object.normal_matrix) * in_normal);
+    out_colour = in_colour;
 }

@@ -63,6 +63,18 @@ pub struct EyeMaterial {
     pub alpha: f64,
 }
 
+impl EyeMaterial {
+    /// This material with Kd and Ka multiplied by a vertex colour (glTF's
+    /// `COLOR_0`), as the shaders' `tinted()` does.
+    pub fn tinted(&self, colour: DVec3) -> EyeMaterial {
+        EyeMaterial {
+            ambient: self.ambient * colour,
+            diffuse: self.diffuse * colour,
+            ..*self
+        }
+    }
+}
+
 impl From<&Material> for EyeMaterial {
     fn from(m: &Material) -> Self {
         EyeMaterial {

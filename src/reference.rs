@@ -64,6 +64,7 @@ struct Processed {
     w: f64,
     eye_position: DVec3,
     eye_normal: DVec3,
+    colour: DVec3,
     front: DVec4,
     back: DVec4,
 }
@@ -104,9 +105,10 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                 let lit_at = transforms
                     .model_view
                     .transform_point3(DVec3::from(v.lit_at.map(f64::from)));
-                let front = lighting.shade(lit_at, eye_normal, &front_material);
+                let colour = DVec3::from(v.colour.map(f64::from));
+                let front = lighting.shade(lit_at, eye_normal, &front_material.tinted(colour));
                 let back = if lighting.two_sided {
-                    lighting.shade(lit_at, -eye_normal, &back_material)
+                    lighting.shade(lit_at, -eye_normal, &back_material.tinted(colour))
                 } else {
                     front
                 };
@@ -116,6 +118,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     w,
                     eye_position,
                     eye_normal,
+                    colour,
                     front,
                     back,
                 }
@@ -199,10 +202,11 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                                 + pw[1] * b.eye_normal
                                 + pw[2] * c.eye_normal)
                                 .normalize();
+                            let colour = pw[0] * a.colour + pw[1] * b.colour + pw[2] * c.colour;
                             if lighting.two_sided && !front_facing {
-                                lighting.shade(position, -normal, &back_material)
+                                lighting.shade(position, -normal, &back_material.tinted(colour))
                             } else {
-                                lighting.shade(position, normal, &front_material)
+                                lighting.shade(position, normal, &front_material.tinted(colour))
                             }
                         }
                     };

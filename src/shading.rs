@@ -118,6 +118,9 @@ pub struct ShadedVertex {
     /// Object-space point where the vertex-lit pipeline evaluates the
     /// equation: the position itself, or the triangle's centroid for flat.
     pub lit_at: [f32; 3],
+    /// Factor on the material's Kd and Ka: the mesh's vertex colour (white
+    /// without one), or for flat the mean of the triangle's three.
+    pub colour: [f32; 3],
 }
 
 /// A mesh ready for one recipe: vertices and counter-clockwise triangles.
@@ -138,10 +141,11 @@ pub fn face_normal(a: Vec3, b: Vec3, c: Vec3, fallback: Vec3) -> Vec3 {
 /// Prepares `mesh` for `recipe`: smooth meshes are used as they are;
 /// face-normal meshes are unwelded so each triangle carries its own normal.
 pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
-    let vertex = |position: Vec3, normal: Vec3, lit_at: Vec3| ShadedVertex {
+    let vertex = |position: Vec3, normal: Vec3, lit_at: Vec3, colour: Vec3| ShadedVertex {
         position: position.to_array(),
         normal: normal.to_array(),
         lit_at: lit_at.to_array(),
+        colour: colour.to_array(),
     };
     match recipe.normals {
         NormalSource::Vertex => {
@@ -149,7 +153,8 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
                 .positions
                 .iter()
                 .zip(&mesh.normals)
-                .map(|(&p, &n)| vertex(p, n, p))
+                .enumerate()
+                .map(|(i, (&p, &n))| vertex(p, n, p, colour_of(mesh, i as u32)))
                 .collect();
             // Per-triangle lighting on smooth normals would need the centroid
             // per triangle, so it is unwelded too (no model uses it yet).
@@ -172,25 +177,34 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
     }
 }
 
+/// The vertex colour of vertex `i`, white when the mesh has none.
+fn colour_of(mesh: &Mesh, i: u32) -> Vec3 {
+    mesh.colours.get(i as usize).copied().unwrap_or(Vec3::ONE)
+}
+
 /// Gives every triangle its own three vertices with the normal
 /// `normal_of(triangle)`, lit at the vertex or (per triangle) the centroid.
 fn unwelded(mesh: &Mesh, rate: LightingRate, normal_of: impl Fn(usize) -> Vec3) -> PreparedMesh {
     let count = mesh.triangle_count();
     let mut vertices = Vec::with_capacity(count * 3);
     for t in 0..count {
-        let corners = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
+        let triangle = mesh.triangle(t);
+        let corners = triangle.map(|i| mesh.positions[i as usize]);
+        let colours = triangle.map(|i| colour_of(mesh, i));
         let normal = normal_of(t).to_array();
         let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
-        for p in corners {
-            let lit_at = if rate == LightingRate::PerTriangle {
-                centroid
+        let mean_colour = (colours[0] + colours[1] + colours[2]) / 3.0;
+        for (p, colour) in corners.into_iter().zip(colours) {
+            let (lit_at, colour) = if rate == LightingRate::PerTriangle {
+                (centroid, mean_colour)
             } else {
-                p
+                (p, colour)
             };
             vertices.push(ShadedVertex {
                 position: p.to_array(),
                 normal,
                 lit_at: lit_at.to_array(),
+                colour: colour.to_array(),
             });
         }
     }
@@ -207,6 +221,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(0.0, 1.0, 1.0)],
             normals: vec![Vec3::Z, Vec3::Z, Vec3::Z],
             indices: vec![0, 1, 2],
+            colours: Vec::new(),
         }
     }
 
@@ -255,6 +270,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0],
             normals: vec![Vec3::Y; 3],
             indices: vec![0, 1, 2],
+            colours: Vec::new(),
         };
         let prepared = prepare(&mesh, ShadingModel::Flat.recipe());
         assert!(prepared

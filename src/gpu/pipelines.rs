@@ -175,11 +175,13 @@ impl Pipelines {
             attribute(0, offset_of!(ShadedVertex, position)),
             attribute(1, offset_of!(ShadedVertex, normal)),
             attribute(2, offset_of!(ShadedVertex, lit_at)),
+            attribute(3, offset_of!(ShadedVertex, colour)),
         ];
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
+        let pixel_lit_attributes = [all_attributes[0], all_attributes[1], all_attributes[3]];
         let attributes = if key.kind == PipelineKind::PixelLit {
-            &all_attributes[..2]
+            &pixel_lit_attributes[..]
         } else {
             &all_attributes[..]
         };

@@ -63,6 +63,10 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Three indices into `positions` per triangle, counter-clockwise from the front.
     pub indices: Vec<u32>,
+    /// Per-vertex factors on the material's Kd and Ka (glTF's `COLOR_0`),
+    /// interpolated like the normals. Empty for none, which is the same as
+    /// all white; otherwise one per position.
+    pub colours: Vec<Vec3>,
 }
 
 impl Mesh {
@@ -104,6 +108,22 @@ impl Mesh {
             return Err(MeshError::NormalCountMismatch {
                 positions: self.positions.len(),
                 normals: self.normals.len(),
+            });
+        }
+        if !self.colours.is_empty() && self.colours.len() != self.positions.len() {
+            return Err(MeshError::ColourCountMismatch {
+                positions: self.positions.len(),
+                colours: self.colours.len(),
+            });
+        }
+        if let Some(index) = self
+            .colours
+            .iter()
+            .position(|c| !c.is_finite() || c.min_element() < 0.0)
+        {
+            return Err(MeshError::BadColour {
+                index,
+                value: format!("{}", self.colours[index]),
             });
         }
         for (what, values) in [("position", &self.positions), ("normal", &self.normals)] {
@@ -190,6 +210,16 @@ impl Mesh {
                 .iter()
                 .map(|&n| (sign * (cofactor * n)).normalize_or(n)),
         );
+        // Colours stay per vertex; a mesh without them counts as white so
+        // that combining coloured and plain meshes keeps one per position.
+        if !other.colours.is_empty() || !self.colours.is_empty() {
+            self.colours.resize(base as usize, Vec3::ONE);
+            if other.colours.is_empty() {
+                self.colours.resize(total, Vec3::ONE);
+            } else {
+                self.colours.extend_from_slice(&other.colours);
+            }
+        }
         let shift = |i: u32| i.saturating_add(base);
         self.indices.reserve(other.indices.len());
         for tri in other.indices.chunks(3) {
@@ -301,6 +331,22 @@ pub enum MeshError {
         index: u32,
         /// `positions.len()`.
         vertex_count: usize,
+    },
+    /// Vertex colours present but not one per position.
+    #[error("{colours} vertex colours for {positions} positions; need none or one per position")]
+    ColourCountMismatch {
+        /// `positions.len()`.
+        positions: usize,
+        /// `colours.len()`.
+        colours: usize,
+    },
+    /// A vertex colour that is negative or not finite.
+    #[error("vertex colour {index} must be finite and non-negative: {value}")]
+    BadColour {
+        /// Index of the vertex.
+        index: usize,
+        /// The colour, formatted.
+        value: String,
     },
     /// Normals not matching positions one to one.
     #[error("{normals} normals for {positions} positions; need exactly one normal per position")]
@@ -953,6 +999,7 @@ fn uv_sphere(slices: u32, stacks: u32) -> Mesh {
         positions: normals.clone(),
         normals,
         indices,
+        colours: Vec::new(),
     }
 }
 
@@ -1029,6 +1076,7 @@ fn icosphere(subdivisions: u32) -> Mesh {
         normals: positions.clone(),
         positions,
         indices,
+        colours: Vec::new(),
     }
 }
 
@@ -1061,6 +1109,7 @@ fn torus(major: u32, minor: u32, major_radius: f32, minor_radius: f32) -> Mesh {
         positions,
         normals,
         indices,
+        colours: Vec::new(),
     }
 }
 
@@ -1086,6 +1135,7 @@ fn cube() -> Mesh {
         positions: Vec::with_capacity(24),
         normals: Vec::with_capacity(24),
         indices: Vec::with_capacity(36),
+        colours: Vec::new(),
     };
     // (normal, u, v) with u × v = normal, so each face winds outward.
     for (n, u, v) in [
@@ -1124,6 +1174,7 @@ fn plane(subdivisions: u32) -> Mesh {
         normals: vec![Vec3::Z; vertex_count],
         positions,
         indices,
+        colours: Vec::new(),
     }
 }
 
@@ -1147,6 +1198,7 @@ fn triangle() -> Mesh {
         ],
         normals: vec![Vec3::Z; 3],
         indices: vec![0, 1, 2],
+        colours: Vec::new(),
     }
 }
 

@@ -5,6 +5,7 @@ mod camera;
 mod light;
 mod material;
 pub mod mesh;
+pub mod normals;
 
 pub use camera::Camera;
 pub use light::{Light, LightKind};
