@@ -64,12 +64,17 @@ impl DeviceArgs {
 #[derive(Args, Debug)]
 #[command(after_long_help = render::EXAMPLES)]
 struct RenderArgs {
+    /// What to render: a scene file (.toml) or a glTF 2.0 model (.gltf, .glb)
+    /// [default: the built-in scene].
+    #[arg(value_name = "SCENE")]
+    input: Option<PathBuf>,
     /// Output PNG file (written atomically).
     #[arg(short, long, value_name = "FILE", default_value = "shadelab.png")]
     output: PathBuf,
-    /// Shading model.
-    #[arg(short, long, value_name = "MODEL", default_value = "phong", value_parser = parse_model)]
-    model: ShadingModel,
+    /// Shading model: flat, interpolation, gouraud or phong [default: phong, or the scene
+    /// file's].
+    #[arg(short, long, value_name = "MODEL", value_parser = parse_model)]
+    model: Option<ShadingModel>,
     /// Print how long each stage took.
     #[arg(long)]
     timings: bool,

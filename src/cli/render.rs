@@ -9,10 +9,13 @@ use anyhow::{bail, Result};
 use super::RenderArgs;
 use shadelab::gpu::{Context, Renderer};
 use shadelab::output::write_png;
+use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
 Examples:
   shadelab render                                    the default scene to ./shadelab.png
+  shadelab render model.glb -m gouraud               a glTF model, framed and lit by default
+  shadelab render assets/scenes/shininess.toml        a scene file (flags override it)
   shadelab render -m gouraud --mesh uv-sphere:12x8 -o gouraud.png
   shadelab render --light spot:pos=0,0,3:dir=0,0,-1:cutoff=8:exponent=4 --mesh plane
   shadelab render --light directional:dir=1,1,1 --light point:pos=-2,0,2:colour=0,0,1
@@ -47,9 +50,17 @@ fn check_output(path: &Path) -> Result<()> {
 pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let total = Instant::now();
     check_output(&args.output)?;
-    let mut scene = super::scene_args::base_scene(None)?;
+    let load_start = Instant::now();
+    let loaded = super::scene_args::base_input(
+        args.input.as_deref(),
+        &args.scene.load,
+        args.image.aspect(),
+    )?;
+    let load_time = load_start.elapsed();
+    let mut scene = loaded.scene;
     let mesh_time = args.scene.apply(&mut scene)?;
-    let settings = args.image.settings(args.model);
+    let model = args.model.or(loaded.image.model).unwrap_or(ShadingModel::Phong);
+    let settings = args.image.settings_over(&loaded.image, model);
 
     let context = Context::new(&args.device.options())?;
     let (instance_time, device_time) = (context.instance_time, context.device_time);
@@ -77,6 +88,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         let rows = [
             ("instance", instance_time),
             ("device", device_time),
+            ("load", load_time),
             ("mesh", mesh_time),
             ("prepare", timings.prepare),
             ("pipelines", timings.pipelines),

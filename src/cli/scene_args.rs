@@ -10,6 +10,10 @@ use glam::{Vec3, Vec4};
 
 use super::spec;
 use shadelab::gpu::RenderSettings;
+use shadelab::scene::file::{FileImage, FramingOptions};
+use shadelab::scene::framing::View;
+use shadelab::scene::load::{self, Loaded, LoadOptions};
+use shadelab::scene::normals::{NormalOptions, NormalWeighting};
 use shadelab::scene::{Components, Light, MeshSpec, Scene, SpecularModel};
 use shadelab::shading::ShadingModel;
 
@@ -21,29 +25,103 @@ pub enum SpecularArg {
     Phong,
 }
 
-/// Image size, multisampling and encoding.
+/// Image size without a flag or a scene file saying otherwise.
+pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
+
+/// Image size, multisampling and encoding. Each is optional so that a
+/// scene file's value stands unless the flag is given.
 #[derive(Args, Debug, Clone)]
 pub struct ImageArgs {
-    /// Image size.
-    #[arg(short, long, value_name = "WxH", default_value = "512x512", value_parser = spec::size)]
-    pub size: (u32, u32),
-    /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist).
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub samples: u32,
+    /// Image size [default: 512x512, or the scene file's].
+    #[arg(short, long, value_name = "WxH", value_parser = spec::size)]
+    pub size: Option<(u32, u32)>,
+    /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist)
+    /// [default: 1, or the scene file's].
+    #[arg(long, value_name = "N")]
+    pub samples: Option<u32>,
     /// Store sRGB-encoded colours (default: the equation's values, as GL's default framebuffer).
     #[arg(long)]
     pub srgb: bool,
 }
 
 impl ImageArgs {
-    /// The render settings for one shading model.
+    /// The render settings for one shading model, from the flags alone.
+    #[allow(dead_code)] // for commands that read no scene file
     pub fn settings(&self, shading: ShadingModel) -> RenderSettings {
+        self.settings_over(&FileImage::default(), shading)
+    }
+
+    /// The render settings: flags over the scene file's values over the defaults.
+    pub fn settings_over(&self, file: &FileImage, shading: ShadingModel) -> RenderSettings {
+        let (width, height) = self.size.or(file.size).unwrap_or(DEFAULT_SIZE);
         RenderSettings {
-            width: self.size.0,
-            height: self.size.1,
-            samples: self.samples,
-            srgb: self.srgb,
+            width,
+            height,
+            samples: self.samples.or(file.samples).unwrap_or(1),
+            srgb: self.srgb || file.srgb.unwrap_or(false),
             shading,
+        }
+    }
+
+    /// The aspect ratio (width / height) the flags ask for, if they give a size.
+    pub fn aspect(&self) -> Option<f32> {
+        self.size.map(|(w, h)| w as f32 / h.max(1) as f32)
+    }
+}
+
+/// How a glTF model or scene file is read: choices the file does not make.
+#[derive(Args, Debug, Clone, Default)]
+pub struct LoadArgs {
+    /// glTF: which of the file's scenes to draw [default: its default scene].
+    #[arg(long, value_name = "N")]
+    pub gltf_scene: Option<usize>,
+    /// glTF: use camera N of the file (a perspective camera that a node of the scene places)
+    /// [default: the first such camera; without one the model is framed].
+    #[arg(long, value_name = "N")]
+    pub camera_index: Option<usize>,
+    /// Frame the whole model from this side, instead of a camera in the file: front (from +Z),
+    /// side (from +X), top (from +Y) or iso.
+    #[arg(long, value_name = "VIEW", value_parser = parse_view)]
+    pub view: Option<View>,
+    /// Generated normals (for glTF primitives without them): how face normals are averaged,
+    /// uniform, area or angle [default: uniform].
+    #[arg(long, value_name = "WEIGHTING", value_parser = parse_weighting)]
+    pub normal_weighting: Option<NormalWeighting>,
+    /// Generated normals: faces meeting at more than DEG degrees keep a hard edge
+    /// [default: none, fully smooth].
+    #[arg(long, value_name = "DEG", value_parser = parse_crease)]
+    pub crease_angle: Option<f32>,
+}
+
+fn parse_view(s: &str) -> Result<View, String> {
+    s.parse()
+}
+
+fn parse_weighting(s: &str) -> Result<NormalWeighting, String> {
+    s.parse()
+}
+
+fn parse_crease(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(angle) if (0.0..=180.0).contains(&angle) => Ok(angle),
+        _ => Err(format!("expected an angle from 0 to 180 degrees, got {s:?}")),
+    }
+}
+
+impl LoadArgs {
+    /// The library's load options, for an image of the given aspect (if known).
+    pub fn options(&self, aspect: Option<f32>) -> LoadOptions {
+        LoadOptions {
+            framing: FramingOptions {
+                view: self.view,
+                aspect,
+                normals: NormalOptions {
+                    weighting: self.normal_weighting.unwrap_or_default(),
+                    crease_angle_degrees: self.crease_angle,
+                },
+            },
+            gltf_scene: self.gltf_scene,
+            camera_index: self.camera_index,
         }
     }
 }
@@ -98,6 +176,8 @@ pub struct SceneArgs {
     /// Background colour.
     #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba)]
     pub background: Option<Vec4>,
+    #[command(flatten)]
+    pub load: LoadArgs,
 }
 
 fn parse_mesh(s: &str) -> Result<MeshSpec, String> {
@@ -157,10 +237,31 @@ impl SceneArgs {
 }
 
 /// The scene a command starts from before its flags apply: the built-in
-/// default scene, or (once scene files exist) the file at `path`.
+/// default scene, or the file at `path` (a `.toml` scene file, a `.gltf`
+/// or `.glb` model) read with the default load options. Warnings go to
+/// stderr.
+#[allow(dead_code)] // the entry point for commands without load flags
 pub fn base_scene(path: Option<&std::path::Path>) -> Result<Scene> {
-    match path {
-        None => Ok(Scene::default_scene()),
-        Some(path) => anyhow::bail!("cannot read {}: scene files are not supported yet", path.display()),
+    Ok(base_input(path, &LoadArgs::default(), None)?.scene)
+}
+
+/// Like [`base_scene`], with the load flags and the image aspect (when
+/// the command line fixes it), and the image settings a scene file gives.
+pub fn base_input(
+    path: Option<&std::path::Path>,
+    load_args: &LoadArgs,
+    aspect: Option<f32>,
+) -> Result<Loaded> {
+    let Some(path) = path else {
+        return Ok(Loaded {
+            scene: Scene::default_scene(),
+            image: FileImage::default(),
+            warnings: Vec::new(),
+        });
+    };
+    let loaded = load::load(path, &load_args.options(aspect))?;
+    for warning in &loaded.warnings {
+        eprintln!("shadelab: warning: {warning}");
     }
+    Ok(loaded)
 }

@@ -2,7 +2,11 @@
 //! options. Pure data on the CPU; nothing here knows about Vulkan.
 
 mod camera;
+pub mod file;
+pub mod framing;
+pub mod gltf;
 mod light;
+pub mod load;
 mod material;
 pub mod mesh;
 pub mod normals;

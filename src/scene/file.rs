@@ -1,0 +1,735 @@
+//! Scene files: a TOML description of everything a render needs (image,
+//! camera, lighting options, lights, objects from built-in meshes or glTF
+//! files), so an experiment can be written down, kept and rerun. The
+//! format is documented in `docs/scene-format.md`; keep the two in step.
+//!
+//! Parsing is strict: unknown keys and wrong types are errors with the
+//! line and column where they occur, and problems found after parsing
+//! (an unknown mesh, a bad light) name the line of the table they are in.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::framing::{self, View};
+use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
+use super::normals::{NormalOptions, NormalWeighting};
+use super::{
+    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object,
+    Scene, SpecularModel,
+};
+use crate::shading::ShadingModel;
+
+/// Why a scene file cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneFileError {
+    /// The file cannot be read.
+    #[error("{}: cannot read the scene file: {reason}", file.display())]
+    Io {
+        /// The scene file.
+        file: PathBuf,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// A file with no content at all (an empty file is more likely a
+    /// mistake than a wish for the default scene).
+    #[error("{}: the scene file is empty", file.display())]
+    Empty {
+        /// The scene file.
+        file: PathBuf,
+    },
+    /// TOML that does not parse, an unknown key or a value of the wrong type.
+    #[error("{}:{line}:{column}: {message}", file.display())]
+    Syntax {
+        /// The scene file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column (in characters), from 1.
+        column: usize,
+        /// What is wrong, on one line.
+        message: String,
+    },
+    /// A value that parses but cannot be used (an unknown mesh, a light
+    /// without a position).
+    #[error("{}:{line}: {message}", file.display())]
+    Invalid {
+        /// The scene file.
+        file: PathBuf,
+        /// Line of the table holding the value, from 1.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A glTF model an object names cannot be loaded.
+    #[error("{}:{line}: object {index}: {source}", file.display())]
+    Gltf {
+        /// The scene file.
+        file: PathBuf,
+        /// Line of the object's table.
+        line: usize,
+        /// The object, from 1.
+        index: usize,
+        /// Why the model failed.
+        source: GltfError,
+    },
+}
+
+/// A colour: one grey level or red, green, blue.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a colour: a number or [red, green, blue]")]
+enum Colour {
+    Grey(f32),
+    Rgb([f32; 3]),
+}
+
+impl Colour {
+    fn rgb(self) -> Vec3 {
+        match self {
+            Colour::Grey(g) => Vec3::splat(g),
+            Colour::Rgb(c) => Vec3::from(c),
+        }
+    }
+}
+
+/// A background: grey, RGB or RGBA.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a colour: a number, [red, green, blue] or [red, green, blue, alpha]")]
+enum Background {
+    Grey(f32),
+    Rgb([f32; 3]),
+    Rgba([f32; 4]),
+}
+
+/// A uniform or per-axis scale.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a scale: a number or [x, y, z]")]
+enum Scale {
+    Uniform(f32),
+    Axes([f32; 3]),
+}
+
+/// `components = "all"` or a list of term names.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "\"all\" or a list of \"ambient\", \"diffuse\", \"specular\", \"emission\"")]
+enum ComponentList {
+    One(String),
+    Many(Vec<String>),
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImageTable {
+    size: Option<[u32; 2]>,
+    samples: Option<u32>,
+    srgb: Option<bool>,
+    model: Option<String>,
+    background: Option<Background>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraTable {
+    eye: Option<[f32; 3]>,
+    target: Option<[f32; 3]>,
+    up: Option<[f32; 3]>,
+    fov: Option<f32>,
+    near: Option<f32>,
+    far: Option<f32>,
+    view: Option<String>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightingTable {
+    global_ambient: Option<Colour>,
+    local_viewer: Option<bool>,
+    two_sided: Option<bool>,
+    specular: Option<String>,
+    components: Option<ComponentList>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightTable {
+    #[serde(rename = "type")]
+    kind: String,
+    position: Option<[f32; 3]>,
+    direction: Option<[f32; 3]>,
+    colour: Option<Colour>,
+    ambient: Option<Colour>,
+    diffuse: Option<Colour>,
+    specular: Option<Colour>,
+    attenuation: Option<[f32; 3]>,
+    cutoff: Option<f32>,
+    exponent: Option<f32>,
+}
+
+/// Changes to a material; every key is optional.
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialTable {
+    colour: Option<Colour>,
+    ambient: Option<Colour>,
+    diffuse: Option<Colour>,
+    specular: Option<Colour>,
+    emission: Option<Colour>,
+    shininess: Option<f32>,
+    alpha: Option<f32>,
+}
+
+impl MaterialTable {
+    fn apply(&self, m: &mut Material) {
+        if let Some(c) = self.colour {
+            m.ambient = c.rgb();
+            m.diffuse = c.rgb();
+        }
+        let set = |slot: &mut Vec3, value: Option<Colour>| {
+            if let Some(c) = value {
+                *slot = c.rgb();
+            }
+        };
+        set(&mut m.ambient, self.ambient);
+        set(&mut m.diffuse, self.diffuse);
+        set(&mut m.specular, self.specular);
+        set(&mut m.emission, self.emission);
+        m.shininess = self.shininess.unwrap_or(m.shininess);
+        m.alpha = self.alpha.unwrap_or(m.alpha);
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NormalsTable {
+    weighting: Option<String>,
+    crease_angle: Option<f32>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectTable {
+    mesh: Option<String>,
+    gltf: Option<PathBuf>,
+    gltf_scene: Option<usize>,
+    normals: Option<NormalsTable>,
+    translate: Option<[f32; 3]>,
+    rotate: Option<[f32; 3]>,
+    scale: Option<Scale>,
+    material: Option<MaterialTable>,
+    back_material: Option<MaterialTable>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileTables {
+    image: Option<ImageTable>,
+    camera: Option<Spanned<CameraTable>>,
+    lighting: Option<Spanned<LightingTable>>,
+    light: Option<Vec<Spanned<LightTable>>>,
+    material: Option<MaterialTable>,
+    object: Option<Vec<Spanned<ObjectTable>>>,
+}
+
+/// Image settings a scene file gives; `None` where it says nothing, so
+/// command-line flags and defaults can fill in.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FileImage {
+    /// Width and height.
+    pub size: Option<(u32, u32)>,
+    /// Samples per pixel.
+    pub samples: Option<u32>,
+    /// sRGB-encoded output.
+    pub srgb: Option<bool>,
+    /// Shading model.
+    pub model: Option<ShadingModel>,
+}
+
+/// How a scene's camera is decided when the file does not place one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FramingOptions {
+    /// View direction of an automatic camera; given, it also replaces a
+    /// camera the input brings.
+    pub view: Option<View>,
+    /// Image aspect (width / height) the automatic camera fits; `None` for
+    /// the scene file's size (or square).
+    pub aspect: Option<f32>,
+    /// Normal generation for glTF primitives without normals.
+    pub normals: NormalOptions,
+}
+
+impl Default for FramingOptions {
+    fn default() -> Self {
+        FramingOptions {
+            view: None,
+            aspect: None,
+            normals: NormalOptions::default(),
+        }
+    }
+}
+
+/// A parsed scene file: the scene, its image settings, and warnings from
+/// the glTF models it names.
+#[derive(Clone, Debug)]
+pub struct SceneFile {
+    /// The scene.
+    pub scene: Scene,
+    /// What the file says about the image.
+    pub image: FileImage,
+    /// One line per thing skipped or approximated.
+    pub warnings: Vec<String>,
+}
+
+/// The line and column (from 1; column in characters) of byte `at` of `text`.
+fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let before = text.get(..at).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Reads and interprets the scene file at `path`. Relative glTF paths are
+/// resolved against the scene file's folder.
+pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFileError> {
+    let text = std::fs::read(path).map_err(|e| SceneFileError::Io {
+        file: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let text = String::from_utf8(text).map_err(|e| {
+        let (line, column) = line_column(
+            &String::from_utf8_lossy(e.as_bytes()),
+            e.utf8_error().valid_up_to(),
+        );
+        SceneFileError::Syntax {
+            file: path.to_path_buf(),
+            line,
+            column,
+            message: "the file is not UTF-8 text".into(),
+        }
+    })?;
+    let folder = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    parse(&text, path, Some(folder), framing)
+}
+
+/// Interprets scene-file text. `file` names it in messages; `folder`
+/// resolves glTF paths (`None` refuses glTF objects, as the fuzzer wants).
+pub fn parse(
+    text: &str,
+    file: &Path,
+    folder: Option<&Path>,
+    framing: &FramingOptions,
+) -> Result<SceneFile, SceneFileError> {
+    if text.trim().is_empty() {
+        return Err(SceneFileError::Empty {
+            file: file.to_path_buf(),
+        });
+    }
+    let tables: FileTables = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+        SceneFileError::Syntax {
+            file: file.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim().replace('\n', "; "),
+        }
+    })?;
+    Builder {
+        text,
+        file,
+        folder,
+        framing,
+        warnings: Vec::new(),
+    }
+    .build(tables)
+}
+
+struct Builder<'a> {
+    text: &'a str,
+    file: &'a Path,
+    folder: Option<&'a Path>,
+    framing: &'a FramingOptions,
+    warnings: Vec<String>,
+}
+
+impl Builder<'_> {
+    fn invalid(&self, span: Range<usize>, message: String) -> SceneFileError {
+        SceneFileError::Invalid {
+            file: self.file.to_path_buf(),
+            line: line_column(self.text, span.start).0,
+            message,
+        }
+    }
+
+    fn build(mut self, tables: FileTables) -> Result<SceneFile, SceneFileError> {
+        let background = tables.image.as_ref().and_then(|i| i.background);
+        let image = self.image(tables.image.unwrap_or_default())?;
+        let mut options = LightingOptions::default();
+        if let Some(lighting) = &tables.lighting {
+            self.lighting(lighting, &mut options)?;
+        }
+
+        let mut base = Scene::default_scene().objects[0].material;
+        if let Some(m) = &tables.material {
+            m.apply(&mut base);
+        }
+        let mut objects = Vec::new();
+        let mut file_lights = Vec::new();
+        for (i, object) in tables.object.iter().flatten().enumerate() {
+            let (mut placed, mut lights, two_sided) = self.object(i + 1, object, base)?;
+            objects.append(&mut placed);
+            file_lights.append(&mut lights);
+            options.two_sided |= two_sided
+                && tables
+                    .lighting
+                    .as_ref()
+                    .and_then(|l| l.get_ref().two_sided)
+                    .is_none();
+        }
+        if objects.is_empty() {
+            return Err(SceneFileError::Invalid {
+                file: self.file.to_path_buf(),
+                line: 1,
+                message: "no [[object]] to draw".into(),
+            });
+        }
+
+        let aspect = self
+            .framing
+            .aspect
+            .or(image.size.map(|(w, h)| w as f32 / h.max(1) as f32))
+            .unwrap_or(1.0);
+        let camera = self.camera(tables.camera.as_ref(), &objects, aspect)?;
+        let lights = match &tables.light {
+            Some(lights) => lights
+                .iter()
+                .map(|l| self.light(l))
+                .collect::<Result<Vec<_>, _>>()?,
+            None if !file_lights.is_empty() => file_lights,
+            None => vec![framing::default_light(&camera)],
+        };
+        let mut scene = Scene {
+            camera,
+            lights,
+            options,
+            objects,
+            background: Scene::default_scene().background,
+        };
+        if let Some(background) = background {
+            scene.background = match background {
+                Background::Grey(g) => Vec4::new(g, g, g, 1.0),
+                Background::Rgb(c) => Vec3::from(c).extend(1.0),
+                Background::Rgba(c) => Vec4::from(c),
+            };
+        }
+        scene.validate().map_err(|e| SceneFileError::Invalid {
+            file: self.file.to_path_buf(),
+            line: 1,
+            message: e.to_string(),
+        })?;
+        Ok(SceneFile {
+            scene,
+            image,
+            warnings: self.warnings,
+        })
+    }
+
+    fn image(&self, table: ImageTable) -> Result<FileImage, SceneFileError> {
+        let model = match &table.model {
+            None => None,
+            Some(name) => Some(
+                name.parse::<ShadingModel>()
+                    .map_err(|e| self.invalid(self.find("model"), e.to_string()))?,
+            ),
+        };
+        if let Some([w, h]) = table.size {
+            if w == 0 || h == 0 {
+                return Err(self.invalid(
+                    self.find("size"),
+                    format!("image size must be at least 1x1, got {w}x{h}"),
+                ));
+            }
+        }
+        Ok(FileImage {
+            size: table.size.map(|[w, h]| (w, h)),
+            samples: table.samples,
+            srgb: table.srgb,
+            model,
+        })
+    }
+
+    /// The span of the first line that sets `key`, for messages about
+    /// values in tables without spans.
+    fn find(&self, key: &str) -> Range<usize> {
+        let mut at = 0;
+        for line in self.text.split_inclusive('\n') {
+            let trimmed = line.trim_start();
+            if trimmed.starts_with(key)
+                && trimmed[key.len()..].trim_start().starts_with('=')
+            {
+                return at..at + line.len();
+            }
+            at += line.len();
+        }
+        0..0
+    }
+
+    fn lighting(
+        &self,
+        table: &Spanned<LightingTable>,
+        options: &mut LightingOptions,
+    ) -> Result<(), SceneFileError> {
+        let span = table.span();
+        let t = table.get_ref();
+        if let Some(c) = t.global_ambient {
+            options.global_ambient = c.rgb();
+        }
+        options.local_viewer = t.local_viewer.unwrap_or(options.local_viewer);
+        options.two_sided = t.two_sided.unwrap_or(options.two_sided);
+        if let Some(s) = &t.specular {
+            options.specular = match s.to_ascii_lowercase().as_str() {
+                "blinn" => SpecularModel::Blinn,
+                "phong" => SpecularModel::Phong,
+                _ => {
+                    return Err(self.invalid(
+                        span,
+                        format!("unknown specular model {s:?} (expected \"blinn\" or \"phong\")"),
+                    ))
+                }
+            };
+        }
+        if let Some(list) = &t.components {
+            let names = match list {
+                ComponentList::One(one) => vec![one.clone()],
+                ComponentList::Many(many) => many.clone(),
+            };
+            let mut c = Components::NONE;
+            for name in &names {
+                match name.to_ascii_lowercase().as_str() {
+                    "all" => c = Components::ALL,
+                    "ambient" => c.ambient = true,
+                    "diffuse" => c.diffuse = true,
+                    "specular" => c.specular = true,
+                    "emission" => c.emission = true,
+                    _ => {
+                        return Err(self.invalid(
+                            span,
+                            format!(
+                                "unknown component {name:?} (expected all, ambient, diffuse, specular, emission)"
+                            ),
+                        ))
+                    }
+                }
+            }
+            options.components = c;
+        }
+        Ok(())
+    }
+
+    fn camera(
+        &self,
+        table: Option<&Spanned<CameraTable>>,
+        objects: &[Object],
+        aspect: f32,
+    ) -> Result<Camera, SceneFileError> {
+        let empty = CameraTable::default();
+        let (t, span) = table.map_or((&empty, 0..0), |t| (t.get_ref(), t.span()));
+        let view = match &t.view {
+            Some(v) => Some(v.parse::<View>().map_err(|e| self.invalid(span.clone(), e))?),
+            None => None,
+        };
+        // The command line's --view wins over the file's; an eye in the
+        // file means the file places the camera itself.
+        let view = self.framing.view.or(view);
+        let mut camera = if t.eye.is_some() && self.framing.view.is_none() {
+            Camera::default()
+        } else {
+            let (centre, radius) = framing::bounding_sphere(objects).unwrap_or((Vec3::ZERO, 1.0));
+            framing::frame(centre, radius, view.unwrap_or_default(), aspect)
+        };
+        if self.framing.view.is_none() {
+            camera.eye = t.eye.map_or(camera.eye, Vec3::from);
+            camera.target = t.target.map_or(camera.target, Vec3::from);
+            camera.up = t.up.map_or(camera.up, Vec3::from);
+        }
+        camera.fov_y_degrees = t.fov.unwrap_or(camera.fov_y_degrees);
+        camera.near = t.near.unwrap_or(camera.near);
+        camera.far = t.far.unwrap_or(camera.far);
+        if let Some(problem) = camera.problem() {
+            return Err(self.invalid(span, problem));
+        }
+        Ok(camera)
+    }
+
+    fn light(&self, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
+        let span = table.span();
+        let t = table.get_ref();
+        let need = |what: &str, value: Option<[f32; 3]>| {
+            value.map(Vec3::from).ok_or_else(|| {
+                self.invalid(span.clone(), format!("a {} light needs {what}", t.kind))
+            })
+        };
+        let kind = match t.kind.to_ascii_lowercase().as_str() {
+            "directional" => LightKind::Directional {
+                direction: need("direction (toward the light)", t.direction)?,
+            },
+            "point" => LightKind::Point {
+                position: need("position", t.position)?,
+            },
+            "spot" => {
+                let position = need("position", t.position)?;
+                LightKind::Spot {
+                    position,
+                    direction: t.direction.map_or(-position, Vec3::from),
+                    cutoff_degrees: t.cutoff.unwrap_or(30.0),
+                    exponent: t.exponent.unwrap_or(0.0),
+                }
+            }
+            other => {
+                return Err(self.invalid(
+                    span,
+                    format!("unknown light type {other:?} (expected directional, point or spot)"),
+                ))
+            }
+        };
+        let mut light = Light::white(kind);
+        if let Some(c) = t.colour {
+            light.diffuse = c.rgb();
+            light.specular = c.rgb();
+        }
+        light.ambient = t.ambient.map_or(light.ambient, Colour::rgb);
+        light.diffuse = t.diffuse.map_or(light.diffuse, Colour::rgb);
+        light.specular = t.specular.map_or(light.specular, Colour::rgb);
+        light.attenuation = t.attenuation.unwrap_or(light.attenuation);
+        if let Some(problem) = light.problem() {
+            return Err(self.invalid(span, problem));
+        }
+        Ok(light)
+    }
+
+    /// The objects (several for a glTF model), the lights a glTF model
+    /// brings and whether it asks for two-sided lighting.
+    fn object(
+        &mut self,
+        index: usize,
+        table: &Spanned<ObjectTable>,
+        base: Material,
+    ) -> Result<(Vec<Object>, Vec<Light>, bool), SceneFileError> {
+        let span = table.span();
+        let line = line_column(self.text, span.start).0;
+        let t = table.get_ref();
+        let fail = |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
+        let transform = {
+            let scale = match t.scale {
+                None => Vec3::ONE,
+                Some(Scale::Uniform(s)) => Vec3::splat(s),
+                Some(Scale::Axes(a)) => Vec3::from(a),
+            };
+            let [rx, ry, rz] = t.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
+            let rotation = Quat::from_euler(EulerRot::ZYX, rz, ry, rx);
+            Mat4::from_scale_rotation_translation(
+                scale,
+                rotation,
+                Vec3::from(t.translate.unwrap_or([0.0; 3])),
+            )
+        };
+        if !transform.is_finite() || transform.determinant() == 0.0 {
+            return Err(fail("its transform must be finite and invertible".into()));
+        }
+        let (mut objects, mut lights, two_sided) = match (&t.mesh, &t.gltf) {
+            (Some(_), Some(_)) => return Err(fail("give mesh or gltf, not both".into())),
+            (None, None) => return Err(fail("needs mesh = \"NAME[:params]\" or gltf = \"PATH\"".into())),
+            (Some(spec), None) => {
+                let mesh: Mesh = spec
+                    .parse::<MeshSpec>()
+                    .and_then(|s| s.build())
+                    .map_err(|e| fail(e.to_string()))?;
+                (vec![Object::new(mesh, base)], Vec::new(), false)
+            }
+            (None, Some(relative)) => {
+                let Some(folder) = self.folder else {
+                    return Err(fail("glTF objects are not allowed here".into()));
+                };
+                let path = folder.join(relative);
+                let normals = self.normals(t.normals.as_ref()).map_err(&fail)?;
+                let model = gltf_loader::load(
+                    &path,
+                    &GltfOptions {
+                        scene: t.gltf_scene,
+                        normals,
+                    },
+                )
+                .map_err(|source| SceneFileError::Gltf {
+                    file: self.file.to_path_buf(),
+                    line,
+                    index,
+                    source,
+                })?;
+                self.warnings
+                    .extend(model.warnings.iter().map(|w| format!("{}: {w}", path.display())));
+                (model.objects, model.lights, model.two_sided)
+            }
+        };
+        for object in &mut objects {
+            if let Some(m) = &t.material {
+                m.apply(&mut object.material);
+            }
+            object.back_material = object.material;
+            if let Some(m) = &t.back_material {
+                m.apply(&mut object.back_material);
+            }
+            // A mirroring transform is baked in, so the winding is fixed
+            // where the mesh is; the renderer takes transforms as given.
+            if transform.determinant() < 0.0 {
+                let mut baked = Mesh::default();
+                baked.append_transformed(&object.mesh, transform * object.transform);
+                object.mesh = baked;
+                object.transform = Mat4::IDENTITY;
+            } else {
+                object.transform = transform * object.transform;
+            }
+        }
+        for light in &mut lights {
+            light.kind = match light.kind {
+                LightKind::Directional { direction } => LightKind::Directional {
+                    direction: transform.transform_vector3(direction),
+                },
+                LightKind::Point { position } => LightKind::Point {
+                    position: transform.transform_point3(position),
+                },
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cutoff_degrees,
+                    exponent,
+                } => LightKind::Spot {
+                    position: transform.transform_point3(position),
+                    direction: transform.transform_vector3(direction),
+                    cutoff_degrees,
+                    exponent,
+                },
+            };
+        }
+        Ok((objects, lights, two_sided))
+    }
+
+    fn normals(&self, table: Option<&NormalsTable>) -> Result<NormalOptions, String> {
+        let mut options = self.framing.normals;
+        let Some(t) = table else { return Ok(options) };
+        if let Some(w) = &t.weighting {
+            options.weighting = w.parse::<NormalWeighting>()?;
+        }
+        if let Some(angle) = t.crease_angle {
+            if !(0.0..=180.0).contains(&angle) {
+                return Err(format!("crease_angle must be in [0, 180] degrees, got {angle}"));
+            }
+            options.crease_angle_degrees = Some(angle);
+        }
+        Ok(options)
+    }
+}

@@ -1,0 +1,293 @@
+//! The bytes of a glTF asset: the JSON (from a `.gltf`, or from a `.glb`'s
+//! first chunk) and each buffer's data (the `.glb`'s BIN chunk, a base64
+//! `data:` URI, or a file next to the asset).
+//!
+//! The `.glb` container is parsed here rather than by the `gltf` crate so
+//! that every length is checked against the bytes actually present before
+//! anything is sliced: a hostile header must give an error, not a panic.
+
+use std::path::Path;
+
+use base64::Engine as _;
+
+use super::error::GltfProblem;
+
+/// `glTF` in little-endian: the first four bytes of every `.glb`.
+const GLB_MAGIC: &[u8; 4] = b"glTF";
+const CHUNK_JSON: u32 = 0x4E4F_534A;
+const CHUNK_BIN: u32 = 0x004E_4942;
+
+/// The two parts of a `.glb`, borrowed from the file's bytes.
+#[derive(Debug)]
+pub struct Glb<'a> {
+    /// The JSON chunk.
+    pub json: &'a [u8],
+    /// The BIN chunk, when present.
+    pub bin: Option<&'a [u8]>,
+}
+
+fn read_u32(bytes: &[u8], at: usize) -> Option<u32> {
+    let word = bytes.get(at..at.checked_add(4)?)?;
+    Some(u32::from_le_bytes([word[0], word[1], word[2], word[3]]))
+}
+
+/// Whether `bytes` start like a `.glb` (whatever the file is called).
+pub fn is_glb(bytes: &[u8]) -> bool {
+    bytes.starts_with(GLB_MAGIC)
+}
+
+/// Splits a `.glb` into its JSON and BIN chunks, checking the header's
+/// version and length and every chunk's length against the bytes present.
+pub fn parse_glb(bytes: &[u8]) -> Result<Glb<'_>, GltfProblem> {
+    let bad = |m: String| GltfProblem::Container(m);
+    if !is_glb(bytes) {
+        return Err(bad("it does not start with \"glTF\"".into()));
+    }
+    let (Some(version), Some(length)) = (read_u32(bytes, 4), read_u32(bytes, 8)) else {
+        return Err(bad(format!(
+            "the 12-byte header is truncated ({} bytes)",
+            bytes.len()
+        )));
+    };
+    if version != 2 {
+        return Err(bad(format!("version {version}; only glTF 2 is supported")));
+    }
+    let length = length as usize;
+    if length > bytes.len() {
+        return Err(bad(format!(
+            "the header says {length} bytes but the file has {} (truncated?)",
+            bytes.len()
+        )));
+    }
+    let body = &bytes[..length];
+    let mut at = 12usize;
+    let mut chunks = Vec::new();
+    while at < body.len() {
+        let (Some(chunk_length), Some(kind)) = (read_u32(body, at), read_u32(body, at + 4)) else {
+            return Err(bad(format!("chunk header at byte {at} is truncated")));
+        };
+        let start = at + 8;
+        let end = start
+            .checked_add(chunk_length as usize)
+            .filter(|&end| end <= body.len())
+            .ok_or_else(|| {
+                bad(format!(
+                    "chunk at byte {at} claims {chunk_length} bytes, {} are left (truncated?)",
+                    body.len().saturating_sub(start)
+                ))
+            })?;
+        chunks.push((kind, &body[start..end]));
+        // Chunks are padded to 4 bytes; be lenient about padding only.
+        at = end.next_multiple_of(4);
+    }
+    let mut chunks = chunks.into_iter();
+    let json = match chunks.next() {
+        Some((CHUNK_JSON, json)) => json,
+        Some((kind, _)) => {
+            return Err(bad(format!(
+                "the first chunk must be JSON, found type 0x{kind:08x}"
+            )))
+        }
+        None => return Err(bad("it has no JSON chunk".into())),
+    };
+    // Chunks of unknown types after the BIN chunk are to be ignored (spec).
+    let bin = match chunks.next() {
+        Some((CHUNK_BIN, bin)) => Some(bin),
+        _ => None,
+    };
+    Ok(Glb { json, bin })
+}
+
+/// Decodes percent-escapes (`%20`) of a relative URI; other characters,
+/// raw UTF-8 and spaces included, are kept as they are (real files have both).
+fn percent_decode(uri: &str) -> Option<String> {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// The data of a `data:` URI, which must be base64 (the only encoding
+/// glTF uses for buffers).
+fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
+    let (header, payload) = uri
+        .split_once(',')
+        .ok_or("data URI without a comma before its data")?;
+    if !header.ends_with(";base64") {
+        return Err(format!("data URI {header:?} is not base64"));
+    }
+    base64::engine::general_purpose::STANDARD
+        .decode(payload.trim_end())
+        .map_err(|e| format!("bad base64 in data URI: {e}"))
+}
+
+/// Where the asset's external files are looked up, and whether they may be.
+#[derive(Clone, Copy, Debug)]
+pub enum ExternalFiles<'a> {
+    /// Relative URIs resolve against this folder (the asset's own).
+    In(&'a Path),
+    /// External files are refused (loading from memory, as the fuzzer does).
+    Refused,
+}
+
+/// The data of buffer `index`, cut to its declared `byte_length`.
+///
+/// `uri` is the buffer's URI, `None` for the `.glb`'s BIN chunk. A buffer
+/// shorter than it claims is an error; a longer one is cut (the spec allows
+/// padding).
+pub fn buffer_data(
+    index: usize,
+    uri: Option<&str>,
+    byte_length: usize,
+    bin: Option<&[u8]>,
+    files: ExternalFiles<'_>,
+) -> Result<Vec<u8>, GltfProblem> {
+    let problem = |problem: String| GltfProblem::Buffer { index, problem };
+    let mut data = match uri {
+        None => bin
+            .ok_or_else(|| problem("has no uri and the file has no BIN chunk".into()))?
+            .to_vec(),
+        Some(uri) if uri.starts_with("data:") => decode_data_uri(uri).map_err(problem)?,
+        Some(uri) => {
+            let ExternalFiles::In(folder) = files else {
+                return Err(problem(format!("external file {uri:?} is not allowed here")));
+            };
+            if uri.contains("://") {
+                return Err(problem(format!("{uri:?}: only relative file URIs are supported")));
+            }
+            let name = percent_decode(uri)
+                .ok_or_else(|| problem(format!("{uri:?} has a malformed %-escape")))?;
+            let path = folder.join(&name);
+            // Read no more than the buffer claims plus a little: a huge
+            // file behind a small buffer is not loaded in full.
+            read_prefix(&path, byte_length).map_err(|e| GltfProblem::Io {
+                what: format!("buffer {index} file {}", path.display()),
+                reason: e.to_string(),
+            })?
+        }
+    };
+    if data.len() < byte_length {
+        return Err(problem(format!(
+            "byteLength is {byte_length} but only {} bytes of data are present",
+            data.len()
+        )));
+    }
+    data.truncate(byte_length);
+    Ok(data)
+}
+
+/// The first `limit` bytes of a file (all of it when shorter).
+fn read_prefix(path: &Path, limit: usize) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    let mut data = Vec::new();
+    file.take(limit as u64).read_to_end(&mut data)?;
+    Ok(data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn glb(chunks: &[(u32, &[u8])], claimed: Option<u32>) -> Vec<u8> {
+        let mut body = Vec::new();
+        for (kind, data) in chunks {
+            body.extend_from_slice(&(data.len() as u32).to_le_bytes());
+            body.extend_from_slice(&kind.to_le_bytes());
+            body.extend_from_slice(data);
+            while body.len() % 4 != 0 {
+                body.push(0);
+            }
+        }
+        let mut out = b"glTF".to_vec();
+        out.extend_from_slice(&2u32.to_le_bytes());
+        let length = claimed.unwrap_or(12 + body.len() as u32);
+        out.extend_from_slice(&length.to_le_bytes());
+        out.extend(body);
+        out
+    }
+
+    #[test]
+    fn a_well_formed_glb_splits_into_json_and_bin() {
+        let bytes = glb(&[(CHUNK_JSON, b"{}  "), (CHUNK_BIN, &[1, 2, 3])], None);
+        let parsed = parse_glb(&bytes).unwrap();
+        assert_eq!(parsed.json, b"{}  ");
+        assert_eq!(parsed.bin, Some(&[1u8, 2, 3][..]));
+    }
+
+    #[test]
+    fn hostile_headers_are_errors_not_panics() {
+        let good = glb(&[(CHUNK_JSON, b"{}  "), (CHUNK_BIN, &[0; 8])], None);
+        for cut in 0..good.len() {
+            // Every truncation is either an error or (cut at a chunk
+            // boundary with the header patched) a smaller valid file.
+            let _ = parse_glb(&good[..cut]);
+        }
+        let claims_more = glb(&[(CHUNK_JSON, b"{}  ")], Some(1_000_000));
+        assert!(parse_glb(&claims_more)
+            .unwrap_err()
+            .to_string()
+            .contains("truncated"));
+        let tiny_length = glb(&[(CHUNK_JSON, b"{}  ")], Some(3));
+        assert!(matches!(
+            parse_glb(&tiny_length),
+            Err(GltfProblem::Container(_))
+        ));
+        let mut huge_chunk = glb(&[(CHUNK_JSON, b"{}  ")], None);
+        huge_chunk[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(parse_glb(&huge_chunk).is_err());
+        let bin_first = glb(&[(CHUNK_BIN, b"{}  ")], None);
+        assert!(parse_glb(&bin_first).unwrap_err().to_string().contains("JSON"));
+        let mut v1 = good.clone();
+        v1[4] = 1;
+        assert!(parse_glb(&v1).unwrap_err().to_string().contains("version 1"));
+    }
+
+    #[test]
+    fn uris_decode_percent_escapes_and_keep_raw_utf8() {
+        assert_eq!(percent_decode("Normal%20Map.png").unwrap(), "Normal Map.png");
+        assert_eq!(percent_decode("Box With Spaces.bin").unwrap(), "Box With Spaces.bin");
+        assert_eq!(percent_decode("Unicode❤♻Binary.bin").unwrap(), "Unicode❤♻Binary.bin");
+        assert_eq!(percent_decode("bad%2"), None);
+        assert_eq!(percent_decode("bad%zz"), None);
+        assert_eq!(percent_decode("%ff"), None);
+    }
+
+    #[test]
+    fn buffers_shorter_than_claimed_are_refused() {
+        let data = buffer_data(
+            0,
+            Some("data:application/octet-stream;base64,AAECAw=="),
+            4,
+            None,
+            ExternalFiles::Refused,
+        )
+        .unwrap();
+        assert_eq!(data, [0, 1, 2, 3]);
+        let short = buffer_data(
+            2,
+            Some("data:application/octet-stream;base64,AAECAw=="),
+            40,
+            None,
+            ExternalFiles::Refused,
+        )
+        .unwrap_err();
+        assert_eq!(
+            short.to_string(),
+            "buffer 2: byteLength is 40 but only 4 bytes of data are present"
+        );
+        assert!(buffer_data(0, None, 4, None, ExternalFiles::Refused).is_err());
+        assert!(buffer_data(0, Some("x.bin"), 4, None, ExternalFiles::Refused).is_err());
+        assert!(buffer_data(0, Some("data:;base64,@@"), 1, None, ExternalFiles::Refused).is_err());
+    }
+}

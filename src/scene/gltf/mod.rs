@@ -1,0 +1,755 @@
+//! glTF 2.0 models (`.gltf` with embedded or external buffers, `.glb`) as
+//! scene objects, cameras and lights.
+//!
+//! The `gltf` crate parses and validates the JSON (references between
+//! objects, enum values). Everything that touches bytes is done here,
+//! with every length checked before use: the `.glb` container
+//! ([`container`]), buffer resolution, and accessor reads ([`accessor`]).
+//! A file can therefore be rejected with a message, never crash the
+//! program or make it allocate what the file merely claims.
+//!
+//! Each primitive instance is baked into world space (positions, normals
+//! by the inverse-transpose, winding flipped under a mirroring transform),
+//! so objects come out with identity transforms and counter-clockwise
+//! front faces whatever the node hierarchy did.
+
+mod accessor;
+pub mod container;
+mod error;
+pub mod material;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{Mat4, Quat, Vec3};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
+
+pub use container::ExternalFiles;
+pub use error::{GltfError, GltfProblem};
+
+use super::mesh::MAX_TRIANGLES;
+use super::normals::{self, NormalOptions};
+use super::{Camera, Light, Material, Mesh, Object};
+use material::{PbrFactors, PunctualKind, PunctualLight};
+
+/// Extensions a file may list in `extensionsRequired`. Lights, emissive
+/// strength and the specular extension are read; texture transforms only
+/// move textures, which shadelab does not draw.
+pub const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_specular",
+    "KHR_texture_transform",
+];
+
+/// The deepest node hierarchy walked; deeper means a cycle or a hostile file.
+const MAX_NODE_DEPTH: usize = 256;
+
+/// The most node visits in one scene (nodes instanced under several
+/// parents count each time), so a small file cannot ask for an exponential walk.
+const MAX_NODE_VISITS: usize = 100_000;
+
+/// Choices made while loading.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GltfOptions {
+    /// Which of the file's scenes to draw; `None` for its default scene
+    /// (or scene 0 when it names none).
+    pub scene: Option<usize>,
+    /// How normals are generated for primitives without them.
+    pub normals: NormalOptions,
+}
+
+/// A camera placed by a node of the drawn scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfCamera {
+    /// Index in the file's `cameras`.
+    pub index: usize,
+    /// The camera's name, if it has one.
+    pub name: Option<String>,
+    /// The camera, or why it cannot be used (orthographic, bad values).
+    pub camera: Result<Camera, String>,
+}
+
+/// What a glTF file contributes to a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfModel {
+    /// One object per drawn primitive instance, in world space.
+    pub objects: Vec<Object>,
+    /// Cameras in the order the scene's nodes place them.
+    pub cameras: Vec<GltfCamera>,
+    /// `KHR_lights_punctual` lights placed by the scene's nodes.
+    pub lights: Vec<Light>,
+    /// Whether any drawn material is double-sided (GL's two-sided lighting
+    /// is a global switch, so one such material turns it on).
+    pub two_sided: bool,
+    /// Things skipped or approximated, one line each, said once per file.
+    pub warnings: Vec<String>,
+    /// The scene drawn.
+    pub scene: usize,
+}
+
+impl GltfModel {
+    /// The first usable camera, or camera `index` of the file, which must be
+    /// placed by a node of the drawn scene and be a perspective camera.
+    pub fn camera(&self, index: Option<usize>) -> Result<Option<Camera>, GltfProblem> {
+        let Some(index) = index else {
+            return Ok(self.cameras.iter().find_map(|c| c.camera.clone().ok()));
+        };
+        let Some(placed) = self.cameras.iter().find(|c| c.index == index) else {
+            let available: Vec<String> = self.cameras.iter().map(|c| c.index.to_string()).collect();
+            return Err(GltfProblem::Camera {
+                index,
+                problem: format!(
+                    "no node of scene {} places it (cameras placed: {})",
+                    self.scene,
+                    if available.is_empty() {
+                        "none".to_string()
+                    } else {
+                        available.join(", ")
+                    }
+                ),
+            });
+        };
+        placed
+            .camera
+            .clone()
+            .map(Some)
+            .map_err(|problem| GltfProblem::Camera { index, problem })
+    }
+}
+
+/// Loads the glTF file at `path` (`.gltf` or `.glb`; the content decides),
+/// resolving external buffers relative to its folder.
+pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel, GltfError> {
+    let fail = |problem| GltfError {
+        file: path.to_path_buf(),
+        problem,
+    };
+    let bytes = std::fs::read(path).map_err(|e| {
+        fail(GltfProblem::Io {
+            what: "the file".into(),
+            reason: e.to_string(),
+        })
+    })?;
+    let folder = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    load_bytes(&bytes, ExternalFiles::In(folder), options).map_err(fail)
+}
+
+/// Loads a glTF asset from memory; `files` says where external buffers are
+/// looked up, if anywhere.
+pub fn load_bytes(
+    bytes: &[u8],
+    files: ExternalFiles<'_>,
+    options: &GltfOptions,
+) -> Result<GltfModel, GltfProblem> {
+    if bytes.is_empty() {
+        return Err(GltfProblem::Empty);
+    }
+    let (json, bin) = if container::is_glb(bytes) {
+        let glb = container::parse_glb(bytes)?;
+        (glb.json, glb.bin)
+    } else {
+        (bytes, None)
+    };
+    let mut root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
+        .map_err(|e| GltfProblem::Json(e.to_string()))?;
+    if let Some(name) = root
+        .extensions_required
+        .iter()
+        .find(|name| !SUPPORTED_REQUIRED_EXTENSIONS.contains(&name.as_str()))
+    {
+        return Err(GltfProblem::UnsupportedExtension {
+            name: name.clone(),
+            supported: SUPPORTED_REQUIRED_EXTENSIONS.join(", "),
+        });
+    }
+    // Checked above against shadelab's own list; the crate's list differs.
+    root.extensions_required.clear();
+    let document = gltf::Document::from_json(root).map_err(|e| match e {
+        gltf::Error::Validation(errors) => {
+            let shown: Vec<String> = errors
+                .iter()
+                .take(3)
+                .map(|(path, error)| format!("{path}: {error}"))
+                .collect();
+            let more = errors.len().saturating_sub(3);
+            GltfProblem::Invalid(if more > 0 {
+                format!("{} (and {more} more)", shown.join("; "))
+            } else {
+                shown.join("; ")
+            })
+        }
+        other => GltfProblem::Invalid(other.to_string()),
+    })?;
+
+    let buffers = document
+        .buffers()
+        .map(|buffer| {
+            let uri = match buffer.source() {
+                gltf::buffer::Source::Bin => None,
+                gltf::buffer::Source::Uri(uri) => Some(uri),
+            };
+            container::buffer_data(buffer.index(), uri, buffer.length(), bin, files)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+
+    Loader {
+        document: &document,
+        buffers: &buffers,
+        options,
+        meshes: HashMap::new(),
+        model: GltfModel {
+            objects: Vec::new(),
+            cameras: Vec::new(),
+            lights: Vec::new(),
+            two_sided: false,
+            warnings: Vec::new(),
+            scene: 0,
+        },
+        skipped: Vec::new(),
+        textured_materials: 0,
+        lights_with_range: 0,
+        triangles: 0,
+        visits: 0,
+        on_path: vec![false; document.nodes().len()],
+    }
+    .run()
+}
+
+/// A primitive converted once, drawn by every node that instances its mesh.
+struct Primitive {
+    mesh: Mesh,
+    material: Material,
+    double_sided: bool,
+}
+
+/// The state of one load: the document, its buffers and what is collected.
+struct Loader<'d> {
+    document: &'d gltf::Document,
+    buffers: &'d [Vec<u8>],
+    options: &'d GltfOptions,
+    /// Converted primitives of each mesh index.
+    meshes: HashMap<usize, std::rc::Rc<Vec<Primitive>>>,
+    model: GltfModel,
+    /// Non-triangle primitives, for one warning.
+    skipped: Vec<String>,
+    textured_materials: usize,
+    lights_with_range: usize,
+    triangles: u64,
+    visits: usize,
+    /// Nodes on the current path from the root, to detect cycles.
+    on_path: Vec<bool>,
+}
+
+/// `mesh 3 ("Name")` for messages.
+fn mesh_label(mesh: &gltf::Mesh<'_>) -> String {
+    match mesh.name() {
+        Some(name) => format!("{} ({name:?})", mesh.index()),
+        None => mesh.index().to_string(),
+    }
+}
+
+/// A node's local transform; a non-unit rotation quaternion (allowed to
+/// drift in files) is normalised, a zero one counts as no rotation.
+fn local_matrix(node: &gltf::Node<'_>) -> Mat4 {
+    match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => Mat4::from_cols_array_2d(&matrix),
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => {
+            let q = Quat::from_array(rotation);
+            let length = q.length();
+            let rotation = if length.is_finite() && length > 1e-12 {
+                q / length
+            } else {
+                Quat::IDENTITY
+            };
+            Mat4::from_scale_rotation_translation(
+                Vec3::from(scale),
+                rotation,
+                Vec3::from(translation),
+            )
+        }
+    }
+}
+
+/// Triangles (three indices each) from a primitive's vertex order.
+fn triangles(mode: Mode, order: &[u32]) -> Vec<u32> {
+    let n = order.len();
+    match mode {
+        Mode::Triangles => order[..n - n % 3].to_vec(),
+        // glTF 2.0 section 3.7.2.1: triangle i of a strip is
+        // (v_i, v_{i+1+i%2}, v_{i+2-i%2}), which keeps every triangle's
+        // winding; of a fan it is (v_{i+1}, v_{i+2}, v_0).
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .flat_map(|i| [order[i], order[i + 1 + i % 2], order[i + 2 - i % 2]])
+            .collect(),
+        Mode::TriangleFan => (0..n.saturating_sub(2))
+            .flat_map(|i| [order[i + 1], order[i + 2], order[0]])
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+impl<'d> Loader<'d> {
+    fn run(mut self) -> Result<GltfModel, GltfProblem> {
+        let scene_count = self.document.scenes().len();
+        let index = match self.options.scene {
+            Some(i) => i,
+            None => self.document.default_scene().map_or(0, |s| s.index()),
+        };
+        let Some(scene) = self.document.scenes().nth(index) else {
+            return Err(GltfProblem::Scene(if scene_count == 0 {
+                "the file has no scene to draw".into()
+            } else {
+                format!("scene {index} does not exist (the file has {scene_count})")
+            }));
+        };
+        self.model.scene = index;
+        for node in scene.nodes() {
+            self.visit(&node, Mat4::IDENTITY, 0)?;
+        }
+
+        if self.model.objects.is_empty() {
+            let skipped = if self.skipped.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; skipped primitives that are not triangles: {}",
+                    self.skipped.join(", ")
+                )
+            };
+            return Err(GltfProblem::NoTriangles {
+                scene: index,
+                skipped,
+            });
+        }
+        let mut warnings = Vec::new();
+        if !self.skipped.is_empty() {
+            warnings.push(format!(
+                "skipped {} primitive(s) that are not triangles: {}",
+                self.skipped.len(),
+                self.skipped.join(", ")
+            ));
+        }
+        if self.textured_materials > 0 {
+            warnings.push(format!(
+                "textures are not supported: {} material(s) use them; their factors are used alone",
+                self.textured_materials
+            ));
+        }
+        if self.lights_with_range > 0 {
+            warnings.push(format!(
+                "{} light(s) have a range, which GL's attenuation cannot express; it is ignored",
+                self.lights_with_range
+            ));
+        }
+        warnings.append(&mut self.model.warnings);
+        self.model.warnings = warnings;
+        self.finish_cameras();
+        Ok(self.model)
+    }
+
+    /// Gives cameras without `zfar` a far plane beyond the whole model.
+    fn finish_cameras(&mut self) {
+        let bounds = self
+            .model
+            .objects
+            .iter()
+            .filter_map(|o| o.mesh.bounds())
+            .reduce(|(lo, hi), (l, h)| (lo.min(l), hi.max(h)));
+        let Some((lo, hi)) = bounds else { return };
+        let (centre, radius) = (0.5 * (lo + hi), 0.5 * (hi - lo).length());
+        for placed in &mut self.model.cameras {
+            if let Ok(camera) = &mut placed.camera {
+                if !camera.far.is_finite() {
+                    let reach = (camera.eye - centre).length() + radius;
+                    camera.far = (2.0 * reach).max(camera.near * 1000.0);
+                }
+            }
+        }
+    }
+
+    fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize) -> Result<(), GltfProblem> {
+        let index = node.index();
+        let fail = |problem: String| GltfProblem::Node { node: index, problem };
+        if self.on_path[index] {
+            return Err(fail("the node hierarchy has a cycle through this node".into()));
+        }
+        if depth >= MAX_NODE_DEPTH {
+            return Err(fail(format!(
+                "the node hierarchy is deeper than {MAX_NODE_DEPTH} levels"
+            )));
+        }
+        self.visits += 1;
+        if self.visits > MAX_NODE_VISITS {
+            return Err(fail(format!(
+                "the scene visits more than {MAX_NODE_VISITS} nodes"
+            )));
+        }
+        let world = parent * local_matrix(node);
+        if !world.is_finite() {
+            return Err(fail("its transform is not finite".into()));
+        }
+        if let Some(mesh) = node.mesh() {
+            let primitives = self.primitives(&mesh)?;
+            for primitive in primitives.iter() {
+                self.place(primitive, world)?;
+            }
+        }
+        if let Some(camera) = node.camera() {
+            self.place_camera(&camera, world);
+        }
+        if let Some(light) = node.light() {
+            self.place_light(light.index(), world)?;
+        }
+        self.on_path[index] = true;
+        for child in node.children() {
+            self.visit(&child, world, depth + 1)?;
+        }
+        self.on_path[index] = false;
+        Ok(())
+    }
+
+    /// One instance of a primitive, baked into world space.
+    fn place(&mut self, primitive: &Primitive, world: Mat4) -> Result<(), GltfProblem> {
+        self.triangles += primitive.mesh.triangle_count() as u64;
+        if self.triangles > MAX_TRIANGLES {
+            return Err(GltfProblem::TooLarge {
+                what: "the number of triangles drawn".into(),
+                count: self.triangles,
+                limit: MAX_TRIANGLES,
+            });
+        }
+        let mut mesh = Mesh::default();
+        mesh.append_transformed(&primitive.mesh, world);
+        self.model.two_sided |= primitive.double_sided;
+        self.model.objects.push(Object::new(mesh, primitive.material));
+        Ok(())
+    }
+
+    fn place_camera(&mut self, camera: &gltf::Camera<'_>, world: Mat4) {
+        let index = camera.index();
+        // Read from the JSON: validation does not promise that the object
+        // named by `type` is present.
+        let json = &self.document.as_json().cameras[index];
+        let eye = world.transform_point3(Vec3::ZERO);
+        let forward = world.transform_vector3(Vec3::NEG_Z);
+        let up = world.transform_vector3(Vec3::Y);
+        let camera = match &json.perspective {
+            None => Err("only perspective cameras are supported (this one is orthographic)".into()),
+            Some(p) => {
+                let fov = p.yfov.to_degrees();
+                let far = p.zfar.unwrap_or(f32::INFINITY);
+                if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
+                    Err(format!("yfov {} is not in (0, pi)", p.yfov))
+                } else if !(p.znear.is_finite() && p.znear > 0.0 && far > p.znear) {
+                    Err(format!("needs 0 < znear < zfar, got znear {} zfar {far}", p.znear))
+                } else {
+                    let camera = Camera {
+                        eye,
+                        target: eye + forward,
+                        up,
+                        fov_y_degrees: fov,
+                        near: p.znear,
+                        far,
+                    };
+                    // The far plane may still be infinite (set later from
+                    // the model's size); check the rest with a stand-in.
+                    let mut finite = camera;
+                    finite.far = p.znear * 2.0;
+                    match finite.problem() {
+                        Some(problem) => Err(problem),
+                        None => Ok(camera),
+                    }
+                }
+            }
+        };
+        self.model.cameras.push(GltfCamera {
+            index,
+            name: json.name.clone(),
+            camera,
+        });
+    }
+
+    fn place_light(&mut self, index: usize, world: Mat4) -> Result<(), GltfProblem> {
+        use gltf::json::extensions::scene::khr_lights_punctual::Type;
+        use gltf::json::validation::Checked;
+        let Some(json) = self
+            .document
+            .as_json()
+            .extensions
+            .as_ref()
+            .and_then(|e| e.khr_lights_punctual.as_ref())
+            .and_then(|l| l.lights.get(index))
+        else {
+            return Err(GltfProblem::Light {
+                index,
+                problem: "does not exist".into(),
+            });
+        };
+        let kind = match (&json.type_, &json.spot) {
+            (Checked::Valid(Type::Directional), _) => PunctualKind::Directional,
+            (Checked::Valid(Type::Point), _) => PunctualKind::Point,
+            (Checked::Valid(Type::Spot), Some(spot)) => PunctualKind::Spot {
+                inner: spot.inner_cone_angle,
+                outer: spot.outer_cone_angle,
+            },
+            (Checked::Valid(Type::Spot), None) => {
+                return Err(GltfProblem::Light {
+                    index,
+                    problem: "a spot light without its \"spot\" object".into(),
+                })
+            }
+            (Checked::Invalid, _) => {
+                return Err(GltfProblem::Light {
+                    index,
+                    problem: "unknown light type".into(),
+                })
+            }
+        };
+        if json.range.is_some() {
+            self.lights_with_range += 1;
+        }
+        let light = material::light(&PunctualLight {
+            colour: json.color,
+            intensity: json.intensity,
+            position: world.transform_point3(Vec3::ZERO),
+            direction: world
+                .transform_vector3(Vec3::NEG_Z)
+                .try_normalize()
+                .unwrap_or(Vec3::NEG_Z),
+            kind,
+        });
+        if let Some(problem) = light.problem() {
+            return Err(GltfProblem::Light { index, problem });
+        }
+        self.model.lights.push(light);
+        Ok(())
+    }
+
+    /// The converted primitives of `mesh`, converted on first use.
+    fn primitives(&mut self, mesh: &gltf::Mesh<'_>) -> Result<std::rc::Rc<Vec<Primitive>>, GltfProblem> {
+        if let Some(done) = self.meshes.get(&mesh.index()) {
+            return Ok(done.clone());
+        }
+        let mut converted = Vec::new();
+        for primitive in mesh.primitives() {
+            if let Some(p) = self.convert(mesh, &primitive)? {
+                converted.push(p);
+            }
+        }
+        let converted = std::rc::Rc::new(converted);
+        self.meshes.insert(mesh.index(), converted.clone());
+        Ok(converted)
+    }
+
+    fn convert(
+        &mut self,
+        mesh: &gltf::Mesh<'_>,
+        primitive: &gltf::Primitive<'_>,
+    ) -> Result<Option<Primitive>, GltfProblem> {
+        let fail = |problem: String| GltfProblem::Primitive {
+            mesh: mesh_label(mesh),
+            primitive: primitive.index(),
+            problem,
+        };
+        let mode = primitive.mode();
+        let mode_name = match mode {
+            Mode::Points => Some("POINTS"),
+            Mode::Lines => Some("LINES"),
+            Mode::LineLoop => Some("LINE_LOOP"),
+            Mode::LineStrip => Some("LINE_STRIP"),
+            _ => None,
+        };
+        if let Some(name) = mode_name {
+            self.skipped.push(format!(
+                "mesh {} primitive {} ({name})",
+                mesh_label(mesh),
+                primitive.index()
+            ));
+            return Ok(None);
+        }
+        let Some(position_accessor) = primitive.get(&gltf::Semantic::Positions) else {
+            return Err(fail("has no POSITION attribute".into()));
+        };
+        accessor::expect(
+            &position_accessor,
+            "POSITION",
+            &[Dimensions::Vec3],
+            &[(DataType::F32, false)],
+        )?;
+        let positions: Vec<Vec3> = accessor::read_vectors(&position_accessor, self.buffers)?
+            .into_iter()
+            .map(|v| Vec3::new(v[0], v[1], v[2]))
+            .collect();
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(fail(format!(
+                "position {i} is not finite: {}",
+                positions[i]
+            )));
+        }
+        let vertex_count = positions.len();
+
+        let order: Vec<u32> = match primitive.indices() {
+            Some(indices) => {
+                let order = accessor::read_indices(&indices, self.buffers)?;
+                if let Some(at) = order.iter().position(|&i| i as usize >= vertex_count) {
+                    return Err(fail(format!(
+                        "index {} at position {at} of accessor {} is out of range for {vertex_count} vertices",
+                        order[at],
+                        indices.index()
+                    )));
+                }
+                order
+            }
+            None => (0..vertex_count as u32).collect(),
+        };
+        if mode == Mode::Triangles && order.len() % 3 != 0 {
+            self.model.warnings.push(format!(
+                "mesh {} primitive {}: {} indices is not a multiple of 3; the last {} are ignored",
+                mesh_label(mesh),
+                primitive.index(),
+                order.len(),
+                order.len() % 3
+            ));
+        }
+        let indices = triangles(mode, &order);
+
+        let colours: Vec<Vec3> = match primitive.get(&gltf::Semantic::Colors(0)) {
+            None => Vec::new(),
+            Some(colours) => {
+                accessor::expect(
+                    &colours,
+                    "COLOR_0",
+                    &[Dimensions::Vec3, Dimensions::Vec4],
+                    &[
+                        (DataType::F32, false),
+                        (DataType::U8, true),
+                        (DataType::U16, true),
+                    ],
+                )?;
+                let values = accessor::read_vectors(&colours, self.buffers)?;
+                if values.len() != vertex_count {
+                    return Err(fail(format!(
+                        "COLOR_0 has {} elements for {vertex_count} positions",
+                        values.len()
+                    )));
+                }
+                // Alpha is not modulated: GL's alpha is the material's.
+                values
+                    .into_iter()
+                    .map(|v| {
+                        Vec3::new(v[0], v[1], v[2])
+                            .map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 })
+                    })
+                    .collect()
+            }
+        };
+
+        let file_normals = match primitive.get(&gltf::Semantic::Normals) {
+            None => None,
+            Some(normals) => {
+                accessor::expect(
+                    &normals,
+                    "NORMAL",
+                    &[Dimensions::Vec3],
+                    &[(DataType::F32, false)],
+                )?;
+                let values = accessor::read_vectors(&normals, self.buffers)?;
+                if values.len() != vertex_count {
+                    return Err(fail(format!(
+                        "NORMAL has {} elements for {vertex_count} positions",
+                        values.len()
+                    )));
+                }
+                let unit: Option<Vec<Vec3>> = values
+                    .iter()
+                    .map(|v| Vec3::new(v[0], v[1], v[2]).try_normalize())
+                    .collect();
+                if unit.is_none() {
+                    self.model.warnings.push(format!(
+                        "mesh {} primitive {}: some normals are zero or not finite; normals were generated instead",
+                        mesh_label(mesh),
+                        primitive.index()
+                    ));
+                }
+                unit
+            }
+        };
+        let mesh_data = match file_normals {
+            Some(normals) => Mesh {
+                positions,
+                normals,
+                indices,
+                colours,
+            },
+            None => normals::generate(&positions, &colours, &indices, self.options.normals),
+        };
+
+        let (material, double_sided) = self.material(primitive.material());
+        Ok(Some(Primitive {
+            mesh: mesh_data,
+            material,
+            double_sided,
+        }))
+    }
+
+    /// The fixed-function material of a primitive's glTF material.
+    fn material(&mut self, m: gltf::Material<'_>) -> (Material, bool) {
+        if m.index().is_none() {
+            return (material::no_material(), false);
+        }
+        let pbr = m.pbr_metallic_roughness();
+        let specular = m.specular();
+        let factors = PbrFactors {
+            base_colour: pbr.base_color_factor(),
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            metallic_roughness_textured: pbr.metallic_roughness_texture().is_some(),
+            emissive: m.emissive_factor(),
+            emissive_textured: m.emissive_texture().is_some(),
+            emissive_strength: m.emissive_strength().unwrap_or(1.0),
+            specular: specular.as_ref().map_or(1.0, |s| s.specular_factor()),
+            specular_colour: specular
+                .as_ref()
+                .map_or([1.0; 3], |s| s.specular_color_factor()),
+        };
+        let textured = pbr.base_color_texture().is_some()
+            || pbr.metallic_roughness_texture().is_some()
+            || m.normal_texture().is_some()
+            || m.occlusion_texture().is_some()
+            || m.emissive_texture().is_some();
+        if textured {
+            self.textured_materials += 1;
+        }
+        (material::fixed_function(&factors), m.double_sided())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_become_counter_clockwise_triangles() {
+        // A strip 0 1 2 3 over a quad: (0,1,2), then (1,3,2) keeps the winding.
+        assert_eq!(
+            triangles(Mode::TriangleStrip, &[0, 1, 2, 3]),
+            [0, 1, 2, 1, 3, 2]
+        );
+        assert_eq!(
+            triangles(Mode::TriangleFan, &[0, 1, 2, 3]),
+            [1, 2, 0, 2, 3, 0]
+        );
+        assert_eq!(triangles(Mode::Triangles, &[0, 1, 2, 3]), [0, 1, 2]);
+        assert!(triangles(Mode::TriangleStrip, &[0, 1]).is_empty());
+        assert!(triangles(Mode::TriangleFan, &[]).is_empty());
+    }
+}

@@ -1,0 +1,130 @@
+//! What a command renders when given a file: a scene file (`.toml`) or a
+//! glTF model (`.gltf`, `.glb`) made into a scene with a camera and lights.
+
+use std::path::{Path, PathBuf};
+
+use super::file::{self, FileImage, FramingOptions, SceneFileError};
+use super::framing::{self, View};
+use super::gltf::{self, GltfError, GltfOptions, GltfProblem};
+use super::{LightingOptions, Scene};
+
+/// Choices for loading that the file itself does not make.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// Framing, view and normal generation.
+    pub framing: FramingOptions,
+    /// For glTF models: which scene of the file.
+    pub gltf_scene: Option<usize>,
+    /// For glTF models: which of the file's cameras (`None`: the first one
+    /// the scene places, if any).
+    pub camera_index: Option<usize>,
+}
+
+/// A loaded input: the scene, the image settings it states, and warnings.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The scene.
+    pub scene: Scene,
+    /// Image settings from a scene file (empty for glTF models).
+    pub image: FileImage,
+    /// One line per thing skipped or approximated.
+    pub warnings: Vec<String>,
+}
+
+/// Why an input file cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// A scene file's problem.
+    #[error(transparent)]
+    SceneFile(#[from] SceneFileError),
+    /// A glTF model's problem.
+    #[error(transparent)]
+    Gltf(#[from] GltfError),
+    /// A file whose name says neither scene file nor glTF.
+    #[error("{}: unknown input type; expected a scene file (.toml) or a glTF model (.gltf, .glb)", .0.display())]
+    UnknownKind(PathBuf),
+}
+
+/// Loads `path` by its extension: `.toml` as a scene file, `.gltf` or
+/// `.glb` as a model.
+pub fn load(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("toml") => {
+            let loaded = file::load(path, &options.framing)?;
+            Ok(Loaded {
+                scene: loaded.scene,
+                image: loaded.image,
+                warnings: loaded.warnings,
+            })
+        }
+        Some("gltf" | "glb") => Ok(model_scene(path, options)?),
+        _ => Err(LoadError::UnknownKind(path.to_path_buf())),
+    }
+}
+
+/// A glTF model as a scene: its camera (or a framed one), its lights (or
+/// one default light), GL's default light model, two-sided lighting when a
+/// material is double-sided.
+pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfError> {
+    let fail = |problem| GltfError {
+        file: path.to_path_buf(),
+        problem,
+    };
+    let model = gltf::load(
+        path,
+        &GltfOptions {
+            scene: options.gltf_scene,
+            normals: options.framing.normals,
+        },
+    )?;
+    let file_camera = match (options.framing.view, options.camera_index) {
+        // An explicit view asks for framing; a camera index for that camera.
+        (Some(_), None) => None,
+        (_, index) => model.camera(index).map_err(fail)?,
+    };
+    let aspect = options.framing.aspect.unwrap_or(1.0);
+    let camera = match file_camera {
+        Some(camera) => camera,
+        None => {
+            let (centre, radius) = framing::bounding_sphere(&model.objects).ok_or_else(|| {
+                fail(GltfProblem::NoTriangles {
+                    scene: model.scene,
+                    skipped: String::new(),
+                })
+            })?;
+            framing::frame(centre, radius, options.framing.view.unwrap_or(View::Front), aspect)
+        }
+    };
+    let lights = if model.lights.is_empty() {
+        vec![framing::default_light(&camera)]
+    } else {
+        model.lights.clone()
+    };
+    let mut warnings = model.warnings.clone();
+    if lights.len() > crate::lighting::MAX_LIGHTS {
+        warnings.push(format!(
+            "the file has {} lights; the first {} are used",
+            lights.len(),
+            crate::lighting::MAX_LIGHTS
+        ));
+    }
+    let scene = Scene {
+        camera,
+        lights: lights.into_iter().take(crate::lighting::MAX_LIGHTS).collect(),
+        options: LightingOptions {
+            two_sided: model.two_sided,
+            ..LightingOptions::default()
+        },
+        objects: model.objects,
+        background: Scene::default_scene().background,
+    };
+    Ok(Loaded {
+        scene,
+        image: FileImage::default(),
+        warnings,
+    })
+}
