@@ -169,6 +169,7 @@ pub fn load_bytes(
     }
     // Checked above against shadelab's own list; the crate's list differs.
     root.extensions_required.clear();
+    check_before_validation(&root)?;
     let document = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
             let shown: Vec<String> = errors
@@ -218,6 +219,31 @@ pub fn load_bytes(
         on_path: vec![false; document.nodes().len()],
     }
     .run()
+}
+
+/// Checks what the `gltf` crate's validation reads before checking it:
+/// its primitive hook indexes `accessors` with the POSITION attribute
+/// unchecked (gltf-json 1.4.1, mesh.rs), which panics on a bad index.
+/// Found by the fuzzer.
+fn check_before_validation(root: &gltf::json::Root) -> Result<(), GltfProblem> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            for (semantic, accessor) in &primitive.attributes {
+                if accessor.value() >= root.accessors.len() {
+                    return Err(GltfProblem::Invalid(format!(
+                        "meshes[{m}].primitives[{p}].attributes[{}]: accessor {} does not exist ({} accessors)",
+                        match semantic {
+                            gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                            gltf::json::validation::Checked::Invalid => "?".into(),
+                        },
+                        accessor.value(),
+                        root.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A primitive converted once, drawn by every node that instances its mesh.

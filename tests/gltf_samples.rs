@@ -1,0 +1,339 @@
+//! Every real model of the shared sample corpus (`../shared/gltf-samples`,
+//! see its INDEX.md): those with triangles render on the validation layer
+//! with lit pixels where their bounding box projects and nowhere else;
+//! the others fail with the documented error. Also the small files of
+//! `tests/data/gltf` that exercise what the corpus lacks.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use glam::{Vec3, Vec4Swizzles};
+use shadelab::gpu::RenderSettings;
+use shadelab::scene::file::FramingOptions;
+use shadelab::scene::gltf::{self, GltfOptions, GltfProblem};
+use shadelab::scene::load::{model_scene, LoadOptions};
+use shadelab::scene::Scene;
+use shadelab::shading::ShadingModel;
+
+const SIZE: u32 = 96;
+
+fn samples_folder() -> Option<PathBuf> {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
+    if folder.is_dir() {
+        Some(folder)
+    } else {
+        println!(
+            "note: {} is absent; the sample-corpus tests are skipped",
+            folder.display()
+        );
+        None
+    }
+}
+
+/// Every .gltf and .glb under `folder`, sorted.
+fn models(folder: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut stack = vec![folder.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).expect("readable corpus").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("gltf" | "glb")
+            ) {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// The required extension a sample is documented (INDEX.md) to need, if it
+/// is one shadelab refuses.
+fn refused_extension(path: &Path) -> Option<&'static str> {
+    let text = path.to_string_lossy();
+    if text.contains("glTF-Draco") {
+        Some("KHR_draco_mesh_compression")
+    } else if text.contains("glTF-Quantized") {
+        Some("KHR_mesh_quantization")
+    } else {
+        None
+    }
+}
+
+fn options() -> LoadOptions {
+    LoadOptions {
+        framing: FramingOptions {
+            aspect: Some(1.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// The pixel rectangle (x0, y0, x1, y1) that every vertex of the scene
+/// projects into, grown by one pixel for rasterisation at the edges.
+fn projected_box(scene: &Scene) -> (f32, f32, f32, f32) {
+    let clip = scene.camera.projection(1.0) * scene.camera.view();
+    let mut b = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
+    for object in &scene.objects {
+        for &p in &object.mesh.positions {
+            let c = clip * object.transform.transform_point3(p).extend(1.0);
+            assert!(c.w > 0.0, "a vertex behind the camera");
+            let ndc = c.xy() / c.w;
+            let (x, y) = (
+                (ndc.x + 1.0) * 0.5 * SIZE as f32,
+                (ndc.y + 1.0) * 0.5 * SIZE as f32,
+            );
+            b = (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y));
+        }
+    }
+    (b.0 - 1.0, b.1 - 1.0, b.2 + 1.0, b.3 + 1.0)
+}
+
+#[test]
+fn every_sample_model_renders_or_fails_as_documented() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let all = models(&folder);
+    assert!(all.len() >= 30, "the corpus lists 33 models, found {}", all.len());
+    let mut rendered = 0;
+    common::with_renderer(|renderer| {
+        for path in &all {
+            let name = path.strip_prefix(&folder).unwrap().display().to_string();
+            let loaded = model_scene(path, &options());
+            if let Some(extension) = refused_extension(path) {
+                let error = loaded.expect_err(&name);
+                assert!(
+                    matches!(&error.problem, GltfProblem::UnsupportedExtension { name, .. } if name == extension),
+                    "{name}: {error}"
+                );
+                let message = error.to_string();
+                assert!(message.contains(extension) && !message.contains('\n'), "{message}");
+                continue;
+            }
+            let loaded = loaded.unwrap_or_else(|e| panic!("{name}: {e}"));
+            let scene = loaded.scene;
+            scene.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+            let settings = RenderSettings {
+                width: SIZE,
+                height: SIZE,
+                samples: 1,
+                srgb: false,
+                shading: ShadingModel::Phong,
+            };
+            let (image, _) = renderer
+                .render(&scene, &settings)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let background = (scene.background * 255.0).round().as_uvec4();
+            let background = [background.x, background.y, background.z].map(|v| v as u8);
+            let (x0, y0, x1, y1) = projected_box(&scene);
+            let (mut inside, mut outside, mut brightness) = (0, 0, 0u64);
+            for y in 0..SIZE {
+                for x in 0..SIZE {
+                    let p = image.pixel(x, y);
+                    if p[..3] == background {
+                        continue;
+                    }
+                    let (cx, cy) = (x as f32 + 0.5, y as f32 + 0.5);
+                    if cx >= x0 && cx <= x1 && cy >= y0 && cy <= y1 {
+                        inside += 1;
+                        brightness += u64::from(p[0]) + u64::from(p[1]) + u64::from(p[2]);
+                    } else {
+                        outside += 1;
+                    }
+                }
+            }
+            assert!(inside > 0, "{name}: nothing drawn inside the projected box");
+            assert_eq!(outside, 0, "{name}: pixels drawn outside the projected box");
+            // Lit, not black: the mean drawn pixel is clearly above black.
+            let mean = brightness as f64 / (3.0 * inside as f64);
+            assert!(mean > 20.0, "{name}: drawn pixels are nearly black (mean {mean:.1})");
+            // Without a camera in the file the model is framed: it fills
+            // a good part of the image but stays inside it.
+            let has_camera = name.starts_with("Cameras") || name.starts_with("Duck");
+            if !has_camera {
+                assert!(x0 >= -1.0 && y0 >= -1.0 && x1 <= SIZE as f32 + 1.0 && y1 <= SIZE as f32 + 1.0, "{name}: framed model leaves the image");
+                assert!(x1 - x0 > 0.3 * SIZE as f32 || y1 - y0 > 0.3 * SIZE as f32, "{name}: framed model is tiny");
+            }
+            if name.contains("Duck") || name.contains("Suzanne") {
+                common::save(
+                    "gltf_samples",
+                    &format!("{}.png", name.replace(['/', ' '], "_")),
+                    SIZE,
+                    SIZE,
+                    &image.pixels,
+                );
+            }
+            rendered += 1;
+        }
+    });
+    assert_eq!(rendered, all.len() - 2, "all but the two refused models render");
+}
+
+#[test]
+fn non_triangle_primitives_are_skipped_with_one_warning_naming_them() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let path = folder.join("MeshPrimitiveModes/glTF-Embedded/MeshPrimitiveModes.gltf");
+    let loaded = model_scene(&path, &options()).unwrap();
+    let warnings: Vec<&String> = loaded
+        .warnings
+        .iter()
+        .filter(|w| w.contains("not triangles"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{:?}", loaded.warnings);
+    for mode in ["POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"] {
+        assert!(warnings[0].contains(mode), "{}", warnings[0]);
+    }
+    // The TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN meshes remain.
+    assert_eq!(loaded.scene.objects.len(), 3);
+}
+
+#[test]
+fn sample_features_arrive_in_the_scene() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let load = |p: &str| model_scene(&folder.join(p), &options()).unwrap();
+    // Two nodes instance one mesh: drawn twice.
+    assert_eq!(load("SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf").scene.objects.len(), 2);
+    // The default scene is scene 1 here (a square, 2 triangles); scene 0
+    // holds the triangle.
+    let multiple = folder.join("MultipleScenes/glTF/MultipleScenes.gltf");
+    let first = model_scene(&multiple, &options()).unwrap();
+    let second = model_scene(
+        &multiple,
+        &LoadOptions {
+            gltf_scene: Some(0),
+            ..options()
+        },
+    )
+    .unwrap();
+    assert_eq!(first.scene.objects[0].mesh.triangle_count(), 2);
+    assert_eq!(second.scene.objects[0].mesh.triangle_count(), 1);
+    let missing = model_scene(
+        &multiple,
+        &LoadOptions {
+            gltf_scene: Some(2),
+            ..options()
+        },
+    )
+    .unwrap_err();
+    assert!(missing.to_string().contains("scene 2 does not exist"), "{missing}");
+    // Vertex colours reach the mesh.
+    let colours = load("BoxVertexColors/glTF-Binary/BoxVertexColors.glb");
+    assert_eq!(colours.scene.objects[0].mesh.colours.len(), 24);
+    // Five point lights of KHR_lights_punctual.
+    assert_eq!(load("LightsPunctualLamp/glTF/LightsPunctualLamp.gltf").scene.lights.len(), 5);
+    // The file's perspective camera is used; an orthographic one is refused by index.
+    let cameras = folder.join("Cameras/glTF-Embedded/Cameras.gltf");
+    let with_camera = model_scene(&cameras, &options()).unwrap();
+    assert_ne!(with_camera.scene.camera.eye, Vec3::ZERO);
+    let ortho = model_scene(
+        &cameras,
+        &LoadOptions {
+            camera_index: Some(1),
+            ..options()
+        },
+    )
+    .unwrap_err();
+    assert!(ortho.to_string().contains("orthographic"), "{ortho}");
+    let missing = model_scene(
+        &cameras,
+        &LoadOptions {
+            camera_index: Some(7),
+            ..options()
+        },
+    )
+    .unwrap_err();
+    assert!(missing.to_string().contains("camera 7"), "{missing}");
+    // The sparse accessor lifts three vertices to y = 4 (its max; the base
+    // data stops lower), so the bounds must reach it.
+    let sparse = load("SimpleSparseAccessor/glTF-Embedded/SimpleSparseAccessor.gltf");
+    let (lo, hi) = sparse.scene.objects[0].mesh.bounds().unwrap();
+    assert_eq!((lo, hi), (Vec3::ZERO, Vec3::new(6.0, 4.0, 0.0)));
+}
+
+/// Faces point where their normals do: counter-clockwise from the side the
+/// vertex normals point to, for every triangle of every object.
+fn assert_outward_winding(scene: &Scene, name: &str) {
+    for object in &scene.objects {
+        let mesh = &object.mesh;
+        let linear = glam::Mat3::from_mat4(object.transform);
+        for t in 0..mesh.triangle_count() {
+            let [a, b, c] = mesh.triangle(t).map(|i| linear * mesh.positions[i as usize]);
+            let face = (b - a).cross(c - a);
+            if face.length() < 1e-9 {
+                continue;
+            }
+            let n: Vec3 = mesh.triangle(t).map(|i| mesh.normals[i as usize]).iter().sum();
+            let n = linear.inverse().transpose() * n;
+            assert!(face.dot(n) > 0.0, "{name}: triangle {t} winds against its normals");
+        }
+    }
+}
+
+#[test]
+fn negative_scale_flips_the_winding_so_faces_still_face_out() {
+    let mirrored = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/mirrored.gltf");
+    let plain = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/quad.gltf");
+    let m = gltf::load(&mirrored, &GltfOptions::default()).unwrap();
+    let p = gltf::load(&plain, &GltfOptions::default()).unwrap();
+    // Generated normals of the +Z quad stay +Z after mirroring x.
+    assert!(m.objects[0].mesh.normals.iter().all(|&n| n == Vec3::Z));
+    let first = |g: &gltf::GltfModel| g.objects[0].mesh.triangle(0);
+    assert_ne!(first(&m), first(&p), "winding flipped");
+    let scene = model_scene(&mirrored, &options()).unwrap().scene;
+    assert_outward_winding(&scene, "mirrored.gltf");
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let scene = model_scene(
+        &folder.join("NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb"),
+        &options(),
+    )
+    .unwrap()
+    .scene;
+    assert!(scene.options.two_sided, "double-sided materials turn on two-sided lighting");
+    assert_outward_winding(&scene, "NegativeScaleTest");
+}
+
+#[test]
+fn strips_fans_colours_sparse_cameras_and_lights_of_a_small_file() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/features.gltf");
+    let loaded = model_scene(&path, &options()).unwrap();
+    let scene = &loaded.scene;
+    assert_eq!(scene.objects.len(), 2);
+    // A 4-vertex strip and a 4-vertex fan: two triangles each.
+    assert!(scene.objects.iter().all(|o| o.mesh.triangle_count() == 2));
+    // u8 normalised colours: vertex 0 is pure red.
+    assert_eq!(scene.objects[0].mesh.colours[0], Vec3::X);
+    // The sparse value lifts vertex 2 of the fan to y = 1.5.
+    assert_eq!(scene.objects[1].mesh.bounds().unwrap().1.y, 1.5);
+    // The file's camera (at z = 5, yfov 0.8 rad) and both lights.
+    assert_eq!(scene.camera.eye, Vec3::new(0.0, 0.0, 5.0));
+    assert!((scene.camera.fov_y_degrees - 0.8f32.to_degrees()).abs() < 1e-4);
+    assert!(scene.camera.far > scene.camera.near && scene.camera.far.is_finite());
+    assert_eq!(scene.lights.len(), 2);
+    // --view replaces the file's camera with a framed one.
+    let framed = model_scene(
+        &path,
+        &LoadOptions {
+            framing: FramingOptions {
+                view: Some(shadelab::scene::framing::View::Top),
+                aspect: Some(1.0),
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(framed.scene.camera.eye.y > 1.0 && framed.scene.camera.eye.z.abs() < 1.0);
+}

@@ -1,0 +1,218 @@
+//! Scene files: every example in assets/scenes parses and renders on the
+//! validation layer; flags override the file; unknown keys and wrong
+//! types are reported with line and column.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use shadelab::gpu::RenderSettings;
+use shadelab::scene::file::{self, FramingOptions, SceneFileError};
+use shadelab::shading::ShadingModel;
+
+fn examples() -> Vec<PathBuf> {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(folder)
+        .expect("assets/scenes exists")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn every_example_scene_parses_and_renders() {
+    let files = examples();
+    assert!(files.len() >= 8, "{files:?}");
+    common::with_renderer(|renderer| {
+        for path in &files {
+            let loaded = file::load(path, &FramingOptions::default())
+                .unwrap_or_else(|e| panic!("{e}"));
+            let settings = RenderSettings {
+                width: 64,
+                height: 48,
+                samples: 1,
+                srgb: false,
+                shading: loaded.image.model.unwrap_or(ShadingModel::Phong),
+            };
+            let (image, _) = renderer
+                .render(&loaded.scene, &settings)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let background = (loaded.scene.background * 255.0).round().as_uvec4();
+            let drawn = image
+                .pixels
+                .chunks_exact(4)
+                .filter(|p| {
+                    [p[0], p[1], p[2]] != [background.x, background.y, background.z].map(|v| v as u8)
+                })
+                .count();
+            assert!(drawn > 20, "{}: only {drawn} pixels drawn", path.display());
+        }
+    });
+}
+
+#[test]
+fn the_default_scene_file_is_the_built_in_scene() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.toml");
+    let loaded = file::load(&path, &FramingOptions::default()).unwrap();
+    assert_eq!(loaded.scene, shadelab::scene::Scene::default_scene());
+    assert_eq!(loaded.image.size, Some((512, 512)));
+    assert_eq!(loaded.image.model, Some(ShadingModel::Phong));
+}
+
+fn parse(text: &str) -> Result<file::SceneFile, SceneFileError> {
+    file::parse(text, Path::new("test.toml"), None, &FramingOptions::default())
+}
+
+#[test]
+fn unknown_keys_and_wrong_types_give_line_and_column() {
+    let unknown = "[[object]]\nmesh = \"cube\"\n\n[camera]\neye = [0, 0, 4]\nzoom = 2\n";
+    match parse(unknown).unwrap_err() {
+        SceneFileError::Syntax { line, column, message, .. } => {
+            assert_eq!((line, column), (6, 1), "{message}");
+            assert!(message.contains("zoom"), "{message}");
+        }
+        other => panic!("{other}"),
+    }
+    let wrong_type = "[image]\nsize = [64, 48]\nsamples = \"four\"\n\n[[object]]\nmesh = \"cube\"\n";
+    let error = parse(wrong_type).unwrap_err();
+    match &error {
+        SceneFileError::Syntax { line, column, .. } => assert_eq!((*line, *column), (3, 11)),
+        other => panic!("{other}"),
+    }
+    let message = error.to_string();
+    assert!(message.starts_with("test.toml:3:11: "), "{message}");
+    assert_eq!(message.lines().count(), 1, "{message}");
+    let bad_light = "[[object]]\nmesh = \"cube\"\n\n[[light]]\ntype = \"spot\"\n";
+    let error = parse(bad_light).unwrap_err().to_string();
+    assert!(error.starts_with("test.toml:4: a spot light needs position"), "{error}");
+    assert!(parse("[[object]]\nmesh = \"cube\"\ngltf = \"x.glb\"\n").is_err());
+    assert!(parse("   \n\n").unwrap_err().to_string().contains("empty"));
+    assert!(parse("[camera]\neye = [0,0,1]\n").unwrap_err().to_string().contains("no [[object]]"));
+}
+
+#[test]
+fn scene_files_say_what_the_flags_say() {
+    let text = r#"
+[image]
+size = [320, 200]
+samples = 4
+srgb = true
+model = "gouraud"
+background = [0, 0, 0, 0]
+
+[camera]
+eye = [1, 2, 3]
+target = [0, 0.5, 0]
+up = [0, 1, 0]
+fov = 30
+near = 0.5
+far = 50
+
+[lighting]
+global_ambient = [0.1, 0.2, 0.3]
+local_viewer = true
+two_sided = true
+specular = "phong"
+components = ["diffuse", "specular"]
+
+[[light]]
+type = "directional"
+direction = [0, 1, 0]
+
+[[light]]
+type = "point"
+position = [1, 1, 1]
+colour = [1, 0, 0]
+ambient = 0.1
+attenuation = [1, 0.5, 0]
+
+[[light]]
+type = "spot"
+position = [0, 3, 0]
+cutoff = 25
+exponent = 3
+
+[material]
+colour = 0.5
+
+[[object]]
+mesh = "torus:12x8"
+translate = [1, 0, 0]
+rotate = [90, 0, 0]
+scale = [1, 2, 1]
+material = { shininess = 7, emission = [0, 0, 0.1] }
+back_material = { colour = [0, 1, 0] }
+
+[[object]]
+mesh = "cube"
+scale = -1
+"#;
+    let f = parse(text).unwrap();
+    assert_eq!(f.image.size, Some((320, 200)));
+    assert_eq!(f.image.samples, Some(4));
+    assert_eq!(f.image.srgb, Some(true));
+    assert_eq!(f.image.model, Some(ShadingModel::Gouraud));
+    let s = &f.scene;
+    assert_eq!(s.camera.fov_y_degrees, 30.0);
+    assert_eq!(s.camera.eye, glam::Vec3::new(1.0, 2.0, 3.0));
+    assert!(s.options.local_viewer && s.options.two_sided);
+    assert!(!s.options.components.ambient && s.options.components.diffuse);
+    assert_eq!(s.lights.len(), 3);
+    assert_eq!(s.lights[1].attenuation, [1.0, 0.5, 0.0]);
+    assert_eq!(s.objects.len(), 2);
+    let torus = &s.objects[0];
+    assert_eq!(torus.material.diffuse, glam::Vec3::splat(0.5));
+    assert_eq!(torus.material.shininess, 7.0);
+    assert_eq!(torus.back_material.diffuse, glam::Vec3::Y);
+    // Scale first (y doubled), then the 90-degree turn about x takes +Y to
+    // +Z, then the translation.
+    let y = torus.transform.transform_vector3(glam::Vec3::Y);
+    assert!((y - 2.0 * glam::Vec3::Z).length() < 1e-5, "{y}");
+    assert_eq!(torus.transform.transform_point3(glam::Vec3::ZERO), glam::Vec3::X);
+    // The mirrored cube is baked into its mesh with the winding fixed.
+    let cube = &s.objects[1];
+    assert_eq!(cube.transform, glam::Mat4::IDENTITY);
+    for t in 0..cube.mesh.triangle_count() {
+        let [a, b, c] = cube.mesh.triangle(t).map(|i| cube.mesh.positions[i as usize]);
+        let n = cube.mesh.normals[cube.mesh.triangle(t)[0] as usize];
+        assert!((b - a).cross(c - a).dot(n) > 0.0, "triangle {t} winds inward");
+        // The normals still point away from the centre.
+        assert!(n.dot(a + b + c) > 0.0, "triangle {t} normal points inward");
+    }
+}
+
+#[test]
+fn command_line_flags_override_the_file() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scene-override");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/gouraud-12x8.toml");
+    let output = dir.join("out.png");
+    let run = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .arg("render")
+        .arg(&scene)
+        .args(["-m", "flat", "-s", "40x30", "--background", "0,0,1", "-o"])
+        .arg(&output)
+        .env("SHADELAB_VALIDATION", "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(stdout.contains("40x30, flat"), "{stdout}");
+    let image = image::open(&output).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (40, 30));
+    assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255, 255]);
+    // Without flags the file's model stands.
+    let run = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .arg("render")
+        .arg(&scene)
+        .args(["-s", "40x30", "-o"])
+        .arg(&output)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&run.stdout).contains("40x30, gouraud"));
+}
