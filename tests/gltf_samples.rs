@@ -101,7 +101,11 @@ fn every_sample_model_renders_or_fails_as_documented() {
         return;
     };
     let all = models(&folder);
-    assert!(all.len() >= 30, "the corpus lists 33 models, found {}", all.len());
+    assert!(
+        all.len() >= 30,
+        "the corpus lists 33 models, found {}",
+        all.len()
+    );
     let mut rendered = 0;
     common::with_renderer(|renderer| {
         for path in &all {
@@ -114,7 +118,10 @@ fn every_sample_model_renders_or_fails_as_documented() {
                     "{name}: {error}"
                 );
                 let message = error.to_string();
-                assert!(message.contains(extension) && !message.contains('\n'), "{message}");
+                assert!(
+                    message.contains(extension) && !message.contains('\n'),
+                    "{message}"
+                );
                 continue;
             }
             let loaded = loaded.unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -153,13 +160,22 @@ fn every_sample_model_renders_or_fails_as_documented() {
             assert_eq!(outside, 0, "{name}: pixels drawn outside the projected box");
             // Lit, not black: the mean drawn pixel is clearly above black.
             let mean = brightness as f64 / (3.0 * inside as f64);
-            assert!(mean > 20.0, "{name}: drawn pixels are nearly black (mean {mean:.1})");
+            assert!(
+                mean > 20.0,
+                "{name}: drawn pixels are nearly black (mean {mean:.1})"
+            );
             // Without a camera in the file the model is framed: it fills
             // a good part of the image but stays inside it.
             let has_camera = name.starts_with("Cameras") || name.starts_with("Duck");
             if !has_camera {
-                assert!(x0 >= -1.0 && y0 >= -1.0 && x1 <= SIZE as f32 + 1.0 && y1 <= SIZE as f32 + 1.0, "{name}: framed model leaves the image");
-                assert!(x1 - x0 > 0.3 * SIZE as f32 || y1 - y0 > 0.3 * SIZE as f32, "{name}: framed model is tiny");
+                assert!(
+                    x0 >= -1.0 && y0 >= -1.0 && x1 <= SIZE as f32 + 1.0 && y1 <= SIZE as f32 + 1.0,
+                    "{name}: framed model leaves the image"
+                );
+                assert!(
+                    x1 - x0 > 0.3 * SIZE as f32 || y1 - y0 > 0.3 * SIZE as f32,
+                    "{name}: framed model is tiny"
+                );
             }
             if name.contains("Duck") || name.contains("Suzanne") {
                 common::save(
@@ -173,7 +189,11 @@ fn every_sample_model_renders_or_fails_as_documented() {
             rendered += 1;
         }
     });
-    assert_eq!(rendered, all.len() - 2, "all but the two refused models render");
+    assert_eq!(
+        rendered,
+        all.len() - 2,
+        "all but the two refused models render"
+    );
 }
 
 #[test]
@@ -203,7 +223,13 @@ fn sample_features_arrive_in_the_scene() {
     };
     let load = |p: &str| model_scene(&folder.join(p), &options()).unwrap();
     // Two nodes instance one mesh: drawn twice.
-    assert_eq!(load("SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf").scene.objects.len(), 2);
+    assert_eq!(
+        load("SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf")
+            .scene
+            .objects
+            .len(),
+        2
+    );
     // The default scene is scene 1 here (a square, 2 triangles); scene 0
     // holds the triangle.
     let multiple = folder.join("MultipleScenes/glTF/MultipleScenes.gltf");
@@ -226,12 +252,21 @@ fn sample_features_arrive_in_the_scene() {
         },
     )
     .unwrap_err();
-    assert!(missing.to_string().contains("scene 2 does not exist"), "{missing}");
+    assert!(
+        missing.to_string().contains("scene 2 does not exist"),
+        "{missing}"
+    );
     // Vertex colours reach the mesh.
     let colours = load("BoxVertexColors/glTF-Binary/BoxVertexColors.glb");
     assert_eq!(colours.scene.objects[0].mesh.colours.len(), 24);
     // Five point lights of KHR_lights_punctual.
-    assert_eq!(load("LightsPunctualLamp/glTF/LightsPunctualLamp.gltf").scene.lights.len(), 5);
+    assert_eq!(
+        load("LightsPunctualLamp/glTF/LightsPunctualLamp.gltf")
+            .scene
+            .lights
+            .len(),
+        5
+    );
     // The file's perspective camera is used; an orthographic one is refused by index.
     let cameras = folder.join("Cameras/glTF-Embedded/Cameras.gltf");
     let with_camera = model_scene(&cameras, &options()).unwrap();
@@ -268,14 +303,23 @@ fn assert_outward_winding(scene: &Scene, name: &str) {
         let mesh = &object.mesh;
         let linear = glam::Mat3::from_mat4(object.transform);
         for t in 0..mesh.triangle_count() {
-            let [a, b, c] = mesh.triangle(t).map(|i| linear * mesh.positions[i as usize]);
+            let [a, b, c] = mesh
+                .triangle(t)
+                .map(|i| linear * mesh.positions[i as usize]);
             let face = (b - a).cross(c - a);
             if face.length() < 1e-9 {
                 continue;
             }
-            let n: Vec3 = mesh.triangle(t).map(|i| mesh.normals[i as usize]).iter().sum();
+            let n: Vec3 = mesh
+                .triangle(t)
+                .map(|i| mesh.normals[i as usize])
+                .iter()
+                .sum();
             let n = linear.inverse().transpose() * n;
-            assert!(face.dot(n) > 0.0, "{name}: triangle {t} winds against its normals");
+            assert!(
+                face.dot(n) > 0.0,
+                "{name}: triangle {t} winds against its normals"
+            );
         }
     }
 }
@@ -301,7 +345,10 @@ fn negative_scale_flips_the_winding_so_faces_still_face_out() {
     )
     .unwrap()
     .scene;
-    assert!(scene.options.two_sided, "double-sided materials turn on two-sided lighting");
+    assert!(
+        scene.options.two_sided,
+        "double-sided materials turn on two-sided lighting"
+    );
     assert_outward_winding(&scene, "NegativeScaleTest");
 }
 

@@ -42,13 +42,30 @@ fn assert_refused(test: &str, input: &Path, expected: &str) {
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "{test}: one line, got {stderr:?}");
     let name = input.file_name().unwrap().to_string_lossy();
-    assert!(lines[0].starts_with("shadelab: error: "), "{test}: {stderr}");
-    assert!(lines[0].contains(&*name), "{test}: names the file: {stderr}");
-    assert!(lines[0].contains(expected), "{test}: expected {expected:?} in {stderr}");
+    assert!(
+        lines[0].starts_with("shadelab: error: "),
+        "{test}: {stderr}"
+    );
+    assert!(
+        lines[0].contains(&*name),
+        "{test}: names the file: {stderr}"
+    );
+    assert!(
+        lines[0].contains(expected),
+        "{test}: expected {expected:?} in {stderr}"
+    );
     assert!(!output.exists(), "{test}: no output file");
-    assert_eq!(fs::read_dir(&dir).unwrap().count(), 0, "{test}: nothing left behind");
+    assert_eq!(
+        fs::read_dir(&dir).unwrap().count(),
+        0,
+        "{test}: nothing left behind"
+    );
     // Refusing is quick: nothing large was attempted.
-    assert!(start.elapsed().as_secs() < 20, "{test}: took {:?}", start.elapsed());
+    assert!(
+        start.elapsed().as_secs() < 20,
+        "{test}: took {:?}",
+        start.elapsed()
+    );
 }
 
 #[test]
@@ -91,8 +108,16 @@ fn index_beyond_the_vertex_count() {
 
 #[test]
 fn nan_and_infinite_positions() {
-    assert_refused("nan", &data("nan-position.gltf"), "position 1 is not finite");
-    assert_refused("inf", &data("infinite-position.gltf"), "position 1 is not finite");
+    assert_refused(
+        "nan",
+        &data("nan-position.gltf"),
+        "position 1 is not finite",
+    );
+    assert_refused(
+        "inf",
+        &data("infinite-position.gltf"),
+        "position 1 is not finite",
+    );
 }
 
 #[test]
@@ -122,7 +147,11 @@ fn no_triangles_and_node_cycles() {
 #[test]
 fn missing_and_unknown_inputs() {
     let dir = scratch("inputs");
-    assert_refused("missing-file", &dir.join("nothing-here.glb"), "cannot read the file");
+    assert_refused(
+        "missing-file",
+        &dir.join("nothing-here.glb"),
+        "cannot read the file",
+    );
     let notes = dir.join("notes.txt");
     fs::write(&notes, "hello").unwrap();
     let run = Command::new(env!("CARGO_BIN_EXE_shadelab"))
@@ -151,7 +180,11 @@ fn zero_byte_and_broken_scene_files() {
     let out = scratch("scene-files-out");
     for (test, file, expected) in [
         ("empty-toml", &empty, "the scene file is empty"),
-        ("bad-mesh", &bad, "bad.toml:1: object 1: unknown mesh \"teapot\""),
+        (
+            "bad-mesh",
+            &bad,
+            "bad.toml:1: object 1: unknown mesh \"teapot\"",
+        ),
         ("gltf-in-scene", &gltf_broken, "model.toml:1: object 1:"),
     ] {
         let _ = test;

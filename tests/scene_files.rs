@@ -29,8 +29,8 @@ fn every_example_scene_parses_and_renders() {
     assert!(files.len() >= 8, "{files:?}");
     common::with_renderer(|renderer| {
         for path in &files {
-            let loaded = file::load(path, &FramingOptions::default())
-                .unwrap_or_else(|e| panic!("{e}"));
+            let loaded =
+                file::load(path, &FramingOptions::default()).unwrap_or_else(|e| panic!("{e}"));
             let settings = RenderSettings {
                 width: 64,
                 height: 48,
@@ -46,7 +46,8 @@ fn every_example_scene_parses_and_renders() {
                 .pixels
                 .chunks_exact(4)
                 .filter(|p| {
-                    [p[0], p[1], p[2]] != [background.x, background.y, background.z].map(|v| v as u8)
+                    [p[0], p[1], p[2]]
+                        != [background.x, background.y, background.z].map(|v| v as u8)
                 })
                 .count();
             assert!(drawn > 20, "{}: only {drawn} pixels drawn", path.display());
@@ -64,20 +65,31 @@ fn the_default_scene_file_is_the_built_in_scene() {
 }
 
 fn parse(text: &str) -> Result<file::SceneFile, SceneFileError> {
-    file::parse(text, Path::new("test.toml"), None, &FramingOptions::default())
+    file::parse(
+        text,
+        Path::new("test.toml"),
+        None,
+        &FramingOptions::default(),
+    )
 }
 
 #[test]
 fn unknown_keys_and_wrong_types_give_line_and_column() {
     let unknown = "[[object]]\nmesh = \"cube\"\n\n[camera]\neye = [0, 0, 4]\nzoom = 2\n";
     match parse(unknown).unwrap_err() {
-        SceneFileError::Syntax { line, column, message, .. } => {
+        SceneFileError::Syntax {
+            line,
+            column,
+            message,
+            ..
+        } => {
             assert_eq!((line, column), (6, 1), "{message}");
             assert!(message.contains("zoom"), "{message}");
         }
         other => panic!("{other}"),
     }
-    let wrong_type = "[image]\nsize = [64, 48]\nsamples = \"four\"\n\n[[object]]\nmesh = \"cube\"\n";
+    let wrong_type =
+        "[image]\nsize = [64, 48]\nsamples = \"four\"\n\n[[object]]\nmesh = \"cube\"\n";
     let error = parse(wrong_type).unwrap_err();
     match &error {
         SceneFileError::Syntax { line, column, .. } => assert_eq!((*line, *column), (3, 11)),
@@ -88,10 +100,16 @@ fn unknown_keys_and_wrong_types_give_line_and_column() {
     assert_eq!(message.lines().count(), 1, "{message}");
     let bad_light = "[[object]]\nmesh = \"cube\"\n\n[[light]]\ntype = \"spot\"\n";
     let error = parse(bad_light).unwrap_err().to_string();
-    assert!(error.starts_with("test.toml:4: a spot light needs position"), "{error}");
+    assert!(
+        error.starts_with("test.toml:4: a spot light needs position"),
+        "{error}"
+    );
     assert!(parse("[[object]]\nmesh = \"cube\"\ngltf = \"x.glb\"\n").is_err());
     assert!(parse("   \n\n").unwrap_err().to_string().contains("empty"));
-    assert!(parse("[camera]\neye = [0,0,1]\n").unwrap_err().to_string().contains("no [[object]]"));
+    assert!(parse("[camera]\neye = [0,0,1]\n")
+        .unwrap_err()
+        .to_string()
+        .contains("no [[object]]"));
 }
 
 #[test]
@@ -172,14 +190,23 @@ scale = -1
     // +Z, then the translation.
     let y = torus.transform.transform_vector3(glam::Vec3::Y);
     assert!((y - 2.0 * glam::Vec3::Z).length() < 1e-5, "{y}");
-    assert_eq!(torus.transform.transform_point3(glam::Vec3::ZERO), glam::Vec3::X);
+    assert_eq!(
+        torus.transform.transform_point3(glam::Vec3::ZERO),
+        glam::Vec3::X
+    );
     // The mirrored cube is baked into its mesh with the winding fixed.
     let cube = &s.objects[1];
     assert_eq!(cube.transform, glam::Mat4::IDENTITY);
     for t in 0..cube.mesh.triangle_count() {
-        let [a, b, c] = cube.mesh.triangle(t).map(|i| cube.mesh.positions[i as usize]);
+        let [a, b, c] = cube
+            .mesh
+            .triangle(t)
+            .map(|i| cube.mesh.positions[i as usize]);
         let n = cube.mesh.normals[cube.mesh.triangle(t)[0] as usize];
-        assert!((b - a).cross(c - a).dot(n) > 0.0, "triangle {t} winds inward");
+        assert!(
+            (b - a).cross(c - a).dot(n) > 0.0,
+            "triangle {t} winds inward"
+        );
         // The normals still point away from the centre.
         assert!(n.dot(a + b + c) > 0.0, "triangle {t} normal points inward");
     }
@@ -201,7 +228,11 @@ fn command_line_flags_override_the_file() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     assert!(stdout.contains("40x30, flat"), "{stdout}");
     let image = image::open(&output).unwrap().to_rgba8();
     assert_eq!(image.dimensions(), (40, 30));

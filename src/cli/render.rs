@@ -59,7 +59,10 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let load_time = load_start.elapsed();
     let mut scene = loaded.scene;
     let mesh_time = args.scene.apply(&mut scene)?;
-    let model = args.model.or(loaded.image.model).unwrap_or(ShadingModel::Phong);
+    let model = args
+        .model
+        .or(loaded.image.model)
+        .unwrap_or(ShadingModel::Phong);
     let settings = args.image.settings_over(&loaded.image, model);
 
     let context = Context::new(&args.device.options())?;

@@ -12,7 +12,7 @@ use super::spec;
 use shadelab::gpu::RenderSettings;
 use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
-use shadelab::scene::load::{self, Loaded, LoadOptions};
+use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
 use shadelab::scene::{Components, Light, MeshSpec, Scene, SpecularModel};
 use shadelab::shading::ShadingModel;
@@ -104,7 +104,9 @@ fn parse_weighting(s: &str) -> Result<NormalWeighting, String> {
 fn parse_crease(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(angle) if (0.0..=180.0).contains(&angle) => Ok(angle),
-        _ => Err(format!("expected an angle from 0 to 180 degrees, got {s:?}")),
+        _ => Err(format!(
+            "expected an angle from 0 to 180 degrees, got {s:?}"
+        )),
     }
 }
 

@@ -18,8 +18,8 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object,
-    Scene, SpecularModel,
+    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, Scene,
+    SpecularModel,
 };
 use crate::shading::ShadingModel;
 
@@ -97,7 +97,10 @@ impl Colour {
 
 /// A background: grey, RGB or RGBA.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged, expecting = "a colour: a number, [red, green, blue] or [red, green, blue, alpha]")]
+#[serde(
+    untagged,
+    expecting = "a colour: a number, [red, green, blue] or [red, green, blue, alpha]"
+)]
 enum Background {
     Grey(f32),
     Rgb([f32; 3]),
@@ -114,7 +117,10 @@ enum Scale {
 
 /// `components = "all"` or a list of term names.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(untagged, expecting = "\"all\" or a list of \"ambient\", \"diffuse\", \"specular\", \"emission\"")]
+#[serde(
+    untagged,
+    expecting = "\"all\" or a list of \"ambient\", \"diffuse\", \"specular\", \"emission\""
+)]
 enum ComponentList {
     One(String),
     Many(Vec<String>),
@@ -248,7 +254,7 @@ pub struct FileImage {
 }
 
 /// How a scene's camera is decided when the file does not place one.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FramingOptions {
     /// View direction of an automatic camera; given, it also replaces a
     /// camera the input brings.
@@ -258,16 +264,6 @@ pub struct FramingOptions {
     pub aspect: Option<f32>,
     /// Normal generation for glTF primitives without normals.
     pub normals: NormalOptions,
-}
-
-impl Default for FramingOptions {
-    fn default() -> Self {
-        FramingOptions {
-            view: None,
-            aspect: None,
-            normals: NormalOptions::default(),
-        }
-    }
 }
 
 /// A parsed scene file: the scene, its image settings, and warnings from
@@ -469,9 +465,7 @@ impl Builder<'_> {
         let mut at = 0;
         for line in self.text.split_inclusive('\n') {
             let trimmed = line.trim_start();
-            if trimmed.starts_with(key)
-                && trimmed[key.len()..].trim_start().starts_with('=')
-            {
+            if trimmed.starts_with(key) && trimmed[key.len()..].trim_start().starts_with('=') {
                 return at..at + line.len();
             }
             at += line.len();
@@ -540,7 +534,10 @@ impl Builder<'_> {
         let empty = CameraTable::default();
         let (t, span) = table.map_or((&empty, 0..0), |t| (t.get_ref(), t.span()));
         let view = match &t.view {
-            Some(v) => Some(v.parse::<View>().map_err(|e| self.invalid(span.clone(), e))?),
+            Some(v) => Some(
+                v.parse::<View>()
+                    .map_err(|e| self.invalid(span.clone(), e))?,
+            ),
             None => None,
         };
         // The command line's --view wins over the file's; an eye in the
@@ -623,7 +620,8 @@ impl Builder<'_> {
         let span = table.span();
         let line = line_column(self.text, span.start).0;
         let t = table.get_ref();
-        let fail = |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
+        let fail =
+            |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
         let transform = {
             let scale = match t.scale {
                 None => Vec3::ONE,
@@ -643,7 +641,11 @@ impl Builder<'_> {
         }
         let (mut objects, mut lights, two_sided) = match (&t.mesh, &t.gltf) {
             (Some(_), Some(_)) => return Err(fail("give mesh or gltf, not both".into())),
-            (None, None) => return Err(fail("needs mesh = \"NAME[:params]\" or gltf = \"PATH\"".into())),
+            (None, None) => {
+                return Err(fail(
+                    "needs mesh = \"NAME[:params]\" or gltf = \"PATH\"".into(),
+                ))
+            }
             (Some(spec), None) => {
                 let mesh: Mesh = spec
                     .parse::<MeshSpec>()
@@ -670,8 +672,12 @@ impl Builder<'_> {
                     index,
                     source,
                 })?;
-                self.warnings
-                    .extend(model.warnings.iter().map(|w| format!("{}: {w}", path.display())));
+                self.warnings.extend(
+                    model
+                        .warnings
+                        .iter()
+                        .map(|w| format!("{}: {w}", path.display())),
+                );
                 (model.objects, model.lights, model.two_sided)
             }
         };
@@ -726,7 +732,9 @@ impl Builder<'_> {
         }
         if let Some(angle) = t.crease_angle {
             if !(0.0..=180.0).contains(&angle) {
-                return Err(format!("crease_angle must be in [0, 180] degrees, got {angle}"));
+                return Err(format!(
+                    "crease_angle must be in [0, 180] degrees, got {angle}"
+                ));
             }
             options.crease_angle_degrees = Some(angle);
         }

@@ -130,7 +130,12 @@ mod tests {
     #[test]
     fn framing_fits_the_sphere_in_the_narrow_field_of_view() {
         let c = Vec3::new(1.0, 2.0, 3.0);
-        for (view, aspect) in [(View::Front, 1.0), (View::Side, 0.5), (View::Top, 2.0), (View::Iso, 1.0)] {
+        for (view, aspect) in [
+            (View::Front, 1.0),
+            (View::Side, 0.5),
+            (View::Top, 2.0),
+            (View::Iso, 1.0),
+        ] {
             let camera = frame(c, 2.0, view, aspect);
             assert!(camera.problem().is_none(), "{view:?}");
             let d = camera.eye.distance(c);
@@ -138,7 +143,10 @@ mod tests {
             let subtends = (2.0 / d).asin();
             let half_v = (FRAMING_FOV_DEGREES.to_radians() * 0.5).tan();
             let narrow = (half_v * aspect.min(1.0)).atan();
-            assert!(subtends < narrow && subtends > 0.8 * narrow, "{view:?} {subtends} {narrow}");
+            assert!(
+                subtends < narrow && subtends > 0.8 * narrow,
+                "{view:?} {subtends} {narrow}"
+            );
             assert!(camera.near < d - 2.0 && camera.far > d + 2.0);
         }
         let front = frame(Vec3::ZERO, 1.0, View::Front, 1.0);
@@ -146,13 +154,17 @@ mod tests {
         let top = frame(Vec3::ZERO, 1.0, View::Top, 1.0);
         assert!(top.eye.y > 0.0 && top.up == Vec3::NEG_Z);
         // Degenerate sizes still give a usable camera.
-        assert!(frame(Vec3::ZERO, 0.0, View::Front, f32::NAN).problem().is_none());
+        assert!(frame(Vec3::ZERO, 0.0, View::Front, f32::NAN)
+            .problem()
+            .is_none());
     }
 
     #[test]
     fn the_bounding_sphere_covers_every_transformed_vertex() {
-        let mut object = crate::scene::Object::new(MeshSpec::Cube.build().unwrap(), Material::default());
-        object.transform = Mat4::from_translation(Vec3::new(10.0, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(2.0));
+        let mut object =
+            crate::scene::Object::new(MeshSpec::Cube.build().unwrap(), Material::default());
+        object.transform =
+            Mat4::from_translation(Vec3::new(10.0, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(2.0));
         let (centre, radius) = bounding_sphere(&[object]).unwrap();
         assert!((centre - Vec3::new(10.0, 0.0, 0.0)).length() < 1e-5);
         assert!((radius - 2.0 * 3f32.sqrt()).abs() < 1e-5);

@@ -96,7 +96,12 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
                     skipped: String::new(),
                 })
             })?;
-            framing::frame(centre, radius, options.framing.view.unwrap_or(View::Front), aspect)
+            framing::frame(
+                centre,
+                radius,
+                options.framing.view.unwrap_or(View::Front),
+                aspect,
+            )
         }
     };
     let lights = if model.lights.is_empty() {
@@ -114,7 +119,10 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
     }
     let scene = Scene {
         camera,
-        lights: lights.into_iter().take(crate::lighting::MAX_LIGHTS).collect(),
+        lights: lights
+            .into_iter()
+            .take(crate::lighting::MAX_LIGHTS)
+            .collect(),
         options: LightingOptions {
             two_sided: model.two_sided,
             ..LightingOptions::default()

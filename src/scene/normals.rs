@@ -177,7 +177,8 @@ pub fn generate(
         rows.iter()
             .filter_map(|&(t, k)| {
                 let (unit, weights) = faces[t as usize];
-                unit.filter(|&n| include(n)).map(|n| n * weights[k as usize])
+                unit.filter(|&n| include(n))
+                    .map(|n| n * weights[k as usize])
             })
             .sum()
     };
@@ -320,10 +321,20 @@ mod tests {
         ];
         // (-X) x (-Y) = +Z; (-Y) x (0,-1,-1) = +X; (0,-1,-1) x (-Z) = +X.
         let indices = vec![0, 1, 2, 0, 2, 4, 0, 4, 3];
-        let mesh = generate(&positions, &[], &indices, options(NormalWeighting::Angle, None));
+        let mesh = generate(
+            &positions,
+            &[],
+            &indices,
+            options(NormalWeighting::Angle, None),
+        );
         let n = mesh.normals[0];
         assert!(close(n, Vec3::new(1.0, 0.0, 1.0).normalize()), "{n}");
-        let uniform = generate(&positions, &[], &indices, options(NormalWeighting::Uniform, None));
+        let uniform = generate(
+            &positions,
+            &[],
+            &indices,
+            options(NormalWeighting::Uniform, None),
+        );
         assert!(
             close(uniform.normals[0], Vec3::new(2.0, 0.0, 1.0).normalize()),
             "{}",
@@ -357,7 +368,12 @@ mod tests {
         // weighting points them exactly along the diagonals: each of the
         // three faces at a corner spans 90 degrees there, whether as one
         // triangle or two.
-        let smooth = generate(&positions, &[], &indices, options(NormalWeighting::Angle, None));
+        let smooth = generate(
+            &positions,
+            &[],
+            &indices,
+            options(NormalWeighting::Angle, None),
+        );
         assert_eq!(smooth.vertex_count(), 8);
         for (p, n) in smooth.positions.iter().zip(&smooth.normals) {
             assert!(close(*n, p.normalize()), "{p} {n}");
@@ -408,7 +424,11 @@ mod tests {
             .position(|&p| p == Vec3::new(0.0, 1.0, 0.0))
             .unwrap();
         // The two faces are mirror images across x = 0: the ridge normal is +Y.
-        assert!(close(mesh.normals[ridge], Vec3::Y), "{}", mesh.normals[ridge]);
+        assert!(
+            close(mesh.normals[ridge], Vec3::Y),
+            "{}",
+            mesh.normals[ridge]
+        );
         // -0.0 and 0.0 weld too.
         let signed = vec![Vec3::new(-0.0, 0.0, 0.0), Vec3::X, Vec3::Y, Vec3::ZERO];
         let m = generate(&signed, &[], &[0, 1, 2, 3, 2, 1], NormalOptions::default());
@@ -440,7 +460,10 @@ mod tests {
                 }
                 // The good triangle's normal wins at its vertices.
                 let origin = mesh.indices[0] as usize;
-                assert!(close(mesh.normals[origin], Vec3::Z), "{weighting:?} {crease:?}");
+                assert!(
+                    close(mesh.normals[origin], Vec3::Z),
+                    "{weighting:?} {crease:?}"
+                );
                 // The isolated point-triangle falls back to +Z.
                 let lone = mesh.indices[6] as usize;
                 assert_eq!(mesh.normals[lone], FALLBACK_NORMAL);
@@ -454,6 +477,9 @@ mod tests {
         assert_eq!("Area".parse(), Ok(NormalWeighting::Area));
         assert_eq!("angle".parse(), Ok(NormalWeighting::Angle));
         assert_eq!("uniform".parse(), Ok(NormalWeighting::Uniform));
-        assert!("mean".parse::<NormalWeighting>().unwrap_err().contains("uniform, area, angle"));
+        assert!("mean"
+            .parse::<NormalWeighting>()
+            .unwrap_err()
+            .contains("uniform, area, angle"));
     }
 }

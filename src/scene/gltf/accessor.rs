@@ -280,7 +280,8 @@ pub fn expect(
     types: &[(DataType, bool)],
 ) -> Result<(), GltfProblem> {
     let shape = (accessor.data_type(), accessor.normalized());
-    let float_ok = |&(t, n): &(DataType, bool)| t == shape.0 && (n == shape.1 || t == DataType::F32);
+    let float_ok =
+        |&(t, n): &(DataType, bool)| t == shape.0 && (n == shape.1 || t == DataType::F32);
     if dimensions.contains(&accessor.dimensions()) && types.iter().any(float_ok) {
         return Ok(());
     }
@@ -291,7 +292,11 @@ pub fn expect(
              are not supported)",
             accessor.dimensions(),
             accessor.data_type(),
-            if accessor.normalized() { " normalized" } else { "" }
+            if accessor.normalized() {
+                " normalized"
+            } else {
+                ""
+            }
         ),
     })
 }

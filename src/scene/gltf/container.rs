@@ -160,10 +160,14 @@ pub fn buffer_data(
         Some(uri) if uri.starts_with("data:") => decode_data_uri(uri).map_err(problem)?,
         Some(uri) => {
             let ExternalFiles::In(folder) = files else {
-                return Err(problem(format!("external file {uri:?} is not allowed here")));
+                return Err(problem(format!(
+                    "external file {uri:?} is not allowed here"
+                )));
             };
             if uri.contains("://") {
-                return Err(problem(format!("{uri:?}: only relative file URIs are supported")));
+                return Err(problem(format!(
+                    "{uri:?}: only relative file URIs are supported"
+                )));
             }
             let name = percent_decode(uri)
                 .ok_or_else(|| problem(format!("{uri:?} has a malformed %-escape")))?;
@@ -247,17 +251,32 @@ mod tests {
         huge_chunk[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
         assert!(parse_glb(&huge_chunk).is_err());
         let bin_first = glb(&[(CHUNK_BIN, b"{}  ")], None);
-        assert!(parse_glb(&bin_first).unwrap_err().to_string().contains("JSON"));
+        assert!(parse_glb(&bin_first)
+            .unwrap_err()
+            .to_string()
+            .contains("JSON"));
         let mut v1 = good.clone();
         v1[4] = 1;
-        assert!(parse_glb(&v1).unwrap_err().to_string().contains("version 1"));
+        assert!(parse_glb(&v1)
+            .unwrap_err()
+            .to_string()
+            .contains("version 1"));
     }
 
     #[test]
     fn uris_decode_percent_escapes_and_keep_raw_utf8() {
-        assert_eq!(percent_decode("Normal%20Map.png").unwrap(), "Normal Map.png");
-        assert_eq!(percent_decode("Box With Spaces.bin").unwrap(), "Box With Spaces.bin");
-        assert_eq!(percent_decode("Unicode❤♻Binary.bin").unwrap(), "Unicode❤♻Binary.bin");
+        assert_eq!(
+            percent_decode("Normal%20Map.png").unwrap(),
+            "Normal Map.png"
+        );
+        assert_eq!(
+            percent_decode("Box With Spaces.bin").unwrap(),
+            "Box With Spaces.bin"
+        );
+        assert_eq!(
+            percent_decode("Unicode❤♻Binary.bin").unwrap(),
+            "Unicode❤♻Binary.bin"
+        );
         assert_eq!(percent_decode("bad%2"), None);
         assert_eq!(percent_decode("bad%zz"), None);
         assert_eq!(percent_decode("%ff"), None);

@@ -94,7 +94,9 @@ fn sane(value: f32) -> f32 {
 /// * Ke = emissive factor x emissive strength, or 0 when an emissive
 ///   texture (not read) would mask it.
 pub fn fixed_function(f: &PbrFactors) -> Material {
-    let base = Vec3::from_slice(&f.base_colour[..3]).map(sane).min(Vec3::ONE);
+    let base = Vec3::from_slice(&f.base_colour[..3])
+        .map(sane)
+        .min(Vec3::ONE);
     let metallic = if f.metallic_roughness_textured {
         0.0
     } else {
@@ -275,7 +277,10 @@ mod tests {
         assert_eq!(m.diffuse, Vec3::new(0.8, 0.1, 0.1));
         assert_eq!(m.ambient, m.diffuse);
         // Metals keep their colour in the ambient term.
-        let half = fixed_function(&PbrFactors { metallic: 0.5, ..red });
+        let half = fixed_function(&PbrFactors {
+            metallic: 0.5,
+            ..red
+        });
         assert_eq!(half.ambient, Vec3::new(0.8, 0.1, 0.1));
         assert_eq!(half.diffuse, Vec3::new(0.4, 0.05, 0.05));
         assert_eq!(m.alpha, 0.5);
@@ -290,7 +295,10 @@ mod tests {
         };
         let m = fixed_function(&gold);
         assert_eq!(m.diffuse, Vec3::ZERO);
-        assert_eq!(m.specular, Vec3::new(1.0, 1.0, 1.0).min(Vec3::new(1.0, 0.8, 0.3) * 4.75));
+        assert_eq!(
+            m.specular,
+            Vec3::new(1.0, 1.0, 1.0).min(Vec3::new(1.0, 0.8, 0.3) * 4.75)
+        );
 
         // A metallic-roughness texture hides the real metalness: treated as 0.
         let textured = PbrFactors {

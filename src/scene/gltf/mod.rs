@@ -155,8 +155,8 @@ pub fn load_bytes(
     } else {
         (bytes, None)
     };
-    let mut root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
-        .map_err(|e| GltfProblem::Json(e.to_string()))?;
+    let mut root: gltf::json::Root =
+        gltf::json::deserialize::from_slice(json).map_err(|e| GltfProblem::Json(e.to_string()))?;
     if let Some(name) = root
         .extensions_required
         .iter()
@@ -402,11 +402,21 @@ impl<'d> Loader<'d> {
         }
     }
 
-    fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize) -> Result<(), GltfProblem> {
+    fn visit(
+        &mut self,
+        node: &gltf::Node<'_>,
+        parent: Mat4,
+        depth: usize,
+    ) -> Result<(), GltfProblem> {
         let index = node.index();
-        let fail = |problem: String| GltfProblem::Node { node: index, problem };
+        let fail = |problem: String| GltfProblem::Node {
+            node: index,
+            problem,
+        };
         if self.on_path[index] {
-            return Err(fail("the node hierarchy has a cycle through this node".into()));
+            return Err(fail(
+                "the node hierarchy has a cycle through this node".into(),
+            ));
         }
         if depth >= MAX_NODE_DEPTH {
             return Err(fail(format!(
@@ -456,7 +466,9 @@ impl<'d> Loader<'d> {
         let mut mesh = Mesh::default();
         mesh.append_transformed(&primitive.mesh, world);
         self.model.two_sided |= primitive.double_sided;
-        self.model.objects.push(Object::new(mesh, primitive.material));
+        self.model
+            .objects
+            .push(Object::new(mesh, primitive.material));
         Ok(())
     }
 
@@ -476,7 +488,10 @@ impl<'d> Loader<'d> {
                 if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
                     Err(format!("yfov {} is not in (0, pi)", p.yfov))
                 } else if !(p.znear.is_finite() && p.znear > 0.0 && far > p.znear) {
-                    Err(format!("needs 0 < znear < zfar, got znear {} zfar {far}", p.znear))
+                    Err(format!(
+                        "needs 0 < znear < zfar, got znear {} zfar {far}",
+                        p.znear
+                    ))
                 } else {
                     let camera = Camera {
                         eye,
@@ -561,7 +576,10 @@ impl<'d> Loader<'d> {
     }
 
     /// The converted primitives of `mesh`, converted on first use.
-    fn primitives(&mut self, mesh: &gltf::Mesh<'_>) -> Result<std::rc::Rc<Vec<Primitive>>, GltfProblem> {
+    fn primitives(
+        &mut self,
+        mesh: &gltf::Mesh<'_>,
+    ) -> Result<std::rc::Rc<Vec<Primitive>>, GltfProblem> {
         if let Some(done) = self.meshes.get(&mesh.index()) {
             return Ok(done.clone());
         }
@@ -672,8 +690,13 @@ impl<'d> Loader<'d> {
                 values
                     .into_iter()
                     .map(|v| {
-                        Vec3::new(v[0], v[1], v[2])
-                            .map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 })
+                        Vec3::new(v[0], v[1], v[2]).map(|c| {
+                            if c.is_finite() {
+                                c.clamp(0.0, 1.0)
+                            } else {
+                                0.0
+                            }
+                        })
                     })
                     .collect()
             }
