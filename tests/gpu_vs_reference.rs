@@ -284,3 +284,24 @@ fn transformed_object_and_moved_camera() {
         ShadingModel::Gouraud,
     );
 }
+
+#[test]
+fn vertex_colours_tint_kd_and_ka_alike_on_gpu_and_cpu() {
+    // glTF's COLOR_0: every vertex coloured by its position, so the tint
+    // varies across each triangle; all four models, both pipelines.
+    let mut scene = sphere_scene(three_lights(), 20.0);
+    scene.options.global_ambient = Vec3::splat(0.3);
+    let mesh = &mut scene.objects[0].mesh;
+    mesh.colours = mesh
+        .positions
+        .iter()
+        .map(|p| (*p * 0.5 + Vec3::splat(0.5)).clamp(Vec3::ZERO, Vec3::ONE))
+        .collect();
+    for model in ShadingModel::ALL {
+        check(&format!("vertex_colours_{model}"), &scene, 96, 80, model);
+    }
+    // The tint shows: a red-tinted and a blue-tinted side differ in hue.
+    let image = with_renderer(|r| render(r, &scene, 96, 80, ShadingModel::Phong));
+    let (left, right) = (image.pixel(30, 40), image.pixel(66, 40));
+    assert!(left != right, "{left:?} {right:?}");
+}

@@ -42,10 +42,33 @@ enum Target {
     Scene,
 }
 
-const INTERESTING_U32: [u32; 10] = [0, 1, 3, 4, 12, 0x7fff_ffff, 0x8000_0000, 0xffff_fff0, u32::MAX, 65536];
+const INTERESTING_U32: [u32; 10] = [
+    0,
+    1,
+    3,
+    4,
+    12,
+    0x7fff_ffff,
+    0x8000_0000,
+    0xffff_fff0,
+    u32::MAX,
+    65536,
+];
 const INTERESTING_NUMBERS: [&str; 14] = [
-    "0", "-1", "1", "3", "255", "65535", "65536", "4294967295", "4294967296", "3000000000",
-    "1e309", "-0", "0.5", "9999999999999999999",
+    "0",
+    "-1",
+    "1",
+    "3",
+    "255",
+    "65535",
+    "65536",
+    "4294967295",
+    "4294967296",
+    "3000000000",
+    "1e309",
+    "-0",
+    "0.5",
+    "9999999999999999999",
 ];
 
 fn mutate(rng: &mut Rng, input: &[u8], corpus: &[Vec<u8>]) -> Vec<u8> {
@@ -129,9 +152,14 @@ fn run(target: Target, data: &[u8]) -> Result<bool, String> {
             .unwrap_or(false),
         Target::Scene => {
             let text = String::from_utf8_lossy(data);
-            file::parse(&text, Path::new("fuzz.toml"), None, &FramingOptions::default())
-                .map(|f| f.scene.validate().is_ok())
-                .unwrap_or(false)
+            file::parse(
+                &text,
+                Path::new("fuzz.toml"),
+                None,
+                &FramingOptions::default(),
+            )
+            .map(|f| f.scene.validate().is_ok())
+            .unwrap_or(false)
         }
     }));
     result.map_err(|payload| {
@@ -150,11 +178,15 @@ fn main() {
         std::process::exit(2);
     };
     let seconds: u64 = seconds.parse().expect("SECONDS is a number");
-    let mut corpora: [(Target, Vec<Vec<u8>>); 2] = [(Target::Gltf, Vec::new()), (Target::Scene, Vec::new())];
+    let mut corpora: [(Target, Vec<Vec<u8>>); 2] =
+        [(Target::Gltf, Vec::new()), (Target::Scene, Vec::new())];
     let mut stack: Vec<PathBuf> = dirs.iter().map(PathBuf::from).collect();
     while let Some(path) = stack.pop() {
         if path.is_dir() {
-            for entry in std::fs::read_dir(&path).expect("readable seed folder").flatten() {
+            for entry in std::fs::read_dir(&path)
+                .expect("readable seed folder")
+                .flatten()
+            {
                 stack.push(entry.path());
             }
             continue;
