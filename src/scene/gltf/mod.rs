@@ -664,6 +664,23 @@ impl<'d> Loader<'d> {
                 order.len() % 3
             ));
         }
+        // Refuse before converting: a strip of 67M indices would otherwise
+        // become 200M indices first.
+        let triangle_count = match mode {
+            Mode::Triangles => order.len() / 3,
+            _ => order.len().saturating_sub(2),
+        } as u64;
+        if self.triangles + triangle_count > MAX_TRIANGLES {
+            return Err(GltfProblem::TooLarge {
+                what: format!(
+                    "the number of triangles of mesh {} primitive {}",
+                    mesh_label(mesh),
+                    primitive.index()
+                ),
+                count: triangle_count,
+                limit: MAX_TRIANGLES,
+            });
+        }
         let indices = triangles(mode, &order);
 
         let colours: Vec<Vec3> = match primitive.get(&gltf::Semantic::Colors(0)) {
