@@ -92,7 +92,12 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     if !models.contains(&reference) {
         bail!("--reference {reference} is not one of --models");
     }
-    let mut scene = super::scene_args::base_scene(args.scene_file.as_deref())?;
+    let loaded = super::scene_args::base_input(
+        args.scene_file.as_deref(),
+        &args.scene.load,
+        args.image.aspect(),
+    )?;
+    let mut scene = loaded.scene;
     args.scene.apply(&mut scene)?;
     super::out_dir::prepare(&args.out_dir)?;
     let out = |name: &str| args.out_dir.join(name);
@@ -103,7 +108,8 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let device_name = renderer.context().device_name().to_string();
     let mut renders: Vec<(ShadingModel, RgbaImage)> = Vec::new();
     for &model in &models {
-        let (image, _) = renderer.render(&scene, &args.image.settings(model))?;
+        let (image, _) =
+            renderer.render(&scene, &args.image.settings_over(&loaded.image, model))?;
         renders.push((model, from_render(image)));
     }
     drop(renderer);
@@ -235,7 +241,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             .as_deref()
             .map_or("the built-in scene".to_string(), |p| p.display().to_string()),
         models.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
-        args.image.samples,
+        args.image.settings_over(&loaded.image, reference).samples,
     );
     println!("{description}");
     println!("{}", table(&pairs, reference));

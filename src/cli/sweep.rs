@@ -14,6 +14,7 @@ use shadelab::compare::{from_render, save_rgb};
 use shadelab::gpu::{Context, Renderer};
 use shadelab::output::write_bytes;
 use shadelab::scene::MeshSpec;
+use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -41,7 +42,8 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     scene.background.w = 0.0;
     super::out_dir::prepare(&args.out_dir)?;
 
-    let (width, height) = args.image.size;
+    let settings = args.image.settings(ShadingModel::Phong);
+    let (width, height) = (settings.width, settings.height);
     let truth = render_sphere(
         &scene,
         Sphere::UNIT,

@@ -2,9 +2,14 @@
 //! options. Pure data on the CPU; nothing here knows about Vulkan.
 
 mod camera;
+pub mod file;
+pub mod framing;
+pub mod gltf;
 mod light;
+pub mod load;
 mod material;
 pub mod mesh;
+pub mod normals;
 
 pub use camera::Camera;
 pub use light::{Light, LightKind};
