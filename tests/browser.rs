@@ -9,19 +9,14 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 fn shadelab(dir: &Path, args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(dir)
-        .env("SHADELAB_VALIDATION", "1")
-        .env_remove("SHADELAB_DEVICE")
-        .output()
-        .expect("the shadelab binary runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::command::shadelab_ok(dir, args);
+}
+
+fn scratch(name: &str) -> PathBuf {
+    common::command::scratch("browser", name)
 }
 
 const CHECK_PAGE: &str = r#"<!DOCTYPE html>
@@ -82,15 +77,6 @@ fn open_in_chromium(dir: &Path, page: &str) -> (Vec<(String, u64)>, Vec<String>)
         .map(str::to_string)
         .collect();
     (list.into_iter().map(|(s, _, w)| (s, w)).collect(), console)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("browser")
-        .join(name);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 #[test]

@@ -4,30 +4,14 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn shadelab(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(dir)
-        .env("SHADELAB_VALIDATION", "1")
-        .env_remove("SHADELAB_DEVICE")
-        .output()
-        .expect("the shadelab binary runs")
-}
+mod common;
 
-/// A fresh, empty folder for one test.
+use common::command::{shadelab, text};
+
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli")
-        .join(name);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("target/tmp is writable");
-    dir
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
+    common::command::scratch("cli", name)
 }
 
 /// The folder holds exactly these file names (nothing half-written).

@@ -4,32 +4,17 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-use image::{Rgba, RgbaImage};
+mod common;
 
-fn shadelab(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(dir)
-        .env("SHADELAB_VALIDATION", "1")
-        .env_remove("SHADELAB_DEVICE")
-        .output()
-        .expect("the shadelab binary runs")
-}
+use common::command::{shadelab, text};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("compare-tools")
-        .join(name);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("target/tmp is writable");
-    dir
+    common::command::scratch("compare-tools", name)
 }
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use image::{Rgba, RgbaImage};
 
 fn ok(out: &Output) {
     assert!(

@@ -4,6 +4,8 @@
 
 #![allow(dead_code)] // each test binary uses a different subset
 
+pub mod command;
+
 use std::path::PathBuf;
 
 use glam::{Vec3, Vec4};
