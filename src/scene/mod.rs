@@ -10,11 +10,13 @@ pub mod load;
 mod material;
 pub mod mesh;
 pub mod normals;
+pub mod primitives;
 
 pub use camera::Camera;
 pub use light::{Light, LightKind};
 pub use material::Material;
-pub use mesh::{Mesh, MeshError, MeshSpec};
+pub use mesh::{Mesh, MeshError};
+pub use primitives::MeshSpec;
 
 use glam::{Mat4, Vec3, Vec4};
 

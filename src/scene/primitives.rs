@@ -1,0 +1,1472 @@
+//! The built-in procedural shapes and their command-line syntax.
+//!
+//! The built-in shapes exist so that every lighting experiment can be
+//! reproduced from a command line alone, without shipping model files. Each
+//! one is generated with analytic normals, so that any shading artefact seen in
+//! a render comes from the lighting model and not from estimated normals.
+//! They follow the conventions of [`Mesh`]; in addition, for quad-based
+//! shapes (UV sphere, torus, plane, cube faces) both triangles of a quad
+//! start with the same corner vertex.
+
+use std::collections::HashMap;
+use std::f64::consts::{PI, TAU};
+use std::fmt;
+use std::str::FromStr;
+
+use glam::{DVec3, Mat4, Vec3};
+
+use super::mesh::{Mesh, MeshError, MAX_ICOSPHERE_SUBDIVISIONS, MAX_TRIANGLES};
+
+/// Slices and stacks of each sphere of the snowman: coarse enough that the
+/// facets are visible under flat shading, which is what the figure is for.
+const SNOWMAN_SLICES: u32 = 16;
+const SNOWMAN_STACKS: u32 = 8;
+
+/// Centre height and radius of each snowman sphere, bottom to top.
+///
+/// Radii keep roughly the 1 : 0.7 : 0.45 proportions of the classic figure,
+/// scaled so the whole figure spans y in [-1.5, 1.42] and x, z in
+/// [-0.75, 0.75]; neighbours overlap by 0.1 and 0.12 so no gap shows.
+const SNOWMAN_SPHERES: [(f32, f32); 3] = [(-0.75, 0.75), (0.4, 0.5), (1.1, 0.32)];
+
+/// A built-in mesh and its parameters, as written on the command line.
+///
+/// Parse with [`str::parse`] (`NAME` or `NAME:key=value,...`); [`fmt::Display`]
+/// writes the canonical form, which parses back to an equal value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MeshSpec {
+    /// Latitude-longitude sphere of radius 1 centred at the origin, poles on
+    /// +Y / -Y. Default `64x32`.
+    ///
+    /// Each pole is one shared vertex and the seam is not duplicated (there
+    /// are no texture coordinates to need it), so the mesh is closed:
+    /// `2 + slices * (stacks - 1)` vertices and `2 * slices * (stacks - 1)`
+    /// triangles (`uv-sphere:1000x500` gives 998,000). No triangle is
+    /// degenerate. Needs `slices >= 3`, `stacks >= 2`.
+    UvSphere {
+        /// Divisions around the Y axis (longitude).
+        slices: u32,
+        /// Divisions from pole to pole (latitude).
+        stacks: u32,
+    },
+    /// Subdivided icosahedron projected onto the sphere of radius 1, for
+    /// evenly sized triangles without pole clustering. Default 3.
+    ///
+    /// `10 * 4^s + 2` vertices, `20 * 4^s` triangles; `s <= 9` fits under
+    /// [`MAX_TRIANGLES`].
+    Icosphere {
+        /// Times each triangle is split into four.
+        subdivisions: u32,
+    },
+    /// Torus lying in the XZ plane around the +Y axis. Default `64x32` with
+    /// radii 1.0 and 0.35.
+    ///
+    /// Seams are not duplicated: `major * minor` vertices and
+    /// `2 * major * minor` triangles. Needs both segment counts `>= 3` and
+    /// finite positive radii with `minor_radius < major_radius` (so the tube
+    /// does not pass through the axis).
+    Torus {
+        /// Divisions around the Y axis.
+        major_segments: u32,
+        /// Divisions around the tube.
+        minor_segments: u32,
+        /// Distance from the Y axis to the tube centre.
+        major_radius: f32,
+        /// Tube radius.
+        minor_radius: f32,
+    },
+    /// The cube `[-1, 1]^3` with flat faces: 24 vertices (4 per face, so each
+    /// face has its own normal), 12 triangles. Faces in order +X, -X, +Y, -Y,
+    /// +Z, -Z.
+    Cube,
+    /// The square `[-1, 1]^2` in the XY plane facing +Z, split into
+    /// `subdivisions x subdivisions` quads so per-vertex lighting has vertices
+    /// to work with. Default 1. `(n + 1)^2` vertices, `2 * n^2` triangles.
+    /// Needs `subdivisions >= 1`.
+    Plane {
+        /// Quads along each side.
+        subdivisions: u32,
+    },
+    /// Three stacked 16x8 UV spheres, after the flat-shading figure of the
+    /// classic OpenGL lighting notes: coarse so the facets show.
+    ///
+    /// Bottom to top: radius 0.75 at y = -0.75, radius 0.5 at y = 0.4, radius
+    /// 0.32 at y = 1.1 (all at x = z = 0). Bounds are x, z in [-0.75, 0.75],
+    /// y in [-1.5, 1.42]. 342 vertices, 672 triangles. The spheres
+    /// interpenetrate slightly, so the union is closed but the mesh is three
+    /// separate closed shells.
+    Snowman,
+    /// One triangle in the XY plane facing +Z with vertices exactly
+    /// (-1, -1, 0), (1, -1, 0), (0, 1, 0), in that order. The origin lies
+    /// inside it, which suits spotlight-in-the-middle tests: 3 vertices, 1
+    /// triangle, so per-vertex lighting misses a spot inside it entirely.
+    Triangle,
+}
+
+/// Command-line names, defined once so that parsing, `Display` and
+/// [`MeshSpec::NAMES`] cannot disagree.
+mod names {
+    pub const UV_SPHERE: &str = "uv-sphere";
+    pub const ICOSPHERE: &str = "icosphere";
+    pub const TORUS: &str = "torus";
+    pub const CUBE: &str = "cube";
+    pub const PLANE: &str = "plane";
+    pub const SNOWMAN: &str = "snowman";
+    pub const TRIANGLE: &str = "triangle";
+}
+
+/// Defaults, shared by the public `DEFAULT_*` constants and the parser so
+/// that an omitted parameter means the same as the documented default.
+const DEFAULT_SLICES: u32 = 64;
+const DEFAULT_STACKS: u32 = 32;
+const DEFAULT_ICOSPHERE_SUBDIVISIONS: u32 = 3;
+const DEFAULT_MAJOR_SEGMENTS: u32 = 64;
+const DEFAULT_MINOR_SEGMENTS: u32 = 32;
+const DEFAULT_MAJOR_RADIUS: f32 = 1.0;
+const DEFAULT_MINOR_RADIUS: f32 = 0.35;
+const DEFAULT_PLANE_SUBDIVISIONS: u32 = 1;
+
+impl MeshSpec {
+    /// The names accepted by `parse()`, for help text.
+    pub const NAMES: &'static [&'static str] = &[
+        names::UV_SPHERE,
+        names::ICOSPHERE,
+        names::TORUS,
+        names::CUBE,
+        names::PLANE,
+        names::SNOWMAN,
+        names::TRIANGLE,
+    ];
+
+    /// The default UV sphere, `uv-sphere:64x32`.
+    pub const DEFAULT_UV_SPHERE: MeshSpec = MeshSpec::UvSphere {
+        slices: DEFAULT_SLICES,
+        stacks: DEFAULT_STACKS,
+    };
+    /// The default icosphere, 3 subdivisions.
+    pub const DEFAULT_ICOSPHERE: MeshSpec = MeshSpec::Icosphere {
+        subdivisions: DEFAULT_ICOSPHERE_SUBDIVISIONS,
+    };
+    /// The default torus, 64 x 32 segments, radii 1.0 and 0.35.
+    pub const DEFAULT_TORUS: MeshSpec = MeshSpec::Torus {
+        major_segments: DEFAULT_MAJOR_SEGMENTS,
+        minor_segments: DEFAULT_MINOR_SEGMENTS,
+        major_radius: DEFAULT_MAJOR_RADIUS,
+        minor_radius: DEFAULT_MINOR_RADIUS,
+    };
+    /// The default plane, one quad (2 triangles).
+    pub const DEFAULT_PLANE: MeshSpec = MeshSpec::Plane {
+        subdivisions: DEFAULT_PLANE_SUBDIVISIONS,
+    };
+
+    /// The command-line name of this mesh (one of [`MeshSpec::NAMES`]).
+    pub fn name(&self) -> &'static str {
+        match self {
+            MeshSpec::UvSphere { .. } => names::UV_SPHERE,
+            MeshSpec::Icosphere { .. } => names::ICOSPHERE,
+            MeshSpec::Torus { .. } => names::TORUS,
+            MeshSpec::Cube => names::CUBE,
+            MeshSpec::Plane { .. } => names::PLANE,
+            MeshSpec::Snowman => names::SNOWMAN,
+            MeshSpec::Triangle => names::TRIANGLE,
+        }
+    }
+
+    /// Checks the parameters and returns the triangle count [`MeshSpec::build`]
+    /// would produce, without allocating anything, so absurd requests can be
+    /// refused up front (and reported, e.g. in a run summary).
+    pub fn triangle_count(&self) -> Result<u64, MeshError> {
+        let count: u128 = match *self {
+            MeshSpec::UvSphere { slices, stacks } => {
+                require(names::UV_SPHERE, "slices >= 3", slices >= 3, slices)?;
+                require(names::UV_SPHERE, "stacks >= 2", stacks >= 2, stacks)?;
+                2 * u128::from(slices) * u128::from(stacks - 1)
+            }
+            MeshSpec::Icosphere { subdivisions } => {
+                require(
+                    names::ICOSPHERE,
+                    "subdivisions <= 10",
+                    subdivisions <= MAX_ICOSPHERE_SUBDIVISIONS,
+                    subdivisions,
+                )?;
+                20u128 << (2 * subdivisions)
+            }
+            MeshSpec::Torus {
+                major_segments,
+                minor_segments,
+                major_radius,
+                minor_radius,
+            } => {
+                require(
+                    names::TORUS,
+                    "major >= 3",
+                    major_segments >= 3,
+                    major_segments,
+                )?;
+                require(
+                    names::TORUS,
+                    "minor >= 3",
+                    minor_segments >= 3,
+                    minor_segments,
+                )?;
+                let positive = |r: f32| r.is_finite() && r > 0.0;
+                require(
+                    names::TORUS,
+                    "a finite major-radius > 0",
+                    positive(major_radius),
+                    major_radius,
+                )?;
+                require(
+                    names::TORUS,
+                    "a finite minor-radius > 0",
+                    positive(minor_radius),
+                    minor_radius,
+                )?;
+                require(
+                    names::TORUS,
+                    "minor-radius < major-radius",
+                    minor_radius < major_radius,
+                    format!("minor-radius={minor_radius}, major-radius={major_radius}"),
+                )?;
+                2 * u128::from(major_segments) * u128::from(minor_segments)
+            }
+            MeshSpec::Cube => 12,
+            MeshSpec::Plane { subdivisions } => {
+                require(
+                    names::PLANE,
+                    "subdivisions >= 1",
+                    subdivisions >= 1,
+                    subdivisions,
+                )?;
+                2 * u128::from(subdivisions) * u128::from(subdivisions)
+            }
+            MeshSpec::Snowman => 3 * 2 * u128::from(SNOWMAN_SLICES * (SNOWMAN_STACKS - 1)),
+            MeshSpec::Triangle => 1,
+        };
+        if count > u128::from(MAX_TRIANGLES) {
+            return Err(MeshError::TooManyTriangles {
+                spec: self.to_string(),
+                triangles: count,
+                max: MAX_TRIANGLES,
+            });
+        }
+        Ok(count as u64)
+    }
+
+    /// Builds the mesh. Errors on out-of-range parameters (checked before
+    /// allocating) and, as a last guard, if the result fails
+    /// [`Mesh::validate`] (e.g. radii so large that positions overflow).
+    pub fn build(&self) -> Result<Mesh, MeshError> {
+        self.triangle_count()?;
+        let mesh = match *self {
+            MeshSpec::UvSphere { slices, stacks } => uv_sphere(slices, stacks),
+            MeshSpec::Icosphere { subdivisions } => icosphere(subdivisions),
+            MeshSpec::Torus {
+                major_segments,
+                minor_segments,
+                major_radius,
+                minor_radius,
+            } => torus(major_segments, minor_segments, major_radius, minor_radius),
+            MeshSpec::Cube => cube(),
+            MeshSpec::Plane { subdivisions } => plane(subdivisions),
+            MeshSpec::Snowman => snowman(),
+            MeshSpec::Triangle => triangle(),
+        };
+        mesh.validate()?;
+        Ok(mesh)
+    }
+}
+
+/// Turns a failed range condition into the error naming it.
+fn require(
+    mesh: &'static str,
+    requirement: &'static str,
+    ok: bool,
+    got: impl fmt::Display,
+) -> Result<(), MeshError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(MeshError::InvalidParameter {
+            mesh,
+            requirement,
+            got: got.to_string(),
+        })
+    }
+}
+
+impl fmt::Display for MeshSpec {
+    /// Writes the canonical `NAME:key=value,...` form with every parameter
+    /// spelled out, so logs and report labels are unambiguous.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MeshSpec::UvSphere { slices, stacks } => {
+                write!(f, "{}:slices={slices},stacks={stacks}", names::UV_SPHERE)
+            }
+            MeshSpec::Icosphere { subdivisions } => {
+                write!(f, "{}:subdivisions={subdivisions}", names::ICOSPHERE)
+            }
+            MeshSpec::Torus {
+                major_segments,
+                minor_segments,
+                major_radius,
+                minor_radius,
+            } => write!(
+                f,
+                "{}:major={major_segments},minor={minor_segments},\
+                 major-radius={major_radius},minor-radius={minor_radius}",
+                names::TORUS
+            ),
+            MeshSpec::Cube => f.write_str(names::CUBE),
+            MeshSpec::Plane { subdivisions } => {
+                write!(f, "{}:subdivisions={subdivisions}", names::PLANE)
+            }
+            MeshSpec::Snowman => f.write_str(names::SNOWMAN),
+            MeshSpec::Triangle => f.write_str(names::TRIANGLE),
+        }
+    }
+}
+
+impl FromStr for MeshSpec {
+    type Err = MeshError;
+
+    /// Parses `NAME` or `NAME:key=value,key=value`; `uv-sphere` and `torus`
+    /// also take an `AxB` item for their two segment counts (`uv-sphere:8x6`,
+    /// `torus:48x24`). Names and keys are case-insensitive and surrounding
+    /// spaces are ignored. Omitted parameters take their defaults. The
+    /// result is range-checked (including [`MAX_TRIANGLES`]) so a parsed spec
+    /// always builds.
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let text = text.trim();
+        let (name, params) = match text.split_once(':') {
+            Some((name, params)) => (name.trim(), Some(params)),
+            None => (text, None),
+        };
+        let spec = match name.to_ascii_lowercase().as_str() {
+            names::UV_SPHERE => parse_uv_sphere(params)?,
+            names::ICOSPHERE => parse_icosphere(params)?,
+            names::TORUS => parse_torus(params)?,
+            names::PLANE => parse_plane(params)?,
+            names::CUBE => no_params(names::CUBE, params, MeshSpec::Cube)?,
+            names::SNOWMAN => no_params(names::SNOWMAN, params, MeshSpec::Snowman)?,
+            names::TRIANGLE => no_params(names::TRIANGLE, params, MeshSpec::Triangle)?,
+            _ => {
+                return Err(MeshError::UnknownMesh {
+                    name: name.to_string(),
+                })
+            }
+        };
+        spec.triangle_count()?;
+        Ok(spec)
+    }
+}
+
+/// One comma-separated item of a parameter list.
+enum Item<'a> {
+    /// `key=value`, both trimmed; the key lower-cased.
+    Pair(String, &'a str, &'a str),
+    /// Anything without `=` (a shorthand, or a mistake).
+    Bare(&'a str),
+}
+
+fn items<'a>(mesh: &'static str, params: Option<&'a str>) -> Result<Vec<Item<'a>>, MeshError> {
+    let Some(params) = params else {
+        return Ok(Vec::new());
+    };
+    params
+        .split(',')
+        .map(str::trim)
+        .map(|item| {
+            if item.is_empty() {
+                return Err(MeshError::MalformedParameter {
+                    mesh,
+                    item: params.to_string(),
+                    reason: "empty parameter (stray comma?)",
+                });
+            }
+            Ok(match item.split_once('=') {
+                Some((key, value)) => {
+                    let key = key.trim();
+                    Item::Pair(key.to_ascii_lowercase(), key, value.trim())
+                }
+                None => Item::Bare(item),
+            })
+        })
+        .collect()
+}
+
+fn no_params(
+    mesh: &'static str,
+    params: Option<&str>,
+    spec: MeshSpec,
+) -> Result<MeshSpec, MeshError> {
+    match params {
+        None => Ok(spec),
+        Some(params) => Err(MeshError::NoParameters {
+            mesh,
+            params: params.to_string(),
+        }),
+    }
+}
+
+/// Stores a parameter, refusing a second assignment so that
+/// `slices=8,slices=9` is not silently resolved either way.
+fn set<T>(
+    slot: &mut Option<T>,
+    mesh: &'static str,
+    key: &'static str,
+    value: T,
+) -> Result<(), MeshError> {
+    if slot.is_some() {
+        return Err(MeshError::DuplicateKey { mesh, key });
+    }
+    *slot = Some(value);
+    Ok(())
+}
+
+fn parse_u32(mesh: &'static str, key: &'static str, value: &str) -> Result<u32, MeshError> {
+    value.parse().map_err(|_| MeshError::BadValue {
+        mesh,
+        key,
+        value: value.to_string(),
+        expected: "a whole number from 0 to 4294967295",
+    })
+}
+
+fn parse_f32(mesh: &'static str, key: &'static str, value: &str) -> Result<f32, MeshError> {
+    value.parse().map_err(|_| MeshError::BadValue {
+        mesh,
+        key,
+        value: value.to_string(),
+        expected: "a number",
+    })
+}
+
+/// Parses an `AxB` shorthand into two counts.
+fn parse_pair(
+    mesh: &'static str,
+    item: &str,
+    keys: (&'static str, &'static str),
+    reason: &'static str,
+) -> Result<(u32, u32), MeshError> {
+    let Some((a, b)) = item.split_once(['x', 'X']) else {
+        return Err(MeshError::MalformedParameter {
+            mesh,
+            item: item.to_string(),
+            reason,
+        });
+    };
+    Ok((
+        parse_u32(mesh, keys.0, a.trim())?,
+        parse_u32(mesh, keys.1, b.trim())?,
+    ))
+}
+
+fn unknown_key(mesh: &'static str, key: &str, known: &'static str) -> MeshError {
+    MeshError::UnknownKey {
+        mesh,
+        key: key.to_string(),
+        known,
+    }
+}
+
+fn parse_uv_sphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    const MESH: &str = names::UV_SPHERE;
+    const KNOWN: &str = "slices, stacks (or SLICESxSTACKS)";
+    let (mut slices, mut stacks) = (None, None);
+    for item in items(MESH, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "slices" => set(
+                    &mut slices,
+                    MESH,
+                    "slices",
+                    parse_u32(MESH, "slices", value)?,
+                )?,
+                "stacks" => set(
+                    &mut stacks,
+                    MESH,
+                    "stacks",
+                    parse_u32(MESH, "stacks", value)?,
+                )?,
+                _ => return Err(unknown_key(MESH, key, KNOWN)),
+            },
+            Item::Bare(item) => {
+                let (a, b) = parse_pair(
+                    MESH,
+                    item,
+                    ("slices", "stacks"),
+                    "expected key=value or SLICESxSTACKS",
+                )?;
+                set(&mut slices, MESH, "slices", a)?;
+                set(&mut stacks, MESH, "stacks", b)?;
+            }
+        }
+    }
+    Ok(MeshSpec::UvSphere {
+        slices: slices.unwrap_or(DEFAULT_SLICES),
+        stacks: stacks.unwrap_or(DEFAULT_STACKS),
+    })
+}
+
+fn parse_icosphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    const MESH: &str = names::ICOSPHERE;
+    let mut subdivisions = None;
+    for item in items(MESH, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "subdivisions" => set(
+                    &mut subdivisions,
+                    MESH,
+                    "subdivisions",
+                    parse_u32(MESH, "subdivisions", value)?,
+                )?,
+                _ => return Err(unknown_key(MESH, key, "subdivisions")),
+            },
+            Item::Bare(item) => {
+                return Err(MeshError::MalformedParameter {
+                    mesh: MESH,
+                    item: item.to_string(),
+                    reason: "expected key=value, e.g. subdivisions=3",
+                })
+            }
+        }
+    }
+    Ok(MeshSpec::Icosphere {
+        subdivisions: subdivisions.unwrap_or(DEFAULT_ICOSPHERE_SUBDIVISIONS),
+    })
+}
+
+fn parse_torus(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    const MESH: &str = names::TORUS;
+    const KNOWN: &str = "major (or major-segments), minor (or minor-segments), \
+                         major-radius, minor-radius (or MAJORxMINOR)";
+    let (mut major, mut minor, mut major_radius, mut minor_radius) = (None, None, None, None);
+    for item in items(MESH, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "major" | "major-segments" => {
+                    set(&mut major, MESH, "major", parse_u32(MESH, "major", value)?)?
+                }
+                "minor" | "minor-segments" => {
+                    set(&mut minor, MESH, "minor", parse_u32(MESH, "minor", value)?)?
+                }
+                "major-radius" => set(
+                    &mut major_radius,
+                    MESH,
+                    "major-radius",
+                    parse_f32(MESH, "major-radius", value)?,
+                )?,
+                "minor-radius" => set(
+                    &mut minor_radius,
+                    MESH,
+                    "minor-radius",
+                    parse_f32(MESH, "minor-radius", value)?,
+                )?,
+                _ => return Err(unknown_key(MESH, key, KNOWN)),
+            },
+            Item::Bare(item) => {
+                let (a, b) = parse_pair(
+                    MESH,
+                    item,
+                    ("major", "minor"),
+                    "expected key=value or MAJORxMINOR",
+                )?;
+                set(&mut major, MESH, "major", a)?;
+                set(&mut minor, MESH, "minor", b)?;
+            }
+        }
+    }
+    Ok(MeshSpec::Torus {
+        major_segments: major.unwrap_or(DEFAULT_MAJOR_SEGMENTS),
+        minor_segments: minor.unwrap_or(DEFAULT_MINOR_SEGMENTS),
+        major_radius: major_radius.unwrap_or(DEFAULT_MAJOR_RADIUS),
+        minor_radius: minor_radius.unwrap_or(DEFAULT_MINOR_RADIUS),
+    })
+}
+
+fn parse_plane(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    const MESH: &str = names::PLANE;
+    let mut subdivisions = None;
+    for item in items(MESH, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "subdivisions" => set(
+                    &mut subdivisions,
+                    MESH,
+                    "subdivisions",
+                    parse_u32(MESH, "subdivisions", value)?,
+                )?,
+                _ => return Err(unknown_key(MESH, key, "subdivisions")),
+            },
+            Item::Bare(item) => {
+                return Err(MeshError::MalformedParameter {
+                    mesh: MESH,
+                    item: item.to_string(),
+                    reason: "expected key=value, e.g. subdivisions=4",
+                })
+            }
+        }
+    }
+    Ok(MeshSpec::Plane {
+        subdivisions: subdivisions.unwrap_or(DEFAULT_PLANE_SUBDIVISIONS),
+    })
+}
+
+/// Unit vector at polar angle `theta` from +Y and azimuth `phi` from +X
+/// towards +Z; evaluated in f64 so large spheres keep unit-length normals.
+fn spherical(theta: f64, phi: f64) -> Vec3 {
+    let (sin_t, cos_t) = theta.sin_cos();
+    let (sin_p, cos_p) = phi.sin_cos();
+    DVec3::new(sin_t * cos_p, cos_t, sin_t * sin_p)
+        .normalize()
+        .as_vec3()
+}
+
+fn uv_sphere(slices: u32, stacks: u32) -> Mesh {
+    let rings = stacks - 1;
+    let vertex_count = 2 + slices as usize * rings as usize;
+    let mut normals = Vec::with_capacity(vertex_count);
+    normals.push(Vec3::Y);
+    for j in 1..stacks {
+        let theta = PI * f64::from(j) / f64::from(stacks);
+        for i in 0..slices {
+            normals.push(spherical(theta, TAU * f64::from(i) / f64::from(slices)));
+        }
+    }
+    normals.push(Vec3::NEG_Y);
+
+    let top = 0u32;
+    let bottom = (vertex_count - 1) as u32;
+    // Ring j (1..stacks) vertex i, wrapping around the unduplicated seam.
+    let ring = |j: u32, i: u32| 1 + (j - 1) * slices + i % slices;
+    let mut indices = Vec::with_capacity(6 * slices as usize * rings as usize);
+    for i in 0..slices {
+        // The ring vertex goes first so flat shading of the cap uses a
+        // normal that is not simply +Y.
+        indices.extend_from_slice(&[ring(1, i), top, ring(1, i + 1)]);
+    }
+    for j in 1..rings {
+        for i in 0..slices {
+            let (a, b) = (ring(j, i), ring(j, i + 1));
+            let (c, d) = (ring(j + 1, i + 1), ring(j + 1, i));
+            indices.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    for i in 0..slices {
+        indices.extend_from_slice(&[ring(rings, i), ring(rings, i + 1), bottom]);
+    }
+    Mesh {
+        positions: normals.clone(),
+        normals,
+        indices,
+        colours: Vec::new(),
+    }
+}
+
+/// Icosahedron faces, counter-clockwise from outside, over the vertices
+/// generated in [`icosphere`].
+const ICOSAHEDRON_FACES: [[u32; 3]; 20] = [
+    [0, 11, 5],
+    [0, 5, 1],
+    [0, 1, 7],
+    [0, 7, 10],
+    [0, 10, 11],
+    [1, 5, 9],
+    [5, 11, 4],
+    [11, 10, 2],
+    [10, 7, 6],
+    [7, 1, 8],
+    [3, 9, 4],
+    [3, 4, 2],
+    [3, 2, 6],
+    [3, 6, 8],
+    [3, 8, 9],
+    [4, 9, 5],
+    [2, 4, 11],
+    [6, 2, 10],
+    [8, 6, 7],
+    [9, 8, 1],
+];
+
+fn icosphere(subdivisions: u32) -> Mesh {
+    let t = ((1.0 + 5f64.sqrt()) / 2.0) as f32;
+    let final_vertices = 10 * (1usize << (2 * subdivisions)) + 2;
+    let mut positions = Vec::with_capacity(final_vertices);
+    positions.extend(
+        [
+            (-1.0, t, 0.0),
+            (1.0, t, 0.0),
+            (-1.0, -t, 0.0),
+            (1.0, -t, 0.0),
+            (0.0, -1.0, t),
+            (0.0, 1.0, t),
+            (0.0, -1.0, -t),
+            (0.0, 1.0, -t),
+            (t, 0.0, -1.0),
+            (t, 0.0, 1.0),
+            (-t, 0.0, -1.0),
+            (-t, 0.0, 1.0),
+        ]
+        .map(|(x, y, z)| Vec3::new(x, y, z).normalize()),
+    );
+    let mut indices: Vec<u32> = ICOSAHEDRON_FACES.iter().flatten().copied().collect();
+
+    for _ in 0..subdivisions {
+        // Each edge is shared by two triangles; keying midpoints by the
+        // unordered edge keeps the mesh connected instead of cracking.
+        let mut midpoints: HashMap<(u32, u32), u32> = HashMap::with_capacity(indices.len() / 2);
+        let mut midpoint = |a: u32, b: u32, positions: &mut Vec<Vec3>| -> u32 {
+            *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let p = (positions[a as usize] + positions[b as usize]).normalize();
+                positions.push(p);
+                (positions.len() - 1) as u32
+            })
+        };
+        let mut next = Vec::with_capacity(indices.len() * 4);
+        for tri in indices.chunks_exact(3) {
+            let (a, b, c) = (tri[0], tri[1], tri[2]);
+            let ab = midpoint(a, b, &mut positions);
+            let bc = midpoint(b, c, &mut positions);
+            let ca = midpoint(c, a, &mut positions);
+            next.extend_from_slice(&[a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca]);
+        }
+        indices = next;
+    }
+    Mesh {
+        normals: positions.clone(),
+        positions,
+        indices,
+        colours: Vec::new(),
+    }
+}
+
+fn torus(major: u32, minor: u32, major_radius: f32, minor_radius: f32) -> Mesh {
+    let vertex_count = major as usize * minor as usize;
+    let mut positions = Vec::with_capacity(vertex_count);
+    let mut normals = Vec::with_capacity(vertex_count);
+    for i in 0..major {
+        let (sin_u, cos_u) = (TAU * f64::from(i) / f64::from(major)).sin_cos();
+        let outward = DVec3::new(cos_u, 0.0, sin_u);
+        for j in 0..minor {
+            let (sin_v, cos_v) = (TAU * f64::from(j) / f64::from(minor)).sin_cos();
+            // Pointing away from the tube centre is exactly the surface normal.
+            let normal = (cos_v * outward + sin_v * DVec3::Y).normalize();
+            let centre = f64::from(major_radius) * outward;
+            positions.push((centre + f64::from(minor_radius) * normal).as_vec3());
+            normals.push(normal.as_vec3());
+        }
+    }
+    let at = |i: u32, j: u32| (i % major) * minor + j % minor;
+    let mut indices = Vec::with_capacity(6 * vertex_count);
+    for i in 0..major {
+        for j in 0..minor {
+            let (a, b) = (at(i, j), at(i, j + 1));
+            let (c, d) = (at(i + 1, j + 1), at(i + 1, j));
+            indices.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    Mesh {
+        positions,
+        normals,
+        indices,
+        colours: Vec::new(),
+    }
+}
+
+/// Appends the square `centre ± u ± v` facing `u × v` as two triangles.
+fn push_quad(mesh: &mut Mesh, centre: Vec3, u: Vec3, v: Vec3) {
+    let base = mesh.positions.len() as u32;
+    let normal = u.cross(v).normalize();
+    for corner in [
+        centre - u - v,
+        centre + u - v,
+        centre + u + v,
+        centre - u + v,
+    ] {
+        mesh.positions.push(corner);
+        mesh.normals.push(normal);
+    }
+    mesh.indices
+        .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+}
+
+fn cube() -> Mesh {
+    let mut mesh = Mesh {
+        positions: Vec::with_capacity(24),
+        normals: Vec::with_capacity(24),
+        indices: Vec::with_capacity(36),
+        colours: Vec::new(),
+    };
+    // (normal, u, v) with u × v = normal, so each face winds outward.
+    for (n, u, v) in [
+        (Vec3::X, Vec3::Y, Vec3::Z),
+        (Vec3::NEG_X, Vec3::Z, Vec3::Y),
+        (Vec3::Y, Vec3::Z, Vec3::X),
+        (Vec3::NEG_Y, Vec3::X, Vec3::Z),
+        (Vec3::Z, Vec3::X, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::Y, Vec3::X),
+    ] {
+        push_quad(&mut mesh, n, u, v);
+    }
+    mesh
+}
+
+fn plane(subdivisions: u32) -> Mesh {
+    let side = subdivisions + 1;
+    let vertex_count = side as usize * side as usize;
+    let mut positions = Vec::with_capacity(vertex_count);
+    let coordinate = |k: u32| (2.0 * f64::from(k) / f64::from(subdivisions) - 1.0) as f32;
+    for j in 0..side {
+        for i in 0..side {
+            positions.push(Vec3::new(coordinate(i), coordinate(j), 0.0));
+        }
+    }
+    let at = |i: u32, j: u32| j * side + i;
+    let mut indices = Vec::with_capacity(6 * subdivisions as usize * subdivisions as usize);
+    for j in 0..subdivisions {
+        for i in 0..subdivisions {
+            let (a, b) = (at(i, j), at(i + 1, j));
+            let (c, d) = (at(i + 1, j + 1), at(i, j + 1));
+            indices.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    Mesh {
+        normals: vec![Vec3::Z; vertex_count],
+        positions,
+        indices,
+        colours: Vec::new(),
+    }
+}
+
+fn snowman() -> Mesh {
+    let ball = uv_sphere(SNOWMAN_SLICES, SNOWMAN_STACKS);
+    let mut mesh = Mesh::default();
+    for (y, radius) in SNOWMAN_SPHERES {
+        let place =
+            Mat4::from_translation(Vec3::new(0.0, y, 0.0)) * Mat4::from_scale(Vec3::splat(radius));
+        mesh.append_transformed(&ball, place);
+    }
+    mesh
+}
+
+fn triangle() -> Mesh {
+    Mesh {
+        positions: vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ],
+        normals: vec![Vec3::Z; 3],
+        indices: vec![0, 1, 2],
+        colours: Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    /// Small variants of every mesh plus every default, so winding and
+    /// normals are checked at the coarse extremes as well as typical sizes.
+    fn specs() -> Vec<MeshSpec> {
+        let mut specs: Vec<MeshSpec> = MeshSpec::NAMES
+            .iter()
+            .map(|name| name.parse().unwrap())
+            .collect();
+        specs.extend([
+            MeshSpec::UvSphere {
+                slices: 3,
+                stacks: 2,
+            },
+            MeshSpec::UvSphere {
+                slices: 4,
+                stacks: 3,
+            },
+            MeshSpec::UvSphere {
+                slices: 7,
+                stacks: 5,
+            },
+            MeshSpec::Icosphere { subdivisions: 0 },
+            MeshSpec::Icosphere { subdivisions: 1 },
+            MeshSpec::Icosphere { subdivisions: 2 },
+            MeshSpec::Torus {
+                major_segments: 3,
+                minor_segments: 3,
+                major_radius: 1.0,
+                minor_radius: 0.35,
+            },
+            MeshSpec::Torus {
+                major_segments: 5,
+                minor_segments: 4,
+                major_radius: 2.0,
+                minor_radius: 1.5,
+            },
+            MeshSpec::Plane { subdivisions: 3 },
+        ]);
+        specs
+    }
+
+    fn build(spec: &MeshSpec) -> Mesh {
+        spec.build()
+            .unwrap_or_else(|e| panic!("{spec} failed to build: {e}"))
+    }
+
+    fn face_normal(mesh: &Mesh, t: usize) -> Vec3 {
+        let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
+        (b - a).cross(c - a)
+    }
+
+    fn centroid(mesh: &Mesh, t: usize) -> Vec3 {
+        let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
+        (a + b + c) / 3.0
+    }
+
+    /// Directed edge counts: a closed, consistently wound surface has every
+    /// directed edge exactly once and its reverse exactly once.
+    fn assert_closed(mesh: &Mesh, label: &str) {
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+        for t in 0..mesh.triangle_count() {
+            let [a, b, c] = mesh.triangle(t);
+            for e in [(a, b), (b, c), (c, a)] {
+                *edges.entry(e).or_default() += 1;
+            }
+        }
+        for (&(a, b), &n) in &edges {
+            assert_eq!(n, 1, "{label}: edge {a}->{b} used {n} times");
+            assert_eq!(
+                edges.get(&(b, a)),
+                Some(&1),
+                "{label}: edge {a}->{b} has no twin"
+            );
+        }
+    }
+
+    fn euler_characteristic(mesh: &Mesh) -> i64 {
+        let v = mesh.vertex_count() as i64;
+        let f = mesh.triangle_count() as i64;
+        let e = 3 * f / 2;
+        v - e + f
+    }
+
+    #[test]
+    fn every_mesh_validates() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            mesh.validate().unwrap();
+            assert!(mesh.triangle_count() > 0, "{spec}");
+        }
+    }
+
+    #[test]
+    fn normals_are_unit_length() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            for (i, n) in mesh.normals.iter().enumerate() {
+                assert!(
+                    (n.length() - 1.0).abs() < 1e-5,
+                    "{spec}: normal {i} = {n} has length {}",
+                    n.length()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_triangle_is_counter_clockwise_and_non_degenerate() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            for t in 0..mesh.triangle_count() {
+                let face = face_normal(&mesh, t);
+                assert!(face.length() > 1e-7, "{spec}: triangle {t} is degenerate");
+                for i in mesh.triangle(t) {
+                    let n = mesh.normals[i as usize];
+                    assert!(
+                        face.dot(n) > 0.0,
+                        "{spec}: triangle {t} is clockwise against vertex normal {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn triangles_face_the_analytic_outside() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            for t in 0..mesh.triangle_count() {
+                let c = centroid(&mesh, t);
+                let outward = match spec {
+                    MeshSpec::UvSphere { .. } | MeshSpec::Icosphere { .. } | MeshSpec::Cube => c,
+                    MeshSpec::Torus { major_radius, .. } => {
+                        // Coarse tori cut chords across the centre circle, so
+                        // compare against the tube centres of the actual
+                        // vertices rather than the circle nearest the centroid.
+                        let tube = mesh.triangle(t).map(|i| {
+                            let p = mesh.positions[i as usize];
+                            Vec3::new(p.x, 0.0, p.z).normalize() * major_radius
+                        });
+                        c - (tube[0] + tube[1] + tube[2]) / 3.0
+                    }
+                    MeshSpec::Plane { .. } | MeshSpec::Triangle => Vec3::Z,
+                    MeshSpec::Snowman => {
+                        let (y, _) = SNOWMAN_SPHERES[t / (mesh.triangle_count() / 3)];
+                        c - Vec3::new(0.0, y, 0.0)
+                    }
+                };
+                assert!(
+                    face_normal(&mesh, t).dot(outward) > 0.0,
+                    "{spec}: triangle {t} faces inward"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn normals_are_analytic() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            for (i, (&p, &n)) in mesh.positions.iter().zip(&mesh.normals).enumerate() {
+                let expected = match spec {
+                    MeshSpec::UvSphere { .. } | MeshSpec::Icosphere { .. } => p,
+                    MeshSpec::Torus {
+                        major_radius,
+                        minor_radius,
+                        ..
+                    } => (p - Vec3::new(p.x, 0.0, p.z).normalize() * major_radius) / minor_radius,
+                    MeshSpec::Plane { .. } | MeshSpec::Triangle => Vec3::Z,
+                    // The cube's face normal is the axis on which the vertex
+                    // sits at ±1 for all four corners of its face.
+                    MeshSpec::Cube => [
+                        Vec3::X,
+                        Vec3::NEG_X,
+                        Vec3::Y,
+                        Vec3::NEG_Y,
+                        Vec3::Z,
+                        Vec3::NEG_Z,
+                    ][i / 4],
+                    MeshSpec::Snowman => {
+                        let (y, r) = SNOWMAN_SPHERES[i / (mesh.vertex_count() / 3)];
+                        (p - Vec3::new(0.0, y, 0.0)) / r
+                    }
+                };
+                assert!(
+                    (n - expected).length() < 1e-5,
+                    "{spec}: vertex {i} at {p} has normal {n}, expected {expected}"
+                );
+                if let MeshSpec::Cube = spec {
+                    assert_eq!(p.dot(n), 1.0, "cube vertex {i} is not on its face");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn closed_meshes_are_watertight_with_the_right_topology() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            match spec {
+                MeshSpec::UvSphere { .. } | MeshSpec::Icosphere { .. } => {
+                    assert_closed(&mesh, &spec.to_string());
+                    assert_eq!(euler_characteristic(&mesh), 2, "{spec}");
+                }
+                MeshSpec::Torus { .. } => {
+                    assert_closed(&mesh, &spec.to_string());
+                    assert_eq!(euler_characteristic(&mesh), 0, "{spec}");
+                }
+                MeshSpec::Snowman => {
+                    assert_closed(&mesh, "snowman");
+                    assert_eq!(euler_characteristic(&mesh), 6);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    #[test]
+    fn counts_match_the_documented_formulas() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            let (vertices, triangles) = match spec {
+                MeshSpec::UvSphere { slices, stacks } => {
+                    let (s, t) = (slices as usize, stacks as usize);
+                    (2 + s * (t - 1), 2 * s * (t - 1))
+                }
+                MeshSpec::Icosphere { subdivisions } => {
+                    let k = 4usize.pow(subdivisions);
+                    (10 * k + 2, 20 * k)
+                }
+                MeshSpec::Torus {
+                    major_segments,
+                    minor_segments,
+                    ..
+                } => {
+                    let n = major_segments as usize * minor_segments as usize;
+                    (n, 2 * n)
+                }
+                MeshSpec::Cube => (24, 12),
+                MeshSpec::Plane { subdivisions } => {
+                    let n = subdivisions as usize;
+                    ((n + 1) * (n + 1), 2 * n * n)
+                }
+                MeshSpec::Snowman => (342, 672),
+                MeshSpec::Triangle => (3, 1),
+            };
+            assert_eq!(mesh.vertex_count(), vertices, "{spec} vertices");
+            assert_eq!(mesh.triangle_count(), triangles, "{spec} triangles");
+            assert_eq!(spec.triangle_count().unwrap(), triangles as u64, "{spec}");
+        }
+    }
+
+    #[test]
+    fn a_million_triangle_sphere_is_reachable() {
+        let spec: MeshSpec = "uv-sphere:1000x500".parse().unwrap();
+        assert_eq!(spec.triangle_count(), Ok(998_000));
+        let mesh = spec.build().unwrap();
+        assert_eq!(mesh.triangle_count(), 998_000);
+        assert_eq!(mesh.vertex_count(), 2 + 1000 * 499);
+        let big = MeshSpec::UvSphere {
+            slices: 1024,
+            stacks: 512,
+        };
+        assert_eq!(big.triangle_count(), Ok(2 * 1024 * 511));
+    }
+
+    #[test]
+    fn bounds_match_the_documented_extents() {
+        let close = |a: Vec3, b: Vec3| (a - b).abs().max_element() < 1e-5;
+        let bounds = |text: &str| {
+            text.parse::<MeshSpec>()
+                .unwrap()
+                .build()
+                .unwrap()
+                .bounds()
+                .unwrap()
+        };
+        let (lo, hi) = bounds("cube");
+        assert!(close(lo, Vec3::NEG_ONE) && close(hi, Vec3::ONE));
+        let (lo, hi) = bounds("uv-sphere:8x4");
+        assert!(
+            close(lo, Vec3::new(-1.0, -1.0, -1.0)) && close(hi, Vec3::ONE),
+            "{lo} {hi}"
+        );
+        let (lo, hi) = bounds("plane:subdivisions=5");
+        assert!(close(lo, Vec3::new(-1.0, -1.0, 0.0)) && close(hi, Vec3::new(1.0, 1.0, 0.0)));
+        let (lo, hi) = bounds("torus:4x4,major-radius=2,minor-radius=0.5");
+        assert!(
+            close(lo, Vec3::new(-2.5, -0.5, -2.5)) && close(hi, Vec3::new(2.5, 0.5, 2.5)),
+            "{lo} {hi}"
+        );
+        let (lo, hi) = bounds("snowman");
+        assert!(close(lo, Vec3::new(-0.75, -1.5, -0.75)), "{lo}");
+        assert!(close(hi, Vec3::new(0.75, 1.42, 0.75)), "{hi}");
+        let tri = MeshSpec::Triangle.build().unwrap();
+        assert_eq!(
+            tri.positions,
+            [
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0)
+            ]
+        );
+        assert_eq!(Mesh::default().bounds(), None);
+    }
+
+    #[test]
+    fn parse_accepts_every_documented_form() {
+        let cases: &[(&str, MeshSpec)] = &[
+            ("uv-sphere", MeshSpec::DEFAULT_UV_SPHERE),
+            (
+                "uv-sphere:slices=8,stacks=6",
+                MeshSpec::UvSphere {
+                    slices: 8,
+                    stacks: 6,
+                },
+            ),
+            (
+                "uv-sphere:8x6",
+                MeshSpec::UvSphere {
+                    slices: 8,
+                    stacks: 6,
+                },
+            ),
+            (
+                "uv-sphere:stacks=6",
+                MeshSpec::UvSphere {
+                    slices: 64,
+                    stacks: 6,
+                },
+            ),
+            (
+                " UV-Sphere : 8X6 ",
+                MeshSpec::UvSphere {
+                    slices: 8,
+                    stacks: 6,
+                },
+            ),
+            ("icosphere", MeshSpec::Icosphere { subdivisions: 3 }),
+            (
+                "icosphere:subdivisions=2",
+                MeshSpec::Icosphere { subdivisions: 2 },
+            ),
+            ("torus", MeshSpec::DEFAULT_TORUS),
+            (
+                "torus:major=48,minor=24,major-radius=1,minor-radius=0.3",
+                MeshSpec::Torus {
+                    major_segments: 48,
+                    minor_segments: 24,
+                    major_radius: 1.0,
+                    minor_radius: 0.3,
+                },
+            ),
+            (
+                "torus:48x24",
+                MeshSpec::Torus {
+                    major_segments: 48,
+                    minor_segments: 24,
+                    major_radius: 1.0,
+                    minor_radius: 0.35,
+                },
+            ),
+            (
+                "torus:48x24, minor-radius = 0.5",
+                MeshSpec::Torus {
+                    major_segments: 48,
+                    minor_segments: 24,
+                    major_radius: 1.0,
+                    minor_radius: 0.5,
+                },
+            ),
+            ("cube", MeshSpec::Cube),
+            ("plane", MeshSpec::Plane { subdivisions: 1 }),
+            ("plane:subdivisions=4", MeshSpec::Plane { subdivisions: 4 }),
+            ("snowman", MeshSpec::Snowman),
+            ("triangle", MeshSpec::Triangle),
+        ];
+        for (text, expected) in cases {
+            assert_eq!(&text.parse::<MeshSpec>().unwrap(), expected, "{text}");
+        }
+        assert_eq!(MeshSpec::DEFAULT_PLANE, "plane".parse().unwrap());
+        assert_eq!(MeshSpec::DEFAULT_ICOSPHERE, "icosphere".parse().unwrap());
+    }
+
+    #[test]
+    fn display_round_trips_through_parse() {
+        let mut specs = specs();
+        specs.push(MeshSpec::Torus {
+            major_segments: 7,
+            minor_segments: 9,
+            major_radius: 1.234_567_9,
+            minor_radius: 0.1,
+        });
+        for spec in specs {
+            let text = spec.to_string();
+            assert_eq!(text.parse::<MeshSpec>(), Ok(spec.clone()), "{text}");
+            assert!(text.starts_with(spec.name()));
+        }
+        assert_eq!(MeshSpec::Cube.to_string(), "cube");
+        assert_eq!(
+            MeshSpec::DEFAULT_TORUS.to_string(),
+            "torus:major=64,minor=32,major-radius=1,minor-radius=0.35"
+        );
+    }
+
+    #[test]
+    fn parse_errors_name_the_problem() {
+        let err = |text: &str| text.parse::<MeshSpec>().unwrap_err();
+
+        let e = err("teapot");
+        assert_eq!(
+            e,
+            MeshError::UnknownMesh {
+                name: "teapot".into()
+            }
+        );
+        let message = e.to_string();
+        for name in MeshSpec::NAMES {
+            assert!(message.contains(name), "{message}");
+        }
+
+        let e = err("uv-sphere:slices=8,radius=2");
+        assert!(
+            matches!(&e, MeshError::UnknownKey { mesh: "uv-sphere", key, .. } if key == "radius")
+        );
+        assert!(e.to_string().contains("slices, stacks"), "{e}");
+
+        let e = err("uv-sphere:slices=eight");
+        assert!(
+            matches!(&e, MeshError::BadValue { key: "slices", value, .. } if value == "eight"),
+            "{e}"
+        );
+        assert!(matches!(
+            err("uv-sphere:slices=-3"),
+            MeshError::BadValue { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:slices=99999999999"),
+            MeshError::BadValue { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:8x"),
+            MeshError::BadValue { key: "stacks", .. }
+        ));
+        assert!(matches!(
+            err("torus:major-radius=big"),
+            MeshError::BadValue {
+                key: "major-radius",
+                ..
+            }
+        ));
+
+        assert_eq!(
+            err("uv-sphere:slices=8,slices=9"),
+            MeshError::DuplicateKey {
+                mesh: "uv-sphere",
+                key: "slices"
+            }
+        );
+        assert_eq!(
+            err("torus:48x24,minor-segments=3"),
+            MeshError::DuplicateKey {
+                mesh: "torus",
+                key: "minor"
+            }
+        );
+
+        assert!(matches!(
+            err("uv-sphere:slices=8,"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:8"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("icosphere:3"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("cube:size=2"),
+            MeshError::NoParameters { mesh: "cube", .. }
+        ));
+
+        let e = err("uv-sphere:slices=2");
+        assert_eq!(e.to_string(), "uv-sphere needs slices >= 3, got 2");
+        assert_eq!(
+            err("uv-sphere:8x1").to_string(),
+            "uv-sphere needs stacks >= 2, got 1"
+        );
+        assert!(matches!(
+            err("torus:2x8"),
+            MeshError::InvalidParameter {
+                requirement: "major >= 3",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err("torus:minor-radius=1"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("torus:major-radius=-1"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("torus:minor-radius=nan"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("torus:major-radius=inf"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("plane:subdivisions=0"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("icosphere:subdivisions=11"),
+            MeshError::InvalidParameter { .. }
+        ));
+    }
+
+    #[test]
+    fn too_many_triangles_is_refused_before_allocating() {
+        // Would be ~20 billion triangles: only passes quickly because the
+        // count is checked from the parameters alone.
+        let e = "uv-sphere:100000x100000".parse::<MeshSpec>().unwrap_err();
+        assert_eq!(
+            e,
+            MeshError::TooManyTriangles {
+                spec: "uv-sphere:slices=100000,stacks=100000".into(),
+                triangles: 2 * 100_000 * 99_999,
+                max: MAX_TRIANGLES,
+            }
+        );
+        assert!(e.to_string().contains("16777216"), "{e}");
+        let huge = MeshSpec::UvSphere {
+            slices: u32::MAX,
+            stacks: u32::MAX,
+        };
+        assert!(matches!(
+            huge.build(),
+            Err(MeshError::TooManyTriangles { .. })
+        ));
+        let huge = MeshSpec::Torus {
+            major_segments: u32::MAX,
+            minor_segments: u32::MAX,
+            major_radius: 1.0,
+            minor_radius: 0.5,
+        };
+        assert!(matches!(
+            huge.build(),
+            Err(MeshError::TooManyTriangles { .. })
+        ));
+        assert!(matches!(
+            MeshSpec::Plane {
+                subdivisions: u32::MAX
+            }
+            .build(),
+            Err(MeshError::TooManyTriangles { .. })
+        ));
+        // 20 * 4^10 triangles: within the subdivision bound, over the triangle limit.
+        assert!(matches!(
+            "icosphere:subdivisions=10".parse::<MeshSpec>(),
+            Err(MeshError::TooManyTriangles { .. })
+        ));
+        assert_eq!(
+            MeshSpec::Icosphere { subdivisions: 9 }.triangle_count(),
+            Ok(20 * 4u64.pow(9))
+        );
+        assert_eq!(
+            MeshSpec::Plane { subdivisions: 2896 }.triangle_count(),
+            Ok(2 * 2896 * 2896)
+        );
+        // Exactly at the limit is allowed, one slice more is not.
+        assert!(MeshSpec::UvSphere {
+            slices: 8_388_608,
+            stacks: 2
+        }
+        .triangle_count()
+        .is_ok());
+        assert!(MeshSpec::UvSphere {
+            slices: 8_388_609,
+            stacks: 2
+        }
+        .triangle_count()
+        .is_err());
+    }
+
+    #[test]
+    fn icosphere_shares_midpoints_and_stays_on_the_sphere() {
+        let mesh = MeshSpec::Icosphere { subdivisions: 3 }.build().unwrap();
+        assert_eq!(mesh.vertex_count(), 10 * 64 + 2);
+        for p in &mesh.positions {
+            assert!((p.length() - 1.0).abs() < 1e-6);
+        }
+    }
+}
