@@ -4,27 +4,16 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
 mod common;
 
-use common::command::{shadelab, text};
+use common::command::{shadelab, shadelab_ok, text};
 
 fn scratch(name: &str) -> PathBuf {
     common::command::scratch("compare-tools", name)
 }
 
 use image::{Rgba, RgbaImage};
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "status {:?}\nstdout: {}\nstderr: {}",
-        out.status.code(),
-        text(&out.stdout),
-        text(&out.stderr)
-    );
-}
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&fs::read_to_string(path).expect("JSON written")).expect("valid JSON")
@@ -119,7 +108,7 @@ fn diff_exit_codes_follow_the_thresholds() {
     );
 
     // Maps and JSON on request.
-    let out = shadelab(
+    shadelab_ok(
         &dir,
         &[
             "diff",
@@ -133,7 +122,6 @@ fn diff_exit_codes_follow_the_thresholds() {
             "20",
         ],
     );
-    ok(&out);
     assert!(dir.join("maps/diff.png").is_file() && dir.join("maps/flip.png").is_file());
     let j = json(&dir.join("d.json"));
     assert_eq!(j["verdict"], "PASS");
@@ -147,7 +135,7 @@ fn diff_exit_codes_follow_the_thresholds() {
 #[test]
 fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     let dir = scratch("compare-coarse");
-    let out = shadelab(
+    let out = shadelab_ok(
         &dir,
         &[
             "compare",
@@ -161,7 +149,6 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
             "--highlight",
         ],
     );
-    ok(&out);
     let stdout = text(&out.stdout);
     assert!(stdout.contains("gouraud vs phong"), "{stdout}");
     let j = json(&dir.join("m.json"));
@@ -201,7 +188,7 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
 #[test]
 fn a_model_compared_with_itself_reports_zero() {
     let dir = scratch("compare-self");
-    let out = shadelab(
+    shadelab_ok(
         &dir,
         &[
             "compare",
@@ -215,7 +202,6 @@ fn a_model_compared_with_itself_reports_zero() {
             "m.json",
         ],
     );
-    ok(&out);
     let m = &json(&dir.join("m.json"))["pairs"][0]["metrics"];
     assert_eq!(m["max_difference"], 0);
     assert_eq!(m["rmse"], 0.0);
@@ -260,7 +246,7 @@ fn compare_refuses_bad_requests_clearly() {
 #[test]
 fn sweep_phong_error_falls_with_tessellation_and_gouraud_is_worse() {
     let dir = scratch("sweep");
-    let out = shadelab(
+    let out = shadelab_ok(
         &dir,
         &[
             "sweep",
@@ -270,7 +256,6 @@ fn sweep_phong_error_falls_with_tessellation_and_gouraud_is_worse() {
             "6,8,12,16,32,64,128",
         ],
     );
-    ok(&out);
     eprintln!("{}", text(&out.stdout));
     let csv = fs::read_to_string(dir.join("sweep/sweep.csv")).unwrap();
     let mut gouraud = Vec::new();
@@ -316,8 +301,7 @@ fn links(html: &str) -> Vec<String> {
 #[test]
 fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_gouraud() {
     let dir = scratch("figures");
-    let out = shadelab(&dir, &["figures", "--size", "160x160", "--samples", "1"]);
-    ok(&out);
+    shadelab_ok(&dir, &["figures", "--size", "160x160", "--samples", "1"]);
     let figures = dir.join("figures");
     let html = fs::read_to_string(figures.join("index.html")).unwrap();
     let listed = links(&html);

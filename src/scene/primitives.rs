@@ -510,31 +510,44 @@ fn parse_uv_sphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
 }
 
 fn parse_icosphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
-    const MESH: &str = names::ICOSPHERE;
+    let subdivisions = parse_subdivisions(
+        names::ICOSPHERE,
+        params,
+        DEFAULT_ICOSPHERE_SUBDIVISIONS,
+        "expected key=value, e.g. subdivisions=3",
+    )?;
+    Ok(MeshSpec::Icosphere { subdivisions })
+}
+
+/// The one parameter of the icosphere and the plane: `subdivisions=N`.
+fn parse_subdivisions(
+    mesh: &'static str,
+    params: Option<&str>,
+    default: u32,
+    example: &'static str,
+) -> Result<u32, MeshError> {
     let mut subdivisions = None;
-    for item in items(MESH, params)? {
+    for item in items(mesh, params)? {
         match item {
             Item::Pair(lower, key, value) => match lower.as_str() {
                 "subdivisions" => set(
                     &mut subdivisions,
-                    MESH,
+                    mesh,
                     "subdivisions",
-                    parse_u32(MESH, "subdivisions", value)?,
+                    parse_u32(mesh, "subdivisions", value)?,
                 )?,
-                _ => return Err(unknown_key(MESH, key, "subdivisions")),
+                _ => return Err(unknown_key(mesh, key, "subdivisions")),
             },
             Item::Bare(item) => {
                 return Err(MeshError::MalformedParameter {
-                    mesh: MESH,
+                    mesh,
                     item: item.to_string(),
-                    reason: "expected key=value, e.g. subdivisions=3",
+                    reason: example,
                 })
             }
         }
     }
-    Ok(MeshSpec::Icosphere {
-        subdivisions: subdivisions.unwrap_or(DEFAULT_ICOSPHERE_SUBDIVISIONS),
-    })
+    Ok(subdivisions.unwrap_or(default))
 }
 
 fn parse_torus(params: Option<&str>) -> Result<MeshSpec, MeshError> {
@@ -586,31 +599,13 @@ fn parse_torus(params: Option<&str>) -> Result<MeshSpec, MeshError> {
 }
 
 fn parse_plane(params: Option<&str>) -> Result<MeshSpec, MeshError> {
-    const MESH: &str = names::PLANE;
-    let mut subdivisions = None;
-    for item in items(MESH, params)? {
-        match item {
-            Item::Pair(lower, key, value) => match lower.as_str() {
-                "subdivisions" => set(
-                    &mut subdivisions,
-                    MESH,
-                    "subdivisions",
-                    parse_u32(MESH, "subdivisions", value)?,
-                )?,
-                _ => return Err(unknown_key(MESH, key, "subdivisions")),
-            },
-            Item::Bare(item) => {
-                return Err(MeshError::MalformedParameter {
-                    mesh: MESH,
-                    item: item.to_string(),
-                    reason: "expected key=value, e.g. subdivisions=4",
-                })
-            }
-        }
-    }
-    Ok(MeshSpec::Plane {
-        subdivisions: subdivisions.unwrap_or(DEFAULT_PLANE_SUBDIVISIONS),
-    })
+    let subdivisions = parse_subdivisions(
+        names::PLANE,
+        params,
+        DEFAULT_PLANE_SUBDIVISIONS,
+        "expected key=value, e.g. subdivisions=4",
+    )?;
+    Ok(MeshSpec::Plane { subdivisions })
 }
 
 /// Unit vector at polar angle `theta` from +Y and azimuth `phi` from +X
