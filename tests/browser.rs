@@ -43,8 +43,12 @@ fn open_in_chromium(dir: &Path, page: &str) -> (Vec<(String, u64)>, Vec<String>)
     let profile = dir.join(format!("chromium-profile-{page}"));
     let _ = fs::remove_dir_all(&profile);
     let url = format!("file://{}", check.canonicalize().unwrap().display());
-    let out = Command::new("chromium")
+    // coreutils' timeout: a browser that never finishes loading fails the
+    // test after two minutes instead of hanging the suite.
+    let out = Command::new("timeout")
         .args([
+            "120",
+            "chromium",
             "--headless",
             "--no-sandbox",
             "--disable-gpu",
@@ -60,7 +64,17 @@ fn open_in_chromium(dir: &Path, page: &str) -> (Vec<(String, u64)>, Vec<String>)
             &url,
         ])
         .output()
-        .expect("chromium runs (Debian: apt-get install chromium)");
+        .expect("timeout runs");
+    assert_ne!(
+        out.status.code(),
+        Some(127),
+        "chromium is not installed (Debian: apt-get install chromium)"
+    );
+    assert_ne!(
+        out.status.code(),
+        Some(124),
+        "chromium did not finish within 120 s"
+    );
     let _ = fs::remove_dir_all(&profile);
     let dom = String::from_utf8_lossy(&out.stdout).into_owned();
     let log = String::from_utf8_lossy(&out.stderr).into_owned();
