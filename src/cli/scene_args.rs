@@ -46,7 +46,6 @@ pub struct ImageArgs {
 
 impl ImageArgs {
     /// The render settings for one shading model, from the flags alone.
-    #[allow(dead_code)] // for commands that read no scene file
     pub fn settings(&self, shading: ShadingModel) -> RenderSettings {
         self.settings_over(&FileImage::default(), shading)
     }
@@ -238,17 +237,11 @@ impl SceneArgs {
     }
 }
 
-/// The scene a command starts from before its flags apply: the built-in
-/// default scene, or the file at `path` (a `.toml` scene file, a `.gltf`
-/// or `.glb` model) read with the default load options. Warnings go to
-/// stderr.
-#[allow(dead_code)] // the entry point for commands without load flags
-pub fn base_scene(path: Option<&std::path::Path>) -> Result<Scene> {
-    Ok(base_input(path, &LoadArgs::default(), None)?.scene)
-}
-
-/// Like [`base_scene`], with the load flags and the image aspect (when
-/// the command line fixes it), and the image settings a scene file gives.
+/// What a command starts from before its flags apply: the built-in default
+/// scene, or the file at `path` (a `.toml` scene file, a `.gltf` or `.glb`
+/// model) read with the load flags, framed for the image aspect when the
+/// command line fixes it, with the image settings a scene file gives.
+/// Warnings go to stderr.
 pub fn base_input(
     path: Option<&std::path::Path>,
     load_args: &LoadArgs,

@@ -33,7 +33,7 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     if args.scene.mesh.is_some() {
         bail!("sweep builds its own UV spheres; leave out --mesh (use --slices)");
     }
-    let mut scene = super::scene_args::base_scene(None)?;
+    let mut scene = shadelab::scene::Scene::default_scene();
     args.scene.apply(&mut scene)?;
     if scene.objects.len() != 1 || scene.objects[0].transform != Mat4::IDENTITY {
         bail!("sweep needs one untransformed object (the unit sphere)");

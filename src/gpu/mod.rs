@@ -71,6 +71,12 @@ pub enum GpuError {
     /// The device lacks something a render needs.
     #[error("{0}")]
     Unsupported(String),
+    /// Submitted work did not finish in time: the driver is stuck.
+    #[error("the device did not finish its work within {seconds} s")]
+    Timeout {
+        /// How long shadelab waited.
+        seconds: u64,
+    },
     /// The image size is outside what the device allows.
     #[error("image size {width}x{height} is not possible: each side must be between 1 and {max} on this device")]
     InvalidSize {

@@ -696,10 +696,9 @@ impl Renderer {
                 .call("vkQueueSubmit2")?;
             match device.wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS) {
                 Ok(()) => Ok(()),
-                Err(vk::Result::TIMEOUT) => Err(GpuError::Unsupported(format!(
-                    "the device did not finish the work within {} s",
-                    FENCE_TIMEOUT_NS / 1_000_000_000
-                ))),
+                Err(vk::Result::TIMEOUT) => Err(GpuError::Timeout {
+                    seconds: FENCE_TIMEOUT_NS / 1_000_000_000,
+                }),
                 Err(result) => Err(GpuError::Vulkan {
                     call: "vkWaitForFences",
                     result,
