@@ -66,17 +66,17 @@ impl Camera {
             && self.near.is_finite()
             && self.far.is_finite();
         if !finite {
-            return Some("camera values must be finite numbers".into());
+            return Some("values must be finite numbers".into());
         }
         let forward = self.target - self.eye;
         if forward.length_squared() < 1e-12 {
-            return Some("camera eye and target are the same point".into());
+            return Some("eye and target are the same point".into());
         }
         if self.up.length_squared() < 1e-12
             || forward.cross(self.up).length_squared()
                 < 1e-12 * forward.length_squared() * self.up.length_squared()
         {
-            return Some("camera up vector is zero or parallel to the view direction".into());
+            return Some("up vector is zero or parallel to the view direction".into());
         }
         if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
             return Some(format!(
