@@ -252,25 +252,26 @@ pub fn compare_report(report: &CompareReport) -> String {
         if !p.crops.is_empty() {
             body.push_str("<div class=\"renders\">\n");
             for (label, file) in &p.crops {
-                body.push_str(&format!(
-                    "<figure><img src=\"{}\" alt=\"{l}\"><figcaption>{l}</figcaption></figure>\n",
-                    escape(file),
-                    l = escape(label)
-                ));
+                body.push_str(&captioned_image(label, file));
             }
             body.push_str("</div>\n");
         }
     }
     body.push_str("<h2>Renders</h2>\n<div class=\"renders\">\n");
     for (label, file) in &report.renders {
-        body.push_str(&format!(
-            "<figure><img src=\"{}\" alt=\"{l}\"><figcaption>{l}</figcaption></figure>\n",
-            escape(file),
-            l = escape(label)
-        ));
+        body.push_str(&captioned_image(label, file));
     }
     body.push_str("</div>\n");
     page("shadelab compare", &body)
+}
+
+/// One image with its label as alt text and caption.
+fn captioned_image(label: &str, file: &str) -> String {
+    format!(
+        "<figure><img src=\"{}\" alt=\"{l}\"><figcaption>{l}</figcaption></figure>\n",
+        escape(file),
+        l = escape(label)
+    )
 }
 
 #[cfg(test)]
