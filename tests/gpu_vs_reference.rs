@@ -291,7 +291,7 @@ fn vertex_colours_tint_kd_and_ka_alike_on_gpu_and_cpu() {
     // varies across each triangle; all four models, both pipelines.
     let mut scene = sphere_scene(three_lights(), 20.0);
     scene.options.global_ambient = Vec3::splat(0.3);
-    let mesh = &mut scene.objects[0].mesh;
+    let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
     mesh.colours = mesh
         .positions
         .iter()

@@ -212,7 +212,7 @@ fn non_finite_scenes_are_refused_before_drawing() {
             .unwrap_or_default();
         assert!(e.contains("camera"), "{e}");
         let mut scene = sphere();
-        scene.objects[0].mesh.positions[3].y = f32::INFINITY;
+        std::sync::Arc::make_mut(&mut scene.objects[0].mesh).positions[3].y = f32::INFINITY;
         let e = r
             .render(&scene, &settings(8, 8, 1))
             .err()

@@ -2,6 +2,7 @@
 //! renders. They change a base scene (the built-in default, or later a
 //! scene file): a flag that is not given leaves the base as it is.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, Result};
@@ -192,9 +193,10 @@ impl SceneArgs {
     pub fn apply(&self, scene: &mut Scene) -> Result<Duration> {
         let start = Instant::now();
         if let Some(spec) = &self.mesh {
-            let mesh = spec
-                .build()
-                .with_context(|| format!("cannot build mesh {spec}"))?;
+            let mesh = Arc::new(
+                spec.build()
+                    .with_context(|| format!("cannot build mesh {spec}"))?,
+            );
             for object in &mut scene.objects {
                 object.mesh = mesh.clone();
             }

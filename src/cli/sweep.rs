@@ -61,7 +61,7 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
         let stacks = (slices / 2).max(2);
         let spec = MeshSpec::UvSphere { slices, stacks };
         let triangles = spec.triangle_count()?;
-        scene.objects[0].mesh = spec.build()?;
+        scene.objects[0].mesh = spec.build()?.into();
         for &model in &args.models.0 {
             bar.set_message(format!("{slices}x{stacks} {model}"));
             let (image, _) = renderer.render(&scene, &args.image.settings(model))?;

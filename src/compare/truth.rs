@@ -124,7 +124,10 @@ mod tests {
 
     fn scene(slices: u32, stacks: u32) -> Scene {
         let mut scene = Scene::default_scene();
-        scene.objects[0].mesh = MeshSpec::UvSphere { slices, stacks }.build().unwrap();
+        scene.objects[0].mesh = MeshSpec::UvSphere { slices, stacks }
+            .build()
+            .unwrap()
+            .into();
         scene.lights = vec![Light::white(LightKind::Directional {
             direction: glam::Vec3::new(0.4, 0.5, 1.0),
         })];

@@ -83,6 +83,9 @@ pub struct Timings {
     pub draw: Duration,
     /// Copy to the host-visible buffer and reading it out.
     pub readback: Duration,
+    /// The draw on the device's own clock (timestamp queries around the
+    /// rendering), when the queue supports timestamps.
+    pub gpu_draw: Option<Duration>,
 }
 
 /// Renders scenes with one [`Context`].
@@ -267,6 +270,25 @@ impl Renderer {
             },
             timings,
         ))
+    }
+
+    /// Renders a sequence of frames, handing each image to `on_frame` with
+    /// its index in `frames`, in order. Every frame is rendered exactly as
+    /// [`Renderer::render`] would render it alone.
+    pub fn render_many<S, E>(
+        &mut self,
+        frames: impl IntoIterator<Item = (S, RenderSettings)>,
+        mut on_frame: impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
+    ) -> Result<(), E>
+    where
+        S: std::borrow::Borrow<Scene>,
+        E: From<GpuError>,
+    {
+        for (index, (scene, settings)) in frames.into_iter().enumerate() {
+            let (image, timings) = self.render(scene.borrow(), &settings)?;
+            on_frame(index, image, timings)?;
+        }
+        Ok(())
     }
 
     /// Copies every mesh into one vertex and one index buffer in

@@ -9,6 +9,7 @@
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
@@ -694,7 +695,7 @@ impl Builder<'_> {
             if transform.determinant() < 0.0 {
                 let mut baked = Mesh::default();
                 baked.append_transformed(&object.mesh, transform * object.transform);
-                object.mesh = baked;
+                object.mesh = Arc::new(baked);
                 object.transform = Mat4::IDENTITY;
             } else {
                 object.transform = transform * object.transform;

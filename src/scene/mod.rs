@@ -18,6 +18,8 @@ pub use material::Material;
 pub use mesh::{Mesh, MeshError};
 pub use primitives::MeshSpec;
 
+use std::sync::Arc;
+
 use glam::{Mat4, Vec3, Vec4};
 
 use crate::lighting::MAX_LIGHTS;
@@ -100,8 +102,11 @@ impl Default for LightingOptions {
 /// A mesh placed in the world with its materials.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
-    /// Geometry in object space.
-    pub mesh: Mesh,
+    /// Geometry in object space. Shared, because animation frames and
+    /// comparisons render one mesh many times: the renderer keeps it
+    /// uploaded for as long as some `Arc` of it is alive in its cache, and a
+    /// mutation (`Arc::make_mut`) makes a new mesh it uploads afresh.
+    pub mesh: Arc<Mesh>,
     /// Object to world.
     pub transform: Mat4,
     /// Material of front faces (and of back faces without two-sided lighting).
@@ -112,9 +117,9 @@ pub struct Object {
 
 impl Object {
     /// An untransformed object with one material on both sides.
-    pub fn new(mesh: Mesh, material: Material) -> Self {
+    pub fn new(mesh: impl Into<Arc<Mesh>>, material: Material) -> Self {
         Object {
-            mesh,
+            mesh: mesh.into(),
             transform: Mat4::IDENTITY,
             material,
             back_material: material,
