@@ -10,19 +10,28 @@
 // Same value as uniforms::MAX_LIGHTS (checked by the layout test).
 #define MAX_LIGHTS 16
 
-// SceneBlock.flags
+// The shape of the scene's lighting, fixed per pipeline as specialisation
+// constants (src/gpu/uniforms.rs, LightingVariant, sets them): the light
+// loop then has a constant trip count and every test of a light's kind or a
+// flag below is decided when the pipeline is built, not per pixel.
+layout(constant_id = 1) const uint LIGHT_COUNT = 0u;
+// Bit i: light i is positional (point or spot) rather than directional.
+layout(constant_id = 2) const uint POSITIONAL_LIGHTS = 0u;
+// Bit i: light i is a spot light.
+layout(constant_id = 3) const uint SPOT_LIGHTS = 0u;
+layout(constant_id = 4) const uint FLAGS = 0u;
+layout(constant_id = 5) const uint COMPONENTS = 15u;
+
+// FLAGS bits
 #define FLAG_LOCAL_VIEWER 1u
 #define FLAG_TWO_SIDED 2u
 #define FLAG_PHONG_SPECULAR 4u
 
-// SceneBlock.components: which terms of the sum are drawn.
+// COMPONENTS bits: which terms of the sum are drawn.
 #define COMPONENT_AMBIENT 1u
 #define COMPONENT_DIFFUSE 2u
 #define COMPONENT_SPECULAR 4u
 #define COMPONENT_EMISSION 8u
-
-// spot_cos_cutoff below this marks a light that is not a spot (GL's cutoff 180).
-#define NOT_A_SPOT -1.5
 
 struct Light {
     vec4 position;          // eye space; w = 0: directional, xyz points toward the light
@@ -46,9 +55,6 @@ struct Material {
 layout(std140, set = 0, binding = 0) uniform SceneBlock {
     mat4 projection;
     vec4 global_ambient;
-    uint light_count;
-    uint flags;
-    uint components;
     Light lights[MAX_LIGHTS];
 } scene;
 
@@ -84,26 +90,26 @@ Material tinted(Material m, vec3 colour) {
 // flipped for a back face under two-sided lighting. Returns the colour
 // clamped to [0,1] and the material's diffuse alpha.
 vec4 shade(vec3 p, vec3 n, Material m) {
-    bool want_ambient = (scene.components & COMPONENT_AMBIENT) != 0u;
-    bool want_diffuse = (scene.components & COMPONENT_DIFFUSE) != 0u;
-    bool want_specular = (scene.components & COMPONENT_SPECULAR) != 0u;
+    const bool want_ambient = (COMPONENTS & COMPONENT_AMBIENT) != 0u;
+    const bool want_diffuse = (COMPONENTS & COMPONENT_DIFFUSE) != 0u;
+    const bool want_specular = (COMPONENTS & COMPONENT_SPECULAR) != 0u;
 
     vec3 colour = vec3(0.0);
-    if ((scene.components & COMPONENT_EMISSION) != 0u) {
+    if ((COMPONENTS & COMPONENT_EMISSION) != 0u) {
         colour += m.emission.rgb;
     }
     if (want_ambient) {
         colour += m.ambient.rgb * scene.global_ambient.rgb;
     }
 
-    vec3 v = (scene.flags & FLAG_LOCAL_VIEWER) != 0u ? normalize(-p) : vec3(0.0, 0.0, 1.0);
-    bool phong_specular = (scene.flags & FLAG_PHONG_SPECULAR) != 0u;
+    vec3 v = (FLAGS & FLAG_LOCAL_VIEWER) != 0u ? normalize(-p) : vec3(0.0, 0.0, 1.0);
+    const bool phong_specular = (FLAGS & FLAG_PHONG_SPECULAR) != 0u;
 
-    for (uint i = 0u; i < min(scene.light_count, uint(MAX_LIGHTS)); ++i) {
+    for (uint i = 0u; i < min(LIGHT_COUNT, uint(MAX_LIGHTS)); ++i) {
         Light light = scene.lights[i];
         vec3 l;
         float attenuation = 1.0;
-        if (light.position.w == 0.0) {
+        if ((POSITIONAL_LIGHTS & (1u << i)) == 0u) {
             l = normalize(light.position.xyz);
         } else {
             vec3 to_light = light.position.xyz - p;
@@ -114,7 +120,7 @@ vec4 shade(vec3 p, vec3 n, Material m) {
         }
 
         float spot = 1.0;
-        if (light.spot_cos_cutoff >= NOT_A_SPOT) {
+        if ((SPOT_LIGHTS & (1u << i)) != 0u) {
             float cos_angle = dot(-l, light.spot_direction);
             // Strict: a point exactly on the cone is outside, as in Mesa.
             spot = cos_angle > light.spot_cos_cutoff

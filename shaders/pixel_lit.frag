@@ -11,7 +11,7 @@ layout(location = 0) out vec4 out_colour;
 
 void main() {
     vec3 n = normalize(in_eye_normal);
-    if ((scene.flags & FLAG_TWO_SIDED) != 0u && !gl_FrontFacing) {
+    if ((FLAGS & FLAG_TWO_SIDED) != 0u && !gl_FrontFacing) {
         out_colour = shade(in_eye_position, -n, tinted(object.back, in_colour));
     } else {
         out_colour = shade(in_eye_position, n, tinted(object.front, in_colour));

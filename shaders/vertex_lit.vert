@@ -23,7 +23,7 @@ void main() {
     vec3 p = (object.model_view * vec4(in_lit_at, 1.0)).xyz;
     vec3 n = normalize(mat3(object.normal_matrix) * in_normal);
     vec4 front = shade(p, n, tinted(object.front, in_colour));
-    vec4 back = (scene.flags & FLAG_TWO_SIDED) != 0u
+    vec4 back = (FLAGS & FLAG_TWO_SIDED) != 0u
         ? shade(p, -n, tinted(object.back, in_colour))
         : front;
     out_front = front;

@@ -131,9 +131,6 @@ fn check_module(spirv: &[u8], module: &str) {
         &[
             ("projection", offset_of!(SceneBlock, projection)),
             ("global_ambient", offset_of!(SceneBlock, global_ambient)),
-            ("light_count", offset_of!(SceneBlock, light_count)),
-            ("flags", offset_of!(SceneBlock, flags)),
-            ("components", offset_of!(SceneBlock, components)),
             ("lights", offset_of!(SceneBlock, lights)),
         ],
     );

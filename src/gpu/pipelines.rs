@@ -8,6 +8,7 @@ use std::mem::offset_of;
 use ash::vk;
 
 use super::shaders;
+use super::uniforms::LightingVariant;
 use super::{Context, GpuError, VkContext};
 use crate::shading::{LightingRate, ShadedVertex};
 
@@ -35,6 +36,7 @@ impl From<LightingRate> for PipelineKind {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct PipelineKey {
     kind: PipelineKind,
+    lighting: LightingVariant,
     colour_format: vk::Format,
     samples: vk::SampleCountFlags,
 }
@@ -96,16 +98,18 @@ impl Pipelines {
         })
     }
 
-    /// The pipeline for `kind`, building it on first request.
+    /// The pipeline for `kind` and `lighting`, building it on first request.
     pub fn get(
         &mut self,
         ctx: &Context,
         kind: PipelineKind,
+        lighting: LightingVariant,
         colour_format: vk::Format,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, GpuError> {
         let key = PipelineKey {
             kind,
+            lighting,
             colour_format,
             samples,
         };
@@ -135,29 +139,37 @@ impl Pipelines {
             }
         };
 
+        // Constant 0 is FLAT_COLOUR (vertex_lit.frag), 1 to 5 the lighting
+        // variant (lighting.glsl). One map serves both stages: an id a
+        // module does not declare is ignored.
         let flat_colour: vk::Bool32 = (key.kind == PipelineKind::VertexLitFlat).into();
-        let spec_entries = [vk::SpecializationMapEntry {
-            constant_id: 0,
-            offset: 0,
-            size: 4,
-        }];
-        let spec_data = flat_colour.to_ne_bytes();
+        let mut spec_data = flat_colour.to_ne_bytes().to_vec();
+        spec_data.extend_from_slice(bytemuck::bytes_of(&key.lighting));
+        let spec_entries: Vec<vk::SpecializationMapEntry> = (0..spec_data.len() as u32 / 4)
+            .map(|i| vk::SpecializationMapEntry {
+                constant_id: i,
+                offset: i * 4,
+                size: 4,
+            })
+            .collect();
+        debug_assert_eq!(
+            spec_entries[1].constant_id,
+            LightingVariant::FIRST_CONSTANT_ID
+        );
         let spec = vk::SpecializationInfo::default()
             .map_entries(&spec_entries)
             .data(&spec_data);
-        let mut fragment_stage = vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(fragment)
-            .name(c"main");
-        if key.kind != PipelineKind::PixelLit {
-            fragment_stage = fragment_stage.specialization_info(&spec);
-        }
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
                 .module(vertex)
-                .name(c"main"),
-            fragment_stage,
+                .name(c"main")
+                .specialization_info(&spec),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment)
+                .name(c"main")
+                .specialization_info(&spec),
         ];
 
         let vertex_bindings = [vk::VertexInputBindingDescription {

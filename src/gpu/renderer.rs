@@ -8,7 +8,7 @@ use ash::vk;
 use super::memory::{subresource_range, Buffer, FrameResources};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
-use super::uniforms::{ObjectBlock, SceneBlock};
+use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
 use super::{Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::Scene;
@@ -237,9 +237,11 @@ impl Renderer {
 
         let start = Instant::now();
         let colour_format = Target::colour_format(settings.srgb);
+        let lighting = LightingVariant::new(&EyeLighting::from_scene(scene));
         let pipeline = self.pipelines.get(
             &self.ctx,
             PipelineKind::from(recipe.rate),
+            lighting,
             colour_format,
             samples,
         )?;

@@ -10,23 +10,88 @@ use glam::{DMat3, DVec3, Mat4};
 use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms, MAX_LIGHTS};
 use crate::scene::SpecularModel;
 
-/// `SceneBlock.flags` bit: local viewer.
+/// `FLAGS` bit: local viewer.
 pub const FLAG_LOCAL_VIEWER: u32 = 1;
-/// `SceneBlock.flags` bit: two-sided lighting.
+/// `FLAGS` bit: two-sided lighting.
 pub const FLAG_TWO_SIDED: u32 = 2;
-/// `SceneBlock.flags` bit: Phong (reflection vector) specular.
+/// `FLAGS` bit: Phong (reflection vector) specular.
 pub const FLAG_PHONG_SPECULAR: u32 = 4;
-/// `SceneBlock.components` bit: ambient terms.
+/// `COMPONENTS` bit: ambient terms.
 pub const COMPONENT_AMBIENT: u32 = 1;
-/// `SceneBlock.components` bit: diffuse terms.
+/// `COMPONENTS` bit: diffuse terms.
 pub const COMPONENT_DIFFUSE: u32 = 2;
-/// `SceneBlock.components` bit: specular terms.
+/// `COMPONENTS` bit: specular terms.
 pub const COMPONENT_SPECULAR: u32 = 4;
-/// `SceneBlock.components` bit: emission.
+/// `COMPONENTS` bit: emission.
 pub const COMPONENT_EMISSION: u32 = 8;
-/// `spot_cos_cutoff` of a light that is not a spot (`NOT_A_SPOT` is -1.5:
-/// anything below it).
+/// `spot_cos_cutoff` of a light that is not a spot. The shaders never read
+/// it (`SPOT_LIGHTS` says which lights are spots); a value no cosine takes
+/// makes a mistake visible.
 pub const NOT_A_SPOT: f32 = -2.0;
+
+/// The shape of a scene's lighting: how many lights, which are positional
+/// or spots, the flags and the components drawn. These are the
+/// specialisation constants of `lighting.glsl` (ids 1 to 5), so each shape
+/// gets its own pipeline with the light loop unrolled and every branch on
+/// them folded away; on a CPU rasteriser that halves the fragment cost.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Pod, Zeroable)]
+#[repr(C)]
+pub struct LightingVariant {
+    /// `LIGHT_COUNT` (constant 1).
+    pub light_count: u32,
+    /// `POSITIONAL_LIGHTS` (constant 2): bit i for a point or spot light i.
+    pub positional: u32,
+    /// `SPOT_LIGHTS` (constant 3): bit i for a spot light i.
+    pub spot: u32,
+    /// `FLAGS` (constant 4): `FLAG_*` bits.
+    pub flags: u32,
+    /// `COMPONENTS` (constant 5): `COMPONENT_*` bits.
+    pub components: u32,
+}
+
+impl LightingVariant {
+    /// The first specialisation constant id; ids follow in field order.
+    pub const FIRST_CONSTANT_ID: u32 = 1;
+
+    /// The variant of `lighting`.
+    pub fn new(lighting: &EyeLighting) -> Self {
+        let lights = &lighting.lights[..lighting.lights.len().min(MAX_LIGHTS)];
+        let mask = |pick: &dyn Fn(&EyeLight) -> bool| {
+            lights
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| pick(l))
+                .fold(0u32, |bits, (i, _)| bits | 1 << i)
+        };
+        let mut flags = 0;
+        if lighting.local_viewer {
+            flags |= FLAG_LOCAL_VIEWER;
+        }
+        if lighting.two_sided {
+            flags |= FLAG_TWO_SIDED;
+        }
+        if lighting.specular == SpecularModel::Phong {
+            flags |= FLAG_PHONG_SPECULAR;
+        }
+        let c = lighting.components;
+        let components = [
+            (c.ambient, COMPONENT_AMBIENT),
+            (c.diffuse, COMPONENT_DIFFUSE),
+            (c.specular, COMPONENT_SPECULAR),
+            (c.emission, COMPONENT_EMISSION),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .fold(0, |bits, (_, bit)| bits | bit);
+        LightingVariant {
+            light_count: lights.len() as u32,
+            positional: mask(&|l| l.position.w != 0.0),
+            spot: mask(&|l| l.spot.is_some()),
+            flags,
+            components,
+        }
+    }
+}
 
 /// GLSL `struct Light`.
 #[repr(C)]
@@ -76,15 +141,7 @@ pub struct SceneBlock {
     pub projection: [[f32; 4]; 4],
     /// Ia_global.
     pub global_ambient: [f32; 4],
-    /// Lights in use.
-    pub light_count: u32,
-    /// `FLAG_*` bits.
-    pub flags: u32,
-    /// `COMPONENT_*` bits.
-    pub components: u32,
-    /// The light array starts on a 16-byte boundary.
-    pub _pad: u32,
-    /// The lights, `light_count` of them used.
+    /// The lights, [`LightingVariant::light_count`] of them used.
     pub lights: [GpuLight; MAX_LIGHTS],
 }
 
@@ -151,33 +208,9 @@ impl SceneBlock {
         for (slot, light) in lights.iter_mut().zip(&lighting.lights) {
             *slot = light.into();
         }
-        let mut flags = 0;
-        if lighting.local_viewer {
-            flags |= FLAG_LOCAL_VIEWER;
-        }
-        if lighting.two_sided {
-            flags |= FLAG_TWO_SIDED;
-        }
-        if lighting.specular == SpecularModel::Phong {
-            flags |= FLAG_PHONG_SPECULAR;
-        }
-        let c = lighting.components;
-        let components = [
-            (c.ambient, COMPONENT_AMBIENT),
-            (c.diffuse, COMPONENT_DIFFUSE),
-            (c.specular, COMPONENT_SPECULAR),
-            (c.emission, COMPONENT_EMISSION),
-        ]
-        .iter()
-        .filter(|(on, _)| *on)
-        .fold(0, |bits, (_, bit)| bits | bit);
         SceneBlock {
             projection: projection.to_cols_array_2d(),
             global_ambient: rgb(lighting.global_ambient),
-            light_count: lighting.lights.len().min(MAX_LIGHTS) as u32,
-            flags,
-            components,
-            _pad: 0,
             lights,
         }
     }
