@@ -96,16 +96,16 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
         let processed: Vec<Processed> = prepared
             .vertices
             .iter()
-            .map(|v| {
+            .enumerate()
+            .map(|(i, v)| {
                 let eye_position = transforms
                     .model_view
-                    .transform_point3(DVec3::from(v.position.map(f64::from)));
-                let eye_normal =
-                    (transforms.normal_matrix * DVec3::from(v.normal.map(f64::from))).normalize();
+                    .transform_point3(v.position().as_dvec3());
+                let eye_normal = (transforms.normal_matrix * v.normal().as_dvec3()).normalize();
                 let lit_at = transforms
                     .model_view
-                    .transform_point3(DVec3::from(v.lit_at.map(f64::from)));
-                let colour = DVec3::from(v.colour.map(f64::from));
+                    .transform_point3(prepared.lit_at(i).as_dvec3());
+                let colour = v.colour().as_dvec3();
                 let front = lighting.shade(lit_at, eye_normal, &front_material.tinted(colour));
                 let back = if lighting.two_sided {
                     lighting.shade(lit_at, -eye_normal, &back_material.tinted(colour))

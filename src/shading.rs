@@ -107,29 +107,118 @@ impl FromStr for ShadingModel {
     }
 }
 
-/// One vertex of a prepared mesh, as the pipelines read it.
+/// One vertex of a prepared mesh, as the pipelines read it: 24 bytes, half
+/// of three float vectors, because on a CPU device every byte of a vertex is
+/// fetched by the rasteriser's own threads. The CPU reference reads the same
+/// quantised values back through the accessors, so both see one mesh.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct ShadedVertex {
-    /// Object-space position (rasterised).
+    /// Object-space position (rasterised), `R32G32B32_SFLOAT`.
     pub position: [f32; 3],
-    /// Object-space normal, unit length.
-    pub normal: [f32; 3],
-    /// Object-space point where the vertex-lit pipeline evaluates the
-    /// equation: the position itself, or the triangle's centroid for flat.
-    pub lit_at: [f32; 3],
-    /// Factor on the material's Kd and Ka: the mesh's vertex colour (white
-    /// without one), or for flat the mean of the triangle's three.
-    pub colour: [f32; 3],
+    /// Object-space unit normal, `R16G16B16A16_SNORM` (w = 0): a step of
+    /// 1/32767, a thousandth of a degree.
+    pub normal: [i16; 4],
+    /// Factor on the material's Kd and Ka, `R8G8B8A8_UNORM` (a = 255): the
+    /// mesh's vertex colour (white without one), or for flat the mean of the
+    /// triangle's three.
+    pub colour: [u8; 4],
 }
 
-/// A mesh ready for one recipe: vertices and counter-clockwise triangles.
+impl ShadedVertex {
+    /// Packs a vertex, clamping the normal to [-1, 1] and the colour to [0, 1].
+    pub fn new(position: Vec3, normal: Vec3, colour: Vec3) -> Self {
+        let snorm = |x: f32| (x.clamp(-1.0, 1.0) * 32767.0).round() as i16;
+        let unorm = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        ShadedVertex {
+            position: position.to_array(),
+            normal: [snorm(normal.x), snorm(normal.y), snorm(normal.z), 0],
+            colour: [unorm(colour.x), unorm(colour.y), unorm(colour.z), 255],
+        }
+    }
+
+    /// The position.
+    pub fn position(&self) -> Vec3 {
+        Vec3::from(self.position)
+    }
+
+    /// The normal as the vertex fetch decodes it (Vulkan's SNORM rule).
+    pub fn normal(&self) -> Vec3 {
+        let decode = |c: i16| (f32::from(c) / 32767.0).max(-1.0);
+        Vec3::new(
+            decode(self.normal[0]),
+            decode(self.normal[1]),
+            decode(self.normal[2]),
+        )
+    }
+
+    /// The colour factor as the vertex fetch decodes it.
+    pub fn colour(&self) -> Vec3 {
+        let decode = |c: u8| f32::from(c) / 255.0;
+        Vec3::new(
+            decode(self.colour[0]),
+            decode(self.colour[1]),
+            decode(self.colour[2]),
+        )
+    }
+}
+
+/// How big a mesh prepared for a recipe is, known before preparing it so
+/// the renderer can write it straight into device memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PreparedSize {
+    /// Vertices.
+    pub vertices: usize,
+    /// Indices; `None` when the vertices are already in triangle order
+    /// (unwelded meshes), drawn without an index buffer.
+    pub indices: Option<usize>,
+    /// Whether each vertex has a separate point to light at (flat shading:
+    /// the triangle's centroid); otherwise the position itself is used.
+    pub lit_at: bool,
+}
+
+impl PreparedSize {
+    /// The size of `mesh` prepared for `recipe`.
+    pub fn of(mesh: &Mesh, recipe: Recipe) -> Self {
+        let unwelded =
+            recipe.normals == NormalSource::Face || recipe.rate == LightingRate::PerTriangle;
+        if unwelded {
+            PreparedSize {
+                vertices: mesh.triangle_count() * 3,
+                indices: None,
+                lit_at: recipe.rate == LightingRate::PerTriangle,
+            }
+        } else {
+            PreparedSize {
+                vertices: mesh.positions.len(),
+                indices: Some(mesh.indices.len()),
+                lit_at: false,
+            }
+        }
+    }
+}
+
+/// A mesh ready for one recipe, in host memory (the CPU reference's input;
+/// the renderer writes the same data with [`prepare_into`] directly into
+/// device memory instead).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreparedMesh {
     /// Vertex stream.
     pub vertices: Vec<ShadedVertex>,
-    /// Three indices per triangle.
+    /// Per vertex, the object-space point the vertex-lit pipeline evaluates
+    /// the equation at; empty when that is the position itself.
+    pub lit_at: Vec<[f32; 3]>,
+    /// Three indices per counter-clockwise triangle.
     pub indices: Vec<u32>,
+}
+
+impl PreparedMesh {
+    /// Where vertex `i` is lit.
+    pub fn lit_at(&self, i: usize) -> Vec3 {
+        self.lit_at
+            .get(i)
+            .map_or_else(|| self.vertices[i].position(), |&p| Vec3::from(p))
+    }
 }
 
 /// The unit normal of triangle (a, b, c) by the cross product of two edges,
@@ -138,78 +227,85 @@ pub fn face_normal(a: Vec3, b: Vec3, c: Vec3, fallback: Vec3) -> Vec3 {
     (b - a).cross(c - a).try_normalize().unwrap_or(fallback)
 }
 
-/// Prepares `mesh` for `recipe`: smooth meshes are used as they are;
-/// face-normal meshes are unwelded so each triangle carries its own normal.
+/// Prepares `mesh` for `recipe` in host memory: smooth meshes keep their
+/// vertices and indices; face-normal meshes are unwelded so each triangle
+/// carries its own normal.
 pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
-    let vertex = |position: Vec3, normal: Vec3, lit_at: Vec3, colour: Vec3| ShadedVertex {
-        position: position.to_array(),
-        normal: normal.to_array(),
-        lit_at: lit_at.to_array(),
-        colour: colour.to_array(),
+    let size = PreparedSize::of(mesh, recipe);
+    let mut vertices = vec![ShadedVertex::zeroed(); size.vertices];
+    let mut lit_at = vec![[0.0; 3]; if size.lit_at { size.vertices } else { 0 }];
+    prepare_into(mesh, recipe, &mut vertices, &mut lit_at);
+    let indices = match size.indices {
+        Some(_) => mesh.indices.clone(),
+        None => (0..size.vertices as u32).collect(),
     };
-    match recipe.normals {
-        NormalSource::Vertex => {
-            let vertices = mesh
-                .positions
-                .iter()
-                .zip(&mesh.normals)
-                .enumerate()
-                .map(|(i, (&p, &n))| vertex(p, n, p, colour_of(mesh, i as u32)))
-                .collect();
-            // Per-triangle lighting on smooth normals would need the centroid
-            // per triangle, so it is unwelded too (no model uses it yet).
-            if recipe.rate != LightingRate::PerTriangle {
-                return PreparedMesh {
-                    vertices,
-                    indices: mesh.indices.clone(),
-                };
-            }
-            unwelded(mesh, recipe.rate, |t| {
-                let [a, b, c] = mesh.triangle(t).map(|i| mesh.normals[i as usize]);
-                (a + b + c).try_normalize().unwrap_or(Vec3::Z)
-            })
+    PreparedMesh {
+        vertices,
+        lit_at,
+        indices,
+    }
+}
+
+/// Writes the vertices of `mesh` prepared for `recipe` into `vertices`
+/// (and the lighting points into `lit_at` when [`PreparedSize::lit_at`]),
+/// both sized by [`PreparedSize::of`]. One linear pass, no allocation. The
+/// indices of an indexed result are the mesh's own.
+pub fn prepare_into(
+    mesh: &Mesh,
+    recipe: Recipe,
+    vertices: &mut [ShadedVertex],
+    lit_at: &mut [[f32; 3]],
+) {
+    let size = PreparedSize::of(mesh, recipe);
+    assert_eq!(
+        vertices.len(),
+        size.vertices,
+        "vertex slice sized by PreparedSize"
+    );
+    assert_eq!(lit_at.len(), if size.lit_at { size.vertices } else { 0 });
+    if size.indices.is_some() {
+        for (i, (out, (&p, &n))) in vertices
+            .iter_mut()
+            .zip(mesh.positions.iter().zip(&mesh.normals))
+            .enumerate()
+        {
+            *out = ShadedVertex::new(p, n, colour_of(mesh, i as u32));
         }
-        NormalSource::Face => unwelded(mesh, recipe.rate, |t| {
-            let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
-            let [na, nb, nc] = mesh.triangle(t).map(|i| mesh.normals[i as usize]);
-            face_normal(a, b, c, (na + nb + nc).try_normalize().unwrap_or(Vec3::Z))
-        }),
+        return;
+    }
+    let per_triangle = recipe.rate == LightingRate::PerTriangle;
+    for (t, corners_out) in vertices.chunks_exact_mut(3).enumerate() {
+        let triangle = mesh.triangle(t);
+        let corners = triangle.map(|i| mesh.positions[i as usize]);
+        let normals = triangle.map(|i| mesh.normals[i as usize]);
+        let smooth = (normals[0] + normals[1] + normals[2])
+            .try_normalize()
+            .unwrap_or(Vec3::Z);
+        let normal = match recipe.normals {
+            NormalSource::Face => face_normal(corners[0], corners[1], corners[2], smooth),
+            // Per-triangle lighting on smooth normals (no model uses it yet).
+            NormalSource::Vertex => smooth,
+        };
+        let colours = triangle.map(|i| colour_of(mesh, i));
+        let mean_colour = (colours[0] + colours[1] + colours[2]) / 3.0;
+        for (k, out) in corners_out.iter_mut().enumerate() {
+            let colour = if per_triangle {
+                mean_colour
+            } else {
+                colours[k]
+            };
+            *out = ShadedVertex::new(corners[k], normal, colour);
+        }
+        if per_triangle {
+            let centroid = ((corners[0] + corners[1] + corners[2]) / 3.0).to_array();
+            lit_at[t * 3..t * 3 + 3].fill(centroid);
+        }
     }
 }
 
 /// The vertex colour of vertex `i`, white when the mesh has none.
 fn colour_of(mesh: &Mesh, i: u32) -> Vec3 {
     mesh.colours.get(i as usize).copied().unwrap_or(Vec3::ONE)
-}
-
-/// Gives every triangle its own three vertices with the normal
-/// `normal_of(triangle)`, lit at the vertex or (per triangle) the centroid.
-fn unwelded(mesh: &Mesh, rate: LightingRate, normal_of: impl Fn(usize) -> Vec3) -> PreparedMesh {
-    let count = mesh.triangle_count();
-    let mut vertices = Vec::with_capacity(count * 3);
-    for t in 0..count {
-        let triangle = mesh.triangle(t);
-        let corners = triangle.map(|i| mesh.positions[i as usize]);
-        let colours = triangle.map(|i| colour_of(mesh, i));
-        let normal = normal_of(t).to_array();
-        let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
-        let mean_colour = (colours[0] + colours[1] + colours[2]) / 3.0;
-        for (p, colour) in corners.into_iter().zip(colours) {
-            let (lit_at, colour) = if rate == LightingRate::PerTriangle {
-                (centroid, mean_colour)
-            } else {
-                (p, colour)
-            };
-            vertices.push(ShadedVertex {
-                position: p.to_array(),
-                normal,
-                lit_at: lit_at.to_array(),
-                colour: colour.to_array(),
-            });
-        }
-    }
-    let indices = (0..count as u32 * 3).collect();
-    PreparedMesh { vertices, indices }
 }
 
 #[cfg(test)]
@@ -237,9 +333,9 @@ mod tests {
     fn face_normals_come_from_the_edges_not_the_vertex_normals() {
         let prepared = prepare(&tilted_triangle(), ShadingModel::Interpolation.recipe());
         let expected = Vec3::new(0.0, -1.0, 1.0).normalize();
-        for v in &prepared.vertices {
-            assert!((Vec3::from(v.normal) - expected).length() < 1e-6);
-            assert_eq!(v.lit_at, v.position);
+        for (i, v) in prepared.vertices.iter().enumerate() {
+            assert!((v.normal() - expected).length() < 1e-4);
+            assert_eq!(prepared.lit_at(i), v.position());
         }
     }
 
@@ -247,12 +343,9 @@ mod tests {
     fn flat_lights_every_corner_at_the_centroid() {
         let prepared = prepare(&tilted_triangle(), ShadingModel::Flat.recipe());
         let centroid = Vec3::splat(1.0 / 3.0);
-        for v in &prepared.vertices {
-            assert!(
-                (Vec3::from(v.lit_at) - centroid).length() < 1e-6,
-                "{:?}",
-                v.lit_at
-            );
+        for i in 0..prepared.vertices.len() {
+            let lit_at = prepared.lit_at(i);
+            assert!((lit_at - centroid).length() < 1e-6, "{lit_at:?}");
         }
     }
 
@@ -261,7 +354,7 @@ mod tests {
         let mesh = tilted_triangle();
         let prepared = prepare(&mesh, ShadingModel::Phong.recipe());
         assert_eq!(prepared.indices, mesh.indices);
-        assert_eq!(Vec3::from(prepared.vertices[2].normal), Vec3::Z);
+        assert_eq!(prepared.vertices[2].normal(), Vec3::Z);
     }
 
     #[test]
@@ -273,9 +366,6 @@ mod tests {
             colours: Vec::new(),
         };
         let prepared = prepare(&mesh, ShadingModel::Flat.recipe());
-        assert!(prepared
-            .vertices
-            .iter()
-            .all(|v| Vec3::from(v.normal) == Vec3::Y));
+        assert!(prepared.vertices.iter().all(|v| v.normal() == Vec3::Y));
     }
 }

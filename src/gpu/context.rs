@@ -100,7 +100,11 @@ pub struct Context {
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     validation: Arc<ValidationCounts>,
     pub(crate) limits: vk::PhysicalDeviceLimits,
+    /// Identity of the device and driver (the pipeline cache's key).
+    pub(crate) properties: vk::PhysicalDeviceProperties,
     pub(crate) memory: vk::PhysicalDeviceMemoryProperties,
+    /// Valid bits of the queue's timestamps; 0 when it has none.
+    pub(crate) timestamp_valid_bits: u32,
     pub(crate) device: ash::Device,
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
@@ -446,6 +450,11 @@ impl Context {
                 instance.get_physical_device_memory_properties(physical),
             )
         };
+        // SAFETY: as above.
+        let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+        let timestamp_valid_bits = families
+            .get(queue_family as usize)
+            .map_or(0, |f| f.timestamp_valid_bits);
         let depth_format = match pick_depth_format(&instance, physical) {
             Ok(f) => f,
             Err(e) => {
@@ -462,7 +471,9 @@ impl Context {
             debug,
             validation,
             limits: props.limits,
+            properties: props,
             memory,
+            timestamp_valid_bits,
             device,
             queue,
             queue_family,

@@ -1,14 +1,16 @@
-//! Buffers, images and their memory, owned by a [`FrameResources`] that
+//! Buffers, images and their memory, owned by a [`ResourceSet`] that
 //! destroys them once, in reverse order of creation, when it is dropped.
 //!
-//! One allocation per resource: a render makes a handful, far below any
-//! device's allocation limit, so a sub-allocator would add code and no speed.
+//! One allocation per resource: a frame slot or an uploaded scene makes a
+//! handful, far below any device's allocation limit, so a sub-allocator
+//! would add code and no speed. Host-visible memory is mapped once, when it
+//! is allocated, and stays mapped until it is freed.
 
 use ash::vk;
 
 use super::{Context, GpuError, VkContext};
 
-/// A Vulkan object that a [`FrameResources`] destroys.
+/// A Vulkan object that a [`ResourceSet`] destroys.
 enum Owned {
     Buffer(vk::Buffer),
     Image(vk::Image),
@@ -17,22 +19,34 @@ enum Owned {
     DescriptorPool(vk::DescriptorPool),
 }
 
-/// The objects of one render. Everything created through it is destroyed
-/// exactly once when it drops, in reverse creation order (views before
-/// images), memory last, after the device is idle.
-pub(crate) struct FrameResources<'c> {
-    ctx: &'c Context,
+/// Objects that live and die together: a frame slot's target and
+/// uniforms, or one uploaded scene's geometry. Everything created through
+/// it is destroyed exactly once when it drops, in reverse creation order
+/// (views before images), memory last, after the device is idle.
+pub(crate) struct ResourceSet {
+    device: ash::Device,
+    memory_properties: vk::PhysicalDeviceMemoryProperties,
     owned: Vec<Owned>,
+    bytes: u64,
 }
 
-/// A buffer bound to its own memory, with the memory's flags.
+/// A buffer bound to its own memory, with the memory's flags and, for
+/// host-visible memory, where it is mapped.
 #[derive(Clone, Copy)]
 pub(crate) struct Buffer {
     pub buffer: vk::Buffer,
     pub memory: vk::DeviceMemory,
     pub size: u64,
     pub coherent: bool,
+    /// Start of the mapping of the whole allocation, for host-visible memory.
+    mapped: Option<std::ptr::NonNull<u8>>,
 }
+
+// SAFETY: the mapping belongs to the ResourceSet that made the buffer and
+// lives until that set drops; it is only dereferenced through the set's
+// methods, which take it by reference on whichever single thread owns the
+// set (the Renderer that holds it is not shared between threads).
+unsafe impl Send for Buffer {}
 
 /// An image with one view.
 #[derive(Clone, Copy)]
@@ -41,12 +55,19 @@ pub(crate) struct Image {
     pub view: vk::ImageView,
 }
 
-impl<'c> FrameResources<'c> {
-    pub fn new(ctx: &'c Context) -> Self {
-        FrameResources {
-            ctx,
+impl ResourceSet {
+    pub fn new(ctx: &Context) -> Self {
+        ResourceSet {
+            device: ctx.device.clone(),
+            memory_properties: ctx.memory,
             owned: Vec::new(),
+            bytes: 0,
         }
+    }
+
+    /// Device memory allocated through this set so far.
+    pub fn bytes(&self) -> u64 {
+        self.bytes
     }
 
     /// The index of a memory type allowed by `type_bits` with all of
@@ -57,7 +78,7 @@ impl<'c> FrameResources<'c> {
         required: vk::MemoryPropertyFlags,
         preferred: vk::MemoryPropertyFlags,
     ) -> Option<u32> {
-        let types = self.ctx.memory.memory_types_as_slice();
+        let types = self.memory_properties.memory_types_as_slice();
         let fits = |want: vk::MemoryPropertyFlags| {
             types
                 .iter()
@@ -84,7 +105,7 @@ impl<'c> FrameResources<'c> {
             .allocation_size(requirements.size)
             .memory_type_index(index);
         // SAFETY: the type index comes from this device's memory properties.
-        let memory = unsafe { self.ctx.device.allocate_memory(&info, None) }.map_err(|result| {
+        let memory = unsafe { self.device.allocate_memory(&info, None) }.map_err(|result| {
             GpuError::OutOfMemory {
                 what,
                 bytes: requirements.size,
@@ -92,9 +113,10 @@ impl<'c> FrameResources<'c> {
             }
         })?;
         self.owned.push(Owned::Memory(memory));
+        self.bytes += requirements.size;
         Ok((
             memory,
-            self.ctx.memory.memory_types[index as usize].property_flags,
+            self.memory_properties.memory_types[index as usize].property_flags,
         ))
     }
 
@@ -113,82 +135,91 @@ impl<'c> FrameResources<'c> {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: a valid create-info; the buffer is recorded for destruction.
-        let buffer =
-            unsafe { self.ctx.device.create_buffer(&info, None) }.call("vkCreateBuffer")?;
+        let buffer = unsafe { self.device.create_buffer(&info, None) }.call("vkCreateBuffer")?;
         self.owned.push(Owned::Buffer(buffer));
         // SAFETY: `buffer` was just created on this device.
-        let requirements = unsafe { self.ctx.device.get_buffer_memory_requirements(buffer) };
+        let requirements = unsafe { self.device.get_buffer_memory_requirements(buffer) };
         let (memory, flags) = self.allocate(requirements, required, preferred, what)?;
         // SAFETY: fresh memory of a type the buffer allows, bound once at offset 0.
-        unsafe { self.ctx.device.bind_buffer_memory(buffer, memory, 0) }
-            .call("vkBindBufferMemory")?;
+        unsafe { self.device.bind_buffer_memory(buffer, memory, 0) }.call("vkBindBufferMemory")?;
+        let mapped = if flags.contains(vk::MemoryPropertyFlags::HOST_VISIBLE) {
+            // SAFETY: host-visible memory, mapped once for its whole life;
+            // freeing it (in Drop) unmaps it.
+            let ptr = unsafe {
+                self.device
+                    .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+            }
+            .call("vkMapMemory")?;
+            std::ptr::NonNull::new(ptr.cast::<u8>())
+        } else {
+            None
+        };
         Ok(Buffer {
             buffer,
             memory,
             size,
             coherent: flags.contains(vk::MemoryPropertyFlags::HOST_COHERENT),
+            mapped,
         })
     }
 
-    /// Copies `bytes` into a host-visible, coherent buffer at `offset`.
-    pub fn write(&self, buffer: &Buffer, offset: u64, bytes: &[u8]) -> Result<(), GpuError> {
-        debug_assert!(buffer.coherent && offset + bytes.len() as u64 <= buffer.size);
-        // SAFETY: the memory is host-visible and not mapped elsewhere; the
-        // copy stays inside the mapped range (asserted above, guaranteed by
-        // the callers, which size buffers from the data they write); coherent
-        // memory needs no flush.
-        unsafe {
-            let ptr = self
-                .ctx
-                .device
-                .map_memory(
-                    buffer.memory,
-                    offset,
-                    bytes.len().max(1) as u64,
-                    vk::MemoryMapFlags::empty(),
-                )
-                .call("vkMapMemory")?;
-            std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
-            self.ctx.device.unmap_memory(buffer.memory);
+    /// The mapped bytes of a host-visible buffer, for the host to fill
+    /// before a submission that reads them; `None` for device-only memory.
+    /// Writes to non-coherent memory need [`ResourceSet::flush`] after.
+    ///
+    /// # Safety
+    /// No submitted work that reads or writes the buffer may be pending, and
+    /// no other slice of the same buffer may be alive.
+    pub unsafe fn mapped_mut(&self, buffer: &Buffer) -> Option<&mut [u8]> {
+        // SAFETY: the mapping covers `size` bytes and lives as long as the
+        // set; exclusivity and GPU idleness are the caller's promise.
+        buffer
+            .mapped
+            .map(|p| unsafe { std::slice::from_raw_parts_mut(p.as_ptr(), buffer.size as usize) })
+    }
+
+    /// Makes host writes to non-coherent memory visible to the device.
+    pub fn flush(&self, buffer: &Buffer) -> Result<(), GpuError> {
+        if buffer.coherent {
+            return Ok(());
         }
-        Ok(())
+        let range = vk::MappedMemoryRange::default()
+            .memory(buffer.memory)
+            .offset(0)
+            .size(vk::WHOLE_SIZE);
+        // SAFETY: the memory is mapped (host-visible) and owned by this set.
+        unsafe { self.device.flush_mapped_memory_ranges(&[range]) }
+            .call("vkFlushMappedMemoryRanges")
+    }
+
+    /// Copies `bytes` into a host-visible buffer at `offset`.
+    pub fn write(&self, buffer: &Buffer, offset: u64, bytes: &[u8]) -> Result<(), GpuError> {
+        // SAFETY: callers write only buffers whose last use has completed
+        // (a slot's buffers after its fence, fresh buffers before any use).
+        let mapped = unsafe { self.mapped_mut(buffer) }
+            .ok_or_else(|| GpuError::Unsupported("write to a buffer the host cannot map".into()))?;
+        let start = offset as usize;
+        mapped[start..start + bytes.len()].copy_from_slice(bytes);
+        self.flush(buffer)
     }
 
     /// Reads the first `len` bytes of a host-visible buffer, invalidating
     /// the mapped range first when the memory is not coherent.
     pub fn read(&self, buffer: &Buffer, len: usize) -> Result<Vec<u8>, GpuError> {
-        debug_assert!(len as u64 <= buffer.size);
-        // SAFETY: the GPU work that wrote the buffer has completed (the
-        // caller waited on its fence); the mapping covers `len` bytes and is
-        // released before returning.
-        unsafe {
-            let ptr = self
-                .ctx
-                .device
-                .map_memory(
-                    buffer.memory,
-                    0,
-                    vk::WHOLE_SIZE,
-                    vk::MemoryMapFlags::empty(),
-                )
-                .call("vkMapMemory")?;
-            if !buffer.coherent {
-                let range = vk::MappedMemoryRange::default()
-                    .memory(buffer.memory)
-                    .offset(0)
-                    .size(vk::WHOLE_SIZE);
-                if let Err(result) = self.ctx.device.invalidate_mapped_memory_ranges(&[range]) {
-                    self.ctx.device.unmap_memory(buffer.memory);
-                    return Err(GpuError::Vulkan {
-                        call: "vkInvalidateMappedMemoryRanges",
-                        result,
-                    });
-                }
-            }
-            let bytes = std::slice::from_raw_parts(ptr.cast::<u8>(), len).to_vec();
-            self.ctx.device.unmap_memory(buffer.memory);
-            Ok(bytes)
+        if !buffer.coherent {
+            let range = vk::MappedMemoryRange::default()
+                .memory(buffer.memory)
+                .offset(0)
+                .size(vk::WHOLE_SIZE);
+            // SAFETY: the memory is mapped and owned by this set.
+            unsafe { self.device.invalidate_mapped_memory_ranges(&[range]) }
+                .call("vkInvalidateMappedMemoryRanges")?;
         }
+        // SAFETY: the GPU work that wrote the buffer has completed (the
+        // caller waited on its fence) and nothing else holds a slice of it.
+        let mapped = unsafe { self.mapped_mut(buffer) }
+            .ok_or_else(|| GpuError::Unsupported("read of a buffer the host cannot map".into()))?;
+        Ok(mapped[..len].to_vec())
     }
 
     /// A 2D device-local image with one view.
@@ -218,10 +249,10 @@ impl<'c> FrameResources<'c> {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: a valid create-info (size and samples checked by the caller
         // against the device limits); recorded for destruction.
-        let image = unsafe { self.ctx.device.create_image(&info, None) }.call("vkCreateImage")?;
+        let image = unsafe { self.device.create_image(&info, None) }.call("vkCreateImage")?;
         self.owned.push(Owned::Image(image));
         // SAFETY: `image` was just created on this device.
-        let requirements = unsafe { self.ctx.device.get_image_memory_requirements(image) };
+        let requirements = unsafe { self.device.get_image_memory_requirements(image) };
         let (memory, _) = self.allocate(
             requirements,
             vk::MemoryPropertyFlags::DEVICE_LOCAL,
@@ -229,15 +260,15 @@ impl<'c> FrameResources<'c> {
             what,
         )?;
         // SAFETY: fresh memory of an allowed type, bound once at offset 0.
-        unsafe { self.ctx.device.bind_image_memory(image, memory, 0) }.call("vkBindImageMemory")?;
+        unsafe { self.device.bind_image_memory(image, memory, 0) }.call("vkBindImageMemory")?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(image)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
             .subresource_range(subresource_range(aspect));
         // SAFETY: a view of the whole image just created.
-        let view = unsafe { self.ctx.device.create_image_view(&view_info, None) }
-            .call("vkCreateImageView")?;
+        let view =
+            unsafe { self.device.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
         self.owned.push(Owned::View(view));
         Ok(Image { image, view })
     }
@@ -248,7 +279,7 @@ impl<'c> FrameResources<'c> {
         info: &vk::DescriptorPoolCreateInfo,
     ) -> Result<vk::DescriptorPool, GpuError> {
         // SAFETY: a valid create-info; recorded for destruction.
-        let pool = unsafe { self.ctx.device.create_descriptor_pool(info, None) }
+        let pool = unsafe { self.device.create_descriptor_pool(info, None) }
             .call("vkCreateDescriptorPool")?;
         self.owned.push(Owned::DescriptorPool(pool));
         Ok(pool)
@@ -266,9 +297,9 @@ pub(crate) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubres
     }
 }
 
-impl Drop for FrameResources<'_> {
+impl Drop for ResourceSet {
     fn drop(&mut self) {
-        let device = &self.ctx.device;
+        let device = &self.device;
         // SAFETY: every handle was created on this device by this struct and
         // is destroyed once: objects newest first (views before their
         // images), then the memory they were bound to. Waiting for idle

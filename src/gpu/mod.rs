@@ -4,12 +4,14 @@
 //!
 //! Ownership: [`Context`] owns the instance, the debug messenger and the
 //! device and destroys them in its `Drop`; [`Renderer`] owns what lives as
-//! long as it does (pipelines, layouts, command pool); per-render objects
-//! live in a [`memory::FrameResources`] that destroys them when the render
-//! returns, on success or error.
+//! long as it does (pipelines, layouts, command pool, fences, queries);
+//! buffers, images and their memory live in a [`memory::ResourceSet`]
+//! (one per frame slot, one per uploaded scene geometry) that destroys
+//! them once when it drops.
 
 mod context;
 mod debug;
+mod geometry;
 mod memory;
 mod pipelines;
 mod renderer;
@@ -21,7 +23,7 @@ pub use context::{
     system_report, Context, ContextOptions, DeviceKind, DeviceReport, DeviceSelector, SystemReport,
 };
 pub use debug::ValidationCounts;
-pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings};
+pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
 
 use ash::vk;
 

@@ -172,34 +172,64 @@ impl Pipelines {
                 .specialization_info(&spec),
         ];
 
-        let vertex_bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: std::mem::size_of::<ShadedVertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
-        let attribute = |location, offset| vk::VertexInputAttributeDescription {
-            location,
-            binding: 0,
-            format: vk::Format::R32G32B32_SFLOAT,
-            offset: offset as u32,
-        };
-        let all_attributes = [
-            attribute(0, offset_of!(ShadedVertex, position)),
-            attribute(1, offset_of!(ShadedVertex, normal)),
-            attribute(2, offset_of!(ShadedVertex, lit_at)),
-            attribute(3, offset_of!(ShadedVertex, colour)),
+        // Binding 0: the packed ShadedVertex stream. Binding 1 (flat only):
+        // the lighting points. The other vertex-lit models light at the
+        // position itself, so location 2 reads the position's bytes.
+        let vertex_bindings = [
+            vk::VertexInputBindingDescription {
+                binding: 0,
+                stride: std::mem::size_of::<ShadedVertex>() as u32,
+                input_rate: vk::VertexInputRate::VERTEX,
+            },
+            vk::VertexInputBindingDescription {
+                binding: 1,
+                stride: 12,
+                input_rate: vk::VertexInputRate::VERTEX,
+            },
         ];
+        let attribute =
+            |location, binding, format, offset: usize| vk::VertexInputAttributeDescription {
+                location,
+                binding,
+                format,
+                offset: offset as u32,
+            };
+        let position = attribute(
+            0,
+            0,
+            vk::Format::R32G32B32_SFLOAT,
+            offset_of!(ShadedVertex, position),
+        );
+        let normal = attribute(
+            1,
+            0,
+            vk::Format::R16G16B16A16_SNORM,
+            offset_of!(ShadedVertex, normal),
+        );
+        let colour = attribute(
+            3,
+            0,
+            vk::Format::R8G8B8A8_UNORM,
+            offset_of!(ShadedVertex, colour),
+        );
+        let lit_at_position = attribute(
+            2,
+            0,
+            vk::Format::R32G32B32_SFLOAT,
+            offset_of!(ShadedVertex, position),
+        );
+        let lit_at_own = attribute(2, 1, vk::Format::R32G32B32_SFLOAT, 0);
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
-        let pixel_lit_attributes = [all_attributes[0], all_attributes[1], all_attributes[3]];
-        let attributes = if key.kind == PipelineKind::PixelLit {
-            &pixel_lit_attributes[..]
-        } else {
-            &all_attributes[..]
+        let (attributes, bindings) = match key.kind {
+            PipelineKind::VertexLit => (vec![position, normal, lit_at_position, colour], 1),
+            PipelineKind::VertexLitFlat => (vec![position, normal, lit_at_own, colour], 2),
+            PipelineKind::PixelLit => (vec![position, normal, colour], 1),
         };
+        let vertex_bindings = &vertex_bindings[..bindings];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&vertex_bindings)
-            .vertex_attribute_descriptions(attributes);
+            .vertex_binding_descriptions(vertex_bindings)
+            .vertex_attribute_descriptions(&attributes);
         let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
             .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
         let viewport = vk::PipelineViewportStateCreateInfo::default()

@@ -1,22 +1,31 @@
-//! One render, start to finish: prepare meshes, upload, draw offscreen,
-//! copy the image into host memory.
+//! Frames start to finish: prepare and upload meshes (once per scene
+//! geometry), draw offscreen, copy the image into host memory. Two frames
+//! are in flight in a batch: while the device draws frame N, the host reads
+//! back frame N-1 and hands it on, so readback and encoding hide behind the
+//! rasteriser.
 
+use std::borrow::Borrow;
 use std::time::{Duration, Instant};
 
 use ash::vk;
 
-use super::memory::{subresource_range, Buffer, FrameResources};
+use super::geometry::{self, GeometryCache, Layout, SceneGeometry, Submitter};
+use super::memory::{subresource_range, Buffer, ResourceSet};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
 use super::{Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::Scene;
-use crate::shading::{prepare, PreparedMesh, ShadingModel};
+use crate::shading::ShadingModel;
 
 /// No render on any device shadelab supports takes this long; reaching it
 /// means the driver is stuck, and an error beats a hang.
 const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
+
+/// Frames a batch keeps in flight: one drawing while the other is read
+/// back. More would only add memory on a device with one queue.
+pub const FRAMES_IN_FLIGHT: usize = 2;
 
 /// Image size, multisampling, encoding and shading model of a render.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,100 +78,171 @@ impl RenderedImage {
     }
 }
 
-/// Wall-clock time of each stage of one render.
+/// Time of each stage of one frame. In a batch, stages of neighbouring
+/// frames overlap: `draw` of frame N runs while frame N-1 is read back and
+/// encoded.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timings {
-    /// Mesh preparation on the CPU (faceting, centroids).
+    /// Mesh preparation on the CPU (faceting, centroids, packing), written
+    /// straight into device memory; zero when the frame reuses an upload.
     pub prepare: Duration,
     /// Pipeline creation (zero when already built by this renderer).
     pub pipelines: Duration,
-    /// Buffer creation and upload through the staging buffer.
+    /// Allocation of the geometry buffer and, on devices without unified
+    /// memory, the staging copy; zero when the frame reuses an upload.
     pub upload: Duration,
-    /// Recording, submitting and waiting for the draw. On lavapipe this
-    /// includes the shaders' JIT compilation on first use.
+    /// From recording the frame's commands (and, for its first use, making
+    /// its target) to seeing them complete: the draw and the device-side copy
+    /// of the image. On lavapipe this includes the shaders' JIT compilation
+    /// on a pipeline's first use; in a batch, waiting behind the frame before.
     pub draw: Duration,
-    /// Copy to the host-visible buffer and reading it out.
+    /// Reading the copied image out of host-visible memory.
     pub readback: Duration,
     /// The draw on the device's own clock (timestamp queries around the
     /// rendering), when the queue supports timestamps.
     pub gpu_draw: Option<Duration>,
 }
 
-/// Renders scenes with one [`Context`].
+/// Renders scenes with one [`Context`], keeping pipelines, uploaded
+/// geometry and per-frame targets between renders.
 pub struct Renderer {
     pipelines: Pipelines,
+    geometry: GeometryCache,
+    slots: Vec<Slot>,
     command_pool: vk::CommandPool,
     upload_commands: vk::CommandBuffer,
-    draw_commands: vk::CommandBuffer,
-    copy_commands: vk::CommandBuffer,
-    fence: vk::Fence,
+    upload_fence: vk::Fence,
+    /// Two timestamps per slot, when the queue has timestamps.
+    queries: Option<vk::QueryPool>,
     // Declared last so that it drops after Renderer::drop has destroyed
     // everything made from its device.
     ctx: Context,
 }
 
-impl Renderer {
-    /// Creates the layouts, command buffers and fence on `ctx`.
-    pub fn new(ctx: Context) -> Result<Self, GpuError> {
-        let mut pipelines = Pipelines::new(&ctx)?;
-        let made = Self::command_objects(&ctx);
-        match made {
-            Ok((command_pool, [upload_commands, draw_commands, copy_commands], fence)) => {
-                Ok(Renderer {
-                    pipelines,
-                    command_pool,
-                    upload_commands,
-                    draw_commands,
-                    copy_commands,
-                    fence,
-                    ctx,
-                })
-            }
-            Err(e) => {
-                // SAFETY: nothing has used the layouts yet; destroyed once.
-                unsafe { pipelines.destroy(&ctx.device) };
-                Err(e)
-            }
+/// One frame in flight: its command buffer, fence and the resources its
+/// commands use, reused by every frame that lands in this slot.
+struct Slot {
+    commands: vk::CommandBuffer,
+    fence: vk::Fence,
+    resources: Option<SlotResources>,
+    pending: Option<Pending>,
+}
+
+/// What a slot's frames need per frame: the target and the uniforms.
+struct SlotResources {
+    key: SlotKey,
+    target: Target,
+    uniforms: Buffer,
+    descriptor_set: vk::DescriptorSet,
+    // Owns everything above; drops (waiting for the device) when replaced.
+    set: ResourceSet,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct SlotKey {
+    width: u32,
+    height: u32,
+    samples: vk::SampleCountFlags,
+    srgb: bool,
+    objects: usize,
+}
+
+/// A submitted frame not yet handed on.
+struct Pending {
+    index: usize,
+    timings: Timings,
+    started: Instant,
+    width: u32,
+    height: u32,
+}
+
+/// Byte offsets of the blocks in a slot's uniform buffer.
+struct UniformLayout {
+    scene_size: u64,
+    object_size: u64,
+    objects_start: u64,
+    stride: u64,
+}
+
+impl UniformLayout {
+    fn new(ctx: &Context) -> Self {
+        let align = ctx.limits.min_uniform_buffer_offset_alignment.max(16);
+        let round_up = |n: u64| n.div_ceil(align) * align;
+        let scene_size = std::mem::size_of::<SceneBlock>() as u64;
+        let object_size = std::mem::size_of::<ObjectBlock>() as u64;
+        UniformLayout {
+            scene_size,
+            object_size,
+            objects_start: round_up(scene_size),
+            stride: round_up(object_size),
         }
     }
 
-    fn command_objects(
-        ctx: &Context,
-    ) -> Result<(vk::CommandPool, [vk::CommandBuffer; 3], vk::Fence), GpuError> {
-        let info = vk::CommandPoolCreateInfo::default()
-            .queue_family_index(ctx.queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: a valid create-info; destroyed in Renderer::drop or below.
-        let pool =
-            unsafe { ctx.device.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(3);
-        // SAFETY: `pool` is live; buffers are freed with the pool.
-        let buffers = unsafe { ctx.device.allocate_command_buffers(&info) };
-        // SAFETY: a valid create-info.
-        let fence = unsafe {
-            ctx.device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
+    fn bytes(&self, objects: usize) -> u64 {
+        self.objects_start + self.stride * objects.max(1) as u64
+    }
+}
+
+impl Renderer {
+    /// Creates the layouts, command buffers, fences and timestamp queries on `ctx`.
+    pub fn new(ctx: Context) -> Result<Self, GpuError> {
+        let pipelines = Pipelines::new(&ctx)?;
+        let mut renderer = Renderer {
+            pipelines,
+            geometry: GeometryCache::default(),
+            slots: Vec::new(),
+            command_pool: vk::CommandPool::null(),
+            upload_commands: vk::CommandBuffer::null(),
+            upload_fence: vk::Fence::null(),
+            queries: None,
+            ctx,
         };
-        match (buffers, fence) {
-            (Ok(b), Ok(f)) => Ok((pool, [b[0], b[1], b[2]], f)),
-            (b, f) => {
-                // SAFETY: error path: destroy what exists, once, unused.
-                unsafe {
-                    if let Ok(f) = f {
-                        ctx.device.destroy_fence(f, None);
-                    }
-                    ctx.device.destroy_command_pool(pool, None);
-                }
-                let result = b.err().or(f.err()).unwrap_or(vk::Result::ERROR_UNKNOWN);
-                Err(GpuError::Vulkan {
-                    call: "vkAllocateCommandBuffers/vkCreateFence",
-                    result,
-                })
-            }
+        // On failure, Drop destroys whatever was made (null handles are
+        // skipped by Vulkan's destroy functions).
+        renderer.command_objects()?;
+        Ok(renderer)
+    }
+
+    fn command_objects(&mut self) -> Result<(), GpuError> {
+        let device = &self.ctx.device;
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(self.ctx.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: a valid create-info; destroyed in Renderer::drop.
+        self.command_pool =
+            unsafe { device.create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(self.command_pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1 + FRAMES_IN_FLIGHT as u32);
+        // SAFETY: the pool is live; buffers are freed with the pool.
+        let buffers =
+            unsafe { device.allocate_command_buffers(&info) }.call("vkAllocateCommandBuffers")?;
+        let new_fence = || {
+            // SAFETY: a valid create-info; destroyed in Renderer::drop.
+            unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
+                .call("vkCreateFence")
+        };
+        self.upload_commands = buffers[0];
+        self.upload_fence = new_fence()?;
+        for &commands in &buffers[1..] {
+            let fence = new_fence()?;
+            self.slots.push(Slot {
+                commands,
+                fence,
+                resources: None,
+                pending: None,
+            });
         }
+        if self.ctx.timestamp_valid_bits > 0 {
+            let info = vk::QueryPoolCreateInfo::default()
+                .query_type(vk::QueryType::TIMESTAMP)
+                .query_count(2 * FRAMES_IN_FLIGHT as u32);
+            // SAFETY: a valid create-info; destroyed in Renderer::drop.
+            self.queries =
+                Some(unsafe { device.create_query_pool(&info, None) }.call("vkCreateQueryPool")?);
+        }
+        Ok(())
     }
 
     /// The context this renderer draws with.
@@ -218,236 +298,225 @@ impl Renderer {
         scene: &Scene,
         settings: &RenderSettings,
     ) -> Result<(RenderedImage, Timings), GpuError> {
-        scene.validate()?;
-        let samples = self.check_settings(settings)?;
-        let extent = vk::Extent2D {
-            width: settings.width,
-            height: settings.height,
-        };
-        let mut timings = Timings::default();
-
-        let start = Instant::now();
-        let recipe = settings.shading.recipe();
-        let meshes: Vec<PreparedMesh> = scene
-            .objects
-            .iter()
-            .map(|o| prepare(&o.mesh, recipe))
-            .collect();
-        timings.prepare = start.elapsed();
-
-        let start = Instant::now();
-        let colour_format = Target::colour_format(settings.srgb);
-        let lighting = LightingVariant::new(&EyeLighting::from_scene(scene));
-        let pipeline = self.pipelines.get(
-            &self.ctx,
-            PipelineKind::from(recipe.rate),
-            lighting,
-            colour_format,
-            samples,
-        )?;
-        timings.pipelines = start.elapsed();
-
-        let mut frame = FrameResources::new(&self.ctx);
-        let start = Instant::now();
-        let geometry = self.upload(&mut frame, &meshes)?;
-        timings.upload = start.elapsed();
-
-        let start = Instant::now();
-        let target = Target::new(&mut frame, &self.ctx, extent, samples, settings.srgb)?;
-        let descriptors = self.uniforms(&mut frame, scene, extent)?;
-        self.record_draw(&target, pipeline, &geometry, &descriptors, scene)?;
-        self.submit_and_wait(self.draw_commands)?;
-        timings.draw = start.elapsed();
-
-        let start = Instant::now();
-        self.record_copy(&target)?;
-        self.submit_and_wait(self.copy_commands)?;
-        let pixels = frame.read(&target.readback, target.readback.size as usize)?;
-        timings.readback = start.elapsed();
-        Ok((
-            RenderedImage {
-                width: settings.width,
-                height: settings.height,
-                pixels,
-            },
-            timings,
-        ))
+        let mut result = None;
+        self.render_many([(scene, *settings)], |_, image, timings| {
+            result = Some((image, timings));
+            Ok::<(), GpuError>(())
+        })?;
+        Ok(result.expect("render_many hands on every frame it was given"))
     }
 
     /// Renders a sequence of frames, handing each image to `on_frame` with
-    /// its index in `frames`, in order. Every frame is rendered exactly as
-    /// [`Renderer::render`] would render it alone.
+    /// its index in `frames`, in order. Up to [`FRAMES_IN_FLIGHT`] frames are
+    /// in flight: frame N+1 is recorded and submitted before frame N is
+    /// handed on, so `on_frame` (say, PNG encoding) overlaps the device's
+    /// work. Every frame is rendered exactly as [`Renderer::render`] renders
+    /// it alone: same pipeline, same data, byte-identical pixels.
     pub fn render_many<S, E>(
         &mut self,
         frames: impl IntoIterator<Item = (S, RenderSettings)>,
         mut on_frame: impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
     ) -> Result<(), E>
     where
-        S: std::borrow::Borrow<Scene>,
+        S: Borrow<Scene>,
+        E: From<GpuError>,
+    {
+        let result = self.run_batch(frames, &mut on_frame);
+        if result.is_err() {
+            // Whatever is still in flight is waited for and dropped, so the
+            // next batch starts from idle slots.
+            self.abandon_pending();
+        }
+        result
+    }
+
+    fn run_batch<S, E>(
+        &mut self,
+        frames: impl IntoIterator<Item = (S, RenderSettings)>,
+        on_frame: &mut impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
+    ) -> Result<(), E>
+    where
+        S: Borrow<Scene>,
         E: From<GpuError>,
     {
         for (index, (scene, settings)) in frames.into_iter().enumerate() {
-            let (image, timings) = self.render(scene.borrow(), &settings)?;
-            on_frame(index, image, timings)?;
+            let scene = scene.borrow();
+            scene.validate().map_err(GpuError::from)?;
+            let samples = self.check_settings(&settings)?;
+            let slot = index % FRAMES_IN_FLIGHT;
+            // The slot's last frame is the oldest in flight: handing it on
+            // first keeps the frames in order.
+            self.deliver(slot, on_frame)?;
+
+            let mut timings = Timings::default();
+            let recipe = settings.shading.recipe();
+            let geometry = match self.geometry.find(scene, recipe) {
+                Some(found) => found,
+                None => {
+                    let layout = Layout::new(scene, recipe);
+                    if self.geometry.must_evict_for(layout.bytes) {
+                        // Any frame in flight may draw from any entry.
+                        self.deliver_all(on_frame)?;
+                        self.geometry.evict_for(layout.bytes);
+                    }
+                    let start = Instant::now();
+                    let uploader = Uploader {
+                        device: &self.ctx.device,
+                        queue: self.ctx.queue,
+                        commands: self.upload_commands,
+                        fence: self.upload_fence,
+                    };
+                    let (uploaded, prepare) =
+                        geometry::upload(&self.ctx, scene, recipe, &layout, &uploader)?;
+                    timings.prepare = prepare;
+                    timings.upload = start.elapsed().saturating_sub(prepare);
+                    self.geometry.insert(uploaded)
+                }
+            };
+
+            let start = Instant::now();
+            let lighting = EyeLighting::from_scene(scene);
+            let pipeline = self.pipelines.get(
+                &self.ctx,
+                PipelineKind::from(recipe.rate),
+                LightingVariant::new(&lighting),
+                Target::colour_format(settings.srgb),
+                samples,
+            )?;
+            timings.pipelines = start.elapsed();
+
+            let started = Instant::now();
+            let key = SlotKey {
+                width: settings.width,
+                height: settings.height,
+                samples,
+                srgb: settings.srgb,
+                objects: scene.objects.len().max(1),
+            };
+            self.prepare_slot(slot, key)?;
+            let offsets = self.write_uniforms(slot, scene, &lighting)?;
+            let geometry = self.geometry.get(geometry);
+            self.record(slot, pipeline, geometry, &offsets, scene)?;
+            self.submit(slot)?;
+            self.slots[slot].pending = Some(Pending {
+                index,
+                timings,
+                started,
+                width: settings.width,
+                height: settings.height,
+            });
+        }
+        self.deliver_all(on_frame)
+    }
+
+    /// Hands on every frame in flight, oldest first.
+    fn deliver_all<E: From<GpuError>>(
+        &mut self,
+        on_frame: &mut impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let mut order: Vec<(usize, usize)> = (0..self.slots.len())
+            .filter_map(|s| self.slots[s].pending.as_ref().map(|p| (p.index, s)))
+            .collect();
+        order.sort_unstable();
+        for (_, slot) in order {
+            self.deliver(slot, on_frame)?;
         }
         Ok(())
     }
 
-    /// Copies every mesh into one vertex and one index buffer in
-    /// device-local memory, through a host-visible staging buffer.
-    fn upload(
-        &self,
-        frame: &mut FrameResources<'_>,
-        meshes: &[PreparedMesh],
-    ) -> Result<Geometry, GpuError> {
-        let mut vertex_bytes = Vec::new();
-        let mut index_bytes = Vec::new();
-        let mut draws = Vec::with_capacity(meshes.len());
-        for mesh in meshes {
-            draws.push(Draw {
-                vertex_offset: vertex_bytes.len() as u64,
-                index_offset: index_bytes.len() as u64,
-                index_count: mesh.indices.len() as u32,
-            });
-            vertex_bytes.extend_from_slice(bytemuck::cast_slice(&mesh.vertices));
-            index_bytes.extend_from_slice(bytemuck::cast_slice(&mesh.indices));
-        }
-        if index_bytes.is_empty() {
-            return Ok(Geometry {
-                vertices: None,
-                indices: None,
-                draws,
-            });
-        }
-        let staging_len = (vertex_bytes.len() + index_bytes.len()) as u64;
-        let staging = frame.buffer(
-            staging_len,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
-            vk::MemoryPropertyFlags::empty(),
-            "the staging buffer",
-        )?;
-        frame.write(&staging, 0, &vertex_bytes)?;
-        frame.write(&staging, vertex_bytes.len() as u64, &index_bytes)?;
-        let local = vk::MemoryPropertyFlags::DEVICE_LOCAL;
-        let none = vk::MemoryPropertyFlags::empty();
-        let dst = vk::BufferUsageFlags::TRANSFER_DST;
-        let vertices = frame.buffer(
-            vertex_bytes.len() as u64,
-            vk::BufferUsageFlags::VERTEX_BUFFER | dst,
-            local,
-            none,
-            "the vertex buffer",
-        )?;
-        let indices = frame.buffer(
-            index_bytes.len() as u64,
-            vk::BufferUsageFlags::INDEX_BUFFER | dst,
-            local,
-            none,
-            "the index buffer",
-        )?;
-
-        let device = &self.ctx.device;
-        let cb = self.upload_commands;
-        // SAFETY: the command buffer is not in use (every submit is waited
-        // for); the copies stay inside the buffers, which were sized from the
-        // same byte vectors; the barrier makes the copies visible to vertex
-        // input in later submissions.
-        unsafe {
-            begin(device, cb)?;
-            device.cmd_copy_buffer(
-                cb,
-                staging.buffer,
-                vertices.buffer,
-                &[vk::BufferCopy {
-                    src_offset: 0,
-                    dst_offset: 0,
-                    size: vertices.size,
-                }],
-            );
-            device.cmd_copy_buffer(
-                cb,
-                staging.buffer,
-                indices.buffer,
-                &[vk::BufferCopy {
-                    src_offset: vertices.size,
-                    dst_offset: 0,
-                    size: indices.size,
-                }],
-            );
-            let barriers = [vertices, indices].map(|b| {
-                vk::BufferMemoryBarrier2::default()
-                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                    .dst_stage_mask(
-                        vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
-                            | vk::PipelineStageFlags2::INDEX_INPUT,
-                    )
-                    .dst_access_mask(
-                        vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ,
-                    )
-                    .buffer(b.buffer)
-                    .offset(0)
-                    .size(vk::WHOLE_SIZE)
-            });
-            device.cmd_pipeline_barrier2(
-                cb,
-                &vk::DependencyInfo::default().buffer_memory_barriers(&barriers),
-            );
-            device.end_command_buffer(cb).call("vkEndCommandBuffer")?;
-        }
-        self.submit_and_wait(cb)?;
-        Ok(Geometry {
-            vertices: Some(vertices),
-            indices: Some(indices),
-            draws,
-        })
+    /// Waits for the slot's frame, if it has one in flight, reads it back
+    /// and hands it to `on_frame`.
+    fn deliver<E: From<GpuError>>(
+        &mut self,
+        slot: usize,
+        on_frame: &mut impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let Some(mut pending) = self.slots[slot].pending.take() else {
+            return Ok(());
+        };
+        wait_for(&self.ctx.device, self.slots[slot].fence)?;
+        pending.timings.draw = pending.started.elapsed();
+        pending.timings.gpu_draw = self.gpu_draw_time(slot)?;
+        let start = Instant::now();
+        let resources = self.slots[slot]
+            .resources
+            .as_ref()
+            .expect("a slot with a frame in flight has its resources");
+        let len = pending.width as usize * pending.height as usize * 4;
+        let pixels = resources.set.read(&resources.target.readback, len)?;
+        pending.timings.readback = start.elapsed();
+        let image = RenderedImage {
+            width: pending.width,
+            height: pending.height,
+            pixels,
+        };
+        on_frame(pending.index, image, pending.timings)
     }
 
-    /// Writes the scene block and one object block per object into a
-    /// host-visible uniform buffer and points a descriptor set at it.
-    fn uniforms(
-        &self,
-        frame: &mut FrameResources<'_>,
-        scene: &Scene,
-        extent: vk::Extent2D,
-    ) -> Result<Descriptors, GpuError> {
-        let lighting = EyeLighting::from_scene(scene);
-        let aspect = extent.width as f32 / extent.height as f32;
-        let scene_block = SceneBlock::new(&lighting, scene.camera.projection(aspect));
-        let view = scene.camera.view().as_dmat4();
+    /// Waits for every frame in flight and forgets them (after an error).
+    fn abandon_pending(&mut self) {
+        for slot in &mut self.slots {
+            if slot.pending.take().is_some() {
+                let _ = wait_for(&self.ctx.device, slot.fence);
+            }
+        }
+    }
 
-        let align = self.ctx.limits.min_uniform_buffer_offset_alignment.max(16);
-        let round_up = |n: u64| n.div_ceil(align) * align;
-        let scene_size = std::mem::size_of::<SceneBlock>() as u64;
-        let object_size = std::mem::size_of::<ObjectBlock>() as u64;
-        let objects_start = round_up(scene_size);
-        let stride = round_up(object_size);
-        let total = objects_start + stride * scene.objects.len().max(1) as u64;
-        let buffer = frame.buffer(
-            total,
+    /// The device time between the slot's two timestamps.
+    fn gpu_draw_time(&self, slot: usize) -> Result<Option<Duration>, GpuError> {
+        let Some(pool) = self.queries else {
+            return Ok(None);
+        };
+        let mut stamps = [0u64; 2];
+        // SAFETY: both queries were written by the slot's submission, which
+        // has completed (its fence was waited for).
+        unsafe {
+            self.ctx.device.get_query_pool_results(
+                pool,
+                2 * slot as u32,
+                &mut stamps,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .call("vkGetQueryPoolResults")?;
+        let bits = self.ctx.timestamp_valid_bits;
+        let mask = if bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << bits) - 1
+        };
+        let ticks = (stamps[1] & mask).wrapping_sub(stamps[0] & mask) & mask;
+        let ns = ticks as f64 * f64::from(self.ctx.limits.timestamp_period);
+        Ok(Some(Duration::from_nanos(ns as u64)))
+    }
+
+    /// Makes sure the (idle) slot has a target of the right size and a
+    /// uniform buffer big enough for the scene.
+    fn prepare_slot(&mut self, slot: usize, key: SlotKey) -> Result<(), GpuError> {
+        if self.slots[slot]
+            .resources
+            .as_ref()
+            .is_some_and(|r| r.key == key)
+        {
+            return Ok(());
+        }
+        // Dropping the old set waits for the device and frees it first, so
+        // two targets of a big size never coexist in one slot.
+        self.slots[slot].resources = None;
+        let mut set = ResourceSet::new(&self.ctx);
+        let extent = vk::Extent2D {
+            width: key.width,
+            height: key.height,
+        };
+        let target = Target::new(&mut set, &self.ctx, extent, key.samples, key.srgb)?;
+        let layout = UniformLayout::new(&self.ctx);
+        let uniforms = set.buffer(
+            layout.bytes(key.objects),
             vk::BufferUsageFlags::UNIFORM_BUFFER,
             vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
             vk::MemoryPropertyFlags::empty(),
             "the uniform buffer",
         )?;
-        let mut bytes = vec![0u8; total as usize];
-        bytes[..scene_size as usize].copy_from_slice(bytemuck::bytes_of(&scene_block));
-        let mut offsets = Vec::with_capacity(scene.objects.len());
-        for (i, object) in scene.objects.iter().enumerate() {
-            let transforms = ObjectTransforms::new(view, object.transform.as_dmat4());
-            let block = ObjectBlock::new(
-                &transforms,
-                &EyeMaterial::from(&object.material),
-                &EyeMaterial::from(&object.back_material),
-            );
-            let offset = objects_start + stride * i as u64;
-            bytes[offset as usize..(offset + object_size) as usize]
-                .copy_from_slice(bytemuck::bytes_of(&block));
-            offsets.push(offset as u32);
-        }
-        frame.write(&buffer, 0, &bytes)?;
-
         let sizes = [
             vk::DescriptorPoolSize {
                 ty: vk::DescriptorType::UNIFORM_BUFFER,
@@ -458,7 +527,7 @@ impl Renderer {
                 descriptor_count: 1,
             },
         ];
-        let pool = frame.descriptor_pool(
+        let pool = set.descriptor_pool(
             &vk::DescriptorPoolCreateInfo::default()
                 .max_sets(1)
                 .pool_sizes(&sizes),
@@ -468,49 +537,100 @@ impl Renderer {
             .descriptor_pool(pool)
             .set_layouts(&layouts);
         // SAFETY: the pool has room for exactly this set; freed with the pool.
-        let set = unsafe { self.ctx.device.allocate_descriptor_sets(&info) }
+        let descriptor_set = unsafe { self.ctx.device.allocate_descriptor_sets(&info) }
             .call("vkAllocateDescriptorSets")?[0];
         let scene_info = [vk::DescriptorBufferInfo {
-            buffer: buffer.buffer,
+            buffer: uniforms.buffer,
             offset: 0,
-            range: scene_size,
+            range: layout.scene_size,
         }];
         let object_info = [vk::DescriptorBufferInfo {
-            buffer: buffer.buffer,
+            buffer: uniforms.buffer,
             offset: 0,
-            range: object_size,
+            range: layout.object_size,
         }];
         let writes = [
             vk::WriteDescriptorSet::default()
-                .dst_set(set)
+                .dst_set(descriptor_set)
                 .dst_binding(0)
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
                 .buffer_info(&scene_info),
             vk::WriteDescriptorSet::default()
-                .dst_set(set)
+                .dst_set(descriptor_set)
                 .dst_binding(1)
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
                 .buffer_info(&object_info),
         ];
-        // SAFETY: the set and buffer are live and the ranges lie inside the buffer.
+        // SAFETY: the set and buffer are live, the ranges lie inside the
+        // buffer, and no submission uses the set yet.
         unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
-        Ok(Descriptors {
+        self.slots[slot].resources = Some(SlotResources {
+            key,
+            target,
+            uniforms,
+            descriptor_set,
             set,
-            object_offsets: offsets,
-        })
+        });
+        Ok(())
     }
 
-    fn record_draw(
+    /// Writes the scene block and one object block per object into the
+    /// (idle) slot's uniform buffer; returns each object's dynamic offset.
+    fn write_uniforms(
         &self,
-        target: &Target,
+        slot: usize,
+        scene: &Scene,
+        lighting: &EyeLighting,
+    ) -> Result<Vec<u32>, GpuError> {
+        let resources = self.slots[slot]
+            .resources
+            .as_ref()
+            .expect("prepare_slot ran first");
+        let extent = resources.target.extent;
+        let aspect = extent.width as f32 / extent.height as f32;
+        let scene_block = SceneBlock::new(lighting, scene.camera.projection(aspect));
+        let view = scene.camera.view().as_dmat4();
+        let layout = UniformLayout::new(&self.ctx);
+        let mut bytes = vec![0u8; layout.bytes(scene.objects.len()) as usize];
+        bytes[..layout.scene_size as usize].copy_from_slice(bytemuck::bytes_of(&scene_block));
+        let mut offsets = Vec::with_capacity(scene.objects.len());
+        for (i, object) in scene.objects.iter().enumerate() {
+            let transforms = ObjectTransforms::new(view, object.transform.as_dmat4());
+            let block = ObjectBlock::new(
+                &transforms,
+                &EyeMaterial::from(&object.material),
+                &EyeMaterial::from(&object.back_material),
+            );
+            let offset = layout.objects_start + layout.stride * i as u64;
+            bytes[offset as usize..(offset + layout.object_size) as usize]
+                .copy_from_slice(bytemuck::bytes_of(&block));
+            offsets.push(offset as u32);
+        }
+        resources.set.write(&resources.uniforms, 0, &bytes)?;
+        Ok(offsets)
+    }
+
+    /// Records the slot's frame: draw every object, then copy the image
+    /// into the slot's readback buffer.
+    fn record(
+        &self,
+        slot: usize,
         pipeline: vk::Pipeline,
-        geometry: &Geometry,
-        descriptors: &Descriptors,
+        geometry: &SceneGeometry,
+        offsets: &[u32],
         scene: &Scene,
     ) -> Result<(), GpuError> {
         let device = &self.ctx.device;
-        let cb = self.draw_commands;
+        let cb = self.slots[slot].commands;
+        let resources = self.slots[slot]
+            .resources
+            .as_ref()
+            .expect("prepare_slot ran first");
+        let target = &resources.target;
         let colour_range = subresource_range(vk::ImageAspectFlags::COLOR);
+        // The previous frame in this slot finished before the host waited
+        // for its fence, so every attachment starts from UNDEFINED: its old
+        // contents are cleared anyway.
         let to_attachment = |image| {
             vk::ImageMemoryBarrier2::default()
                 .src_stage_mask(vk::PipelineStageFlags2::NONE)
@@ -601,62 +721,6 @@ impl Renderer {
             .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
             .image(target.output().image)
             .subresource_range(colour_range)];
-
-        // SAFETY: the command buffer is idle (every submit is waited for);
-        // every handle recorded is owned by `frame` or the renderer and lives
-        // until the submission completes; the barriers order the layout
-        // transitions before and after the rendering that uses them.
-        unsafe {
-            begin(device, cb)?;
-            device.cmd_pipeline_barrier2(
-                cb,
-                &vk::DependencyInfo::default().image_memory_barriers(&barriers),
-            );
-            device.cmd_begin_rendering(cb, &rendering);
-            device.cmd_set_viewport(cb, 0, &[viewport]);
-            device.cmd_set_scissor(cb, 0, &[area]);
-            if let (Some(vertices), Some(indices)) = (&geometry.vertices, &geometry.indices) {
-                device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
-                for (draw, &offset) in geometry.draws.iter().zip(&descriptors.object_offsets) {
-                    if draw.index_count == 0 {
-                        continue;
-                    }
-                    device.cmd_bind_descriptor_sets(
-                        cb,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        self.pipelines.layout,
-                        0,
-                        &[descriptors.set],
-                        &[offset],
-                    );
-                    device.cmd_bind_vertex_buffers(
-                        cb,
-                        0,
-                        &[vertices.buffer],
-                        &[draw.vertex_offset],
-                    );
-                    device.cmd_bind_index_buffer(
-                        cb,
-                        indices.buffer,
-                        draw.index_offset,
-                        vk::IndexType::UINT32,
-                    );
-                    device.cmd_draw_indexed(cb, draw.index_count, 1, 0, 0, 0);
-                }
-            }
-            device.cmd_end_rendering(cb);
-            device.cmd_pipeline_barrier2(
-                cb,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_transfer),
-            );
-            device.end_command_buffer(cb).call("vkEndCommandBuffer")?;
-        }
-        Ok(())
-    }
-
-    fn record_copy(&self, target: &Target) -> Result<(), GpuError> {
-        let device = &self.ctx.device;
-        let cb = self.copy_commands;
         // Row length 0: rows tightly packed, so odd widths need no padding
         // (4-byte texels keep every row 4-byte aligned).
         let region = vk::BufferImageCopy {
@@ -684,12 +748,72 @@ impl Renderer {
             .buffer(target.readback.buffer)
             .offset(0)
             .size(vk::WHOLE_SIZE)];
-        // SAFETY: as in record_draw; the image is in TRANSFER_SRC_OPTIMAL
-        // (transitioned at the end of the draw submission, which precedes
-        // this one on the same queue), and the host barrier makes the copy
-        // visible to the map and read that follow the fence wait.
+        let first_query = 2 * slot as u32;
+
+        // SAFETY: the command buffer is idle (the slot's last frame was
+        // waited for); every handle recorded is owned by the slot, the
+        // geometry cache or the renderer and lives until the submission
+        // completes (the cache evicts only when nothing is in flight); the
+        // barriers order the layout transitions around the rendering, the
+        // copy after it, and the host read after the copy.
         unsafe {
             begin(device, cb)?;
+            if let Some(pool) = self.queries {
+                device.cmd_reset_query_pool(cb, pool, first_query, 2);
+                device.cmd_write_timestamp2(
+                    cb,
+                    vk::PipelineStageFlags2::TOP_OF_PIPE,
+                    pool,
+                    first_query,
+                );
+            }
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&barriers),
+            );
+            device.cmd_begin_rendering(cb, &rendering);
+            device.cmd_set_viewport(cb, 0, &[viewport]);
+            device.cmd_set_scissor(cb, 0, &[area]);
+            if let Some(buffer) = &geometry.buffer {
+                device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                for (draw, &offset) in geometry.draws.iter().zip(offsets) {
+                    if draw.vertex_count == 0 {
+                        continue;
+                    }
+                    device.cmd_bind_descriptor_sets(
+                        cb,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.pipelines.layout,
+                        0,
+                        &[resources.descriptor_set],
+                        &[offset],
+                    );
+                    device.cmd_bind_vertex_buffers(cb, 0, &[buffer.buffer], &[draw.vertex_offset]);
+                    if let Some(lit_at) = draw.lit_at_offset {
+                        device.cmd_bind_vertex_buffers(cb, 1, &[buffer.buffer], &[lit_at]);
+                    }
+                    match draw.indices {
+                        Some((at, index_type, count)) => {
+                            device.cmd_bind_index_buffer(cb, buffer.buffer, at, index_type);
+                            device.cmd_draw_indexed(cb, count, 1, 0, 0, 0);
+                        }
+                        None => device.cmd_draw(cb, draw.vertex_count, 1, 0, 0),
+                    }
+                }
+            }
+            device.cmd_end_rendering(cb);
+            if let Some(pool) = self.queries {
+                device.cmd_write_timestamp2(
+                    cb,
+                    vk::PipelineStageFlags2::ALL_GRAPHICS,
+                    pool,
+                    first_query + 1,
+                );
+            }
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_transfer),
+            );
             device.cmd_copy_image_to_buffer(
                 cb,
                 target.output().image,
@@ -706,29 +830,47 @@ impl Renderer {
         Ok(())
     }
 
-    fn submit_and_wait(&self, cb: vk::CommandBuffer) -> Result<(), GpuError> {
-        let device = &self.ctx.device;
-        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
-        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
-        // SAFETY: the fence is unsignalled or reset here and not in use; the
-        // command buffer was fully recorded; the queue is used only from
-        // this thread.
-        unsafe {
-            device.reset_fences(&[self.fence]).call("vkResetFences")?;
-            device
-                .queue_submit2(self.ctx.queue, &submit, self.fence)
-                .call("vkQueueSubmit2")?;
-            match device.wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS) {
-                Ok(()) => Ok(()),
-                Err(vk::Result::TIMEOUT) => Err(GpuError::Timeout {
-                    seconds: FENCE_TIMEOUT_NS / 1_000_000_000,
-                }),
-                Err(result) => Err(GpuError::Vulkan {
-                    call: "vkWaitForFences",
-                    result,
-                }),
-            }
-        }
+    /// Submits the slot's recorded frame, signalling its fence.
+    fn submit(&self, slot: usize) -> Result<(), GpuError> {
+        let Slot {
+            commands, fence, ..
+        } = self.slots[slot];
+        submit(&self.ctx.device, self.ctx.queue, commands, fence)
+    }
+}
+
+/// Submits `cb` on `queue`, signalling `fence` (unsignalled or reset here).
+fn submit(
+    device: &ash::Device,
+    queue: vk::Queue,
+    cb: vk::CommandBuffer,
+    fence: vk::Fence,
+) -> Result<(), GpuError> {
+    let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
+    let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
+    // SAFETY: the fence is not in use by a pending submission (its last
+    // one was waited for); the command buffer was fully recorded; the queue
+    // is used only from the renderer's thread.
+    unsafe {
+        device.reset_fences(&[fence]).call("vkResetFences")?;
+        device
+            .queue_submit2(queue, &submit, fence)
+            .call("vkQueueSubmit2")
+    }
+}
+
+/// Waits for `fence`, turning a stuck device into an error.
+fn wait_for(device: &ash::Device, fence: vk::Fence) -> Result<(), GpuError> {
+    // SAFETY: the fence belongs to this device.
+    match unsafe { device.wait_for_fences(&[fence], true, FENCE_TIMEOUT_NS) } {
+        Ok(()) => Ok(()),
+        Err(vk::Result::TIMEOUT) => Err(GpuError::Timeout {
+            seconds: FENCE_TIMEOUT_NS / 1_000_000_000,
+        }),
+        Err(result) => Err(GpuError::Vulkan {
+            call: "vkWaitForFences",
+            result,
+        }),
     }
 }
 
@@ -743,36 +885,50 @@ unsafe fn begin(device: &ash::Device, cb: vk::CommandBuffer) -> Result<(), GpuEr
     unsafe { device.begin_command_buffer(cb, &info) }.call("vkBeginCommandBuffer")
 }
 
-/// Where each object's vertices and indices lie in the shared buffers.
-struct Geometry {
-    vertices: Option<Buffer>,
-    indices: Option<Buffer>,
-    draws: Vec<Draw>,
+/// The renderer's upload command buffer and fence, for staging copies.
+struct Uploader<'a> {
+    device: &'a ash::Device,
+    queue: vk::Queue,
+    commands: vk::CommandBuffer,
+    fence: vk::Fence,
 }
 
-struct Draw {
-    vertex_offset: u64,
-    index_offset: u64,
-    index_count: u32,
-}
-
-struct Descriptors {
-    set: vk::DescriptorSet,
-    object_offsets: Vec<u32>,
+impl Submitter for Uploader<'_> {
+    fn submit_once(
+        &self,
+        record: &mut dyn FnMut(&ash::Device, vk::CommandBuffer),
+    ) -> Result<(), GpuError> {
+        // SAFETY: the upload command buffer is idle: every use of it is
+        // waited for before submit_once returns.
+        unsafe { begin(self.device, self.commands)? };
+        record(self.device, self.commands);
+        // SAFETY: recording began above.
+        unsafe { self.device.end_command_buffer(self.commands) }.call("vkEndCommandBuffer")?;
+        submit(self.device, self.queue, self.commands, self.fence)?;
+        wait_for(self.device, self.fence)
+    }
 }
 
 impl Drop for Renderer {
     fn drop(&mut self) {
         // SAFETY: after waiting for idle nothing uses these objects; each is
         // destroyed once (the pool frees its command buffers), before the
-        // Context field drops and destroys the device.
+        // Context field drops and destroys the device. Null handles (from a
+        // failed `new`) are ignored by the destroy functions.
         unsafe {
             let _ = self.ctx.device.device_wait_idle();
-            self.ctx.device.destroy_fence(self.fence, None);
-            self.ctx
-                .device
-                .destroy_command_pool(self.command_pool, None);
-            self.pipelines.destroy(&self.ctx.device);
+            self.geometry.clear();
+            let device = &self.ctx.device;
+            for slot in self.slots.drain(..) {
+                drop(slot.resources);
+                device.destroy_fence(slot.fence, None);
+            }
+            if let Some(pool) = self.queries.take() {
+                device.destroy_query_pool(pool, None);
+            }
+            device.destroy_fence(self.upload_fence, None);
+            device.destroy_command_pool(self.command_pool, None);
+            self.pipelines.destroy(device);
         }
     }
 }

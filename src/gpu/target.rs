@@ -3,7 +3,7 @@
 
 use ash::vk;
 
-use super::memory::{Buffer, FrameResources, Image};
+use super::memory::{Buffer, Image, ResourceSet};
 use super::{Context, GpuError};
 
 /// The attachments and readback buffer of one render.
@@ -61,7 +61,7 @@ impl Target {
 
     /// Creates the attachments (sizes and samples already checked).
     pub fn new(
-        frame: &mut FrameResources<'_>,
+        frame: &mut ResourceSet,
         ctx: &Context,
         extent: vk::Extent2D,
         samples: vk::SampleCountFlags,

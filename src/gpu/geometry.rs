@@ -1,0 +1,362 @@
+//! Scene geometry in device memory, uploaded once and kept while frames
+//! reuse it: a turntable, an orbiting light or a comparison of two models
+//! draw the same meshes many times, and on a CPU device preparing and
+//! copying a million triangles costs as much as a third of drawing them.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ash::vk;
+
+use super::memory::{Buffer, ResourceSet};
+use super::{Context, GpuError};
+use crate::scene::{Mesh, Scene};
+use crate::shading::{prepare_into, NormalSource, PreparedSize, Recipe, ShadedVertex};
+
+/// Cached uploads are kept while their total stays under this, and at most
+/// [`MAX_ENTRIES`] of them: enough for a comparison's two preparations of a
+/// big mesh, small next to any device's memory.
+const BUDGET_BYTES: u64 = 512 << 20;
+const MAX_ENTRIES: usize = 8;
+
+/// What a preparation depends on besides the mesh: whether it is unwelded
+/// with face normals and whether it carries lighting points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct Preparation {
+    normals: NormalSource,
+    per_triangle: bool,
+}
+
+impl From<Recipe> for Preparation {
+    fn from(recipe: Recipe) -> Self {
+        Preparation {
+            normals: recipe.normals,
+            per_triangle: recipe.rate == crate::shading::LightingRate::PerTriangle,
+        }
+    }
+}
+
+/// One object's draw: where its data lies in the geometry buffer.
+pub(crate) struct Draw {
+    pub vertex_offset: u64,
+    pub vertex_count: u32,
+    /// Offset of the per-vertex lighting points (flat shading only).
+    pub lit_at_offset: Option<u64>,
+    /// Offset, type and count of the indices; `None` draws the vertices in order.
+    pub indices: Option<(u64, vk::IndexType, u32)>,
+}
+
+/// The prepared meshes of one scene for one preparation, in one buffer.
+pub(crate) struct SceneGeometry {
+    /// `None` when the scene has no triangles.
+    pub buffer: Option<Buffer>,
+    pub draws: Vec<Draw>,
+    /// Holding the meshes keeps their addresses, the cache key, from being
+    /// reused by other meshes while this entry lives.
+    meshes: Vec<Arc<Mesh>>,
+    preparation: Preparation,
+    resources: ResourceSet,
+    last_used: u64,
+}
+
+impl SceneGeometry {
+    fn matches(&self, scene: &Scene, preparation: Preparation) -> bool {
+        self.preparation == preparation
+            && self.meshes.len() == scene.objects.len()
+            && self
+                .meshes
+                .iter()
+                .zip(&scene.objects)
+                .all(|(m, o)| Arc::ptr_eq(m, &o.mesh))
+    }
+}
+
+/// The uploads a renderer keeps, least recently used evicted first.
+#[derive(Default)]
+pub(crate) struct GeometryCache {
+    entries: Vec<SceneGeometry>,
+    clock: u64,
+}
+
+/// Offsets are kept 16-byte aligned: enough for every attribute and index
+/// type, and for viewing the mapped bytes as `ShadedVertex`/`u32` slices.
+fn align16(n: u64) -> u64 {
+    n.div_ceil(16) * 16
+}
+
+impl GeometryCache {
+    /// The index of the cached upload of `scene` for `recipe`, if there is one.
+    pub fn find(&mut self, scene: &Scene, recipe: Recipe) -> Option<usize> {
+        let preparation = Preparation::from(recipe);
+        let found = self
+            .entries
+            .iter()
+            .position(|e| e.matches(scene, preparation))?;
+        self.clock += 1;
+        self.entries[found].last_used = self.clock;
+        Some(found)
+    }
+
+    /// The upload at `index` (from [`GeometryCache::find`] or
+    /// [`GeometryCache::insert`]).
+    pub fn get(&self, index: usize) -> &SceneGeometry {
+        &self.entries[index]
+    }
+
+    /// Whether adding `bytes` more would evict something: the caller must
+    /// then first finish every frame in flight, which may use any entry.
+    pub fn must_evict_for(&self, bytes: u64) -> bool {
+        let held: u64 = self.entries.iter().map(|e| e.resources.bytes()).sum();
+        !self.entries.is_empty()
+            && (self.entries.len() >= MAX_ENTRIES || held + bytes > BUDGET_BYTES)
+    }
+
+    /// Evicts least recently used entries until `bytes` more fit. No frame
+    /// in flight may use the cache (see [`GeometryCache::must_evict_for`]).
+    pub fn evict_for(&mut self, bytes: u64) {
+        while self.must_evict_for(bytes) {
+            let oldest = (0..self.entries.len())
+                .min_by_key(|&i| self.entries[i].last_used)
+                .expect("must_evict_for is false on an empty cache");
+            // Dropping the entry's ResourceSet waits for the device to be
+            // idle and frees its buffer.
+            self.entries.swap_remove(oldest);
+        }
+    }
+
+    /// Adds an upload and returns its index.
+    pub fn insert(&mut self, mut geometry: SceneGeometry) -> usize {
+        self.clock += 1;
+        geometry.last_used = self.clock;
+        self.entries.push(geometry);
+        self.entries.len() - 1
+    }
+
+    /// Drops every entry (the device must be idle or about to be waited for).
+    pub fn clear(&mut self) {
+        self.entries.clear();
+    }
+}
+
+/// Where each object's data goes, and the total size, before anything is
+/// allocated.
+pub(crate) struct Layout {
+    objects: Vec<(PreparedSize, Option<vk::IndexType>, Draw)>,
+    pub bytes: u64,
+}
+
+impl Layout {
+    /// Lays out every object of `scene` prepared for `recipe`.
+    pub fn new(scene: &Scene, recipe: Recipe) -> Self {
+        let mut offset = 0u64;
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        for object in &scene.objects {
+            let size = PreparedSize::of(&object.mesh, recipe);
+            let vertex_offset = offset;
+            offset = align16(offset + (size.vertices * std::mem::size_of::<ShadedVertex>()) as u64);
+            let lit_at_offset = size.lit_at.then(|| {
+                let at = offset;
+                offset = align16(offset + (size.vertices * 12) as u64);
+                at
+            });
+            // 16-bit indices halve the index stream where every vertex fits.
+            let index_type = size.indices.map(|_| {
+                if size.vertices <= usize::from(u16::MAX) + 1 {
+                    vk::IndexType::UINT16
+                } else {
+                    vk::IndexType::UINT32
+                }
+            });
+            let indices = size.indices.zip(index_type).map(|(count, ty)| {
+                let at = offset;
+                let width = if ty == vk::IndexType::UINT16 { 2 } else { 4 };
+                offset = align16(offset + (count * width) as u64);
+                (at, ty, count as u32)
+            });
+            let draw = Draw {
+                vertex_offset,
+                vertex_count: size.vertices as u32,
+                lit_at_offset,
+                indices,
+            };
+            objects.push((size, index_type, draw));
+        }
+        Layout {
+            objects,
+            bytes: offset,
+        }
+    }
+}
+
+/// Whether the device's main memory is also host-visible (lavapipe, other
+/// CPU devices, integrated GPUs): geometry is then written in place, with
+/// no staging buffer and no copy.
+pub(crate) fn unified_memory(ctx: &Context) -> bool {
+    let largest = ctx.largest_device_local_heap();
+    let wanted = vk::MemoryPropertyFlags::DEVICE_LOCAL | vk::MemoryPropertyFlags::HOST_VISIBLE;
+    ctx.memory.memory_types_as_slice().iter().any(|t| {
+        t.property_flags.contains(wanted)
+            && ctx.memory.memory_heaps[t.heap_index as usize].size == largest
+    })
+}
+
+/// Writes every object's prepared data into `bytes` (the mapped buffer).
+fn fill(scene: &Scene, recipe: Recipe, layout: &Layout, bytes: &mut [u8]) -> Result<(), GpuError> {
+    let misaligned = |_| GpuError::Unsupported("mapped memory is not 16-byte aligned".into());
+    for (object, (size, index_type, draw)) in scene.objects.iter().zip(&layout.objects) {
+        let vertex_start = draw.vertex_offset as usize;
+        let vertex_end = vertex_start + size.vertices * std::mem::size_of::<ShadedVertex>();
+        let (head, tail) = bytes.split_at_mut(vertex_end);
+        let vertices: &mut [ShadedVertex] =
+            bytemuck::try_cast_slice_mut(&mut head[vertex_start..]).map_err(misaligned)?;
+        let lit_at: &mut [[f32; 3]] = match draw.lit_at_offset {
+            Some(at) => {
+                let start = at as usize - vertex_end;
+                bytemuck::try_cast_slice_mut(&mut tail[start..start + size.vertices * 12])
+                    .map_err(misaligned)?
+            }
+            None => &mut [],
+        };
+        prepare_into(&object.mesh, recipe, vertices, lit_at);
+        if let (Some((at, _, count)), Some(ty)) = (draw.indices, index_type) {
+            let start = at as usize;
+            let mesh_indices = &object.mesh.indices;
+            if *ty == vk::IndexType::UINT16 {
+                let out: &mut [u16] =
+                    bytemuck::try_cast_slice_mut(&mut bytes[start..start + count as usize * 2])
+                        .map_err(misaligned)?;
+                // Every index is below the vertex count (Mesh::validate), so
+                // it fits in 16 bits here.
+                for (o, &i) in out.iter_mut().zip(mesh_indices) {
+                    *o = i as u16;
+                }
+            } else {
+                let out: &mut [u32] =
+                    bytemuck::try_cast_slice_mut(&mut bytes[start..start + count as usize * 4])
+                        .map_err(misaligned)?;
+                out.copy_from_slice(mesh_indices);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Records and waits for one submission on the renderer's upload command
+/// buffer; used for the staging copy on devices without unified memory.
+pub(crate) trait Submitter {
+    /// Records with `record` into an idle command buffer, submits and
+    /// waits for it to complete.
+    fn submit_once(
+        &self,
+        record: &mut dyn FnMut(&ash::Device, vk::CommandBuffer),
+    ) -> Result<(), GpuError>;
+}
+
+/// Prepares and uploads every mesh of `scene` for `recipe`. Returns the
+/// upload and the time spent preparing (writing the vertices).
+pub(crate) fn upload(
+    ctx: &Context,
+    scene: &Scene,
+    recipe: Recipe,
+    layout: &Layout,
+    submitter: &dyn Submitter,
+) -> Result<(SceneGeometry, Duration), GpuError> {
+    let mut prepare = Duration::ZERO;
+    let mut timed_fill = |bytes: &mut [u8]| {
+        let start = Instant::now();
+        let result = fill(scene, recipe, layout, bytes);
+        prepare = start.elapsed();
+        result
+    };
+    let mut resources = ResourceSet::new(ctx);
+    let draws = layout
+        .objects
+        .iter()
+        .map(|(_, _, d)| Draw {
+            vertex_offset: d.vertex_offset,
+            vertex_count: d.vertex_count,
+            lit_at_offset: d.lit_at_offset,
+            indices: d.indices,
+        })
+        .collect();
+    let usage = vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::INDEX_BUFFER;
+    let buffer = if layout.bytes == 0 {
+        None
+    } else if unified_memory(ctx) {
+        let buffer = resources.buffer(
+            layout.bytes,
+            usage,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL | vk::MemoryPropertyFlags::HOST_VISIBLE,
+            vk::MemoryPropertyFlags::empty(),
+            "the geometry buffer",
+        )?;
+        // SAFETY: a fresh buffer that no submission has used yet.
+        let bytes = unsafe { resources.mapped_mut(&buffer) }
+            .ok_or_else(|| GpuError::Unsupported("host-visible memory is not mapped".into()))?;
+        timed_fill(bytes)?;
+        resources.flush(&buffer)?;
+        Some(buffer)
+    } else {
+        let mut staging_set = ResourceSet::new(ctx);
+        let staging = staging_set.buffer(
+            layout.bytes,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            vk::MemoryPropertyFlags::HOST_VISIBLE,
+            vk::MemoryPropertyFlags::HOST_COHERENT,
+            "the staging buffer",
+        )?;
+        // SAFETY: a fresh buffer that no submission has used yet.
+        let bytes = unsafe { staging_set.mapped_mut(&staging) }
+            .ok_or_else(|| GpuError::Unsupported("host-visible memory is not mapped".into()))?;
+        timed_fill(bytes)?;
+        staging_set.flush(&staging)?;
+        let buffer = resources.buffer(
+            layout.bytes,
+            usage | vk::BufferUsageFlags::TRANSFER_DST,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            vk::MemoryPropertyFlags::empty(),
+            "the geometry buffer",
+        )?;
+        submitter.submit_once(&mut |device, cb| {
+            let region = vk::BufferCopy {
+                src_offset: 0,
+                dst_offset: 0,
+                size: layout.bytes,
+            };
+            let barrier = [vk::BufferMemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(
+                    vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
+                        | vk::PipelineStageFlags2::INDEX_INPUT,
+                )
+                .dst_access_mask(
+                    vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ,
+                )
+                .buffer(buffer.buffer)
+                .offset(0)
+                .size(vk::WHOLE_SIZE)];
+            // SAFETY: `cb` is recording (Submitter's contract); both buffers
+            // are live and the region lies inside both; the barrier makes
+            // the copy visible to vertex input in later submissions.
+            unsafe {
+                device.cmd_copy_buffer(cb, staging.buffer, buffer.buffer, &[region]);
+                device.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().buffer_memory_barriers(&barrier),
+                );
+            }
+        })?;
+        // The staging set drops here, after the copy has completed.
+        Some(buffer)
+    };
+    let geometry = SceneGeometry {
+        buffer,
+        draws,
+        meshes: scene.objects.iter().map(|o| Arc::clone(&o.mesh)).collect(),
+        preparation: Preparation::from(recipe),
+        resources,
+        last_used: 0,
+    };
+    Ok((geometry, prepare))
+}
