@@ -28,6 +28,16 @@ pub enum OutputError {
         /// The cause.
         source: image::ImageError,
     },
+    /// Encoding an animated image (APNG or GIF) failed.
+    #[error("cannot encode {path} as {format}: {source}")]
+    EncodeAnimation {
+        /// The file that was being written.
+        path: PathBuf,
+        /// `APNG` or `GIF`.
+        format: &'static str,
+        /// The encoder's error.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
 /// Encodes `image` as an RGBA8 PNG and writes it to `path` atomically (see
