@@ -3,19 +3,23 @@
 
 use std::path::Path;
 use std::process::ExitCode;
+use std::rc::Rc;
 
 use anyhow::{bail, Context as _, Result};
 use serde::Serialize;
 
-use super::CompareArgs;
+use super::animation::check_animation_output;
+use super::{progress, CompareArgs};
+use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
+use shadelab::animation::Frames;
 use shadelab::compare::composite::{arrange, opaque, with_colour_bar, Layout, Panel};
 use shadelab::compare::crop::{crop_zoom, largest_difference, Rect};
 use shadelab::compare::difference::difference_map;
 use shadelab::compare::flip::{flip, FlipMap, FlipStats};
 use shadelab::compare::html::{compare_report, CompareReport, PairReport};
 use shadelab::compare::metrics::{measure, Mask, Metrics};
-use shadelab::compare::{from_render, save_rgb, save_rgba, RgbaImage};
-use shadelab::gpu::{Context, Renderer};
+use shadelab::compare::{from_render, save_rgb, save_rgba, RgbImage, RgbaImage};
+use shadelab::gpu::{Context, RenderSettings, Renderer};
 use shadelab::output::write_bytes;
 use shadelab::shading::ShadingModel;
 
@@ -99,6 +103,27 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     )?;
     let mut scene = loaded.scene;
     args.scene.apply(&mut scene)?;
+    let settings: Vec<RenderSettings> = models
+        .iter()
+        .map(|&m| args.image.settings_over(&loaded.image, m))
+        .collect();
+    let animation = match (args.motion.motion(), &args.animate.animate) {
+        (Some((motion, count)), Some(path)) => {
+            check_animation_output(path)?;
+            let frames = motion.frames(&scene, count)?;
+            let (width, height) = (settings[0].width, settings[0].height);
+            // Bounded above by the panels in a row plus the label row and
+            // padding that composite::arrange adds (under 100 pixels).
+            let row_width = (width.saturating_add(16)).saturating_mul(models.len() as u32);
+            check_memory(row_width, height.saturating_add(100), count)?;
+            Some((frames, path.as_path()))
+        }
+        (Some((motion, _)), None) => bail!(
+            "--{motion} in compare needs --animate FILE.png or FILE.gif for the animated \
+             side-by-side image"
+        ),
+        (None, _) => None,
+    };
     super::out_dir::prepare(&args.out_dir)?;
     let out = |name: &str| args.out_dir.join(name);
 
@@ -106,28 +131,39 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context)?;
     let device_name = renderer.context().device_name().to_string();
-    let mut renders: Vec<(ShadingModel, RgbaImage)> = Vec::new();
-    for &model in &models {
-        let (image, _) =
-            renderer.render(&scene, &args.image.settings_over(&loaded.image, model))?;
-        renders.push((model, from_render(image)));
-    }
+    let renders = match animation {
+        None => {
+            let mut renders: Vec<(ShadingModel, RgbaImage)> = Vec::new();
+            for (&model, settings) in models.iter().zip(&settings) {
+                let (image, _) = renderer.render(&scene, settings)?;
+                renders.push((model, from_render(image)));
+            }
+            renders
+        }
+        Some((frames, path)) => {
+            let (first, composites) = render_animation(&mut renderer, frames, &models, &settings)?;
+            write_animation(path, &composites, args.animate.fps())?;
+            println!(
+                "wrote {} ({} {} fps, {} frames of {} side by side)",
+                path.display(),
+                AnimationFormat::from_path(path)?.name(),
+                args.animate.fps(),
+                composites.len(),
+                models
+                    .iter()
+                    .map(|m| m.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            );
+            first
+        }
+    };
     drop(renderer);
 
     for (model, image) in &renders {
         save_rgba(&out(&format!("{model}.png")), image)?;
     }
-    let panels: Vec<Panel<'_>> = renders
-        .iter()
-        .map(|(m, image)| Panel {
-            label: m.name(),
-            image,
-        })
-        .collect();
-    save_rgb(
-        &out("side-by-side.png"),
-        &arrange(&panels, Layout::Row, None)?,
-    )?;
+    save_rgb(&out("side-by-side.png"), &side_by_side(&renders)?)?;
 
     let background = background_rgba8(scene.background, args.image.srgb);
     // The first render of the reference model is the reference; any other
@@ -305,6 +341,58 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     }
     println!("wrote {}", display_dir(&args.out_dir));
     Ok(super::validation_status(&counts))
+}
+
+/// Renders every model at every frame of the sequence through one renderer
+/// and lays each frame's renders side by side, labelled, as
+/// `side-by-side.png` is. Returns the renders of frame 0 (the scene as
+/// given: the usual outputs are made from them) and the composites.
+fn render_animation(
+    renderer: &mut Renderer,
+    frames: Frames<'_>,
+    models: &[ShadingModel],
+    settings: &[RenderSettings],
+) -> Result<(Renders, Vec<RgbaImage>)> {
+    let count = frames.len();
+    let bar = progress::bar((count * models.len()) as u64);
+    let mut first = Vec::new();
+    let mut current: Renders = Vec::with_capacity(models.len());
+    let mut composites = Vec::with_capacity(count);
+    // Each frame's scene is shared by its renders, one per model.
+    let jobs = frames.flat_map(|scene| {
+        let scene = Rc::new(scene);
+        settings.iter().map(move |s| (Rc::clone(&scene), *s))
+    });
+    renderer.render_many(jobs, |index, image, _| -> Result<()> {
+        current.push((models[index % models.len()], from_render(image)));
+        if current.len() == models.len() {
+            composites.push(opaque(&side_by_side(&current)?));
+            if index < models.len() {
+                first = std::mem::take(&mut current);
+            } else {
+                current.clear();
+            }
+        }
+        bar.inc(1);
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    Ok((first, composites))
+}
+
+/// One render per model, in the order of `--models`.
+type Renders = Vec<(ShadingModel, RgbaImage)>;
+
+/// The renders in a row, each labelled with its model's name.
+fn side_by_side(renders: &[(ShadingModel, RgbaImage)]) -> Result<RgbImage> {
+    let panels: Vec<Panel<'_>> = renders
+        .iter()
+        .map(|(m, image)| Panel {
+            label: m.name(),
+            image,
+        })
+        .collect();
+    Ok(arrange(&panels, Layout::Row, None)?)
 }
 
 fn display_dir(dir: &Path) -> String {

@@ -2,6 +2,7 @@
 //! `figures` and `info`. Parsing and reporting only; the work is in the
 //! library.
 
+mod animation;
 mod compare;
 mod diff;
 mod figures;
@@ -18,6 +19,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
+use animation::{AnimateArgs, MotionArgs};
 use scene_args::{ImageArgs, SceneArgs};
 use shadelab::compare::crop::{Rect, MAX_ZOOM};
 use shadelab::compare::difference::DiffScale;
@@ -87,16 +89,24 @@ struct RenderArgs {
     /// [default: the built-in scene].
     #[arg(value_name = "SCENE")]
     input: Option<PathBuf>,
-    /// Output PNG file (written atomically).
+    /// Output PNG file (written atomically). With --turntable or --orbit-light: the pattern
+    /// of the numbered frames, out.png giving out-000.png, out-001.png, ...
     #[arg(short, long, value_name = "FILE", default_value = "shadelab.png")]
     output: PathBuf,
     /// Shading model: flat, interpolation, gouraud or phong [default: phong, or the scene
     /// file's].
     #[arg(short, long, value_name = "MODEL", value_parser = parse_model)]
     model: Option<ShadingModel>,
-    /// Print how long each stage took.
+    /// Print how long each stage took (with a frame sequence: totals over the frames).
     #[arg(long)]
     timings: bool,
+    #[command(flatten)]
+    motion: MotionArgs,
+    #[command(flatten)]
+    animate: AnimateArgs,
+    /// With --animate: write only the animated image, no numbered frames.
+    #[arg(long, requires = "animate")]
+    no_frames: bool,
     #[command(flatten)]
     image: ImageArgs,
     #[command(flatten)]
@@ -170,6 +180,10 @@ struct CompareArgs {
     /// (linear, saturating at N levels).
     #[arg(long, value_name = "log|N", default_value = "log")]
     diff_scale: DiffScale,
+    #[command(flatten)]
+    motion: MotionArgs,
+    #[command(flatten)]
+    animate: AnimateArgs,
     #[command(flatten)]
     image: ImageArgs,
     #[command(flatten)]

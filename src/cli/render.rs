@@ -5,10 +5,16 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Result};
+use image::RgbaImage;
 
-use super::RenderArgs;
-use shadelab::gpu::{Context, Renderer};
+use super::animation::{check_animation_output, check_writable, print_rows, TimingSums};
+use super::{progress, RenderArgs};
+use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
+use shadelab::animation::{frame_path, Frames};
+use shadelab::compare::from_render;
+use shadelab::gpu::{Context, RenderSettings, RenderedImage, Renderer};
 use shadelab::output::write_png;
+use shadelab::scene::Scene;
 use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
@@ -30,26 +36,26 @@ fn check_output(path: &Path) -> Result<()> {
     if !is_png {
         bail!("output file {} must end in .png", path.display());
     }
-    if path.is_dir() {
-        bail!("output file {} is a directory", path.display());
-    }
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !parent.is_dir() {
-        bail!(
-            "cannot write {}: folder {} does not exist",
-            path.display(),
-            parent.display()
-        );
-    }
-    Ok(())
+    check_writable(path)
 }
 
 pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let total = Instant::now();
-    check_output(&args.output)?;
+    let batch = args.motion.motion();
+    if batch.is_none() || !args.no_frames {
+        check_output(&args.output)?;
+    }
+    if let Some(path) = &args.animate.animate {
+        check_animation_output(path)?;
+        if let Some((_, count)) = batch {
+            if !args.no_frames && (0..count).any(|i| frame_path(&args.output, i, count) == *path) {
+                bail!(
+                    "--animate {} would overwrite one of the numbered frames",
+                    path.display()
+                );
+            }
+        }
+    }
     let load_start = Instant::now();
     let loaded = super::scene_args::base_input(
         args.input.as_deref(),
@@ -64,6 +70,18 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         .or(loaded.image.model)
         .unwrap_or(ShadingModel::Phong);
     let settings = args.image.settings_over(&loaded.image, model);
+    if let Some((motion, count)) = batch {
+        let frames = motion.frames(&scene, count)?;
+        if args.animate.animate.is_some() {
+            check_memory(settings.width, settings.height, count)?;
+        }
+        let setup = Setup {
+            total,
+            load: load_time,
+            mesh: mesh_time,
+        };
+        return run_batch(&args, &scene, frames, settings, setup);
+    }
 
     let context = Context::new(&args.device.options())?;
     let (instance_time, device_time) = (context.instance_time, context.device_time);
@@ -76,14 +94,13 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let encode = start.elapsed();
     drop(renderer);
 
-    let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
     println!(
         "wrote {} ({}x{}, {}, {} triangles, {})",
         args.output.display(),
         settings.width,
         settings.height,
         settings.shading,
-        triangles,
+        triangle_count(&scene),
         device_name
     );
     if args.timings {
@@ -104,6 +121,122 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         for (stage, time) in rows {
             println!("  {stage:<10} {:>9.2} ms", ms(time));
         }
+    }
+    Ok(super::validation_status(&counts))
+}
+
+fn triangle_count(scene: &Scene) -> usize {
+    scene.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+}
+
+/// Times measured before the renderer exists.
+struct Setup {
+    total: Instant,
+    load: Duration,
+    mesh: Duration,
+}
+
+/// Writes one numbered frame. The one place a frame is encoded, so that
+/// encoding can move off the render loop without touching the rest.
+fn write_frame(path: &Path, image: &RenderedImage) -> Result<()> {
+    write_png(path, image)?;
+    Ok(())
+}
+
+/// `--turntable N` / `--orbit-light N`: every frame through one renderer,
+/// each numbered PNG written as it arrives; with `--animate` the frames are
+/// also kept for the animated image.
+fn run_batch(
+    args: &RenderArgs,
+    scene: &Scene,
+    frames: Frames<'_>,
+    settings: RenderSettings,
+    setup: Setup,
+) -> Result<ExitCode> {
+    let count = frames.len();
+    let write_frames = !args.no_frames;
+    let animate = args.animate.animate.as_deref();
+
+    let context = Context::new(&args.device.options())?;
+    let (instance_time, device_time) = (context.instance_time, context.device_time);
+    let counts = context.validation_counts();
+    let mut renderer = Renderer::new(context)?;
+    let device_name = renderer.context().device_name().to_string();
+
+    let bar = progress::bar(count as u64);
+    let mut held: Vec<RgbaImage> = Vec::with_capacity(if animate.is_some() { count } else { 0 });
+    let mut sums = TimingSums::default();
+    let mut encode = Duration::ZERO;
+    let start = Instant::now();
+    renderer.render_many(
+        frames.map(|frame| (frame, settings)),
+        |index, image, timings| -> Result<()> {
+            sums.add(&timings);
+            if write_frames {
+                let t = Instant::now();
+                write_frame(&frame_path(&args.output, index, count), &image)?;
+                encode += t.elapsed();
+            }
+            if animate.is_some() {
+                held.push(from_render(image));
+            }
+            bar.inc(1);
+            Ok(())
+        },
+    )?;
+    let wall = start.elapsed();
+    bar.finish_and_clear();
+    drop(renderer);
+
+    let described = format!(
+        "{} in {count} frames, {}x{}, {}, {} triangles, {device_name}",
+        args.motion.motion().map_or("", |(motion, _)| motion.name()),
+        settings.width,
+        settings.height,
+        settings.shading,
+        triangle_count(scene),
+    );
+    if write_frames {
+        println!(
+            "wrote {} ... {} ({described})",
+            frame_path(&args.output, 0, count).display(),
+            frame_path(&args.output, count - 1, count).display(),
+        );
+    }
+    let mut animation_time = Duration::ZERO;
+    if let Some(path) = animate {
+        let t = Instant::now();
+        write_animation(path, &held, args.animate.fps())?;
+        animation_time = t.elapsed();
+        let format = AnimationFormat::from_path(path)?;
+        println!(
+            "wrote {} ({} {} fps, {})",
+            path.display(),
+            format.name(),
+            args.animate.fps(),
+            if write_frames {
+                format!("{count} frames")
+            } else {
+                described
+            }
+        );
+    }
+    if args.timings {
+        println!("  {:<14} {count:>10}", "frames");
+        let mut rows = vec![
+            ("instance", instance_time),
+            ("device", device_time),
+            ("load", setup.load),
+            ("mesh", setup.mesh),
+        ];
+        rows.extend(sums.rows());
+        rows.push(("encode (sum)", encode));
+        rows.push(("frames wall", wall));
+        if animate.is_some() {
+            rows.push(("animation", animation_time));
+        }
+        rows.push(("total", setup.total.elapsed()));
+        print_rows(&rows);
     }
     Ok(super::validation_status(&counts))
 }
