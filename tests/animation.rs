@@ -62,8 +62,14 @@ fn read_apng(path: &Path) -> Apng {
     }
 }
 
-/// A GIF's size, repeat, and each frame's size and delay.
-fn read_gif(path: &Path) -> ((u16, u16), gif::Repeat, Vec<(u16, u16, u16)>) {
+/// A GIF's size, repeat, and each frame's width, height and delay.
+struct Gif {
+    size: (u16, u16),
+    repeat: gif::Repeat,
+    frames: Vec<(u16, u16, u16)>,
+}
+
+fn read_gif(path: &Path) -> Gif {
     let mut decoder = gif::DecodeOptions::new()
         .read_info(BufReader::new(fs::File::open(path).unwrap()))
         .unwrap();
@@ -71,11 +77,11 @@ fn read_gif(path: &Path) -> ((u16, u16), gif::Repeat, Vec<(u16, u16, u16)>) {
     while let Some(frame) = decoder.read_next_frame().unwrap() {
         frames.push((frame.width, frame.height, frame.delay));
     }
-    (
-        (decoder.width(), decoder.height()),
-        decoder.repeat(),
+    Gif {
+        size: (decoder.width(), decoder.height()),
+        repeat: decoder.repeat(),
         frames,
-    )
+    }
 }
 
 #[test]
@@ -169,10 +175,14 @@ fn a_gif_alone_with_no_frames() {
         ],
     );
     assert_eq!(names(&dir), ["spin.gif"]);
-    let (size, repeat, frames) = read_gif(&dir.join("spin.gif"));
-    assert_eq!(size, (64, 64));
-    assert_eq!(repeat, gif::Repeat::Infinite);
-    assert_eq!(frames, vec![(64, 64, 8); 3], "12 fps: 8 hundredths each");
+    let gif = read_gif(&dir.join("spin.gif"));
+    assert_eq!(gif.size, (64, 64));
+    assert_eq!(gif.repeat, gif::Repeat::Infinite);
+    assert_eq!(
+        gif.frames,
+        vec![(64, 64, 8); 3],
+        "12 fps: 8 hundredths each"
+    );
 }
 
 #[test]
@@ -197,11 +207,12 @@ fn compare_animates_the_models_side_by_side() {
         "{}",
         text(&out.stdout)
     );
-    let (size, _, frames) = read_gif(&dir.join("both.gif"));
-    assert_eq!(frames.len(), 3);
+    let gif = read_gif(&dir.join("both.gif"));
+    assert_eq!(gif.frames.len(), 3);
+    let (width, height) = gif.size;
     assert!(
-        size.0 > 2 * 64 && size.1 > 64,
-        "two labelled panels: {size:?}"
+        width > 2 * 64 && height > 64,
+        "two labelled panels: {width}x{height}"
     );
     // The usual outputs, for the scene as given.
     let written = names(&dir.join("compare"));

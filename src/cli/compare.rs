@@ -30,11 +30,18 @@ Examples:
   shadelab compare --models all --json metrics.json  flat, interpolation, gouraud against phong
   shadelab compare --crop 200,120,64,64 --zoom 8     close-ups of one region
   shadelab compare --models gouraud,phong --reference gouraud --diff-scale 16
+  shadelab compare --orbit-light 24 --mesh uv-sphere:12x8 --animate orbit.gif
+                                                     the light circling, the models side by side
 
 Files written to --out-dir: MODEL.png per model, side-by-side.png, and per
 compared pair diff-TEST-REF.png (absolute difference with its colour bar) and
 flip-TEST-REF.png (FLIP error); closeup-*.png with --crop or --highlight;
-report.html with --html.";
+report.html with --html.
+
+With --orbit-light N (or --turntable N), --animate FILE.png|FILE.gif is
+required: it gets N frames of the labelled renders side by side in motion, as
+side-by-side.png shows them; the files above are made for frame 0, the scene as
+given. FILE is relative to the current folder, not to --out-dir.";
 
 #[derive(Serialize)]
 struct PairJson<'a> {

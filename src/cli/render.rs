@@ -26,7 +26,18 @@ Examples:
   shadelab render --light spot:pos=0,0,3:dir=0,0,-1:cutoff=8:exponent=4 --mesh plane
   shadelab render --light directional:dir=1,1,1 --light point:pos=-2,0,2:colour=0,0,1
   shadelab render --material colour=0.2,0.4,0.9:shininess=0.5 --components specular
-  shadelab render --mesh torus --two-sided --back-material colour=0,1,0 --timings";
+  shadelab render --mesh torus --two-sided --back-material colour=0,1,0 --timings
+  shadelab render --turntable 36 -o spin.png         spin-000.png ... spin-035.png, the eye orbiting
+  shadelab render --orbit-light 24 -m gouraud --mesh uv-sphere:12x8 --animate orbit.gif
+                                                     the light circling: numbered frames and a GIF
+  shadelab render --turntable 72 --animate spin.png --no-frames --fps 24
+                                                     only the animated PNG
+
+--turntable N and --orbit-light N render N frames of one full turn (frame 0 is
+the scene as given) and write them next to -o, numbered from 0 and padded to at
+least three digits. --animate FILE also writes them as one image that loops
+forever: FILE.png is an animated PNG (exact pixels), FILE.gif a GIF (256 colours
+per frame). --no-frames leaves out the numbered frames.";
 
 /// Fails early, before any rendering, when the output cannot be written.
 fn check_output(path: &Path) -> Result<()> {
