@@ -119,9 +119,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             check_animation_output(path)?;
             let frames = motion.frames(&scene, count)?;
             let (width, height) = (settings[0].width, settings[0].height);
-            // Bounded above by the panels in a row plus the label row and
-            // padding that composite::arrange adds (under 100 pixels).
-            let row_width = (width.saturating_add(16)).saturating_mul(models.len() as u32);
+            // An upper bound of the composite composite::arrange makes: the
+            // panels in a row with 12 pixels of padding around each, a label
+            // row of at most 42 pixels above them.
+            let row_width = width.saturating_add(24).saturating_mul(models.len() as u32);
             check_memory(row_width, height.saturating_add(100), count)?;
             Some((frames, path.as_path()))
         }
