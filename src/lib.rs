@@ -11,6 +11,7 @@
 //! reference in [`lighting`], which [`reference`] uses to render the same
 //! scene on the CPU for the tests.
 
+pub mod bench;
 pub mod compare;
 pub mod gpu;
 pub mod lighting;

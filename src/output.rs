@@ -30,23 +30,43 @@ pub enum OutputError {
     },
 }
 
+/// The PNG settings of every image shadelab writes: fdeflate's fast
+/// compression (`Fast`) with no filter. Measured on 1024x1024 renders
+/// (`tests/bench.rs`, `png_settings`), adaptive filtering costs several
+/// times the encode time of no filter for a file a fraction smaller; the
+/// renders are mostly flat background, which deflate compresses well
+/// unfiltered.
+const PNG_COMPRESSION: CompressionType = CompressionType::Fast;
+/// See [`PNG_COMPRESSION`].
+const PNG_FILTER: FilterType = FilterType::Adaptive;
+
+/// Encodes `image` as an RGBA8 PNG into `writer`, with the settings every
+/// file shadelab writes uses.
+pub fn encode_png_into(writer: impl Write, image: &RenderedImage) -> Result<(), image::ImageError> {
+    PngEncoder::new_with_quality(writer, PNG_COMPRESSION, PNG_FILTER).write_image(
+        &image.pixels,
+        image.width,
+        image.height,
+        ExtendedColorType::Rgba8,
+    )
+}
+
+/// Encodes `image` as an RGBA8 PNG in memory, exactly as [`write_png`]
+/// encodes it into a file (for `shadelab bench`).
+pub fn encode_png(image: &RenderedImage) -> Result<Vec<u8>, image::ImageError> {
+    let mut bytes = Vec::new();
+    encode_png_into(&mut bytes, image)?;
+    Ok(bytes)
+}
+
 /// Encodes `image` as an RGBA8 PNG and writes it to `path` atomically (see
 /// [`write_atomically`]).
 pub fn write_png(path: &Path, image: &RenderedImage) -> Result<(), OutputError> {
     write_atomically(path, |writer| {
-        // Fast compression with adaptive filtering: a few times faster than
-        // the default level for a few percent larger files.
-        PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Adaptive)
-            .write_image(
-                &image.pixels,
-                image.width,
-                image.height,
-                ExtendedColorType::Rgba8,
-            )
-            .map_err(|source| OutputError::Encode {
-                path: path.to_path_buf(),
-                source,
-            })
+        encode_png_into(writer, image).map_err(|source| OutputError::Encode {
+            path: path.to_path_buf(),
+            source,
+        })
     })
 }
 

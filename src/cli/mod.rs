@@ -1,7 +1,8 @@
 //! Command-line interface: `shadelab render`, `compare`, `diff`, `sweep`,
-//! `figures` and `info`. Parsing and reporting only; the work is in the
+//! `figures`, `bench` and `info`. Parsing and reporting only; the work is in the
 //! library.
 
+mod bench;
 mod compare;
 mod diff;
 mod figures;
@@ -55,6 +56,9 @@ enum Command {
     Sweep(Box<SweepArgs>),
     /// Regenerate the figures of the OpenGL lighting course notes, with a gallery page.
     Figures(Box<FiguresArgs>),
+    /// Measure each stage of a render on this machine: a matrix of meshes, sizes, models
+    /// and samples, or (--targets) whole render processes.
+    Bench(Box<BenchArgs>),
     /// Print the Vulkan instance version and every device with its limits.
     Info(DeviceArgs),
 }
@@ -326,6 +330,43 @@ struct FiguresArgs {
     device: DeviceArgs,
 }
 
+#[derive(Args, Debug)]
+#[command(after_long_help = bench::EXAMPLES)]
+struct BenchArgs {
+    /// The short subset: 2k and 100k triangles, 256x256 and 1024x1024, gouraud and phong,
+    /// 1 sample, 3 frames (the filters below still replace an axis).
+    #[arg(long)]
+    quick: bool,
+    /// Instead of the matrix, run whole `shadelab render` processes (1M triangles at
+    /// 1024x1024 gouraud and phong, the default render): median wall time and peak memory.
+    #[arg(long, conflicts_with_all = ["quick", "frames", "meshes", "sizes", "models", "samples"])]
+    targets: bool,
+    /// With --targets: runs of each target (the median is reported).
+    #[arg(long, value_name = "N", default_value_t = 3, requires = "targets", value_parser = clap::value_parser!(u32).range(1..=100))]
+    runs: u32,
+    /// Frames measured per configuration after its first frame [default: 5, --quick: 3].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    frames: Option<u32>,
+    /// Meshes, comma-separated: 2k, 100k, 1m (UV spheres of 2,048, 100,352 and 1,000,000
+    /// triangles) or any --mesh spec such as uv-sphere:8x6 or cube [default: 2k,100k,1m].
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_meshes)]
+    meshes: Option<bench::Meshes>,
+    /// Image sizes, comma-separated: WxH, or N for NxN [default: 256,1024,2048].
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_sizes)]
+    sizes: Option<bench::Sizes>,
+    /// Shading models, comma-separated, or `all` [default: flat,gouraud,phong].
+    #[arg(long, value_name = "LIST", value_parser = parse_models)]
+    models: Option<Models>,
+    /// Samples per pixel, comma-separated [default: 1,4].
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_samples)]
+    samples: Option<bench::SampleCounts>,
+    /// Also write the results as JSON to FILE (written atomically).
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
     s.parse()
         .map_err(|e: shadelab::shading::UnknownShadingModel| e.to_string())
@@ -340,6 +381,7 @@ pub fn main() -> ExitCode {
         Command::Diff(args) => diff::run(*args),
         Command::Sweep(args) => sweep::run(*args),
         Command::Figures(args) => figures::run(*args),
+        Command::Bench(args) => bench::run(*args),
         Command::Info(args) => info::run(&args),
     };
     shadelab::output::flush_stdout();

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Result};
 
 use super::RenderArgs;
+use shadelab::bench::targets;
 use shadelab::gpu::{Context, Renderer};
 use shadelab::output::write_png;
 use shadelab::shading::ShadingModel;
@@ -102,7 +103,11 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
             ("total", total.elapsed()),
         ];
         for (stage, time) in rows {
-            println!("  {stage:<10} {:>9.2} ms", ms(time));
+            println!("  {stage:<11} {:>9.2} ms", ms(time));
+        }
+        // Read last, after the image is written and the device is gone.
+        if let Some(bytes) = targets::peak_memory_bytes() {
+            println!("{}", targets::peak_memory_row(bytes));
         }
     }
     Ok(super::validation_status(&counts))

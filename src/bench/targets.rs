@@ -1,0 +1,236 @@
+//! Whole-process targets: `shadelab render` run as a child process, timed
+//! from outside, with the peak memory it reports about itself.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use super::stats::median;
+
+/// The label of the row `render --timings` prints with the process's peak
+/// resident memory, and [`parse_peak_memory`] reads back.
+pub const PEAK_MEMORY_LABEL: &str = "peak memory";
+
+/// The process's peak resident set size in bytes (`VmHWM` in
+/// `/proc/self/status`); `None` where the system does not say (not Linux).
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = fs::read_to_string("/proc/self/status").ok()?;
+    parse_vm_hwm(&status)
+}
+
+/// `VmHWM:    123456 kB` to bytes.
+fn parse_vm_hwm(status: &str) -> Option<u64> {
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let mut words = line["VmHWM:".len()..].split_whitespace();
+    let kib: u64 = words.next()?.parse().ok()?;
+    (words.next()? == "kB").then_some(kib * 1024)
+}
+
+/// The `--timings` row for a peak of `bytes`, in whole MiB (rounded up, so
+/// a small process does not read 0), aligned with the other rows.
+pub fn peak_memory_row(bytes: u64) -> String {
+    format!(
+        "  {PEAK_MEMORY_LABEL:<11} {:>9} MiB",
+        bytes.div_ceil(1024 * 1024)
+    )
+}
+
+/// The MiB of the [`peak_memory_row`] in a `render --timings` output.
+pub fn parse_peak_memory(stdout: &str) -> Option<u64> {
+    let line = stdout
+        .lines()
+        .find_map(|l| l.trim_start().strip_prefix(PEAK_MEMORY_LABEL))?;
+    let mut words = line.split_whitespace();
+    let mib = words.next()?.parse().ok()?;
+    (words.next()? == "MiB").then_some(mib)
+}
+
+/// One whole-process measurement: `shadelab ARGS`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    /// What it is, for the table.
+    pub name: String,
+    /// The arguments after the binary (the output file is added).
+    pub args: Vec<String>,
+}
+
+/// The targets: the 1,000,000-triangle UV sphere at 1024x1024 under
+/// gouraud and phong, and the default render with no scene arguments.
+pub fn default_targets() -> Vec<Target> {
+    let sphere = |model: &str| Target {
+        name: format!("1M triangles, 1024x1024, {model}"),
+        args: [
+            "render",
+            "--mesh",
+            "uv-sphere:1000x501",
+            "--size",
+            "1024x1024",
+            "--model",
+            model,
+        ]
+        .map(String::from)
+        .to_vec(),
+    };
+    vec![
+        sphere("gouraud"),
+        sphere("phong"),
+        Target {
+            name: "default render".into(),
+            args: vec!["render".into()],
+        },
+    ]
+}
+
+/// What running a target gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetResult {
+    /// The target.
+    pub target: Target,
+    /// Wall time of each run, from spawn to exit.
+    pub runs: Vec<Duration>,
+    /// The largest peak memory the runs reported, in MiB (`None` where the
+    /// system does not report it).
+    pub peak_memory_mib: Option<u64>,
+    /// Why the target failed, if it did (runs then holds those that
+    /// finished before).
+    pub failure: Option<String>,
+}
+
+impl TargetResult {
+    /// The median wall time of the runs.
+    pub fn median(&self) -> Option<Duration> {
+        let runs: Vec<Option<Duration>> = self.runs.iter().copied().map(Some).collect();
+        median(&runs)
+    }
+}
+
+/// A folder removed (with its contents) when dropped.
+struct TemporaryFolder(PathBuf);
+
+impl TemporaryFolder {
+    fn new() -> io::Result<Self> {
+        let path = std::env::temp_dir().join(format!("shadelab-bench-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&path);
+        fs::create_dir_all(&path)?;
+        Ok(TemporaryFolder(path))
+    }
+}
+
+impl Drop for TemporaryFolder {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs each target `runs` times as `exe ARGS EXTRA --timings -o TMP/N.png`
+/// (EXTRA: device choice and the like), writing the images into a
+/// temporary folder that is removed afterwards. `progress` hears each
+/// target's name before its runs. Fails only when the folder cannot be
+/// made; a target that fails is recorded in its result.
+pub fn run_targets(
+    exe: &Path,
+    targets: &[Target],
+    runs: u32,
+    extra: &[String],
+    mut progress: impl FnMut(&Target),
+) -> io::Result<Vec<TargetResult>> {
+    let folder = TemporaryFolder::new()?;
+    let mut results = Vec::with_capacity(targets.len());
+    for (i, target) in targets.iter().enumerate() {
+        progress(target);
+        let output = folder.0.join(format!("target-{i}.png"));
+        let mut result = TargetResult {
+            target: target.clone(),
+            runs: Vec::new(),
+            peak_memory_mib: None,
+            failure: None,
+        };
+        for _ in 0..runs {
+            match run_once(exe, target, extra, &output) {
+                Ok((wall, peak)) => {
+                    result.runs.push(wall);
+                    result.peak_memory_mib = result.peak_memory_mib.max(peak);
+                }
+                Err(why) => {
+                    result.failure = Some(why);
+                    break;
+                }
+            }
+        }
+        results.push(result);
+    }
+    Ok(results)
+}
+
+/// One child process: its wall time and reported peak memory, or why it
+/// failed.
+fn run_once(
+    exe: &Path,
+    target: &Target,
+    extra: &[String],
+    output: &Path,
+) -> Result<(Duration, Option<u64>), String> {
+    let start = Instant::now();
+    let out = Command::new(exe)
+        .args(&target.args)
+        .args(extra)
+        .arg("--timings")
+        .arg("--output")
+        .arg(output)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", exe.display()))?;
+    let wall = start.elapsed();
+    if !out.status.success() {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let last = stderr.lines().rev().find(|l| !l.trim().is_empty());
+        return Err(format!(
+            "exit status {}: {}",
+            out.status
+                .code()
+                .map_or_else(|| "none (killed)".into(), |c| c.to_string()),
+            last.unwrap_or("no message")
+        ));
+    }
+    Ok((wall, parse_peak_memory(&String::from_utf8_lossy(&out.stdout))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vm_hwm_is_read_in_kib() {
+        let status = "Name:\tshadelab\nVmPeak:\t  9999 kB\nVmHWM:\t    2048 kB\nVmRSS:\t 1 kB\n";
+        assert_eq!(parse_vm_hwm(status), Some(2048 * 1024));
+        assert_eq!(parse_vm_hwm("VmHWM: lots\n"), None);
+        assert_eq!(parse_vm_hwm("Name: x\n"), None);
+    }
+
+    #[test]
+    fn the_peak_memory_row_parses_back() {
+        let row = peak_memory_row(300 * 1024 * 1024 + 1);
+        let stdout = format!("wrote x.png\n  total         12.00 ms\n{row}\n");
+        assert_eq!(parse_peak_memory(&stdout), Some(301));
+        assert_eq!(parse_peak_memory("  total 1 ms\n"), None);
+    }
+
+    #[test]
+    fn this_process_has_a_peak_on_linux() {
+        if cfg!(target_os = "linux") {
+            assert!(peak_memory_bytes().is_some_and(|b| b > 0));
+        }
+    }
+
+    #[test]
+    fn the_medians_are_of_the_runs() {
+        let result = TargetResult {
+            target: default_targets().remove(2),
+            runs: [3, 1, 2].map(Duration::from_millis).to_vec(),
+            peak_memory_mib: None,
+            failure: None,
+        };
+        assert_eq!(result.median(), Some(Duration::from_millis(2)));
+    }
+}

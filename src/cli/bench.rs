@@ -1,0 +1,257 @@
+//! `shadelab bench`: parsing the filters and reporting; the measuring,
+//! statistics, table and JSON are in `shadelab::bench`.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context as _, Result};
+
+use super::{BenchArgs, EXIT_VALIDATION};
+use shadelab::bench::report::{matrix_table, targets_table, to_json};
+use shadelab::bench::targets::{default_targets, run_targets};
+use shadelab::bench::{run_matrix, BenchMesh, Outcome, Plan, Progress};
+use shadelab::output::write_bytes;
+
+pub const EXAMPLES: &str = "\
+Examples:
+  shadelab bench                                     the full matrix (several minutes on lavapipe)
+  shadelab bench --quick                             a short subset, well under a minute
+  shadelab bench --meshes 1m --sizes 1024 --models phong --samples 1,4 --frames 10
+  shadelab bench --quick --json bench.json           the same numbers as JSON
+  shadelab bench --targets                           whole render processes: wall time, peak memory
+
+Each configuration (mesh x size x model x samples) gets a fresh renderer:
+'first' is its first frame, which includes pipeline creation and, on
+lavapipe, the shaders' JIT compilation (Mesa may cache compiled shaders on
+disk between runs). The stage columns are medians over --frames more
+frames: prepare (mesh preparation), pipelines, upload, draw (wall clock),
+gpu draw (the device's clock; '-' without timestamps), readback, encode (the
+PNG encode files use, in memory) and frame (all of it). Set-up (instance,
+device) is measured once per run. A configuration the device refuses is
+listed as skipped; one that fails is listed and makes the exit status 1.";
+
+/// Bench meshes, as `--meshes` gives them.
+#[derive(Clone, Debug)]
+pub struct Meshes(Vec<BenchMesh>);
+
+/// `2k,100k,uv-sphere:slices=8,stacks=6,cube`: a piece with `=` but no `:`
+/// continues the mesh spec before it (whose own parameters are separated
+/// by commas).
+pub fn parse_meshes(s: &str) -> Result<Meshes, String> {
+    let mut specs: Vec<String> = Vec::new();
+    for piece in s.split(',') {
+        match specs.last_mut() {
+            Some(last) if piece.contains('=') && !piece.contains(':') => {
+                last.push(',');
+                last.push_str(piece);
+            }
+            _ => specs.push(piece.to_string()),
+        }
+    }
+    specs
+        .iter()
+        .map(|m| BenchMesh::parse(m))
+        .collect::<Result<_, _>>()
+        .map(Meshes)
+}
+
+/// Image sizes, as `--sizes` gives them.
+#[derive(Clone, Debug)]
+pub struct Sizes(Vec<(u32, u32)>);
+
+/// `256,1024x768`: N is NxN.
+pub fn parse_sizes(s: &str) -> Result<Sizes, String> {
+    s.split(',')
+        .map(|v| {
+            let v = v.trim();
+            let size = match v.parse::<u32>() {
+                Ok(n) => (n, n),
+                Err(_) => super::spec::size(v)?,
+            };
+            if size.0 == 0 || size.1 == 0 {
+                return Err(format!("image sides must be at least 1 pixel, got '{v}'"));
+            }
+            Ok(size)
+        })
+        .collect::<Result<_, _>>()
+        .map(Sizes)
+}
+
+/// Sample counts, as `--samples` gives them.
+#[derive(Clone, Debug)]
+pub struct SampleCounts(Vec<u32>);
+
+/// `1,4`: powers of two up to 64 (the device decides which it supports).
+pub fn parse_samples(s: &str) -> Result<SampleCounts, String> {
+    s.split(',')
+        .map(|v| match v.trim().parse::<u32>() {
+            Ok(n) if n.is_power_of_two() && n <= 64 => Ok(n),
+            _ => Err(format!(
+                "sample counts are powers of two from 1 to 64, got '{}' in '{s}'",
+                v.trim()
+            )),
+        })
+        .collect::<Result<_, _>>()
+        .map(SampleCounts)
+}
+
+impl BenchArgs {
+    /// The matrix: the full one or --quick, with each filter replacing its axis.
+    fn plan(&self) -> Plan {
+        let mut plan = if self.quick {
+            Plan::quick()
+        } else {
+            Plan::full()
+        };
+        if let Some(m) = &self.meshes {
+            plan.meshes.clone_from(&m.0);
+        }
+        if let Some(s) = &self.sizes {
+            plan.sizes.clone_from(&s.0);
+        }
+        if let Some(m) = &self.models {
+            plan.models.clone_from(&m.0);
+        }
+        if let Some(s) = &self.samples {
+            plan.samples.clone_from(&s.0);
+        }
+        plan.frames = self.frames.unwrap_or(plan.frames);
+        plan
+    }
+}
+
+/// Fails early, before measuring, when the JSON file cannot be written.
+fn check_json(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        bail!("JSON file {} is a directory", path.display());
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !parent.is_dir() {
+        bail!(
+            "cannot write {}: folder {} does not exist",
+            path.display(),
+            parent.display()
+        );
+    }
+    Ok(())
+}
+
+fn write_json(path: &Path, json: &str) -> Result<()> {
+    write_bytes(path, json.as_bytes())?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+pub fn run(args: BenchArgs) -> Result<ExitCode> {
+    if let Some(path) = &args.json {
+        check_json(path)?;
+    }
+    if args.targets {
+        return run_target_processes(&args);
+    }
+    let plan = args.plan();
+    let total = plan.configurations().len() as u64;
+    let bar = super::progress::bar(total);
+    let report = run_matrix(&plan, &args.device.options(), |event| match event {
+        Progress::Device(name) => eprintln!(
+            "shadelab bench: {total} configuration(s) on {name}, 1 + {} frame(s) each",
+            plan.frames
+        ),
+        Progress::Start { config, .. } => bar.set_message(format!(
+            "{} {}x{} {} {}x",
+            config.mesh.label, config.width, config.height, config.model, config.samples
+        )),
+        Progress::Done {
+            index,
+            total,
+            result,
+        } => {
+            bar.inc(1);
+            let c = &result.config;
+            let what = match &result.outcome {
+                Outcome::Measured { first, medians } => {
+                    let frame = |stages: &[shadelab::bench::StageTime]| {
+                        stages
+                            .iter()
+                            .find(|s| s.name == "frame")
+                            .and_then(|s| s.time)
+                            .map_or(0.0, |t| t.as_secs_f64() * 1e3)
+                    };
+                    format!(
+                        "frame {:.2} ms (first {:.2} ms)",
+                        frame(medians),
+                        frame(first)
+                    )
+                }
+                Outcome::Skipped(why) => format!("skipped: {why}"),
+                Outcome::Failed(why) => format!("FAILED: {why}"),
+            };
+            bar.suspend(|| {
+                eprintln!(
+                    "[{}/{total}] {} {}x{} {} {} sample(s): {what}",
+                    index + 1,
+                    c.mesh.label,
+                    c.width,
+                    c.height,
+                    c.model,
+                    c.samples
+                )
+            });
+        }
+    })?;
+    bar.finish_and_clear();
+    print!("{}", matrix_table(&report));
+    if let Some(path) = &args.json {
+        write_json(path, &to_json(Some(&report), None))?;
+    }
+    let failed = report
+        .results
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Failed(_)))
+        .count();
+    let (errors, warnings) = report.validation_messages();
+    drop(report);
+    if failed > 0 {
+        bail!("{failed} configuration(s) failed (listed in the table)");
+    }
+    if errors + warnings > 0 {
+        eprintln!(
+            "shadelab: the validation layer reported {errors} error(s) and {warnings} warning(s)"
+        );
+        return Ok(ExitCode::from(EXIT_VALIDATION));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--targets`: whole `shadelab render` processes of this very binary.
+fn run_target_processes(args: &BenchArgs) -> Result<ExitCode> {
+    let exe = std::env::current_exe().context("cannot find the shadelab binary to run")?;
+    let mut extra = Vec::new();
+    if let Some(device) = &args.device.device {
+        extra.extend(["--device".to_string(), device.to_string()]);
+    }
+    if args.device.validation {
+        extra.push("--validation".to_string());
+    }
+    let targets = default_targets();
+    let bar = super::progress::bar(targets.len() as u64);
+    let results = run_targets(&exe, &targets, args.runs, &extra, |target| {
+        bar.inc(1);
+        bar.suspend(|| eprintln!("shadelab bench: {} x{}", target.name, args.runs));
+        bar.set_message(target.name.clone());
+    })
+    .context("cannot make a temporary folder for the targets' images")?;
+    bar.finish_and_clear();
+    print!("{}", targets_table(&results));
+    if let Some(path) = &args.json {
+        write_json(path, &to_json(None, Some(&results)))?;
+    }
+    let failed = results.iter().filter(|r| r.failure.is_some()).count();
+    if failed > 0 {
+        bail!("{failed} target(s) failed (listed in the table)");
+    }
+    Ok(ExitCode::SUCCESS)
+}
