@@ -31,14 +31,14 @@ pub enum OutputError {
 }
 
 /// The PNG settings of every image shadelab writes: fdeflate's fast
-/// compression (`Fast`) with no filter. Measured on 1024x1024 renders
-/// (`tests/bench.rs`, `png_settings`), adaptive filtering costs several
-/// times the encode time of no filter for a file a fraction smaller; the
-/// renders are mostly flat background, which deflate compresses well
-/// unfiltered.
+/// compression with the Paeth filter. On 1024x1024 renders
+/// (`png_settings` in `tests/bench.rs`) this encodes about three times
+/// faster than adaptive filtering for a file under 1 % larger (7.7 % of
+/// the raw pixels); Up is as fast but 20 % larger, and no filter leaves
+/// fdeflate nothing to compress.
 const PNG_COMPRESSION: CompressionType = CompressionType::Fast;
 /// See [`PNG_COMPRESSION`].
-const PNG_FILTER: FilterType = FilterType::Adaptive;
+const PNG_FILTER: FilterType = FilterType::Paeth;
 
 /// Encodes `image` as an RGBA8 PNG into `writer`, with the settings every
 /// file shadelab writes uses.

@@ -368,12 +368,17 @@ pub fn run_matrix(
             _ => {
                 // Free the previous mesh before building the next.
                 drop(built.take());
-                let mesh = Arc::new(config.mesh.spec.build().map_err(|source| {
-                    BenchError::Mesh {
-                        label: config.mesh.label.clone(),
-                        source,
-                    }
-                })?);
+                let mesh =
+                    Arc::new(
+                        config
+                            .mesh
+                            .spec
+                            .build()
+                            .map_err(|source| BenchError::Mesh {
+                                label: config.mesh.label.clone(),
+                                source,
+                            })?,
+                    );
                 built = Some((config.mesh.spec.clone(), Arc::clone(&mesh)));
                 mesh
             }
@@ -498,7 +503,10 @@ mod tests {
             NAMED_MESHES[1].2
         );
         let custom = BenchMesh::parse(" cube ").unwrap();
-        assert_eq!((custom.label.as_str(), custom.spec), ("cube", MeshSpec::Cube));
+        assert_eq!(
+            (custom.label.as_str(), custom.spec),
+            ("cube", MeshSpec::Cube)
+        );
         let error = BenchMesh::parse("3k").unwrap_err();
         assert!(error.contains("2k, 100k, 1m"), "{error}");
     }

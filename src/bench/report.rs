@@ -158,7 +158,10 @@ pub fn matrix_table(report: &MatrixReport) -> String {
             let mut cells = config_cells(result);
             let note = match &result.outcome {
                 Outcome::Measured { first, medians } => {
-                    let whole = first.iter().find(|s| s.name == "frame").and_then(|s| s.time);
+                    let whole = first
+                        .iter()
+                        .find(|s| s.name == "frame")
+                        .and_then(|s| s.time);
                     cells.push(Cell::Right(ms(whole)));
                     cells.extend(medians.iter().map(|s| Cell::Right(ms(s.time))));
                     None
@@ -302,7 +305,10 @@ pub fn to_json(matrix: Option<&MatrixReport>, targets: Option<&[TargetResult]>) 
         device: m.device.clone(),
         validation: m.validation,
         set_up_ms: [
-            ("instance".to_string(), m.set_up.instance.as_secs_f64() * 1e3),
+            (
+                "instance".to_string(),
+                m.set_up.instance.as_secs_f64() * 1e3,
+            ),
             ("device".to_string(), m.set_up.device.as_secs_f64() * 1e3),
         ]
         .into_iter()
@@ -378,7 +384,10 @@ mod tests {
         assert!(lines[header].contains("gpu draw"), "{table}");
         let measured = lines[header + 1];
         assert!(measured.contains("2,048") && measured.contains("gouraud"));
-        assert!(measured.contains("1.50") && measured.contains(" - "), "{measured}");
+        assert!(
+            measured.contains("1.50") && measured.contains(" - "),
+            "{measured}"
+        );
         assert!(lines[header + 2].ends_with("skipped: too big"), "{table}");
         // Right-aligned columns line up with their headers.
         let end = |l: &str, word: &str| l.find(word).unwrap() + word.len();
@@ -387,7 +396,8 @@ mod tests {
 
     #[test]
     fn json_holds_the_configurations_and_their_medians() {
-        let json: serde_json::Value = serde_json::from_str(&to_json(Some(&report()), None)).unwrap();
+        let json: serde_json::Value =
+            serde_json::from_str(&to_json(Some(&report()), None)).unwrap();
         let configs = json["matrix"]["configurations"].as_array().unwrap();
         assert_eq!(configs.len(), 2);
         assert_eq!(configs[0]["median_ms"]["draw"], 1.5);

@@ -193,7 +193,10 @@ fn run_once(
             last.unwrap_or("no message")
         ));
     }
-    Ok((wall, parse_peak_memory(&String::from_utf8_lossy(&out.stdout))))
+    Ok((
+        wall,
+        parse_peak_memory(&String::from_utf8_lossy(&out.stdout)),
+    ))
 }
 
 #[cfg(test)]
