@@ -24,7 +24,7 @@ use crate::gpu::{
 use crate::scene::{Mesh, MeshError, MeshSpec, Scene};
 use crate::shading::ShadingModel;
 
-pub use stats::{frame_stages, median, StageTime};
+pub use stats::{frame_stages, median, whole_frame, StageTime};
 
 /// Why a bench could not run at all (a single configuration failing is
 /// recorded in its [`Outcome`] instead).
@@ -509,6 +509,8 @@ mod tests {
         );
         let error = BenchMesh::parse("3k").unwrap_err();
         assert!(error.contains("2k, 100k, 1m"), "{error}");
+        let error = BenchMesh::parse("uv-sphere:65536x65536").unwrap_err();
+        assert!(error.contains("uv-sphere:65536x65536"), "{error}");
     }
 
     #[test]

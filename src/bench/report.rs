@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-use super::stats::StageTime;
+use super::stats::{whole_frame, StageTime};
 use super::targets::TargetResult;
 use super::{ConfigResult, MatrixReport, Outcome};
 
@@ -158,11 +158,7 @@ pub fn matrix_table(report: &MatrixReport) -> String {
             let mut cells = config_cells(result);
             let note = match &result.outcome {
                 Outcome::Measured { first, medians } => {
-                    let whole = first
-                        .iter()
-                        .find(|s| s.name == "frame")
-                        .and_then(|s| s.time);
-                    cells.push(Cell::Right(ms(whole)));
+                    cells.push(Cell::Right(ms(whole_frame(first))));
                     cells.extend(medians.iter().map(|s| Cell::Right(ms(s.time))));
                     None
                 }

@@ -14,6 +14,17 @@ pub struct StageTime {
     pub time: Option<Duration>,
 }
 
+/// The name of the last stage, the whole frame.
+pub const WHOLE_FRAME: &str = "frame";
+
+/// The whole-frame time among `stages` (from [`frame_stages`]).
+pub fn whole_frame(stages: &[StageTime]) -> Option<Duration> {
+    stages
+        .iter()
+        .find(|s| s.name == WHOLE_FRAME)
+        .and_then(|s| s.time)
+}
+
 /// The stages of one frame, in table order: the one place that turns a
 /// renderer's [`Timings`] into rows (a new field is one line here).
 /// `encode` is the in-memory PNG encode, `frame` the whole frame (render
@@ -28,7 +39,7 @@ pub fn frame_stages(timings: &Timings, encode: Duration, frame: Duration) -> Vec
         stage("gpu draw", timings.gpu_draw),
         stage("readback", Some(timings.readback)),
         stage("encode", Some(encode)),
-        stage("frame", Some(frame)),
+        stage(WHOLE_FRAME, Some(frame)),
     ]
 }
 

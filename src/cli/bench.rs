@@ -9,7 +9,7 @@ use anyhow::{bail, Context as _, Result};
 use super::{BenchArgs, EXIT_VALIDATION};
 use shadelab::bench::report::{matrix_table, targets_table, to_json};
 use shadelab::bench::targets::{default_targets, run_targets};
-use shadelab::bench::{run_matrix, BenchMesh, Outcome, Plan, Progress};
+use shadelab::bench::{run_matrix, whole_frame, BenchMesh, Outcome, Plan, Progress};
 use shadelab::output::write_bytes;
 
 pub const EXAMPLES: &str = "\
@@ -173,18 +173,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
             let c = &result.config;
             let what = match &result.outcome {
                 Outcome::Measured { first, medians } => {
-                    let frame = |stages: &[shadelab::bench::StageTime]| {
-                        stages
-                            .iter()
-                            .find(|s| s.name == "frame")
-                            .and_then(|s| s.time)
-                            .map_or(0.0, |t| t.as_secs_f64() * 1e3)
-                    };
-                    format!(
-                        "frame {:.2} ms (first {:.2} ms)",
-                        frame(medians),
-                        frame(first)
-                    )
+                    let ms =
+                        |stages: &[_]| whole_frame(stages).map_or(0.0, |t| t.as_secs_f64() * 1e3);
+                    format!("frame {:.2} ms (first {:.2} ms)", ms(medians), ms(first))
                 }
                 Outcome::Skipped(why) => format!("skipped: {why}"),
                 Outcome::Failed(why) => format!("FAILED: {why}"),
