@@ -12,6 +12,7 @@
 //! scene on the CPU for the tests.
 
 pub mod animation;
+pub mod bench;
 pub mod compare;
 pub mod gpu;
 pub mod lighting;

@@ -13,6 +13,7 @@ use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat
 use shadelab::animation::{frame_path, Frames};
 use shadelab::compare::from_render;
 use shadelab::gpu::{Context, RenderSettings, RenderedImage, Renderer};
+use shadelab::bench::targets;
 use shadelab::output::write_png;
 use shadelab::scene::Scene;
 use shadelab::shading::ShadingModel;
@@ -130,7 +131,11 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
             ("total", total.elapsed()),
         ];
         for (stage, time) in rows {
-            println!("  {stage:<10} {:>9.2} ms", ms(time));
+            println!("  {stage:<11} {:>9.2} ms", ms(time));
+        }
+        // Read last, after the image is written and the device is gone.
+        if let Some(bytes) = targets::peak_memory_bytes() {
+            println!("{}", targets::peak_memory_row(bytes));
         }
     }
     Ok(super::validation_status(&counts))
