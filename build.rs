@@ -2,6 +2,13 @@
 //! with shaderc (glslang) and writes `shaders.rs` into `OUT_DIR`, which the
 //! crate includes: the SPIR-V is embedded in the binary, never committed.
 //!
+//! A stage whose source has a line `// variants: A B` is also compiled with
+//! every non-empty combination of those macros defined, in that order:
+//! `vertex_lit.vert` gives `VERTEX_LIT_VERT`, `VERTEX_LIT_VERT_A`,
+//! `VERTEX_LIT_VERT_B` and `VERTEX_LIT_VERT_A_B`. Variants change the
+//! interface between stages (which varyings exist), which specialisation
+//! constants cannot do.
+//!
 //! Warnings are errors, and a GLSL error fails the build with the file and
 //! line glslang reports (`shaders/lighting.glsl:42: error: ...`).
 
@@ -38,21 +45,32 @@ fn main() {
             .expect("ASCII shader file names");
         let source = fs::read_to_string(path).expect("readable shader source");
         let shown_name = format!("shaders/{file_name}");
-        match compile(&compiler, &source, kind, &shown_name, shader_dir) {
-            Ok(words) => {
-                let spv_name = format!("{file_name}.spv");
-                fs::write(out_dir.join(&spv_name), words).expect("OUT_DIR is writable");
-                let constant = file_name.replace('.', "_").to_uppercase();
-                writeln!(
-                    generated,
-                    "/// SPIR-V of `shaders/{file_name}`.\npub const {constant}: &[u8] = \
-                     include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{spv_name}\"));\n"
-                )
-                .expect("writing to a String cannot fail");
-            }
-            Err(message) => {
-                eprintln!("{message}");
-                failed = true;
+        for defines in variants(&source) {
+            match compile(&compiler, &source, kind, &shown_name, shader_dir, &defines) {
+                Ok(words) => {
+                    let mut constant = file_name.replace('.', "_").to_uppercase();
+                    for d in &defines {
+                        constant.push('_');
+                        constant.push_str(d);
+                    }
+                    let spv_name = format!("{constant}.spv");
+                    fs::write(out_dir.join(&spv_name), words).expect("OUT_DIR is writable");
+                    let with = if defines.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" with {} defined", defines.join(", "))
+                    };
+                    writeln!(
+                        generated,
+                        "/// SPIR-V of `shaders/{file_name}`{with}.\npub const {constant}: &[u8] = \
+                         include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{spv_name}\"));\n"
+                    )
+                    .expect("writing to a String cannot fail");
+                }
+                Err(message) => {
+                    eprintln!("{message}");
+                    failed = true;
+                }
             }
         }
     }
@@ -61,6 +79,26 @@ fn main() {
         std::process::exit(1);
     }
     fs::write(out_dir.join("shaders.rs"), generated).expect("OUT_DIR is writable");
+}
+
+/// Every combination of the macros named on the source's `// variants:`
+/// line, the empty one first, each in the order the line gives.
+fn variants(source: &str) -> Vec<Vec<String>> {
+    let names: Vec<String> = source
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("// variants:"))
+        .map(|rest| rest.split_whitespace().map(str::to_string).collect())
+        .unwrap_or_default();
+    (0u32..1 << names.len())
+        .map(|mask| {
+            names
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| mask & (1 << i) != 0)
+                .map(|(_, n)| n.clone())
+                .collect()
+        })
+        .collect()
 }
 
 fn stage_of(path: &Path) -> Option<shaderc::ShaderKind> {
@@ -77,8 +115,12 @@ fn compile(
     kind: shaderc::ShaderKind,
     shown_name: &str,
     shader_dir: &Path,
+    defines: &[String],
 ) -> Result<Vec<u8>, String> {
     let mut options = shaderc::CompileOptions::new().map_err(|e| e.to_string())?;
+    for d in defines {
+        options.add_macro_definition(d, Some("1"));
+    }
     options.set_source_language(shaderc::SourceLanguage::GLSL);
     options.set_target_env(
         shaderc::TargetEnv::Vulkan,

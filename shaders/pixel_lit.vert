@@ -1,16 +1,20 @@
 #version 450
 // Pixel-lit pipeline (phong): hands eye-space position and normal to the
 // rasteriser; the equation runs in the fragment shader.
+// VERTEX_COLOUR adds the vertex colour varying, for meshes that have one.
+// variants: VERTEX_COLOUR
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
-// Vertex colour (a factor on Kd and Ka), interpolated for the fragment shader.
-layout(location = 3) in vec3 in_colour;
 
 layout(location = 0) out vec3 out_eye_position;
 layout(location = 1) out vec3 out_eye_normal;
+#ifdef VERTEX_COLOUR
+// A factor on Kd and Ka, interpolated for the fragment shader.
+layout(location = 3) in vec3 in_colour;
 layout(location = 2) out vec3 out_colour;
+#endif
 
 void main() {
     vec4 eye = object.model_view * vec4(in_position, 1.0);
@@ -18,5 +22,7 @@ void main() {
     out_eye_position = eye.xyz;
     // Normalised per vertex as GL does, then again per fragment.
     out_eye_normal = normalize(mat3(object.normal_matrix) * in_normal);
+#ifdef VERTEX_COLOUR
     out_colour = in_colour;
+#endif
 }

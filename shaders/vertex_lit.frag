@@ -1,22 +1,25 @@
 #version 450
-// Vertex-lit pipeline: picks the interpolated front or back colour.
+// Vertex-lit pipeline: the interpolated (or, for FLAT, the provoking
+// vertex's) colour; under TWO_SIDED the back colour on back faces.
+// variants: TWO_SIDED FLAT
 
-// Set for flat shading. The three vertices of a flat triangle carry one
-// colour already; reading the un-interpolated copy makes every pixel of the
-// triangle bit-identical on any rasteriser.
-layout(constant_id = 0) const bool FLAT_COLOUR = false;
+#ifdef FLAT
+#define VARYING flat
+#else
+#define VARYING
+#endif
 
-layout(location = 0) in vec4 in_front;
-layout(location = 1) in vec4 in_back;
-layout(location = 2) flat in vec4 in_front_flat;
-layout(location = 3) flat in vec4 in_back_flat;
+layout(location = 0) VARYING in vec4 in_front;
+#ifdef TWO_SIDED
+layout(location = 1) VARYING in vec4 in_back;
+#endif
 
 layout(location = 0) out vec4 out_colour;
 
 void main() {
-    if (FLAT_COLOUR) {
-        out_colour = gl_FrontFacing ? in_front_flat : in_back_flat;
-    } else {
-        out_colour = gl_FrontFacing ? in_front : in_back;
-    }
+#ifdef TWO_SIDED
+    out_colour = gl_FrontFacing ? in_front : in_back;
+#else
+    out_colour = in_front;
+#endif
 }

@@ -1,7 +1,21 @@
 #version 450
 // Vertex-lit pipeline (flat, interpolation, gouraud): the equation runs here,
 // once per vertex, and the rasteriser interpolates the clamped colours.
+//
+// TWO_SIDED adds the back colour; FLAT hands the colours over without
+// interpolation. Each varying costs a CPU rasteriser setup work and memory
+// per triangle, so a pipeline carries only the ones it reads.
+// variants: TWO_SIDED FLAT
 #include "lighting.glsl"
+
+#ifdef FLAT
+// The three vertices of a flat triangle carry one colour already; reading
+// it un-interpolated makes every pixel of the triangle bit-identical on any
+// rasteriser.
+#define VARYING flat
+#else
+#define VARYING
+#endif
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
@@ -11,23 +25,19 @@ layout(location = 2) in vec3 in_lit_at;
 // Vertex colour: a factor on Kd and Ka (the triangle's mean for flat shading).
 layout(location = 3) in vec3 in_colour;
 
-// Front and back colours, both computed because the facing of the triangle
-// is only known after rasterisation (GL's two-sided lighting does the same).
-layout(location = 0) out vec4 out_front;
-layout(location = 1) out vec4 out_back;
-layout(location = 2) flat out vec4 out_front_flat;
-layout(location = 3) flat out vec4 out_back_flat;
+layout(location = 0) VARYING out vec4 out_front;
+#ifdef TWO_SIDED
+// Both colours are computed because the facing of the triangle is only
+// known after rasterisation (GL's two-sided lighting does the same).
+layout(location = 1) VARYING out vec4 out_back;
+#endif
 
 void main() {
     gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));
     vec3 p = (object.model_view * vec4(in_lit_at, 1.0)).xyz;
     vec3 n = normalize(mat3(object.normal_matrix) * in_normal);
-    vec4 front = shade(p, n, tinted(object.front, in_colour));
-    vec4 back = (FLAGS & FLAG_TWO_SIDED) != 0u
-        ? shade(p, -n, tinted(object.back, in_colour))
-        : front;
-    out_front = front;
-    out_back = back;
-    out_front_flat = front;
-    out_back_flat = back;
+    out_front = shade(p, n, tinted(object.front, in_colour));
+#ifdef TWO_SIDED
+    out_back = shade(p, -n, tinted(object.back, in_colour));
+#endif
 }

@@ -205,5 +205,13 @@ fn check_module(spirv: &[u8], module: &str) {
 #[test]
 fn rust_uniform_structs_match_the_glsl_blocks_in_every_lit_shader() {
     check_module(shaders::VERTEX_LIT_VERT, "vertex_lit.vert");
+    check_module(
+        shaders::VERTEX_LIT_VERT_TWO_SIDED_FLAT,
+        "vertex_lit.vert (two-sided, flat)",
+    );
     check_module(shaders::PIXEL_LIT_FRAG, "pixel_lit.frag");
+    check_module(
+        shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR,
+        "pixel_lit.frag (vertex colour)",
+    );
 }

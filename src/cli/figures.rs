@@ -50,7 +50,7 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
                         shading: *model,
                     };
                     let (image, _) = renderer
-                        .render(scene, &settings)
+                        .render(&**scene, &settings)
                         .with_context(|| format!("cannot render figure {}", figure.name))?;
                     from_render(image)
                 }

@@ -11,9 +11,9 @@ use super::animation::{check_animation_output, check_writable, print_rows, Timin
 use super::{progress, RenderArgs};
 use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
 use shadelab::animation::{frame_path, Frames};
+use shadelab::bench::targets;
 use shadelab::compare::from_render;
 use shadelab::gpu::{Context, RenderSettings, RenderedImage, Renderer};
-use shadelab::bench::targets;
 use shadelab::output::write_png;
 use shadelab::scene::Scene;
 use shadelab::shading::ShadingModel;
@@ -100,7 +100,9 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context)?;
     let device_name = renderer.context().device_name().to_string();
-    let (image, timings) = renderer.render(&scene, &settings)?;
+    let triangles = triangle_count(&scene);
+    // By value: the mesh is freed once uploaded, before the draw.
+    let (image, timings) = renderer.render(scene, &settings)?;
     let start = Instant::now();
     write_png(&args.output, &image)?;
     let encode = start.elapsed();
@@ -112,7 +114,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         settings.width,
         settings.height,
         settings.shading,
-        triangle_count(&scene),
+        triangles,
         device_name
     );
     if args.timings {

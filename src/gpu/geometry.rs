@@ -3,7 +3,7 @@
 //! draw the same meshes many times, and on a CPU device preparing and
 //! copying a million triangles costs as much as a third of drawing them.
 
-use std::sync::Arc;
+use std::sync::{Arc, Weak};
 use std::time::{Duration, Instant};
 
 use ash::vk;
@@ -51,15 +51,23 @@ pub(crate) struct SceneGeometry {
     /// `None` when the scene has no triangles.
     pub buffer: Option<Buffer>,
     pub draws: Vec<Draw>,
-    /// Holding the meshes keeps their addresses, the cache key, from being
-    /// reused by other meshes while this entry lives.
-    meshes: Vec<Arc<Mesh>>,
+    /// The meshes, by identity. A `Weak` keeps the `Arc`'s allocation, and
+    /// so its address (the key), from being reused by another mesh while
+    /// this entry lives, yet lets the caller free the vertex data itself
+    /// once it is uploaded: a million-triangle render then never holds the
+    /// mesh twice.
+    meshes: Vec<Weak<Mesh>>,
     preparation: Preparation,
     resources: ResourceSet,
     last_used: u64,
 }
 
 impl SceneGeometry {
+    /// Whether one of the meshes has been dropped by its owners.
+    fn is_dead(&self) -> bool {
+        self.meshes.iter().any(|m| m.strong_count() == 0)
+    }
+
     fn matches(&self, scene: &Scene, preparation: Preparation) -> bool {
         self.preparation == preparation
             && self.meshes.len() == scene.objects.len()
@@ -67,7 +75,7 @@ impl SceneGeometry {
                 .meshes
                 .iter()
                 .zip(&scene.objects)
-                .all(|(m, o)| Arc::ptr_eq(m, &o.mesh))
+                .all(|(m, o)| std::ptr::eq(m.as_ptr(), Arc::as_ptr(&o.mesh)))
     }
 }
 
@@ -103,23 +111,30 @@ impl GeometryCache {
         &self.entries[index]
     }
 
-    /// Whether adding `bytes` more would evict something: the caller must
-    /// then first finish every frame in flight, which may use any entry.
+    /// Whether adding `bytes` more would evict something, or some entry's
+    /// meshes are gone (it can never be drawn again): the caller must then
+    /// first finish every frame in flight, which may use any entry.
     pub fn must_evict_for(&self, bytes: u64) -> bool {
+        self.entries.iter().any(SceneGeometry::is_dead) || self.over_budget_with(bytes)
+    }
+
+    fn over_budget_with(&self, bytes: u64) -> bool {
         let held: u64 = self.entries.iter().map(|e| e.resources.bytes()).sum();
         !self.entries.is_empty()
             && (self.entries.len() >= MAX_ENTRIES || held + bytes > BUDGET_BYTES)
     }
 
-    /// Evicts least recently used entries until `bytes` more fit. No frame
-    /// in flight may use the cache (see [`GeometryCache::must_evict_for`]).
+    /// Evicts entries whose meshes are gone, then least recently used ones
+    /// until `bytes` more fit. No frame in flight may use the cache (see
+    /// [`GeometryCache::must_evict_for`]).
     pub fn evict_for(&mut self, bytes: u64) {
-        while self.must_evict_for(bytes) {
+        // Dropping an entry's ResourceSet waits for the device to be idle
+        // and frees its buffer.
+        self.entries.retain(|e| !e.is_dead());
+        while self.over_budget_with(bytes) {
             let oldest = (0..self.entries.len())
                 .min_by_key(|&i| self.entries[i].last_used)
-                .expect("must_evict_for is false on an empty cache");
-            // Dropping the entry's ResourceSet waits for the device to be
-            // idle and frees its buffer.
+                .expect("over_budget_with is false on an empty cache");
             self.entries.swap_remove(oldest);
         }
     }
@@ -353,7 +368,11 @@ pub(crate) fn upload(
     let geometry = SceneGeometry {
         buffer,
         draws,
-        meshes: scene.objects.iter().map(|o| Arc::clone(&o.mesh)).collect(),
+        meshes: scene
+            .objects
+            .iter()
+            .map(|o| Arc::downgrade(&o.mesh))
+            .collect(),
         preparation: Preparation::from(recipe),
         resources,
         last_used: 0,

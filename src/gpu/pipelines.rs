@@ -8,7 +8,7 @@ use std::mem::offset_of;
 use ash::vk;
 
 use super::shaders;
-use super::uniforms::LightingVariant;
+use super::uniforms::{LightingVariant, FLAG_TWO_SIDED};
 use super::{Context, GpuError, VkContext};
 use crate::shading::{LightingRate, ShadedVertex};
 
@@ -17,7 +17,7 @@ use crate::shading::{LightingRate, ShadedVertex};
 pub(crate) enum PipelineKind {
     /// Lit in the vertex shader, colours interpolated.
     VertexLit,
-    /// Lit in the vertex shader, one colour per triangle (FLAT_COLOUR).
+    /// Lit in the vertex shader, one colour per triangle (the FLAT variant).
     VertexLitFlat,
     /// Lit in the fragment shader.
     PixelLit,
@@ -37,6 +37,8 @@ impl From<LightingRate> for PipelineKind {
 struct PipelineKey {
     kind: PipelineKind,
     lighting: LightingVariant,
+    /// Pixel-lit only: the shaders with the vertex colour varying.
+    vertex_colour: bool,
     colour_format: vk::Format,
     samples: vk::SampleCountFlags,
 }
@@ -98,18 +100,22 @@ impl Pipelines {
         })
     }
 
-    /// The pipeline for `kind` and `lighting`, building it on first request.
+    /// The pipeline for `kind` and `lighting`, building it on first
+    /// request. `vertex_colour`: some mesh drawn has vertex colours (the
+    /// vertex-lit shaders fold them in per vertex and need no variant).
     pub fn get(
         &mut self,
         ctx: &Context,
         kind: PipelineKind,
         lighting: LightingVariant,
+        vertex_colour: bool,
         colour_format: vk::Format,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, GpuError> {
         let key = PipelineKey {
             kind,
             lighting,
+            vertex_colour: vertex_colour && kind == PipelineKind::PixelLit,
             colour_format,
             samples,
         };
@@ -123,11 +129,26 @@ impl Pipelines {
 
     fn build(&self, ctx: &Context, key: PipelineKey) -> Result<vk::Pipeline, GpuError> {
         let device = &ctx.device;
-        let (vertex_spirv, fragment_spirv) = match key.kind {
-            PipelineKind::VertexLit | PipelineKind::VertexLitFlat => {
-                (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG)
+        let two_sided = key.lighting.flags & FLAG_TWO_SIDED != 0;
+        let flat = key.kind == PipelineKind::VertexLitFlat;
+        let (vertex_spirv, fragment_spirv) = match (key.kind, two_sided, flat, key.vertex_colour) {
+            (PipelineKind::PixelLit, _, _, false) => {
+                (shaders::PIXEL_LIT_VERT, shaders::PIXEL_LIT_FRAG)
             }
-            PipelineKind::PixelLit => (shaders::PIXEL_LIT_VERT, shaders::PIXEL_LIT_FRAG),
+            (PipelineKind::PixelLit, _, _, true) => (
+                shaders::PIXEL_LIT_VERT_VERTEX_COLOUR,
+                shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR,
+            ),
+            (_, false, false, _) => (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG),
+            (_, true, false, _) => (
+                shaders::VERTEX_LIT_VERT_TWO_SIDED,
+                shaders::VERTEX_LIT_FRAG_TWO_SIDED,
+            ),
+            (_, false, true, _) => (shaders::VERTEX_LIT_VERT_FLAT, shaders::VERTEX_LIT_FRAG_FLAT),
+            (_, true, true, _) => (
+                shaders::VERTEX_LIT_VERT_TWO_SIDED_FLAT,
+                shaders::VERTEX_LIT_FRAG_TWO_SIDED_FLAT,
+            ),
         };
         let vertex = shader_module(device, vertex_spirv)?;
         let fragment = match shader_module(device, fragment_spirv) {
@@ -139,26 +160,19 @@ impl Pipelines {
             }
         };
 
-        // Constant 0 is FLAT_COLOUR (vertex_lit.frag), 1 to 5 the lighting
-        // variant (lighting.glsl). One map serves both stages: an id a
-        // module does not declare is ignored.
-        let flat_colour: vk::Bool32 = (key.kind == PipelineKind::VertexLitFlat).into();
-        let mut spec_data = flat_colour.to_ne_bytes().to_vec();
-        spec_data.extend_from_slice(bytemuck::bytes_of(&key.lighting));
+        // The lighting variant's fields are constants 1 to 5 of
+        // lighting.glsl, in field order; both stages take the same map.
+        let spec_data = bytemuck::bytes_of(&key.lighting);
         let spec_entries: Vec<vk::SpecializationMapEntry> = (0..spec_data.len() as u32 / 4)
             .map(|i| vk::SpecializationMapEntry {
-                constant_id: i,
+                constant_id: LightingVariant::FIRST_CONSTANT_ID + i,
                 offset: i * 4,
                 size: 4,
             })
             .collect();
-        debug_assert_eq!(
-            spec_entries[1].constant_id,
-            LightingVariant::FIRST_CONSTANT_ID
-        );
         let spec = vk::SpecializationInfo::default()
             .map_entries(&spec_entries)
-            .data(&spec_data);
+            .data(spec_data);
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
@@ -224,7 +238,8 @@ impl Pipelines {
         let (attributes, bindings) = match key.kind {
             PipelineKind::VertexLit => (vec![position, normal, lit_at_position, colour], 1),
             PipelineKind::VertexLitFlat => (vec![position, normal, lit_at_own, colour], 2),
-            PipelineKind::PixelLit => (vec![position, normal, colour], 1),
+            PipelineKind::PixelLit if key.vertex_colour => (vec![position, normal, colour], 1),
+            PipelineKind::PixelLit => (vec![position, normal], 1),
         };
         let vertex_bindings = &vertex_bindings[..bindings];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()

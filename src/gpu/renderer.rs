@@ -292,10 +292,11 @@ impl Renderer {
         Ok(flag)
     }
 
-    /// Renders `scene` and reads the image back.
+    /// Renders `scene` and reads the image back. A scene given by value is
+    /// dropped as soon as its data is on the device, before the draw.
     pub fn render(
         &mut self,
-        scene: &Scene,
+        scene: impl Borrow<Scene>,
         settings: &RenderSettings,
     ) -> Result<(RenderedImage, Timings), GpuError> {
         let mut result = None;
@@ -339,8 +340,8 @@ impl Renderer {
         S: Borrow<Scene>,
         E: From<GpuError>,
     {
-        for (index, (scene, settings)) in frames.into_iter().enumerate() {
-            let scene = scene.borrow();
+        for (index, (item, settings)) in frames.into_iter().enumerate() {
+            let scene: &Scene = item.borrow();
             scene.validate().map_err(GpuError::from)?;
             let samples = self.check_settings(&settings)?;
             let slot = index % FRAMES_IN_FLIGHT;
@@ -380,6 +381,7 @@ impl Renderer {
                 &self.ctx,
                 PipelineKind::from(recipe.rate),
                 LightingVariant::new(&lighting),
+                scene.objects.iter().any(|o| !o.mesh.colours.is_empty()),
                 Target::colour_format(settings.srgb),
                 samples,
             )?;
@@ -397,6 +399,10 @@ impl Renderer {
             let offsets = self.write_uniforms(slot, scene, &lighting)?;
             let geometry = self.geometry.get(geometry);
             self.record(slot, pipeline, geometry, &offsets, scene)?;
+            // Everything the device needs is recorded or uploaded: a scene
+            // handed over by value (and with it, if this was its last
+            // reference, its meshes) is freed before the draw, not after.
+            drop(item);
             self.submit(slot)?;
             self.slots[slot].pending = Some(Pending {
                 index,
