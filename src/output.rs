@@ -92,9 +92,11 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 /// Runs `write` on a temporary file in the same folder as `path` and renames
-/// it over `path` only once it is complete and synced; on any failure the
-/// temporary file is removed, so `path` is either the old file or the
-/// complete new one.
+/// it over `path` only once it is complete; on any failure the temporary
+/// file is removed, so `path` is either the old file or the complete new
+/// one. The file is not synced to disk: that protects against a power cut,
+/// not against shadelab failing, and it would cost an animation's frames
+/// tens of milliseconds each.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<fs::File>) -> Result<(), OutputError>,
@@ -108,8 +110,7 @@ pub fn write_atomically(
         let file = fs::File::create(&temporary).map_err(io_error)?;
         let mut writer = BufWriter::new(file);
         write(&mut writer)?;
-        let file = writer.into_inner().map_err(|e| io_error(e.into_error()))?;
-        file.sync_all().map_err(io_error)?;
+        writer.into_inner().map_err(|e| io_error(e.into_error()))?;
         fs::rename(&temporary, path).map_err(io_error)
     })();
     if result.is_err() {
@@ -118,14 +119,17 @@ pub fn write_atomically(
     result
 }
 
-/// `dir/.name.tmp-PID`: hidden, in the same folder (so rename is atomic),
-/// and unique per process.
+/// `dir/.name.tmp-PID-N`: hidden, in the same folder (so rename is
+/// atomic), and unique per process and per write, so that threads writing
+/// the same file (encoder workers, tests sharing a cache) never share one.
 fn temporary_path(path: &Path) -> PathBuf {
+    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "image".into());
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+    path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
 }
 
 /// Flushes stdout, ignoring a closed pipe (e.g. `shadelab info | head`).
@@ -165,5 +169,87 @@ mod tests {
             image.pixels
         );
         fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// Writes PNGs on worker threads, so that a batch's encoding overlaps the
+/// rendering of the frames after it. At most `2 x workers` images wait in
+/// its queue: a slow disk slows the renderer down instead of filling memory.
+pub struct PngWriterPool {
+    sender: Option<std::sync::mpsc::SyncSender<(PathBuf, RenderedImage)>>,
+    workers: Vec<std::thread::JoinHandle<Result<(), OutputError>>>,
+}
+
+impl PngWriterPool {
+    /// Starts `workers` threads (at least one).
+    pub fn new(workers: usize) -> Self {
+        let workers = workers.max(1);
+        let (sender, receiver) =
+            std::sync::mpsc::sync_channel::<(PathBuf, RenderedImage)>(2 * workers);
+        let receiver = std::sync::Arc::new(std::sync::Mutex::new(receiver));
+        let workers = (0..workers)
+            .map(|_| {
+                let receiver = std::sync::Arc::clone(&receiver);
+                std::thread::spawn(move || loop {
+                    // The lock is held only while taking a job, not while
+                    // encoding it. A poisoned lock means another worker
+                    // panicked; stop taking work.
+                    let job = match receiver.lock() {
+                        Ok(r) => r.recv(),
+                        Err(_) => return Ok(()),
+                    };
+                    let Ok((path, image)) = job else {
+                        return Ok(());
+                    };
+                    write_png(&path, &image)?;
+                })
+            })
+            .collect();
+        PngWriterPool {
+            sender: Some(sender),
+            workers,
+        }
+    }
+
+    /// Queues `image` to be written to `path`; blocks while the queue is
+    /// full. Fails early if a worker has already failed (its error is
+    /// returned by [`PngWriterPool::finish`]).
+    pub fn write(&self, path: PathBuf, image: RenderedImage) -> Result<(), OutputError> {
+        let sender = self.sender.as_ref().expect("finish consumes the pool");
+        sender
+            .send((path.clone(), image))
+            .map_err(|_| OutputError::Io {
+                path,
+                source: io::Error::other("a PNG writer thread stopped after an error"),
+            })
+    }
+
+    /// Waits for every queued image to be written; the first error, if any.
+    pub fn finish(mut self) -> Result<(), OutputError> {
+        drop(self.sender.take());
+        let mut first = Ok(());
+        for worker in self.workers.drain(..) {
+            let result = worker.join().unwrap_or_else(|_| {
+                Err(OutputError::Io {
+                    path: PathBuf::new(),
+                    source: io::Error::other("a PNG writer thread panicked"),
+                })
+            });
+            if first.is_ok() {
+                first = result;
+            }
+        }
+        first
+    }
+}
+
+impl Drop for PngWriterPool {
+    fn drop(&mut self) {
+        // Dropped without finish (an error elsewhere): let the workers
+        // drain what is queued and stop.
+        drop(self.sender.take());
+        for worker in self.workers.drain(..) {
+            let _ = worker.join();
+        }
     }
 }

@@ -75,12 +75,16 @@ struct DeviceArgs {
     /// Enable the Khronos validation layer; exit with status 3 if it reports anything.
     #[arg(long, env = gpu::VALIDATION_ENV, value_parser = clap::builder::FalseyValueParser::new())]
     validation: bool,
+    /// Also enable the layer's synchronisation validation (slow; implies --validation).
+    #[arg(long, env = gpu::SYNC_VALIDATION_ENV, value_parser = clap::builder::FalseyValueParser::new())]
+    sync_validation: bool,
 }
 
 impl DeviceArgs {
     fn options(&self) -> ContextOptions {
         ContextOptions {
             validation: self.validation,
+            synchronization_validation: self.sync_validation,
             device: self.device.clone(),
         }
     }

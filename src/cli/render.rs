@@ -13,8 +13,8 @@ use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat
 use shadelab::animation::{frame_path, Frames};
 use shadelab::bench::targets;
 use shadelab::compare::from_render;
-use shadelab::gpu::{Context, RenderSettings, RenderedImage, Renderer};
-use shadelab::output::write_png;
+use shadelab::gpu::{Context, RenderSettings, Renderer};
+use shadelab::output::{write_png, PngWriterPool};
 use shadelab::scene::Scene;
 use shadelab::shading::ShadingModel;
 
@@ -154,12 +154,9 @@ struct Setup {
     mesh: Duration,
 }
 
-/// Writes one numbered frame. The one place a frame is encoded, so that
-/// encoding can move off the render loop without touching the rest.
-fn write_frame(path: &Path, image: &RenderedImage) -> Result<()> {
-    write_png(path, image)?;
-    Ok(())
-}
+/// PNG writer threads for a batch: the rasteriser keeps lavapipe's own
+/// threads busy, so two are enough to keep encoding off the critical path.
+const PNG_WRITERS: usize = 2;
 
 /// `--turntable N` / `--orbit-light N`: every frame through one renderer,
 /// each numbered PNG written as it arrives; with `--animate` the frames are
@@ -184,24 +181,29 @@ fn run_batch(
     let bar = progress::bar(count as u64);
     let mut held: Vec<RgbaImage> = Vec::with_capacity(if animate.is_some() { count } else { 0 });
     let mut sums = TimingSums::default();
-    let mut encode = Duration::ZERO;
     let start = Instant::now();
+    let writers = PngWriterPool::new(PNG_WRITERS);
     renderer.render_many(
         frames.map(|frame| (frame, settings)),
         |index, image, timings| -> Result<()> {
             sums.add(&timings);
-            if write_frames {
-                let t = Instant::now();
-                write_frame(&frame_path(&args.output, index, count), &image)?;
-                encode += t.elapsed();
-            }
-            if animate.is_some() {
-                held.push(from_render(image));
+            let path = frame_path(&args.output, index, count);
+            match (write_frames, animate.is_some()) {
+                (true, true) => {
+                    writers.write(path, image.clone())?;
+                    held.push(from_render(image));
+                }
+                (true, false) => writers.write(path, image)?,
+                (false, _) => held.push(from_render(image)),
             }
             bar.inc(1);
             Ok(())
         },
     )?;
+    // What encoding did not hide behind rendering.
+    let encode_start = Instant::now();
+    writers.finish()?;
+    let encode = encode_start.elapsed();
     let wall = start.elapsed();
     bar.finish_and_clear();
     drop(renderer);
@@ -248,7 +250,7 @@ fn run_batch(
             ("mesh", setup.mesh),
         ];
         rows.extend(sums.rows());
-        rows.push(("encode (sum)", encode));
+        rows.push(("encode wait", encode));
         rows.push(("frames wall", wall));
         if animate.is_some() {
             rows.push(("animation", animation_time));

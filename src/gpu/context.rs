@@ -48,6 +48,10 @@ impl fmt::Display for DeviceSelector {
 pub struct ContextOptions {
     /// Enable the Khronos validation layer and count its messages.
     pub validation: bool,
+    /// Also enable the layer's synchronisation validation (hazards between
+    /// commands and between submissions, such as frames in flight racing
+    /// on one resource). Implies `validation`; slow, so for tests.
+    pub synchronization_validation: bool,
     /// A specific device; by default the best one (discrete > integrated >
     /// virtual > CPU).
     pub device: Option<DeviceSelector>,
@@ -149,6 +153,7 @@ fn layer_available(entry: &ash::Entry) -> Result<bool, GpuError> {
 fn create_instance(
     entry: &ash::Entry,
     counts: Option<&ValidationCounts>,
+    synchronization: bool,
 ) -> Result<ash::Instance, GpuError> {
     let app = vk::ApplicationInfo::default()
         .application_name(c"shadelab")
@@ -159,11 +164,17 @@ fn create_instance(
     } else {
         vec![]
     };
-    let extensions: Vec<*const c_char> = if counts.is_some() {
-        vec![ash::ext::debug_utils::NAME.as_ptr()]
-    } else {
-        vec![]
-    };
+    let synchronization = synchronization && counts.is_some();
+    let mut extensions: Vec<*const c_char> = Vec::new();
+    if counts.is_some() {
+        extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+    }
+    if synchronization {
+        // Provided by the validation layer itself.
+        extensions.push(ash::ext::validation_features::NAME.as_ptr());
+    }
+    let enabled = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled);
     let mut messenger = counts.map(messenger_info);
     let mut info = vk::InstanceCreateInfo::default()
         .application_info(&app)
@@ -171,6 +182,9 @@ fn create_instance(
         .enabled_extension_names(&extensions);
     if let Some(messenger) = messenger.as_mut() {
         info = info.push_next(messenger);
+    }
+    if synchronization {
+        info = info.push_next(&mut features);
     }
     // SAFETY: every pointer in `info` refers to locals that outlive the call.
     unsafe { entry.create_instance(&info, None) }.call("vkCreateInstance")
@@ -302,7 +316,7 @@ pub fn system_report() -> Result<SystemReport, GpuError> {
         .call("vkEnumerateInstanceVersion")?
         .unwrap_or(vk::API_VERSION_1_0);
     let validation_layer = layer_available(&entry)?;
-    let instance = create_instance(&entry, None)?;
+    let instance = create_instance(&entry, None, false)?;
     let devices = enumerate(&instance);
     // SAFETY: nothing was created from this instance except physical-device
     // handles, which need no destruction.
@@ -400,18 +414,23 @@ impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
         let entry = load_entry()?;
-        if options.validation && !layer_available(&entry)? {
+        let validation_on = options.validation || options.synchronization_validation;
+        if validation_on && !layer_available(&entry)? {
             return Err(GpuError::ValidationLayerMissing);
         }
         let validation = Arc::new(ValidationCounts::default());
-        let instance = create_instance(&entry, options.validation.then_some(&*validation))?;
+        let instance = create_instance(
+            &entry,
+            validation_on.then_some(&*validation),
+            options.synchronization_validation,
+        )?;
         // From here on, a failure must destroy what exists: the guard below
         // is disarmed once the Context owns everything.
         let mut partial = Partial {
             instance: Some(&instance),
             debug: None,
         };
-        if options.validation {
+        if validation_on {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
             let info = messenger_info(&validation);
             // SAFETY: `info` points at `validation`, which the Context keeps

@@ -13,6 +13,7 @@ mod context;
 mod debug;
 mod geometry;
 mod memory;
+pub mod pipeline_cache;
 mod pipelines;
 mod renderer;
 pub mod shaders;
@@ -29,6 +30,8 @@ use ash::vk;
 
 /// Environment variable that turns the validation layer on (`1`, `true`).
 pub const VALIDATION_ENV: &str = "SHADELAB_VALIDATION";
+/// Environment variable that adds synchronisation validation (`1`, `true`).
+pub const SYNC_VALIDATION_ENV: &str = "SHADELAB_SYNC_VALIDATION";
 /// Environment variable that chooses the device like `--device`.
 pub const DEVICE_ENV: &str = "SHADELAB_DEVICE";
 

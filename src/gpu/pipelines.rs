@@ -7,6 +7,7 @@ use std::mem::offset_of;
 
 use ash::vk;
 
+use super::pipeline_cache::PipelineCache;
 use super::shaders;
 use super::uniforms::{LightingVariant, FLAG_TWO_SIDED};
 use super::{Context, GpuError, VkContext};
@@ -49,6 +50,7 @@ pub(crate) struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
     built: HashMap<PipelineKey, vk::Pipeline>,
+    cache: PipelineCache,
 }
 
 fn shader_module(device: &ash::Device, spirv: &[u8]) -> Result<vk::ShaderModule, GpuError> {
@@ -97,6 +99,7 @@ impl Pipelines {
             set_layout,
             layout,
             built: HashMap::new(),
+            cache: PipelineCache::load(ctx),
         })
     }
 
@@ -124,6 +127,7 @@ impl Pipelines {
         }
         let pipeline = self.build(ctx, key)?;
         self.built.insert(key, pipeline);
+        self.cache.dirty = true;
         Ok(pipeline)
     }
 
@@ -287,8 +291,7 @@ impl Pipelines {
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` refers to locals alive across the
         // call; the modules may be destroyed once the pipeline exists.
-        let result =
-            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+        let result = unsafe { device.create_graphics_pipelines(self.cache.cache, &[info], None) };
         // SAFETY: pipeline creation has returned; the modules are no longer needed.
         unsafe {
             device.destroy_shader_module(vertex, None);
@@ -303,14 +306,17 @@ impl Pipelines {
         }
     }
 
-    /// Destroys every pipeline and both layouts.
+    /// Saves the pipeline cache, then destroys it, every pipeline and both
+    /// layouts.
     ///
     /// # Safety
     /// The device must be idle with respect to them, and this must be
     /// called once.
     pub unsafe fn destroy(&mut self, device: &ash::Device) {
+        self.cache.save(device);
         // SAFETY: guaranteed by the caller (see above).
         unsafe {
+            self.cache.destroy(device);
             for (_, pipeline) in self.built.drain() {
                 device.destroy_pipeline(pipeline, None);
             }

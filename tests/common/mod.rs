@@ -19,7 +19,10 @@ use shadelab::shading::ShadingModel;
 /// renderer and asserts the layer reported nothing, leaks at device
 /// destruction included.
 pub fn with_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
-    let context = Context::new(&ContextOptions { validation: true, device: None })
+    let context = Context::new(&ContextOptions {
+        validation: true,
+        ..ContextOptions::default()
+    })
         .expect("a Vulkan 1.3 device with the validation layer (install mesa-vulkan-drivers and vulkan-validationlayers)");
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context).expect("renderer");
