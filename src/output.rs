@@ -137,41 +137,6 @@ pub fn flush_stdout() {
     let _ = io::stdout().flush();
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_failed_write_leaves_no_file_behind() {
-        let dir = std::env::temp_dir().join(format!("shadelab-output-test-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        // The target is a non-empty folder: encoding succeeds, the rename fails.
-        let target = dir.join("taken.png");
-        fs::create_dir_all(target.join("inside")).unwrap();
-        let image = RenderedImage {
-            width: 2,
-            height: 1,
-            pixels: vec![255; 8],
-        };
-        let error = write_png(&target, &image).unwrap_err();
-        assert!(error.to_string().contains("taken.png"), "{error}");
-        let names: Vec<_> = fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        assert_eq!(names, vec![std::ffi::OsString::from("taken.png")]);
-        write_png(&dir.join("ok.png"), &image).unwrap();
-        assert_eq!(
-            image::open(dir.join("ok.png"))
-                .unwrap()
-                .to_rgba8()
-                .into_raw(),
-            image.pixels
-        );
-        fs::remove_dir_all(&dir).unwrap();
-    }
-}
-
 /// Writes PNGs on worker threads, so that a batch's encoding overlaps the
 /// rendering of the frames after it. At most `2 x workers` images wait in
 /// its queue: a slow disk slows the renderer down instead of filling memory.
@@ -251,5 +216,40 @@ impl Drop for PngWriterPool {
         for worker in self.workers.drain(..) {
             let _ = worker.join();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_leaves_no_file_behind() {
+        let dir = std::env::temp_dir().join(format!("shadelab-output-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        // The target is a non-empty folder: encoding succeeds, the rename fails.
+        let target = dir.join("taken.png");
+        fs::create_dir_all(target.join("inside")).unwrap();
+        let image = RenderedImage {
+            width: 2,
+            height: 1,
+            pixels: vec![255; 8],
+        };
+        let error = write_png(&target, &image).unwrap_err();
+        assert!(error.to_string().contains("taken.png"), "{error}");
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("taken.png")]);
+        write_png(&dir.join("ok.png"), &image).unwrap();
+        assert_eq!(
+            image::open(dir.join("ok.png"))
+                .unwrap()
+                .to_rgba8()
+                .into_raw(),
+            image.pixels
+        );
+        fs::remove_dir_all(&dir).unwrap();
     }
 }

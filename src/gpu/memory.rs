@@ -170,6 +170,10 @@ impl ResourceSet {
     /// # Safety
     /// No submitted work that reads or writes the buffer may be pending, and
     /// no other slice of the same buffer may be alive.
+    // The bytes are device memory, not data of the set, so a shared borrow
+    // of the set says nothing about them; exclusivity is this unsafe fn's
+    // contract instead.
+    #[allow(clippy::mut_from_ref)]
     pub unsafe fn mapped_mut(&self, buffer: &Buffer) -> Option<&mut [u8]> {
         // SAFETY: the mapping covers `size` bytes and lives as long as the
         // set; exclusivity and GPU idleness are the caller's promise.

@@ -13,6 +13,11 @@ pub fn shadelab(dir: &Path, args: &[&str]) -> Output {
         .current_dir(dir)
         .env("SHADELAB_VALIDATION", "1")
         .env_remove("SHADELAB_DEVICE")
+        // Keep the tests' pipeline caches out of the user's home.
+        .env(
+            "SHADELAB_CACHE_DIR",
+            Path::new(env!("CARGO_TARGET_TMPDIR")).join("pipeline-cache"),
+        )
         .output()
         .expect("the shadelab binary runs")
 }
