@@ -128,8 +128,14 @@ pub struct ShadedVertex {
 impl ShadedVertex {
     /// Packs a vertex, clamping the normal to [-1, 1] and the colour to [0, 1].
     pub fn new(position: Vec3, normal: Vec3, colour: Vec3) -> Self {
-        let snorm = |x: f32| (x.clamp(-1.0, 1.0) * 32767.0).round() as i16;
-        let unorm = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        // Round half away from zero by hand: `f32::round` is a libm call on
+        // baseline x86-64, and this runs for every vertex of every upload.
+        // `as` saturates, and NaN (already refused by Mesh::validate) gives 0.
+        let snorm = |x: f32| {
+            let v = x.clamp(-1.0, 1.0) * 32767.0;
+            (v + 0.5f32.copysign(v)) as i16
+        };
+        let unorm = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
         ShadedVertex {
             position: position.to_array(),
             normal: [snorm(normal.x), snorm(normal.y), snorm(normal.z), 0],
@@ -318,6 +324,31 @@ mod tests {
             normals: vec![Vec3::Z, Vec3::Z, Vec3::Z],
             indices: vec![0, 1, 2],
             colours: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn packed_vertices_round_to_the_nearest_step_and_decode_as_vulkan_does() {
+        let v = ShadedVertex::new(
+            Vec3::new(1.5, -2.0, 0.25),
+            Vec3::new(1.0, -1.0, 0.5 / 32767.0 + 1e-7),
+            Vec3::new(0.0, 1.0, 0.5 / 255.0 + 1e-6),
+        );
+        assert_eq!(v.normal, [32767, -32767, 1, 0]);
+        assert_eq!(v.colour, [0, 255, 1, 255]);
+        assert_eq!(v.position(), Vec3::new(1.5, -2.0, 0.25));
+        assert_eq!(v.normal(), Vec3::new(1.0, -1.0, 1.0 / 32767.0));
+        // Out of range is clamped, not wrapped.
+        let w = ShadedVertex::new(Vec3::ZERO, Vec3::splat(-3.0), Vec3::splat(7.0));
+        assert_eq!(w.normal, [-32767, -32767, -32767, 0]);
+        assert_eq!(w.colour, [255; 4]);
+        // Every step decodes within half a step of what was packed.
+        for k in 0..=200 {
+            let x = -1.0 + k as f32 / 100.0;
+            let n = ShadedVertex::new(Vec3::ZERO, Vec3::new(x, 0.0, 0.0), Vec3::ONE)
+                .normal()
+                .x;
+            assert!((n - x).abs() <= 0.5 / 32767.0 + 1e-7, "{x} -> {n}");
         }
     }
 

@@ -141,11 +141,16 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let device_name = renderer.context().device_name().to_string();
     let renders = match animation {
         None => {
+            // One batch: the mesh is uploaded once for all the models, and
+            // each image is converted while the next one renders.
             let mut renders: Vec<(ShadingModel, RgbaImage)> = Vec::new();
-            for (&model, settings) in models.iter().zip(&settings) {
-                let (image, _) = renderer.render(&scene, settings)?;
-                renders.push((model, from_render(image)));
-            }
+            renderer.render_many(
+                settings.iter().map(|s| (&scene, *s)),
+                |index, image, _| -> Result<()> {
+                    renders.push((models[index], from_render(image)));
+                    Ok(())
+                },
+            )?;
             renders
         }
         Some((frames, path)) => {

@@ -12,6 +12,8 @@ use shadelab::compare::html::{gallery, GalleryEntry};
 use shadelab::compare::{from_render, save_rgb, save_rgba};
 use shadelab::gpu::{Context, RenderSettings, Renderer};
 use shadelab::output::write_bytes;
+use shadelab::scene::Scene;
+use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -35,28 +37,45 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
     let mut renderer = Renderer::new(context)?;
     let total: usize = figures.iter().map(|f| f.panels.len()).sum();
     let bar = super::progress::bar(total as u64);
+    // Every rendered panel of every figure in one batch, so each image is
+    // converted while the next renders.
+    let settings = |model: ShadingModel| RenderSettings {
+        width,
+        height,
+        samples: args.samples,
+        srgb: false,
+        shading: model,
+    };
+    let jobs: Vec<(&Scene, RenderSettings)> = figures
+        .iter()
+        .flat_map(|f| &f.panels)
+        .filter_map(|panel| match &panel.source {
+            Source::Render { scene, model } => Some((&**scene, settings(*model))),
+            Source::Image(_) => None,
+        })
+        .collect();
+    let mut rendered = Vec::with_capacity(jobs.len());
+    renderer
+        .render_many(jobs, |_, image, _| -> Result<()> {
+            rendered.push(from_render(image));
+            bar.inc(1);
+            Ok(())
+        })
+        .context("cannot render the figures")?;
+    let mut rendered = rendered.into_iter();
     let mut entries = Vec::new();
     for figure in &figures {
         let mut images = Vec::new();
         for panel in &figure.panels {
-            bar.set_message(format!("{} / {}", figure.name, panel.label));
             images.push(match &panel.source {
-                Source::Render { scene, model } => {
-                    let settings = RenderSettings {
-                        width,
-                        height,
-                        samples: args.samples,
-                        srgb: false,
-                        shading: *model,
-                    };
-                    let (image, _) = renderer
-                        .render(&**scene, &settings)
-                        .with_context(|| format!("cannot render figure {}", figure.name))?;
-                    from_render(image)
+                Source::Render { .. } => rendered
+                    .next()
+                    .expect("render_many hands on one image per job"),
+                Source::Image(image) => {
+                    bar.inc(1);
+                    image.clone()
                 }
-                Source::Image(image) => image.clone(),
             });
-            bar.inc(1);
         }
         let (composite, panels) = compose(figure, images)?;
         let file = format!("{}.png", figure.name);

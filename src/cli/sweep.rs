@@ -56,25 +56,60 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     let mut renderer = Renderer::new(context)?;
     let start = Instant::now();
     let bar = super::progress::bar((args.slices.0.len() * args.models.0.len()) as u64);
+    // Each level's mesh is built (and uploaded) once for all the models,
+    // and the error of one image is measured while the next renders.
+    let levels: Vec<(u32, u32, u64)> = args
+        .slices
+        .0
+        .iter()
+        .map(|&slices| {
+            let stacks = (slices / 2).max(2);
+            let triangles = MeshSpec::UvSphere { slices, stacks }.triangle_count()?;
+            Ok((slices, stacks, triangles))
+        })
+        .collect::<Result<_>>()?;
+    let models = &args.models.0;
+    let build_error = std::cell::RefCell::new(None);
+    let jobs = levels
+        .iter()
+        .map_while(
+            |&(slices, stacks, _)| match (MeshSpec::UvSphere { slices, stacks }).build() {
+                Ok(mesh) => {
+                    let mut level = scene.clone();
+                    level.objects[0].mesh = mesh.into();
+                    Some(level)
+                }
+                Err(e) => {
+                    *build_error.borrow_mut() = Some(e);
+                    None
+                }
+            },
+        )
+        .flat_map(|level| {
+            let level = std::rc::Rc::new(level);
+            let image = &args.image;
+            models
+                .iter()
+                .map(move |&m| (std::rc::Rc::clone(&level), image.settings(m)))
+        });
     let mut rows = Vec::new();
-    for &slices in &args.slices.0 {
-        let stacks = (slices / 2).max(2);
-        let spec = MeshSpec::UvSphere { slices, stacks };
-        let triangles = spec.triangle_count()?;
-        scene.objects[0].mesh = spec.build()?.into();
-        for &model in &args.models.0 {
-            bar.set_message(format!("{slices}x{stacks} {model}"));
-            let (image, _) = renderer.render(&scene, &args.image.settings(model))?;
-            let error = shading_error(&from_render(image), &truth);
-            rows.push(SweepRow {
-                slices,
-                stacks,
-                triangles,
-                model: model.name().to_string(),
-                error,
-            });
-            bar.inc(1);
-        }
+    renderer.render_many(jobs, |index, image, _| -> Result<()> {
+        let (slices, stacks, triangles) = levels[index / models.len()];
+        let model = models[index % models.len()];
+        bar.set_message(format!("{slices}x{stacks} {model}"));
+        let error = shading_error(&from_render(image), &truth);
+        rows.push(SweepRow {
+            slices,
+            stacks,
+            triangles,
+            model: model.name().to_string(),
+            error,
+        });
+        bar.inc(1);
+        Ok(())
+    })?;
+    if let Some(e) = build_error.into_inner() {
+        return Err(e.into());
     }
     bar.finish_and_clear();
     drop(renderer);

@@ -610,9 +610,9 @@ fn parse_plane(params: Option<&str>) -> Result<MeshSpec, MeshError> {
 
 /// Unit vector at polar angle `theta` from +Y and azimuth `phi` from +X
 /// towards +Z; evaluated in f64 so large spheres keep unit-length normals.
-fn spherical(theta: f64, phi: f64) -> Vec3 {
-    let (sin_t, cos_t) = theta.sin_cos();
-    let (sin_p, cos_p) = phi.sin_cos();
+/// The unit vector at polar angle theta and azimuth phi, from their sines
+/// and cosines.
+fn on_sphere((sin_t, cos_t): (f64, f64), (sin_p, cos_p): (f64, f64)) -> Vec3 {
     DVec3::new(sin_t * cos_p, cos_t, sin_t * sin_p)
         .normalize()
         .as_vec3()
@@ -623,11 +623,15 @@ fn uv_sphere(slices: u32, stacks: u32) -> Mesh {
     let vertex_count = 2 + slices as usize * rings as usize;
     let mut normals = Vec::with_capacity(vertex_count);
     normals.push(Vec3::Y);
+    // One sine and cosine per ring and per slice, not per vertex: a
+    // million-triangle sphere has half a million vertices but only 1,500
+    // distinct angles (the same values as computing both per vertex).
+    let azimuths: Vec<(f64, f64)> = (0..slices)
+        .map(|i| (TAU * f64::from(i) / f64::from(slices)).sin_cos())
+        .collect();
     for j in 1..stacks {
-        let theta = PI * f64::from(j) / f64::from(stacks);
-        for i in 0..slices {
-            normals.push(spherical(theta, TAU * f64::from(i) / f64::from(slices)));
-        }
+        let polar = (PI * f64::from(j) / f64::from(stacks)).sin_cos();
+        normals.extend(azimuths.iter().map(|&azimuth| on_sphere(polar, azimuth)));
     }
     normals.push(Vec3::NEG_Y);
 
