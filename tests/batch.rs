@@ -18,11 +18,17 @@ use shadelab::shading::ShadingModel;
 /// Runs `f` on a renderer with synchronisation validation on and asserts
 /// that the layer said nothing.
 fn with_sync_validated_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
-    let context = Context::new(&ContextOptions {
-        synchronization_validation: true,
-        ..ContextOptions::default()
-    })
-    .expect("a Vulkan 1.3 device with the validation layer");
+    with_options_renderer(
+        ContextOptions {
+            synchronization_validation: true,
+            ..ContextOptions::default()
+        },
+        f,
+    )
+}
+
+fn with_options_renderer<T>(options: ContextOptions, f: impl FnOnce(&mut Renderer) -> T) -> T {
+    let context = Context::new(&options).expect("a Vulkan 1.3 device with the validation layer");
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context).expect("renderer");
     let result = f(&mut renderer);
@@ -82,11 +88,9 @@ fn mixed_batch() -> Vec<(Scene, RenderSettings)> {
     frames
 }
 
-#[test]
-fn a_batch_is_hazard_free_and_equals_frames_rendered_one_by_one() {
-    let frames = mixed_batch();
-    assert!(frames.len() > 4 * FRAMES_IN_FLIGHT);
-    let batched: Vec<RenderedImage> = with_sync_validated_renderer(|renderer| {
+/// Renders `frames` as one batch on a renderer made with `options`.
+fn render_batch(options: ContextOptions, frames: &[(Scene, RenderSettings)]) -> Vec<RenderedImage> {
+    with_options_renderer(options, |renderer| {
         let mut images = Vec::new();
         renderer
             .render_many(
@@ -99,7 +103,20 @@ fn a_batch_is_hazard_free_and_equals_frames_rendered_one_by_one() {
             )
             .expect("batch renders");
         images
-    });
+    })
+}
+
+#[test]
+fn a_batch_is_hazard_free_and_equals_frames_rendered_one_by_one() {
+    let frames = mixed_batch();
+    assert!(frames.len() > 4 * FRAMES_IN_FLIGHT);
+    let batched = render_batch(
+        ContextOptions {
+            synchronization_validation: true,
+            ..ContextOptions::default()
+        },
+        &frames,
+    );
     assert_eq!(batched.len(), frames.len());
     // Alone: a fresh renderer per frame, so nothing is shared or reused.
     for (i, ((scene, s), batch_image)) in frames.iter().zip(&batched).enumerate() {
@@ -133,6 +150,26 @@ fn a_batch_is_hazard_free_and_equals_frames_rendered_one_by_one() {
             "frame {i} is a flat colour: nothing was drawn"
         );
     }
+}
+
+#[test]
+fn uploads_through_a_staging_buffer_are_hazard_free_and_give_the_same_frames() {
+    // Lavapipe's memory is host-visible, so geometry is normally written in
+    // place; this forces the staging copy a discrete GPU uses.
+    let frames = mixed_batch();
+    let staged = render_batch(
+        ContextOptions {
+            synchronization_validation: true,
+            staging_uploads: true,
+            ..ContextOptions::default()
+        },
+        &frames,
+    );
+    let direct = render_batch(ContextOptions::default(), &frames);
+    assert!(
+        staged == direct,
+        "staged and in-place uploads render differently"
+    );
 }
 
 #[test]

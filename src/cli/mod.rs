@@ -86,6 +86,7 @@ impl DeviceArgs {
             validation: self.validation,
             synchronization_validation: self.sync_validation,
             device: self.device.clone(),
+            ..ContextOptions::default()
         }
     }
 }

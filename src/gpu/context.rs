@@ -52,6 +52,10 @@ pub struct ContextOptions {
     /// commands and between submissions, such as frames in flight racing
     /// on one resource). Implies `validation`; slow, so for tests.
     pub synchronization_validation: bool,
+    /// Upload geometry through a staging buffer and a copy even where
+    /// device memory is host-visible: the path a discrete GPU takes, made
+    /// testable on lavapipe and integrated GPUs.
+    pub staging_uploads: bool,
     /// A specific device; by default the best one (discrete > integrated >
     /// virtual > CPU).
     pub device: Option<DeviceSelector>,
@@ -109,6 +113,8 @@ pub struct Context {
     pub(crate) memory: vk::PhysicalDeviceMemoryProperties,
     /// Valid bits of the queue's timestamps; 0 when it has none.
     pub(crate) timestamp_valid_bits: u32,
+    /// See [`ContextOptions::staging_uploads`].
+    pub(crate) staging_uploads: bool,
     pub(crate) device: ash::Device,
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
@@ -493,6 +499,7 @@ impl Context {
             properties: props,
             memory,
             timestamp_valid_bits,
+            staging_uploads: options.staging_uploads,
             device,
             queue,
             queue_family,

@@ -205,8 +205,11 @@ impl Layout {
 
 /// Whether the device's main memory is also host-visible (lavapipe, other
 /// CPU devices, integrated GPUs): geometry is then written in place, with
-/// no staging buffer and no copy.
+/// no staging buffer and no copy (unless the context asks for staging).
 pub(crate) fn unified_memory(ctx: &Context) -> bool {
+    if ctx.staging_uploads {
+        return false;
+    }
     let largest = ctx.largest_device_local_heap();
     let wanted = vk::MemoryPropertyFlags::DEVICE_LOCAL | vk::MemoryPropertyFlags::HOST_VISIBLE;
     ctx.memory.memory_types_as_slice().iter().any(|t| {
