@@ -101,6 +101,14 @@ fn flags_choose_model_mesh_size_lights_material_and_timings() {
 }
 
 #[test]
+fn a_single_number_is_a_square_size() {
+    let dir = scratch("square_size");
+    common::command::shadelab_ok(&dir, &["render", "-s", "48", "-o", "square.png"]);
+    let image = image::open(dir.join("square.png")).expect("PNG");
+    assert_eq!((image.width(), image.height()), (48, 48));
+}
+
+#[test]
 fn help_explains_the_light_syntax() {
     let out = shadelab(&scratch("help"), &["render", "--help"]);
     assert!(out.status.success());

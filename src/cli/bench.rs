@@ -64,10 +64,7 @@ pub fn parse_sizes(s: &str) -> Result<Sizes, String> {
     s.split(',')
         .map(|v| {
             let v = v.trim();
-            let size = match v.parse::<u32>() {
-                Ok(n) => (n, n),
-                Err(_) => super::spec::size(v)?,
-            };
+            let size = super::spec::size(v)?;
             if size.0 == 0 || size.1 == 0 {
                 return Err(format!("image sides must be at least 1 pixel, got '{v}'"));
             }

@@ -339,7 +339,7 @@ struct FiguresArgs {
     /// Folder for the figures and index.html; created if missing.
     #[arg(long, value_name = "DIR", default_value = "figures")]
     out_dir: PathBuf,
-    /// Size of each rendered panel.
+    /// Size of each rendered panel, WxH or N for NxN.
     #[arg(short, long, value_name = "WxH", default_value = "320x320", value_parser = spec::size)]
     size: (u32, u32),
     /// Samples per pixel (multisampling smooths the silhouettes; 1 or 4 on lavapipe).

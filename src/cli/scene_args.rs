@@ -33,7 +33,7 @@ pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
 /// scene file's value stands unless the flag is given.
 #[derive(Args, Debug, Clone)]
 pub struct ImageArgs {
-    /// Image size [default: 512x512, or the scene file's].
+    /// Image size, WxH or N for NxN [default: 512x512, or the scene file's].
     #[arg(short, long, value_name = "WxH", value_parser = spec::size)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist)

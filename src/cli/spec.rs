@@ -58,12 +58,15 @@ pub fn rgba(s: &str) -> Result<Vec4, String> {
     }
 }
 
-/// `WxH`, e.g. `640x480`. Zero and huge sizes parse; the renderer checks
-/// them against the device and names its limit.
+/// `WxH`, e.g. `640x480`, or `N` for a square. Zero and huge sizes parse;
+/// the renderer checks them against the device and names its limit.
 pub fn size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("expected WIDTHxHEIGHT such as 640x480, got '{s}'"))?;
+    if let Ok(n) = s.trim().parse::<u32>() {
+        return Ok((n, n));
+    }
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| {
+        format!("expected WIDTHxHEIGHT such as 640x480 (or N for NxN), got '{s}'")
+    })?;
     let side = |v: &str| {
         v.trim()
             .parse::<u32>()
