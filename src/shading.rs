@@ -254,8 +254,9 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
 
 /// Writes the vertices of `mesh` prepared for `recipe` into `vertices`
 /// (and the lighting points into `lit_at` when [`PreparedSize::lit_at`]),
-/// both sized by [`PreparedSize::of`]. One linear pass, no allocation. The
-/// indices of an indexed result are the mesh's own.
+/// both sized by [`PreparedSize::of`]. One linear pass (split across
+/// threads for big meshes), no per-vertex allocation. The indices of an
+/// indexed result are the mesh's own.
 pub fn prepare_into(
     mesh: &Mesh,
     recipe: Recipe,
@@ -269,18 +270,66 @@ pub fn prepare_into(
         "vertex slice sized by PreparedSize"
     );
     assert_eq!(lit_at.len(), if size.lit_at { size.vertices } else { 0 });
+    // Big meshes are packed on several threads: the device is idle while
+    // this runs, and a million faceted triangles are three million vertices.
+    let threads = if size.vertices < 1 << 16 {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+    };
     if size.indices.is_some() {
-        for (i, (out, (&p, &n))) in vertices
-            .iter_mut()
-            .zip(mesh.positions.iter().zip(&mesh.normals))
-            .enumerate()
-        {
-            *out = ShadedVertex::new(p, n, colour_of(mesh, i as u32));
-        }
+        let chunk = vertices.len().div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            for (c, out) in vertices.chunks_mut(chunk).enumerate() {
+                scope.spawn(move || welded_range(mesh, c * chunk, out));
+            }
+        });
         return;
     }
+    let triangles = vertices.len() / 3;
+    let chunk = triangles.div_ceil(threads).max(1) * 3;
+    let lit_chunks: Vec<&mut [[f32; 3]]> = if lit_at.is_empty() {
+        Vec::new()
+    } else {
+        lit_at.chunks_mut(chunk).collect()
+    };
+    let mut lit_chunks = lit_chunks.into_iter();
+    std::thread::scope(|scope| {
+        for (c, out) in vertices.chunks_mut(chunk).enumerate() {
+            let lit = lit_chunks.next().unwrap_or_default();
+            scope.spawn(move || unwelded_range(mesh, recipe, c * chunk / 3, out, lit));
+        }
+    });
+}
+
+/// Vertices `first..first + out.len()` of a smooth mesh, packed.
+fn welded_range(mesh: &Mesh, first: usize, out: &mut [ShadedVertex]) {
+    let range = first..first + out.len();
+    for (k, (o, (&p, &n))) in out
+        .iter_mut()
+        .zip(
+            mesh.positions[range.clone()]
+                .iter()
+                .zip(&mesh.normals[range]),
+        )
+        .enumerate()
+    {
+        *o = ShadedVertex::new(p, n, colour_of(mesh, (first + k) as u32));
+    }
+}
+
+/// Triangles from `first` on, unwelded into `out` (three vertices each),
+/// with their centroids in `lit_at` when lit per triangle.
+fn unwelded_range(
+    mesh: &Mesh,
+    recipe: Recipe,
+    first: usize,
+    out: &mut [ShadedVertex],
+    lit_at: &mut [[f32; 3]],
+) {
     let per_triangle = recipe.rate == LightingRate::PerTriangle;
-    for (t, corners_out) in vertices.chunks_exact_mut(3).enumerate() {
+    for (k, corners_out) in out.chunks_exact_mut(3).enumerate() {
+        let t = first + k;
         let triangle = mesh.triangle(t);
         let corners = triangle.map(|i| mesh.positions[i as usize]);
         let normals = triangle.map(|i| mesh.normals[i as usize]);
@@ -294,17 +343,17 @@ pub fn prepare_into(
         };
         let colours = triangle.map(|i| colour_of(mesh, i));
         let mean_colour = (colours[0] + colours[1] + colours[2]) / 3.0;
-        for (k, out) in corners_out.iter_mut().enumerate() {
+        for (c, o) in corners_out.iter_mut().enumerate() {
             let colour = if per_triangle {
                 mean_colour
             } else {
-                colours[k]
+                colours[c]
             };
-            *out = ShadedVertex::new(corners[k], normal, colour);
+            *o = ShadedVertex::new(corners[c], normal, colour);
         }
         if per_triangle {
             let centroid = ((corners[0] + corners[1] + corners[2]) / 3.0).to_array();
-            lit_at[t * 3..t * 3 + 3].fill(centroid);
+            lit_at[k * 3..k * 3 + 3].fill(centroid);
         }
     }
 }
@@ -349,6 +398,31 @@ mod tests {
                 .normal()
                 .x;
             assert!((n - x).abs() <= 0.5 / 32767.0 + 1e-7, "{x} -> {n}");
+        }
+    }
+
+    #[test]
+    fn big_meshes_packed_on_threads_equal_one_pass() {
+        // 400x300: 119,600 vertices and 239,200 triangles, well past the
+        // threshold for threads in both the welded and unwelded paths.
+        let mesh = crate::scene::MeshSpec::UvSphere {
+            slices: 400,
+            stacks: 300,
+        }
+        .build()
+        .unwrap();
+        for model in ShadingModel::ALL {
+            let recipe = model.recipe();
+            let threaded = prepare(&mesh, recipe);
+            let mut one = vec![ShadedVertex::zeroed(); threaded.vertices.len()];
+            let mut one_lit = vec![[0.0; 3]; threaded.lit_at.len()];
+            if PreparedSize::of(&mesh, recipe).indices.is_some() {
+                welded_range(&mesh, 0, &mut one);
+            } else {
+                unwelded_range(&mesh, recipe, 0, &mut one, &mut one_lit);
+            }
+            assert!(threaded.vertices == one, "{model}: vertices");
+            assert!(threaded.lit_at == one_lit, "{model}: lighting points");
         }
     }
 
