@@ -297,7 +297,8 @@ mod tests {
     #[test]
     fn sizes_and_components() {
         assert_eq!(size("203x97").unwrap(), (203, 97));
-        assert!(size("203").is_err());
+        assert_eq!(size("203").unwrap(), (203, 203));
+        assert!(size("203y").is_err());
         assert!(size("-1x5").is_err());
         assert_eq!(
             components("ambient,specular").unwrap(),
