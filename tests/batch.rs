@@ -9,7 +9,7 @@ use std::sync::Arc;
 use glam::Vec3;
 use shadelab::animation::{orbit_light, turntable};
 use shadelab::gpu::{
-    Context, ContextOptions, GpuError, RenderSettings, RenderedImage, Renderer, FRAMES_IN_FLIGHT,
+    ContextOptions, GpuError, RenderSettings, RenderedImage, Renderer, FRAMES_IN_FLIGHT,
 };
 use shadelab::scene::primitives::MeshSpec;
 use shadelab::scene::{Mesh, Scene};
@@ -18,27 +18,14 @@ use shadelab::shading::ShadingModel;
 /// Runs `f` on a renderer with synchronisation validation on and asserts
 /// that the layer said nothing.
 fn with_sync_validated_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
-    with_options_renderer(
-        ContextOptions {
-            synchronization_validation: true,
-            ..ContextOptions::default()
-        },
-        f,
-    )
+    common::with_renderer_options(sync_validation(), f)
 }
 
-fn with_options_renderer<T>(options: ContextOptions, f: impl FnOnce(&mut Renderer) -> T) -> T {
-    let context = Context::new(&options).expect("a Vulkan 1.3 device with the validation layer");
-    let counts = context.validation_counts();
-    let mut renderer = Renderer::new(context).expect("renderer");
-    let result = f(&mut renderer);
-    drop(renderer);
-    assert_eq!(
-        (counts.errors(), counts.warnings()),
-        (0, 0),
-        "the validation layer reported errors/warnings (printed above)"
-    );
-    result
+fn sync_validation() -> ContextOptions {
+    ContextOptions {
+        synchronization_validation: true,
+        ..ContextOptions::default()
+    }
 }
 
 fn settings(width: u32, height: u32, samples: u32, shading: ShadingModel) -> RenderSettings {
@@ -90,7 +77,7 @@ fn mixed_batch() -> Vec<(Scene, RenderSettings)> {
 
 /// Renders `frames` as one batch on a renderer made with `options`.
 fn render_batch(options: ContextOptions, frames: &[(Scene, RenderSettings)]) -> Vec<RenderedImage> {
-    with_options_renderer(options, |renderer| {
+    common::with_renderer_options(options, |renderer| {
         let mut images = Vec::new();
         renderer
             .render_many(
@@ -110,13 +97,7 @@ fn render_batch(options: ContextOptions, frames: &[(Scene, RenderSettings)]) -> 
 fn a_batch_is_hazard_free_and_equals_frames_rendered_one_by_one() {
     let frames = mixed_batch();
     assert!(frames.len() > 4 * FRAMES_IN_FLIGHT);
-    let batched = render_batch(
-        ContextOptions {
-            synchronization_validation: true,
-            ..ContextOptions::default()
-        },
-        &frames,
-    );
+    let batched = render_batch(sync_validation(), &frames);
     assert_eq!(batched.len(), frames.len());
     // Alone: a fresh renderer per frame, so nothing is shared or reused.
     for (i, ((scene, s), batch_image)) in frames.iter().zip(&batched).enumerate() {
@@ -165,7 +146,13 @@ fn uploads_through_a_staging_buffer_are_hazard_free_and_give_the_same_frames() {
         },
         &frames,
     );
-    let direct = render_batch(ContextOptions::default(), &frames);
+    let direct = render_batch(
+        ContextOptions {
+            validation: true,
+            ..ContextOptions::default()
+        },
+        &frames,
+    );
     assert!(
         staged == direct,
         "staged and in-place uploads render differently"

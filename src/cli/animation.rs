@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::time::Duration;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 
 use shadelab::animation::encode::{self, AnimationFormat, DEFAULT_FPS};
@@ -73,31 +73,11 @@ fn parse_fps(s: &str) -> Result<u32, String> {
     Ok(fps)
 }
 
-/// Fails early, before any rendering, when `path` cannot be written: it is
-/// a folder, or its folder does not exist.
-pub fn check_writable(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        bail!("output file {} is a directory", path.display());
-    }
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !parent.is_dir() {
-        bail!(
-            "cannot write {}: folder {} does not exist",
-            path.display(),
-            parent.display()
-        );
-    }
-    Ok(())
-}
-
 /// Checks an `--animate` file before rendering: a known extension, a
 /// writable place.
 pub fn check_animation_output(path: &Path) -> Result<AnimationFormat> {
     let format = AnimationFormat::from_path(path)?;
-    check_writable(path)?;
+    super::out_dir::check_writable(path, "output file")?;
     Ok(format)
 }
 

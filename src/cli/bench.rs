@@ -117,25 +117,6 @@ impl BenchArgs {
     }
 }
 
-/// Fails early, before measuring, when the JSON file cannot be written.
-fn check_json(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        bail!("JSON file {} is a directory", path.display());
-    }
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !parent.is_dir() {
-        bail!(
-            "cannot write {}: folder {} does not exist",
-            path.display(),
-            parent.display()
-        );
-    }
-    Ok(())
-}
-
 fn write_json(path: &Path, json: &str) -> Result<()> {
     write_bytes(path, json.as_bytes())?;
     println!("wrote {}", path.display());
@@ -144,7 +125,7 @@ fn write_json(path: &Path, json: &str) -> Result<()> {
 
 pub fn run(args: BenchArgs) -> Result<ExitCode> {
     if let Some(path) = &args.json {
-        check_json(path)?;
+        super::out_dir::check_writable(path, "JSON file")?;
     }
     if args.targets {
         return run_target_processes(&args);

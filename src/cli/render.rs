@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Result};
 use image::RgbaImage;
 
-use super::animation::{check_animation_output, check_writable, print_rows, TimingSums};
+use super::animation::{check_animation_output, print_rows, TimingSums};
+use super::out_dir::check_writable;
 use super::{progress, RenderArgs};
 use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
 use shadelab::animation::{frame_path, Frames};
@@ -48,7 +49,7 @@ fn check_output(path: &Path) -> Result<()> {
     if !is_png {
         bail!("output file {} must end in .png", path.display());
     }
-    check_writable(path)
+    check_writable(path, "output file")
 }
 
 pub fn run(args: RenderArgs) -> Result<ExitCode> {

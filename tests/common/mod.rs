@@ -19,10 +19,19 @@ use shadelab::shading::ShadingModel;
 /// renderer and asserts the layer reported nothing, leaks at device
 /// destruction included.
 pub fn with_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
-    let context = Context::new(&ContextOptions {
-        validation: true,
-        ..ContextOptions::default()
-    })
+    with_renderer_options(
+        ContextOptions {
+            validation: true,
+            ..ContextOptions::default()
+        },
+        f,
+    )
+}
+
+/// Like [`with_renderer`], on a context made with `options` (which should
+/// turn some validation on for the assertion to mean anything).
+pub fn with_renderer_options<T>(options: ContextOptions, f: impl FnOnce(&mut Renderer) -> T) -> T {
+    let context = Context::new(&options)
         .expect("a Vulkan 1.3 device with the validation layer (install mesa-vulkan-drivers and vulkan-validationlayers)");
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context).expect("renderer");
