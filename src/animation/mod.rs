@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Quat, Vec3};
 
-use crate::scene::{LightKind, Scene};
+use crate::scene::Scene;
 
 /// The most frames a sequence may have: ten per degree of a full turn,
 /// far more than any figure needs and few enough to keep a mistyped count
@@ -121,25 +121,7 @@ impl Motion {
             Motion::Turntable => frame.camera.eye = about_centre(scene.camera.eye),
             Motion::OrbitLight => {
                 for light in &mut frame.lights {
-                    light.kind = match light.kind {
-                        LightKind::Directional { direction } => LightKind::Directional {
-                            direction: rotation * direction,
-                        },
-                        LightKind::Point { position } => LightKind::Point {
-                            position: about_centre(position),
-                        },
-                        LightKind::Spot {
-                            position,
-                            direction,
-                            cutoff_degrees,
-                            exponent,
-                        } => LightKind::Spot {
-                            position: about_centre(position),
-                            direction: rotation * direction,
-                            cutoff_degrees,
-                            exponent,
-                        },
-                    };
+                    light.kind = light.kind.moved(about_centre, |d| rotation * d);
                 }
             }
         }
@@ -231,7 +213,7 @@ mod tests {
     use std::sync::Arc;
 
     use super::*;
-    use crate::scene::Light;
+    use crate::scene::{Light, LightKind};
 
     fn close(a: Vec3, b: Vec3) -> bool {
         (a - b).length() < 1e-4

@@ -702,25 +702,10 @@ impl Builder<'_> {
             }
         }
         for light in &mut lights {
-            light.kind = match light.kind {
-                LightKind::Directional { direction } => LightKind::Directional {
-                    direction: transform.transform_vector3(direction),
-                },
-                LightKind::Point { position } => LightKind::Point {
-                    position: transform.transform_point3(position),
-                },
-                LightKind::Spot {
-                    position,
-                    direction,
-                    cutoff_degrees,
-                    exponent,
-                } => LightKind::Spot {
-                    position: transform.transform_point3(position),
-                    direction: transform.transform_vector3(direction),
-                    cutoff_degrees,
-                    exponent,
-                },
-            };
+            light.kind = light.kind.moved(
+                |p| transform.transform_point3(p),
+                |d| transform.transform_vector3(d),
+            );
         }
         Ok((objects, lights, two_sided))
     }

@@ -32,6 +32,33 @@ pub enum LightKind {
     },
 }
 
+impl LightKind {
+    /// The same light moved: positions mapped by `point`, directions (a
+    /// directional light's, a spot's axis) by `direction`. Cone and
+    /// exponent stay. Used for node transforms and for orbiting lights.
+    pub fn moved(self, point: impl Fn(Vec3) -> Vec3, direction: impl Fn(Vec3) -> Vec3) -> Self {
+        match self {
+            LightKind::Directional { direction: d } => LightKind::Directional {
+                direction: direction(d),
+            },
+            LightKind::Point { position } => LightKind::Point {
+                position: point(position),
+            },
+            LightKind::Spot {
+                position,
+                direction: d,
+                cutoff_degrees,
+                exponent,
+            } => LightKind::Spot {
+                position: point(position),
+                direction: direction(d),
+                cutoff_degrees,
+                exponent,
+            },
+        }
+    }
+}
+
 /// One light with its three colours and distance attenuation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
