@@ -16,6 +16,7 @@ pub mod bench;
 pub mod compare;
 pub mod gpu;
 pub mod lighting;
+pub mod opengl;
 pub mod output;
 pub mod reference;
 pub mod scene;

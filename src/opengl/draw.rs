@@ -1,0 +1,420 @@
+//! Handing a [`Scene`] to OpenGL the way a GL 2.1 program would: matrices
+//! with `glFrustum` and a hand-written `gluLookAt`, lights with
+//! `glLightfv` under the view matrix, materials with `glMaterialfv`,
+//! geometry from client-side vertex arrays.
+
+use std::ffi::{c_char, c_void, CString};
+
+use glam::Vec3;
+
+use super::api::*;
+use super::GlError;
+use crate::scene::{LightKind, Material, Scene, SpecularModel};
+use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
+
+/// How OpenGL draws: which of shadelab's shading models each one is the
+/// counterpart of is [`GlModel::counterpart`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GlModel {
+    /// `glShadeModel(GL_SMOOTH)` on the mesh's vertex normals: the fixed
+    /// function lights each vertex and interpolates (shadelab's gouraud).
+    Smooth,
+    /// `GL_SMOOTH` on face normals, each triangle with its own three
+    /// vertices (shadelab's interpolation).
+    Faceted,
+    /// `glShadeModel(GL_FLAT)` on the vertex normals: each triangle takes
+    /// the colour of its last vertex, GL's provoking vertex.
+    Flat,
+    /// A GLSL 1.20 program evaluating GL's equation per fragment from GL's
+    /// built-in light and material state (shadelab's phong).
+    PerFragment,
+}
+
+impl GlModel {
+    /// Every way, in the order of [`GlModel::name`]'s table.
+    pub const ALL: [GlModel; 4] = [
+        GlModel::Smooth,
+        GlModel::Faceted,
+        GlModel::Flat,
+        GlModel::PerFragment,
+    ];
+
+    /// The name a user writes (`compare --models gouraud,opengl`).
+    pub fn name(self) -> &'static str {
+        match self {
+            GlModel::Smooth => "opengl",
+            GlModel::Faceted => "opengl-faceted",
+            GlModel::Flat => "opengl-flat",
+            GlModel::PerFragment => "opengl-glsl",
+        }
+    }
+
+    /// The OpenGL drawing that shadelab's `model` should match, if any:
+    /// the notes' flat (lit once at the centroid) is not something GL does.
+    pub fn counterpart(model: ShadingModel) -> Option<GlModel> {
+        match model {
+            ShadingModel::Flat => None,
+            ShadingModel::Interpolation => Some(GlModel::Faceted),
+            ShadingModel::Gouraud => Some(GlModel::Smooth),
+            ShadingModel::Phong => Some(GlModel::PerFragment),
+        }
+    }
+
+    fn recipe(self) -> Recipe {
+        let normals = match self {
+            GlModel::Faceted => NormalSource::Face,
+            _ => NormalSource::Vertex,
+        };
+        Recipe {
+            normals,
+            rate: LightingRate::PerVertex,
+        }
+    }
+}
+
+impl std::fmt::Display for GlModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// GL's lights (`GL_MAX_LIGHTS` is 8 in Mesa, the minimum GL allows).
+const GL_LIGHTS: usize = 8;
+/// GL's range for the shininess and spot exponents.
+const GL_MAX_EXPONENT: f32 = 128.0;
+
+/// Refuses, with the reason, what GL 2.1 cannot be told.
+pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
+    let unsupported = |s: String| Err(GlError::Unsupported(s));
+    if scene.lights.len() > GL_LIGHTS {
+        return unsupported(format!(
+            "{} lights; OpenGL's fixed-function state holds {GL_LIGHTS}",
+            scene.lights.len()
+        ));
+    }
+    if scene.options.specular == SpecularModel::Phong && model != GlModel::PerFragment {
+        return unsupported(
+            "Phong (reflection-vector) specular: GL's fixed function computes Blinn's only; \
+             the per-fragment model (opengl-glsl) has both"
+                .into(),
+        );
+    }
+    for light in &scene.lights {
+        if let LightKind::Spot { exponent, .. } = light.kind {
+            if exponent > GL_MAX_EXPONENT {
+                return unsupported(format!("spot exponent {exponent} is above GL's 128"));
+            }
+        }
+    }
+    for (i, object) in scene.objects.iter().enumerate() {
+        for m in [&object.material, &object.back_material] {
+            if m.shininess > GL_MAX_EXPONENT {
+                return unsupported(format!(
+                    "object {}: shininess {} is above GL's 128",
+                    i + 1,
+                    m.shininess
+                ));
+            }
+        }
+        if !object.mesh.colours.is_empty() {
+            return unsupported(format!(
+                "object {}: vertex colours as a factor on Kd and Ka (GL's colour material \
+                 replaces material colours instead)",
+                i + 1
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `glFrustum` of the camera's `gluPerspective` frustum: the same one
+/// shadelab's Vulkan projection has, with GL's [-1, 1] depth and y up.
+fn frustum(gl: &Gl, scene: &Scene, width: u32, height: u32) {
+    let camera = &scene.camera;
+    let near = f64::from(camera.near);
+    let top = near * (f64::from(camera.fov_y_degrees).to_radians() / 2.0).tan();
+    let right = top * f64::from(width) / f64::from(height);
+    // SAFETY: a current context; plain values.
+    unsafe {
+        (gl.glMatrixMode)(GL_PROJECTION);
+        (gl.glLoadIdentity)();
+        (gl.glFrustum)(-right, right, -top, top, near, f64::from(camera.far));
+        (gl.glMatrixMode)(GL_MODELVIEW);
+        (gl.glLoadIdentity)();
+    }
+}
+
+/// `gluLookAt` as its manual page defines it, onto the current matrix:
+/// rows s, u, -f, then a translation by -eye.
+fn look_at(gl: &Gl, scene: &Scene) {
+    let camera = &scene.camera;
+    let eye = camera.eye.as_dvec3();
+    let f = (camera.target.as_dvec3() - eye).normalize();
+    let s = f.cross(camera.up.as_dvec3().normalize()).normalize();
+    let u = s.cross(f);
+    #[rustfmt::skip]
+    let m: [f32; 16] = [
+        s.x as f32, u.x as f32, -f.x as f32, 0.0,
+        s.y as f32, u.y as f32, -f.y as f32, 0.0,
+        s.z as f32, u.z as f32, -f.z as f32, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+    ];
+    // SAFETY: a current context; `m` is 16 floats, column-major.
+    unsafe {
+        (gl.glMultMatrixf)(m.as_ptr());
+        (gl.glTranslatef)(-eye.x as f32, -eye.y as f32, -eye.z as f32);
+    }
+}
+
+fn rgba(c: Vec3, a: f32) -> [f32; 4] {
+    [c.x, c.y, c.z, a]
+}
+
+/// The lights, given under the view matrix so that GL moves them to eye
+/// space itself (`glLightfv(GL_POSITION)` transforms by the current
+/// model-view), as a program that places lights in world space does.
+fn lights(gl: &Gl, scene: &Scene) {
+    for i in 0..GL_LIGHTS {
+        let id = GL_LIGHT0 + i as GLenum;
+        let Some(light) = scene.lights.get(i) else {
+            // SAFETY: a current context; a valid light enum.
+            unsafe { (gl.glDisable)(id) };
+            continue;
+        };
+        let (position, spot) = match light.kind {
+            LightKind::Directional { direction } => {
+                ([direction.x, direction.y, direction.z, 0.0], None)
+            }
+            LightKind::Point { position } => ([position.x, position.y, position.z, 1.0], None),
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff_degrees,
+                exponent,
+            } => (
+                [position.x, position.y, position.z, 1.0],
+                Some((direction, cutoff_degrees, exponent)),
+            ),
+        };
+        let (direction, cutoff, exponent) = spot.unwrap_or((Vec3::new(0.0, 0.0, -1.0), 180.0, 0.0));
+        let [kc, kl, kq] = light.attenuation;
+        // SAFETY: a current context; every pointer is to 4 floats (GL reads
+        // 3 for the spot direction); values within GL's ranges
+        // (check_expressible and Scene::validate).
+        unsafe {
+            (gl.glEnable)(id);
+            (gl.glLightfv)(id, GL_AMBIENT, rgba(light.ambient, 1.0).as_ptr());
+            (gl.glLightfv)(id, GL_DIFFUSE, rgba(light.diffuse, 1.0).as_ptr());
+            (gl.glLightfv)(id, GL_SPECULAR, rgba(light.specular, 1.0).as_ptr());
+            (gl.glLightfv)(id, GL_POSITION, position.as_ptr());
+            (gl.glLightfv)(id, GL_SPOT_DIRECTION, rgba(direction, 0.0).as_ptr());
+            (gl.glLightf)(id, GL_SPOT_CUTOFF, cutoff);
+            (gl.glLightf)(id, GL_SPOT_EXPONENT, exponent);
+            (gl.glLightf)(id, GL_CONSTANT_ATTENUATION, kc);
+            (gl.glLightf)(id, GL_LINEAR_ATTENUATION, kl);
+            (gl.glLightf)(id, GL_QUADRATIC_ATTENUATION, kq);
+        }
+    }
+}
+
+/// One side's material. The scene's component mask (draw only some terms
+/// of the sum) has no GL switch; zeroing the material colour of a term
+/// removes exactly that term from GL's sum, the alpha (diffuse alpha)
+/// kept.
+fn material(gl: &Gl, scene: &Scene, face: GLenum, m: &Material) {
+    let want = scene.options.components;
+    let keep = |on: bool, c: Vec3| if on { c } else { Vec3::ZERO };
+    // SAFETY: a current context; pointers to 4 floats; shininess in [0, 128].
+    unsafe {
+        (gl.glMaterialfv)(
+            face,
+            GL_AMBIENT,
+            rgba(keep(want.ambient, m.ambient), 1.0).as_ptr(),
+        );
+        (gl.glMaterialfv)(
+            face,
+            GL_DIFFUSE,
+            rgba(keep(want.diffuse, m.diffuse), m.alpha).as_ptr(),
+        );
+        (gl.glMaterialfv)(
+            face,
+            GL_SPECULAR,
+            rgba(keep(want.specular, m.specular), 1.0).as_ptr(),
+        );
+        (gl.glMaterialfv)(
+            face,
+            GL_EMISSION,
+            rgba(keep(want.emission, m.emission), 1.0).as_ptr(),
+        );
+        (gl.glMaterialf)(face, GL_SHININESS, m.shininess);
+    }
+}
+
+/// Draws the whole scene with the current program (0: fixed function).
+pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlModel) {
+    let bg = scene.background;
+    let options = &scene.options;
+    // SAFETY (this block and the ones below): a current context with the
+    // framebuffer bound (OpenGl::render); enums and values from the GL 2.1
+    // specification; pointers to arrays of the sizes GL reads.
+    unsafe {
+        (gl.glViewport)(0, 0, width as GLsizei, height as GLsizei);
+        // On by default in GL; neither is part of the lighting.
+        (gl.glDisable)(GL_DITHER);
+        (gl.glDisable)(GL_MULTISAMPLE);
+        (gl.glClearColor)(bg.x, bg.y, bg.z, bg.w);
+        (gl.glClear)(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        (gl.glEnable)(GL_DEPTH_TEST);
+        (gl.glDepthFunc)(GL_LESS);
+        (gl.glDisable)(GL_CULL_FACE);
+        (gl.glFrontFace)(GL_CCW);
+        (gl.glEnable)(GL_LIGHTING);
+        // shadelab normalises transformed normals, GL only when asked.
+        (gl.glEnable)(GL_NORMALIZE);
+        (gl.glDisable)(GL_COLOR_MATERIAL);
+        (gl.glShadeModel)(if model == GlModel::Flat {
+            GL_FLAT
+        } else {
+            GL_SMOOTH
+        });
+        (gl.glLightModelfv)(
+            GL_LIGHT_MODEL_AMBIENT,
+            rgba(options.global_ambient, 1.0).as_ptr(),
+        );
+        (gl.glLightModeli)(
+            GL_LIGHT_MODEL_LOCAL_VIEWER,
+            GLint::from(options.local_viewer),
+        );
+        (gl.glLightModeli)(GL_LIGHT_MODEL_TWO_SIDE, GLint::from(options.two_sided));
+        (gl.glLightModeli)(GL_LIGHT_MODEL_COLOR_CONTROL, GL_SINGLE_COLOR as GLint);
+    }
+    frustum(gl, scene, width, height);
+    look_at(gl, scene);
+    lights(gl, scene);
+    for object in &scene.objects {
+        let prepared = prepare(&object.mesh, model.recipe());
+        let positions: Vec<[f32; 3]> = prepared.vertices.iter().map(|v| v.position).collect();
+        // The normals shadelab's vertex fetch decodes, so both light the
+        // same vectors.
+        let normals: Vec<[f32; 3]> = prepared
+            .vertices
+            .iter()
+            .map(|v| v.normal().to_array())
+            .collect();
+        let transform = object.transform.to_cols_array();
+        material(gl, scene, GL_FRONT, &object.material);
+        material(gl, scene, GL_BACK, &object.back_material);
+        // SAFETY: as above; the arrays outlive the draw, which reads
+        // `indices.len()` indices, each below the vertex count (a validated
+        // mesh), from client memory during the call.
+        unsafe {
+            (gl.glPushMatrix)();
+            (gl.glMultMatrixf)(transform.as_ptr());
+            (gl.glEnableClientState)(GL_VERTEX_ARRAY);
+            (gl.glEnableClientState)(GL_NORMAL_ARRAY);
+            (gl.glDisableClientState)(GL_COLOR_ARRAY);
+            (gl.glVertexPointer)(3, GL_FLOAT, 0, positions.as_ptr().cast::<c_void>());
+            (gl.glNormalPointer)(GL_FLOAT, 0, normals.as_ptr().cast::<c_void>());
+            (gl.glDrawElements)(
+                GL_TRIANGLES,
+                prepared.indices.len() as GLsizei,
+                GL_UNSIGNED_INT,
+                prepared.indices.as_ptr().cast::<c_void>(),
+            );
+            (gl.glDisableClientState)(GL_VERTEX_ARRAY);
+            (gl.glDisableClientState)(GL_NORMAL_ARRAY);
+            (gl.glPopMatrix)();
+        }
+    }
+}
+
+/// The per-fragment program's uniforms: what GL has no built-in state for.
+pub fn set_program_uniforms(gl: &Gl, program: GLuint, scene: &Scene) {
+    let set = |name: &std::ffi::CStr, value: i32| {
+        // SAFETY: a current context with `program` in use; NUL-terminated
+        // names; location -1 (an unused uniform) is ignored by GL.
+        unsafe {
+            let location = (gl.glGetUniformLocation)(program, name.as_ptr());
+            (gl.glUniform1i)(location, value);
+        }
+    };
+    set(c"light_count", scene.lights.len() as i32);
+    set(c"local_viewer", i32::from(scene.options.local_viewer));
+    set(c"two_sided", i32::from(scene.options.two_sided));
+    set(
+        c"phong_specular",
+        i32::from(scene.options.specular == SpecularModel::Phong),
+    );
+}
+
+const VERTEX_SHADER: &str = include_str!("per_fragment.vert");
+const FRAGMENT_SHADER: &str = include_str!("per_fragment.frag");
+
+/// Compiles and links the per-fragment program.
+pub fn build_program(gl: &Gl) -> Result<GLuint, GlError> {
+    let compile = |kind: GLenum, source: &str, name: &str| -> Result<GLuint, GlError> {
+        let source =
+            CString::new(source).map_err(|_| GlError::Shader(format!("{name}: NUL in source")))?;
+        // SAFETY: a current context; one NUL-terminated source string (null
+        // lengths mean NUL-terminated); the log buffer holds what GL is told.
+        unsafe {
+            let shader = (gl.glCreateShader)(kind);
+            let sources = [source.as_ptr()];
+            (gl.glShaderSource)(shader, 1, sources.as_ptr(), std::ptr::null());
+            (gl.glCompileShader)(shader);
+            let mut ok = 0;
+            (gl.glGetShaderiv)(shader, GL_COMPILE_STATUS, &mut ok);
+            if ok == 0 {
+                let mut log = vec![0 as c_char; 4096];
+                (gl.glGetShaderInfoLog)(
+                    shader,
+                    log.len() as GLsizei,
+                    std::ptr::null_mut(),
+                    log.as_mut_ptr(),
+                );
+                (gl.glDeleteShader)(shader);
+                let log = std::ffi::CStr::from_ptr(log.as_ptr())
+                    .to_string_lossy()
+                    .into_owned();
+                return Err(GlError::Shader(format!("{name}: {log}")));
+            }
+            Ok(shader)
+        }
+    };
+    let vertex = compile(
+        GL_VERTEX_SHADER,
+        VERTEX_SHADER,
+        "src/opengl/per_fragment.vert",
+    )?;
+    let fragment = compile(
+        GL_FRAGMENT_SHADER,
+        FRAGMENT_SHADER,
+        "src/opengl/per_fragment.frag",
+    )?;
+    // SAFETY: a current context; shaders of it; as above for the log.
+    unsafe {
+        let program = (gl.glCreateProgram)();
+        (gl.glAttachShader)(program, vertex);
+        (gl.glAttachShader)(program, fragment);
+        (gl.glLinkProgram)(program);
+        (gl.glDeleteShader)(vertex);
+        (gl.glDeleteShader)(fragment);
+        let mut ok = 0;
+        (gl.glGetProgramiv)(program, GL_LINK_STATUS, &mut ok);
+        if ok == 0 {
+            let mut log = vec![0 as c_char; 4096];
+            (gl.glGetProgramInfoLog)(
+                program,
+                log.len() as GLsizei,
+                std::ptr::null_mut(),
+                log.as_mut_ptr(),
+            );
+            (gl.glDeleteProgram)(program);
+            let log = std::ffi::CStr::from_ptr(log.as_ptr())
+                .to_string_lossy()
+                .into_owned();
+            return Err(GlError::Shader(format!("link: {log}")));
+        }
+        Ok(program)
+    }
+}

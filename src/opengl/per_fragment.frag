@@ -1,0 +1,92 @@
+#version 120
+// OpenGL 2.1's lighting equation (section 2.14.1, equation 2.1) per
+// fragment, written from the specification, reading GL's own built-in
+// lighting state: the light positions and spot directions GL moved to eye
+// space with the model-view matrix current at glLightfv time, the
+// materials set with glMaterialfv, the light model. It shares no code with
+// shadelab's shaders/lighting.glsl, which it exists to check.
+//
+// GL has no built-in state for what a program does not pass: how many
+// lights are enabled, the viewer and two-side switches (GLSL 1.20 exposes
+// only their effect on the fixed function), and the reflection-vector
+// specular that the fixed function does not have. Those come as uniforms.
+
+uniform int light_count;     // lights 0 .. light_count-1 are enabled
+uniform bool local_viewer;   // GL_LIGHT_MODEL_LOCAL_VIEWER
+uniform bool two_sided;      // GL_LIGHT_MODEL_TWO_SIDE
+uniform bool phong_specular; // (r.v)^s instead of GL's (n.h)^s
+
+varying vec3 eye_position;
+varying vec3 eye_normal;
+
+// x^y with GL's conventions: the fixed function's 0^0 is 1 and a power of a
+// non-positive base (clamped to 0 by the dot products' max) is 0.
+float power_of(float x, float y) {
+    if (y == 0.0) {
+        return 1.0;
+    }
+    return x > 0.0 ? pow(x, y) : 0.0;
+}
+
+vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
+    // e_cm + a_cm * a_cs, as GL's own gl_*LightModelProduct.sceneColor.
+    vec3 c = scene_colour.rgb;
+    // VP_e: toward the eye (local viewer) or (0, 0, 1) (infinite viewer).
+    vec3 to_eye = local_viewer ? normalize(-V) : vec3(0.0, 0.0, 1.0);
+    for (int i = 0; i < gl_MaxLights; ++i) {
+        if (i >= light_count) {
+            break;
+        }
+        gl_LightSourceParameters light = gl_LightSource[i];
+        vec3 VP;
+        float attenuation = 1.0;
+        if (light.position.w != 0.0) {
+            // A positional light: the point P_pli / w (homogeneous positions
+            // with w other than 1 included).
+            vec3 P = light.position.xyz / light.position.w;
+            float d = length(P - V);
+            VP = (P - V) / d;
+            attenuation = 1.0 / (light.constantAttenuation
+                                 + light.linearAttenuation * d
+                                 + light.quadraticAttenuation * d * d);
+        } else {
+            VP = normalize(light.position.xyz);
+        }
+        float spot = 1.0;
+        if (light.spotCutoff != 180.0) {
+            float cos_angle = dot(-VP, normalize(light.spotDirection));
+            // The specification's rule: a point exactly on the cone is inside.
+            spot = cos_angle >= light.spotCosCutoff
+                ? power_of(cos_angle, light.spotExponent) : 0.0;
+        }
+        float n_dot_VP = max(dot(n, VP), 0.0);
+        vec3 term = m.ambient.rgb * light.ambient.rgb
+                  + n_dot_VP * m.diffuse.rgb * light.diffuse.rgb;
+        // f_i: no specular where the surface faces away from the light.
+        if (n_dot_VP != 0.0) {
+            float base;
+            if (phong_specular) {
+                base = dot(reflect(-VP, n), to_eye);
+            } else {
+                base = dot(n, normalize(VP + to_eye));
+            }
+            term += power_of(max(base, 0.0), m.shininess) * m.specular.rgb * light.specular.rgb;
+        }
+        c += attenuation * spot * term;
+    }
+    return c;
+}
+
+void main() {
+    vec3 n = normalize(eye_normal);
+    vec3 c;
+    float alpha;
+    if (two_sided && !gl_FrontFacing) {
+        c = light_sum(eye_position, -n, gl_BackMaterial, gl_BackLightModelProduct.sceneColor);
+        alpha = gl_BackMaterial.diffuse.a;
+    } else {
+        c = light_sum(eye_position, n, gl_FrontMaterial, gl_FrontLightModelProduct.sceneColor);
+        alpha = gl_FrontMaterial.diffuse.a;
+    }
+    gl_FragColor = vec4(clamp(c, 0.0, 1.0), clamp(alpha, 0.0, 1.0));
+}
