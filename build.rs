@@ -46,6 +46,8 @@ fn main() {
             .expect("ASCII shader file names");
         let source = fs::read_to_string(path).expect("readable shader source");
         let shown_name = format!("shaders/{file_name}");
+        let file_constant = file_name.replace('.', "_").to_uppercase();
+        let mut by_mask = Vec::new();
         for defines in variants(&source) {
             match compile(&compiler, &source, kind, &shown_name, shader_dir, &defines) {
                 Ok(words) => {
@@ -67,6 +69,7 @@ fn main() {
                          include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{spv_name}\"));\n"
                     )
                     .expect("writing to a String cannot fail");
+                    by_mask.push(constant.clone());
                     all.push(constant);
                 }
                 Err(message) => {
@@ -75,6 +78,13 @@ fn main() {
                 }
             }
         }
+        writeln!(
+            generated,
+            "/// Every variant of `shaders/{file_name}`, indexed by a bit mask of the macros on its\n\
+             /// `// variants:` line (bit i: the i-th macro defined).\npub const {file_constant}_VARIANTS: &[&[u8]] = &[{}];\n",
+            by_mask.join(", ")
+        )
+        .expect("writing to a String cannot fail");
     }
     if failed {
         eprintln!("error: GLSL compilation failed (see the messages above)");

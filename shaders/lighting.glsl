@@ -26,6 +26,7 @@ layout(constant_id = 5) const uint COMPONENTS = 15u;
 #define FLAG_LOCAL_VIEWER 1u
 #define FLAG_TWO_SIDED 2u
 #define FLAG_PHONG_SPECULAR 4u
+#define FLAG_SEPARATE_SPECULAR 8u
 
 // COMPONENTS bits: which terms of the sum are drawn.
 #define COMPONENT_AMBIENT 1u
@@ -86,15 +87,32 @@ Material tinted(Material m, vec3 colour) {
     return m;
 }
 
+// GL's two colours (src/lighting.rs, LitColour): primary = emission +
+// ambient + diffuse with the alpha, secondary = specular, each clamped.
+// Under GL_SINGLE_COLOR the whole sum is primary and secondary is black.
+struct Lit {
+    vec4 primary;
+    vec3 secondary;
+};
+
+// GL's colour sum, per fragment: primary + secondary, clamped. This is the
+// one place a texture would plug in: GL_MODULATE multiplies the texel into
+// `primary` before the sum (primary.rgb *= texel.rgb; primary.a *= texel.a),
+// so a separate specular highlight stays white on a dark texture.
+vec4 colour_sum(vec4 primary, vec3 secondary) {
+    return vec4(min(primary.rgb + secondary, vec3(1.0)), primary.a);
+}
+
 // The lighting equation at eye-space point p with unit normal n, already
-// flipped for a back face under two-sided lighting. Returns the colour
-// clamped to [0,1] and the material's diffuse alpha.
-vec4 shade(vec3 p, vec3 n, Material m) {
+// flipped for a back face under two-sided lighting, split into GL's primary
+// and secondary colours.
+Lit shade_split(vec3 p, vec3 n, Material m) {
     const bool want_ambient = (COMPONENTS & COMPONENT_AMBIENT) != 0u;
     const bool want_diffuse = (COMPONENTS & COMPONENT_DIFFUSE) != 0u;
     const bool want_specular = (COMPONENTS & COMPONENT_SPECULAR) != 0u;
 
     vec3 colour = vec3(0.0);
+    vec3 specular = vec3(0.0);
     if ((COMPONENTS & COMPONENT_EMISSION) != 0u) {
         colour += m.emission.rgb;
     }
@@ -145,11 +163,24 @@ vec4 shade(vec3 p, vec3 n, Material m) {
                 float h_length = length(h);
                 base = h_length > 0.0 ? dot(n, h / h_length) : 0.0;
             }
-            term += m.specular.rgb * light.specular.rgb * power_as_gl(max(base, 0.0), m.shininess);
+            specular += attenuation * spot * m.specular.rgb * light.specular.rgb
+                * power_as_gl(max(base, 0.0), m.shininess);
         }
         colour += attenuation * spot * term;
     }
-    return vec4(clamp(colour, 0.0, 1.0), clamp(m.diffuse.a, 0.0, 1.0));
+    if ((FLAGS & FLAG_SEPARATE_SPECULAR) == 0u) {
+        colour += specular;
+        specular = vec3(0.0);
+    }
+    return Lit(vec4(clamp(colour, 0.0, 1.0), clamp(m.diffuse.a, 0.0, 1.0)),
+               clamp(specular, 0.0, 1.0));
+}
+
+// The equation with GL's colour sum applied: the colour of a point lit
+// where it is drawn (the pixel-lit pipeline).
+vec4 shade(vec3 p, vec3 n, Material m) {
+    Lit lit = shade_split(p, n, m);
+    return colour_sum(lit.primary, lit.secondary);
 }
 
 #endif

@@ -3,9 +3,12 @@
 // once per vertex, and the rasteriser interpolates the clamped colours.
 //
 // TWO_SIDED adds the back colour; FLAT hands the colours over without
-// interpolation. Each varying costs a CPU rasteriser setup work and memory
-// per triangle, so a pipeline carries only the ones it reads.
-// variants: TWO_SIDED FLAT
+// interpolation; SEPARATE_SPECULAR (GL_SEPARATE_SPECULAR_COLOR) hands the
+// secondary (specular) colour over in its own varying, interpolated apart
+// from the primary and added per fragment. Each varying costs a CPU
+// rasteriser setup work and memory per triangle, so a pipeline carries only
+// the ones it reads.
+// variants: TWO_SIDED FLAT SEPARATE_SPECULAR
 #include "lighting.glsl"
 
 #ifdef FLAT
@@ -31,13 +34,27 @@ layout(location = 0) VARYING out vec4 out_front;
 // known after rasterisation (GL's two-sided lighting does the same).
 layout(location = 1) VARYING out vec4 out_back;
 #endif
+#ifdef SEPARATE_SPECULAR
+layout(location = 2) VARYING out vec3 out_front_secondary;
+#ifdef TWO_SIDED
+layout(location = 3) VARYING out vec3 out_back_secondary;
+#endif
+#endif
 
 void main() {
     gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));
     vec3 p = (object.model_view * vec4(in_lit_at, 1.0)).xyz;
     vec3 n = normalize(mat3(object.normal_matrix) * in_normal);
-    out_front = shade(p, n, tinted(object.front, in_colour));
+    Lit front = shade_split(p, n, tinted(object.front, in_colour));
+    out_front = front.primary;
+#ifdef SEPARATE_SPECULAR
+    out_front_secondary = front.secondary;
+#endif
 #ifdef TWO_SIDED
-    out_back = shade(p, -n, tinted(object.back, in_colour));
+    Lit back = shade_split(p, -n, tinted(object.back, in_colour));
+    out_back = back.primary;
+#ifdef SEPARATE_SPECULAR
+    out_back_secondary = back.secondary;
+#endif
 #endif
 }

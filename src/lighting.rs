@@ -103,6 +103,47 @@ pub struct EyeLighting {
     pub specular: SpecularModel,
     /// The terms drawn.
     pub components: Components,
+    /// `GL_SEPARATE_SPECULAR_COLOR`: the specular term is a separate
+    /// (secondary) colour, clamped and interpolated on its own and added
+    /// after interpolation (see [`LitColour`]).
+    pub separate_specular: bool,
+}
+
+/// The result of the equation at one point, split as GL splits it into a
+/// primary colour (emission, ambient and diffuse terms, with the alpha) and
+/// a secondary colour (the specular terms), each clamped to [0, 1].
+///
+/// With `GL_SINGLE_COLOR` (the default) the whole sum is the primary colour
+/// and the secondary is black. With `GL_SEPARATE_SPECULAR_COLOR` the
+/// vertex-lit pipeline interpolates the two separately and adds them per
+/// fragment; a texture (`GL_MODULATE`) would multiply only the primary.
+/// Evaluated per pixel, both rules give the same colour: [`LitColour::combined`]
+/// of non-negative parts is the clamped total either way.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LitColour {
+    /// Emission + ambient + diffuse (everything under `GL_SINGLE_COLOR`),
+    /// clamped; alpha is the material's diffuse alpha.
+    pub primary: DVec4,
+    /// Specular under `GL_SEPARATE_SPECULAR_COLOR`, clamped; else zero.
+    pub secondary: DVec3,
+}
+
+impl LitColour {
+    /// The fragment colour: primary + secondary, clamped (GL's colour sum).
+    pub fn combined(&self) -> DVec4 {
+        (self.primary.truncate() + self.secondary)
+            .clamp(DVec3::ZERO, DVec3::ONE)
+            .extend(self.primary.w)
+    }
+
+    /// Linear blend with weights `w` of three results (interpolation of
+    /// both colours, as the rasteriser does with the two varyings).
+    pub fn mix(w: [f64; 3], c: [&LitColour; 3]) -> LitColour {
+        LitColour {
+            primary: w[0] * c[0].primary + w[1] * c[1].primary + w[2] * c[2].primary,
+            secondary: w[0] * c[0].secondary + w[1] * c[1].secondary + w[2] * c[2].secondary,
+        }
+    }
 }
 
 impl EyeLighting {
@@ -155,15 +196,24 @@ impl EyeLighting {
             two_sided: scene.options.two_sided,
             specular: scene.options.specular,
             components: scene.options.components,
+            separate_specular: scene.options.separate_specular,
         }
     }
 
     /// The lighting equation at eye-space point `p` with unit normal `n`
     /// (already flipped for a back face under two-sided lighting), with
-    /// material `m`. Returns RGBA, the colour clamped to [0, 1] as GL does.
+    /// material `m`. Returns RGBA, the colour clamped to [0, 1] as GL does
+    /// (the [`LitColour::combined`] of [`EyeLighting::shade_split`]).
     pub fn shade(&self, p: DVec3, n: DVec3, m: &EyeMaterial) -> DVec4 {
+        self.shade_split(p, n, m).combined()
+    }
+
+    /// The lighting equation as [`EyeLighting::shade`], split into GL's
+    /// primary and secondary colours by the colour control.
+    pub fn shade_split(&self, p: DVec3, n: DVec3, m: &EyeMaterial) -> LitColour {
         let want = self.components;
         let mut colour = DVec3::ZERO;
+        let mut specular = DVec3::ZERO;
         if want.emission {
             colour += m.emission;
         }
@@ -217,13 +267,24 @@ impl EyeLighting {
                         }
                     }
                 };
-                term += m.specular * light.specular * power_as_gl(base.max(0.0), m.shininess);
+                specular += attenuation
+                    * spot
+                    * m.specular
+                    * light.specular
+                    * power_as_gl(base.max(0.0), m.shininess);
             }
             colour += attenuation * spot * term;
         }
-        colour
-            .clamp(DVec3::ZERO, DVec3::ONE)
-            .extend(m.alpha.clamp(0.0, 1.0))
+        if !self.separate_specular {
+            colour += specular;
+            specular = DVec3::ZERO;
+        }
+        LitColour {
+            primary: colour
+                .clamp(DVec3::ZERO, DVec3::ONE)
+                .extend(m.alpha.clamp(0.0, 1.0)),
+            secondary: specular.clamp(DVec3::ZERO, DVec3::ONE),
+        }
     }
 }
 

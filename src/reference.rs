@@ -17,7 +17,7 @@
 
 use glam::{DMat4, DVec2, DVec3, DVec4};
 
-use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
+use crate::lighting::{EyeLighting, EyeMaterial, LitColour, ObjectTransforms};
 use crate::scene::Scene;
 use crate::shading::{prepare, LightingRate, ShadingModel};
 
@@ -65,8 +65,8 @@ struct Processed {
     eye_position: DVec3,
     eye_normal: DVec3,
     colour: DVec3,
-    front: DVec4,
-    back: DVec4,
+    front: LitColour,
+    back: LitColour,
 }
 
 /// Renders `scene` at `width` x `height` with `model` on the CPU.
@@ -106,9 +106,10 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     .model_view
                     .transform_point3(prepared.lit_at(i).as_dvec3());
                 let colour = v.colour().as_dvec3();
-                let front = lighting.shade(lit_at, eye_normal, &front_material.tinted(colour));
+                let front =
+                    lighting.shade_split(lit_at, eye_normal, &front_material.tinted(colour));
                 let back = if lighting.two_sided {
-                    lighting.shade(lit_at, -eye_normal, &back_material.tinted(colour))
+                    lighting.shade_split(lit_at, -eye_normal, &back_material.tinted(colour))
                 } else {
                     front
                 };
@@ -176,22 +177,25 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     let pw = [weights[0] / a.w, weights[1] / b.w, weights[2] / c.w];
                     let sum = pw[0] + pw[1] + pw[2];
                     let pw = pw.map(|v| v / sum);
-                    let mix4 =
-                        |f: fn(&Processed) -> DVec4| pw[0] * f(a) + pw[1] * f(b) + pw[2] * f(c);
+                    // The primary and secondary colours are interpolated
+                    // apart and summed per fragment (GL's colour sum).
+                    let mix = |f: fn(&Processed) -> &LitColour| {
+                        LitColour::mix(pw, [f(a), f(b), f(c)]).combined()
+                    };
                     let colour = match recipe.rate {
                         LightingRate::PerTriangle => {
                             // Every corner of a flat triangle has the same colour.
                             if front_facing {
-                                a.front
+                                a.front.combined()
                             } else {
-                                a.back
+                                a.back.combined()
                             }
                         }
                         LightingRate::PerVertex => {
                             if front_facing {
-                                mix4(|v| v.front)
+                                mix(|v| &v.front)
                             } else {
-                                mix4(|v| v.back)
+                                mix(|v| &v.back)
                             }
                         }
                         LightingRate::PerPixel => {

@@ -247,3 +247,31 @@ fn command_line_flags_override_the_file() {
         .unwrap();
     assert!(String::from_utf8_lossy(&run.stdout).contains("40x30, gouraud"));
 }
+
+/// Parses scene-file text (no glTF), panicking with the error.
+fn parse_gl(text: &str) -> shadelab::scene::Scene {
+    file::parse(text, Path::new("gl.toml"), None, &FramingOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+        .scene
+}
+
+/// The error message scene-file text gives.
+fn parse_gl_error(text: &str) -> String {
+    match file::parse(text, Path::new("gl.toml"), None, &FramingOptions::default()) {
+        Ok(_) => panic!("accepted: {text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const ONE_SPHERE: &str = "[[object]]\nmesh = \"uv-sphere:8x6\"\n";
+
+#[test]
+fn separate_specular_is_read_from_the_lighting_table() {
+    assert!(!parse_gl(ONE_SPHERE).options.separate_specular);
+    let on = parse_gl(&format!(
+        "[lighting]\nseparate_specular = true\n{ONE_SPHERE}"
+    ));
+    assert!(on.options.separate_specular);
+    let wrong = parse_gl_error(&format!("[lighting]\nseparate_specular = 1\n{ONE_SPHERE}"));
+    assert!(wrong.starts_with("gl.toml:2:"), "{wrong}");
+}

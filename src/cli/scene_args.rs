@@ -175,6 +175,10 @@ pub struct SceneArgs {
     /// Two-sided lighting: back faces use the flipped normal and the back material.
     #[arg(long)]
     pub two_sided: bool,
+    /// Separate specular colour (GL_LIGHT_MODEL_COLOR_CONTROL = GL_SEPARATE_SPECULAR_COLOR):
+    /// per vertex, specular is clamped and interpolated apart from the rest and added per pixel.
+    #[arg(long)]
+    pub separate_specular: bool,
     /// Background colour.
     #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba)]
     pub background: Option<Vec4>,
@@ -228,6 +232,7 @@ impl SceneArgs {
         options.global_ambient = self.global_ambient.unwrap_or(options.global_ambient);
         options.local_viewer |= self.local_viewer;
         options.two_sided |= self.two_sided;
+        options.separate_specular |= self.separate_specular;
         options.specular = match self.specular {
             Some(SpecularArg::Blinn) => SpecularModel::Blinn,
             Some(SpecularArg::Phong) => SpecularModel::Phong,

@@ -9,7 +9,7 @@ use ash::vk;
 
 use super::pipeline_cache::PipelineCache;
 use super::shaders;
-use super::uniforms::{LightingVariant, FLAG_TWO_SIDED};
+use super::uniforms::{LightingVariant, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED};
 use super::{Context, GpuError, VkContext};
 use crate::shading::{LightingRate, ShadedVertex};
 
@@ -135,24 +135,25 @@ impl Pipelines {
         let device = &ctx.device;
         let two_sided = key.lighting.flags & FLAG_TWO_SIDED != 0;
         let flat = key.kind == PipelineKind::VertexLitFlat;
-        let (vertex_spirv, fragment_spirv) = match (key.kind, two_sided, flat, key.vertex_colour) {
-            (PipelineKind::PixelLit, _, _, false) => {
-                (shaders::PIXEL_LIT_VERT, shaders::PIXEL_LIT_FRAG)
+        let separate_specular = key.lighting.flags & FLAG_SEPARATE_SPECULAR != 0;
+        let (vertex_spirv, fragment_spirv) = match key.kind {
+            PipelineKind::PixelLit => {
+                let mask = usize::from(key.vertex_colour);
+                (
+                    shaders::PIXEL_LIT_VERT_VARIANTS[mask],
+                    shaders::PIXEL_LIT_FRAG_VARIANTS[mask],
+                )
             }
-            (PipelineKind::PixelLit, _, _, true) => (
-                shaders::PIXEL_LIT_VERT_VERTEX_COLOUR,
-                shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR,
-            ),
-            (_, false, false, _) => (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG),
-            (_, true, false, _) => (
-                shaders::VERTEX_LIT_VERT_TWO_SIDED,
-                shaders::VERTEX_LIT_FRAG_TWO_SIDED,
-            ),
-            (_, false, true, _) => (shaders::VERTEX_LIT_VERT_FLAT, shaders::VERTEX_LIT_FRAG_FLAT),
-            (_, true, true, _) => (
-                shaders::VERTEX_LIT_VERT_TWO_SIDED_FLAT,
-                shaders::VERTEX_LIT_FRAG_TWO_SIDED_FLAT,
-            ),
+            _ => {
+                // Bits in the order of vertex_lit.*'s `// variants:` line.
+                let mask = usize::from(two_sided)
+                    | usize::from(flat) << 1
+                    | usize::from(separate_specular) << 2;
+                (
+                    shaders::VERTEX_LIT_VERT_VARIANTS[mask],
+                    shaders::VERTEX_LIT_FRAG_VARIANTS[mask],
+                )
+            }
         };
         let vertex = shader_module(device, vertex_spirv)?;
         let fragment = match shader_module(device, fragment_spirv) {

@@ -16,6 +16,8 @@ pub const FLAG_LOCAL_VIEWER: u32 = 1;
 pub const FLAG_TWO_SIDED: u32 = 2;
 /// `FLAGS` bit: Phong (reflection vector) specular.
 pub const FLAG_PHONG_SPECULAR: u32 = 4;
+/// `FLAGS` bit: `GL_SEPARATE_SPECULAR_COLOR`.
+pub const FLAG_SEPARATE_SPECULAR: u32 = 8;
 /// `COMPONENTS` bit: ambient terms.
 pub const COMPONENT_AMBIENT: u32 = 1;
 /// `COMPONENTS` bit: diffuse terms.
@@ -72,6 +74,9 @@ impl LightingVariant {
         }
         if lighting.specular == SpecularModel::Phong {
             flags |= FLAG_PHONG_SPECULAR;
+        }
+        if lighting.separate_specular {
+            flags |= FLAG_SEPARATE_SPECULAR;
         }
         let c = lighting.components;
         let components = [

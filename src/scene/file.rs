@@ -157,6 +157,7 @@ struct LightingTable {
     two_sided: Option<bool>,
     specular: Option<String>,
     components: Option<ComponentList>,
+    separate_specular: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -486,6 +487,7 @@ impl Builder<'_> {
         }
         options.local_viewer = t.local_viewer.unwrap_or(options.local_viewer);
         options.two_sided = t.two_sided.unwrap_or(options.two_sided);
+        options.separate_specular = t.separate_specular.unwrap_or(options.separate_specular);
         if let Some(s) = &t.specular {
             options.specular = match s.to_ascii_lowercase().as_str() {
                 "blinn" => SpecularModel::Blinn,

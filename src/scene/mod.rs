@@ -85,6 +85,12 @@ pub struct LightingOptions {
     pub specular: SpecularModel,
     /// The terms drawn.
     pub components: Components,
+    /// `GL_LIGHT_MODEL_COLOR_CONTROL = GL_SEPARATE_SPECULAR_COLOR` (true) or
+    /// `GL_SINGLE_COLOR` (false, GL's default). Per vertex, GL then clamps
+    /// the primary (emission + ambient + diffuse) and the secondary
+    /// (specular) colour separately, interpolates them separately and adds
+    /// them per fragment (after texturing). Per pixel it changes nothing.
+    pub separate_specular: bool,
 }
 
 impl Default for LightingOptions {
@@ -95,6 +101,7 @@ impl Default for LightingOptions {
             two_sided: false,
             specular: SpecularModel::Blinn,
             components: Components::ALL,
+            separate_specular: false,
         }
     }
 }
