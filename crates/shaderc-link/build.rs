@@ -7,6 +7,13 @@
 //! `build-from-source` compiles glslang from C++ for over ten minutes on a
 //! two-core machine.
 //!
+//! Which glslang archives exist depends on the release: up to glslang 13
+//! (Debian 12) the front end is split over `libHLSL.a`, `libOGLCompiler.a`,
+//! `libOSDependent.a`, `libMachineIndependent.a` and `libGenericCodeGen.a`;
+//! glslang 14 and later (Ubuntu 24.04, Debian 13) folded them into
+//! `libglslang.a` and install them no more. So the required archives are
+//! named and the split ones are linked only where they are installed.
+//!
 //! The library order matters to a static linker: users of a symbol come
 //! before its definition, so glslang's front end precedes its code
 //! generators, and SPIRV-Tools-opt precedes SPIRV-Tools.
@@ -14,32 +21,49 @@
 use std::env;
 use std::path::{Path, PathBuf};
 
-const LIBRARIES: &[&str] = &[
-    "glslang",
-    "glslang-default-resource-limits",
-    "HLSL",
-    "OGLCompiler",
-    "SPIRV",
-    "MachineIndependent",
-    "OSDependent",
-    "GenericCodeGen",
-    "SPIRV-Tools-opt",
-    "SPIRV-Tools",
+/// Every archive that may be needed, in link order, and whether every
+/// glslang release installs it.
+const LIBRARIES: &[(&str, Required)] = &[
+    ("glslang", Required::Always),
+    ("glslang-default-resource-limits", Required::Always),
+    ("HLSL", Required::UpToGlslang13),
+    ("OGLCompiler", Required::UpToGlslang13),
+    ("SPIRV", Required::UpToGlslang13),
+    ("MachineIndependent", Required::UpToGlslang13),
+    ("OSDependent", Required::UpToGlslang13),
+    ("GenericCodeGen", Required::UpToGlslang13),
+    ("SPIRV-Tools-opt", Required::Always),
+    ("SPIRV-Tools", Required::Always),
 ];
+
+#[derive(Clone, Copy, PartialEq)]
+enum Required {
+    /// Installed by every glslang or SPIRV-Tools release.
+    Always,
+    /// Split out of `libglslang.a` only before glslang 14.
+    UpToGlslang13,
+}
 
 fn main() {
     println!("cargo:rerun-if-env-changed=SHADERC_LIB_DIR");
     let dir = library_dir();
     println!("cargo:rustc-link-search=native={}", dir.display());
-    for lib in LIBRARIES {
-        if !dir.join(format!("lib{lib}.a")).exists() {
+    for &(lib, required) in LIBRARIES {
+        let present = dir.join(format!("lib{lib}.a")).exists();
+        if !present && required == Required::Always {
             panic!(
-                "lib{lib}.a not found in {}: install Debian's glslang-dev and spirv-tools \
-                 (see README.md, 'How shaders are built'), or set SHADERC_LIB_DIR",
+                "lib{lib}.a not found in {}: install Debian's or Ubuntu's glslang-dev and \
+                 spirv-tools (see README.md, 'How shaders are built'), or set SHADERC_LIB_DIR",
                 dir.display()
             );
         }
-        println!("cargo:rustc-link-lib=static={lib}");
+        if present {
+            println!(
+                "cargo:rerun-if-changed={}",
+                dir.join(format!("lib{lib}.a")).display()
+            );
+            println!("cargo:rustc-link-lib=static={lib}");
+        }
     }
     println!("cargo:rustc-link-lib=dylib=stdc++");
 }
