@@ -35,7 +35,7 @@ fn main() {
         if !dir.join(format!("lib{lib}.a")).exists() {
             panic!(
                 "lib{lib}.a not found in {}: install Debian's glslang-dev and spirv-tools \
-                 (see README.md, 'How shaders are built'), or set SHADERC_LIB_DIR",
+                 (see docs/architecture.md, 'How shaders are built'), or set SHADERC_LIB_DIR",
                 dir.display()
             );
         }

@@ -1,6 +1,6 @@
 //! glTF's metallic-roughness materials and punctual lights, mapped onto the
-//! fixed-function equation. The README's "glTF to the lighting equation"
-//! section states the same rules for users; keep the two in step.
+//! fixed-function equation. docs/gltf.md ("glTF to the lighting equation")
+//! states the same rules for users; keep the two in step.
 
 use glam::Vec3;
 
