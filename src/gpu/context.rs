@@ -211,18 +211,6 @@ pub enum DeviceKind {
     Other,
 }
 
-impl From<vk::PhysicalDeviceType> for DeviceKind {
-    fn from(t: vk::PhysicalDeviceType) -> Self {
-        match t {
-            vk::PhysicalDeviceType::DISCRETE_GPU => DeviceKind::DiscreteGpu,
-            vk::PhysicalDeviceType::INTEGRATED_GPU => DeviceKind::IntegratedGpu,
-            vk::PhysicalDeviceType::VIRTUAL_GPU => DeviceKind::VirtualGpu,
-            vk::PhysicalDeviceType::CPU => DeviceKind::Cpu,
-            _ => DeviceKind::Other,
-        }
-    }
-}
-
 impl fmt::Display for DeviceKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
@@ -273,7 +261,7 @@ fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice
     DeviceReport {
         index,
         name: c_str(props.device_name_as_c_str()),
-        kind: props.device_type.into(),
+        kind: super::conv::device_kind(props.device_type),
         api_version: version_string(props.api_version),
         driver: format!(
             "{} ({})",
@@ -282,10 +270,7 @@ fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice
         ),
         unusable,
         max_image_dimension_2d: limits.max_image_dimension2_d,
-        sample_counts: [1u32, 2, 4, 8, 16, 32, 64]
-            .into_iter()
-            .filter(|n| counts.as_raw() & n != 0)
-            .collect(),
+        sample_counts: super::conv::sample_counts(counts),
         max_uniform_buffer_range: limits.max_uniform_buffer_range,
         timestamp_period_ns: limits.timestamp_period,
         heaps: memory

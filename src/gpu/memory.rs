@@ -109,7 +109,7 @@ impl ResourceSet {
             GpuError::OutOfMemory {
                 what,
                 bytes: requirements.size,
-                result,
+                result: result.into(),
             }
         })?;
         self.owned.push(Owned::Memory(memory));

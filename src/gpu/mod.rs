@@ -10,6 +10,7 @@
 //! them once when it drops.
 
 mod context;
+mod conv;
 mod debug;
 mod geometry;
 mod memory;
@@ -23,6 +24,7 @@ pub mod uniforms;
 pub use context::{
     system_report, Context, ContextOptions, DeviceKind, DeviceReport, DeviceSelector, SystemReport,
 };
+pub use conv::VulkanCode;
 pub use debug::ValidationCounts;
 pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
 
@@ -47,7 +49,7 @@ pub enum GpuError {
         /// The Vulkan function.
         call: &'static str,
         /// Its result code.
-        result: vk::Result,
+        result: VulkanCode,
     },
     /// Memory for a resource could not be allocated.
     #[error("out of memory allocating {what} ({bytes} bytes): {result}")]
@@ -57,7 +59,7 @@ pub enum GpuError {
         /// How much was asked for.
         bytes: u64,
         /// The Vulkan result.
-        result: vk::Result,
+        result: VulkanCode,
     },
     /// Validation was asked for but the Khronos layer is not installed.
     #[error("the validation layer VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)")]
@@ -104,6 +106,6 @@ pub(crate) trait VkContext<T> {
 
 impl<T> VkContext<T> for Result<T, vk::Result> {
     fn call(self, call: &'static str) -> Result<T, GpuError> {
-        self.map_err(|result| GpuError::Vulkan { call, result })
+        self.map_err(|result| conv::vulkan_error(call, result))
     }
 }

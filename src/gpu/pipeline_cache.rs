@@ -72,7 +72,7 @@ fn file_name(props: &vk::PhysicalDeviceProperties) -> String {
 
 /// Whether `data` starts with a version-one pipeline cache header for this
 /// device (the layout the Vulkan specification fixes for every driver).
-pub fn header_matches(data: &[u8], props: &vk::PhysicalDeviceProperties) -> bool {
+pub(crate) fn header_matches(data: &[u8], props: &vk::PhysicalDeviceProperties) -> bool {
     let word = |at: usize| {
         data.get(at..at + 4)
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))

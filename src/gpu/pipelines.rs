@@ -89,10 +89,7 @@ impl Pipelines {
             Ok(layout) => layout,
             Err(result) => {
                 unsafe { ctx.device.destroy_descriptor_set_layout(set_layout, None) };
-                return Err(GpuError::Vulkan {
-                    call: "vkCreatePipelineLayout",
-                    result,
-                });
+                return Err(super::conv::vulkan_error("vkCreatePipelineLayout", result));
             }
         };
         Ok(Pipelines {
@@ -299,10 +296,10 @@ impl Pipelines {
         }
         match result {
             Ok(pipelines) => Ok(pipelines[0]),
-            Err((_, result)) => Err(GpuError::Vulkan {
-                call: "vkCreateGraphicsPipelines",
+            Err((_, result)) => Err(super::conv::vulkan_error(
+                "vkCreateGraphicsPipelines",
                 result,
-            }),
+            )),
         }
     }
 

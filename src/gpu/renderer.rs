@@ -14,7 +14,7 @@ use super::memory::{subresource_range, Buffer, ResourceSet};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
-use super::{Context, GpuError, VkContext};
+use super::{conv, Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
@@ -251,23 +251,23 @@ impl Renderer {
     }
 
     /// Checks the size and sample count against the device's limits.
-    pub fn check_settings(
-        &self,
-        settings: &RenderSettings,
-    ) -> Result<vk::SampleCountFlags, GpuError> {
+    pub fn check_settings(&self, settings: &RenderSettings) -> Result<(), GpuError> {
+        self.checked_samples(settings).map(drop)
+    }
+
+    /// [`Renderer::check_settings`], giving the sample count as Vulkan's flag.
+    fn checked_samples(&self, settings: &RenderSettings) -> Result<vk::SampleCountFlags, GpuError> {
         let max = Target::max_side(&self.ctx);
         let (width, height) = (settings.width, settings.height);
         if width == 0 || height == 0 || width > max || height > max {
             return Err(GpuError::InvalidSize { width, height, max });
         }
         let supported = Target::sample_counts(&self.ctx);
-        let flag = vk::SampleCountFlags::from_raw(settings.samples);
-        if !settings.samples.is_power_of_two() || settings.samples > 64 || !supported.contains(flag)
-        {
-            let list: Vec<String> = (0..7)
-                .map(|b| 1u32 << b)
-                .filter(|n| supported.as_raw() & n != 0)
-                .map(|n| n.to_string())
+        let Some(flag) = conv::sample_count(settings.samples).filter(|f| supported.contains(*f))
+        else {
+            let list: Vec<String> = conv::sample_counts(supported)
+                .iter()
+                .map(u32::to_string)
                 .collect();
             return Err(GpuError::Unsupported(format!(
                 "{} samples per pixel are not supported by {}; it supports {}",
@@ -275,7 +275,7 @@ impl Renderer {
                 self.ctx.device_name(),
                 list.join(", ")
             )));
-        }
+        };
         // Refuse up front what cannot fit, rather than failing (or, on a CPU
         // device, swapping) halfway through allocation.
         let needed = Target::bytes_needed(&self.ctx, width, height, settings.samples);
@@ -343,7 +343,7 @@ impl Renderer {
         for (index, (item, settings)) in frames.into_iter().enumerate() {
             let scene: &Scene = item.borrow();
             scene.validate().map_err(GpuError::from)?;
-            let samples = self.check_settings(&settings)?;
+            let samples = self.checked_samples(&settings)?;
             let slot = index % FRAMES_IN_FLIGHT;
             // The slot's last frame is the oldest in flight: handing it on
             // first keeps the frames in order.
@@ -873,10 +873,7 @@ fn wait_for(device: &ash::Device, fence: vk::Fence) -> Result<(), GpuError> {
         Err(vk::Result::TIMEOUT) => Err(GpuError::Timeout {
             seconds: FENCE_TIMEOUT_NS / 1_000_000_000,
         }),
-        Err(result) => Err(GpuError::Vulkan {
-            call: "vkWaitForFences",
-            result,
-        }),
+        Err(result) => Err(super::conv::vulkan_error("vkWaitForFences", result)),
     }
 }
 
