@@ -4,8 +4,8 @@
 //!
 //! Error mapping: every failing Vulkan call becomes a [`GpuError`] that
 //! names the call; its result code is kept as a [`VulkanCode`], which
-//! prints Vulkan's own name for it (`ERROR_DEVICE_LOST`) and classifies
-//! the codes a caller can act on. Codes shadelab treats specially are
+//! prints the specification's description of it, gives its name
+//! (`ERROR_DEVICE_LOST`) and classifies the codes a caller can act on. Codes shadelab treats specially are
 //! mapped to their own variants before they get here: `TIMEOUT` from a
 //! fence wait to [`GpuError::Timeout`], a failed allocation to
 //! [`GpuError::OutOfMemory`].
@@ -24,6 +24,11 @@ impl VulkanCode {
     /// The numeric `VkResult`, as the specification lists it.
     pub fn raw(self) -> i32 {
         self.0
+    }
+
+    /// The code's name in the specification, such as `ERROR_DEVICE_LOST`.
+    pub fn name(self) -> String {
+        format!("{:?}", vk::Result::from_raw(self.0))
     }
 
     /// The device or host ran out of memory.
@@ -48,7 +53,7 @@ impl From<vk::Result> for VulkanCode {
 
 impl fmt::Display for VulkanCode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // ash names every code it knows and prints others as numbers.
+        // ash describes every code it knows and prints others as numbers.
         fmt::Display::fmt(&vk::Result::from_raw(self.0), f)
     }
 }
@@ -93,7 +98,8 @@ mod tests {
     #[test]
     fn codes_keep_vulkans_names_and_classes() {
         let lost = VulkanCode::from(vk::Result::ERROR_DEVICE_LOST);
-        assert_eq!(lost.to_string(), "ERROR_DEVICE_LOST");
+        assert_eq!(lost.name(), "ERROR_DEVICE_LOST");
+        assert!(lost.to_string().contains("device has been lost"));
         assert!(lost.is_device_lost() && !lost.is_out_of_memory());
         assert!(VulkanCode::from(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY).is_out_of_memory());
         assert_eq!(lost.raw(), -4);
