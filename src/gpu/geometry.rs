@@ -128,8 +128,8 @@ impl GeometryCache {
     /// until `bytes` more fit. No frame in flight may use the cache (see
     /// [`GeometryCache::must_evict_for`]).
     pub fn evict_for(&mut self, bytes: u64) {
-        // Dropping an entry's ResourceSet waits for the device to be idle
-        // and frees its buffer.
+        // No frame in flight uses an entry (the caller's promise), so
+        // dropping one frees its buffer without waiting for the device.
         self.entries.retain(|e| !e.is_dead());
         while self.over_budget_with(bytes) {
             let oldest = (0..self.entries.len())
@@ -268,6 +268,9 @@ pub(crate) trait Submitter {
         &self,
         record: &mut dyn FnMut(&ash::Device, vk::CommandBuffer),
     ) -> Result<(), GpuError>;
+
+    /// The fence that `submit_once` signals.
+    fn fence(&self) -> vk::Fence;
 }
 
 /// Prepares and uploads every mesh of `scene` for `recipe`. Returns the
@@ -286,7 +289,10 @@ pub(crate) fn upload(
         prepare = start.elapsed();
         result
     };
-    let mut resources = ResourceSet::new(ctx);
+    // Guarded by the upload fence: that covers the staging copy even when an
+    // error cuts the upload short. Frames that draw from it are finished
+    // before an entry is evicted (see GeometryCache::must_evict_for).
+    let mut resources = ResourceSet::new(ctx, submitter.fence());
     let draws = layout
         .objects
         .iter()
@@ -315,7 +321,7 @@ pub(crate) fn upload(
         resources.flush(&buffer)?;
         Some(buffer)
     } else {
-        let mut staging_set = ResourceSet::new(ctx);
+        let mut staging_set = ResourceSet::new(ctx, submitter.fence());
         let staging = staging_set.buffer(
             layout.bytes,
             vk::BufferUsageFlags::TRANSFER_SRC,

@@ -8,7 +8,7 @@
 
 use ash::vk;
 
-use super::{Context, GpuError, VkContext};
+use super::{Context, GpuError, VkContext, FENCE_TIMEOUT_NS};
 
 /// A Vulkan object that a [`ResourceSet`] destroys.
 enum Owned {
@@ -22,9 +22,15 @@ enum Owned {
 /// Objects that live and die together: a frame slot's target and
 /// uniforms, or one uploaded scene's geometry. Everything created through
 /// it is destroyed exactly once when it drops, in reverse creation order
-/// (views before images), memory last, after the device is idle.
+/// (views before images), memory last, after waiting for the set's own
+/// fence: the one signalled by the last submission that may use it (a
+/// frame slot's, or the upload fence). Waiting for that fence alone, not
+/// for the whole device, leaves the other frame in flight running. Work
+/// from other submissions that uses the set must be finished by its owner
+/// before the set drops.
 pub(crate) struct ResourceSet {
     device: ash::Device,
+    fence: vk::Fence,
     memory_properties: vk::PhysicalDeviceMemoryProperties,
     owned: Vec<Owned>,
     bytes: u64,
@@ -56,9 +62,12 @@ pub(crate) struct Image {
 }
 
 impl ResourceSet {
-    pub fn new(ctx: &Context) -> Self {
+    /// An empty set whose drop waits for `fence` (which must outlive the
+    /// set, and be signalled or pending).
+    pub fn new(ctx: &Context, fence: vk::Fence) -> Self {
         ResourceSet {
             device: ctx.device.clone(),
+            fence,
             memory_properties: ctx.memory,
             owned: Vec::new(),
             bytes: 0,
@@ -306,11 +315,13 @@ impl Drop for ResourceSet {
         let device = &self.device;
         // SAFETY: every handle was created on this device by this struct and
         // is destroyed once: objects newest first (views before their
-        // images), then the memory they were bound to. Waiting for idle
-        // first guarantees no submitted work still uses them, even when an
-        // error cut a render short.
+        // images), then the memory they were bound to. Waiting for the
+        // set's fence first guarantees the submission that last used them
+        // has completed, even when an error cut a render short (other users
+        // are the owner's to finish, see the struct's docs). A failed or
+        // timed-out wait means a lost device, where freeing is all that is left.
         unsafe {
-            let _ = device.device_wait_idle();
+            let _ = device.wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS);
             let mut memories = Vec::new();
             for owned in self.owned.drain(..).rev() {
                 match owned {

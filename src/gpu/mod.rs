@@ -30,6 +30,10 @@ pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_F
 
 use ash::vk;
 
+/// No render on any device shadelab supports takes this long; reaching it
+/// means the driver is stuck, and an error beats a hang.
+pub(crate) const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
+
 /// Environment variable that turns the validation layer on (`1`, `true`).
 pub const VALIDATION_ENV: &str = "SHADELAB_VALIDATION";
 /// Environment variable that adds synchronisation validation (`1`, `true`).

@@ -19,9 +19,7 @@ use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
 
-/// No render on any device shadelab supports takes this long; reaching it
-/// means the driver is stuck, and an error beats a hang.
-const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
+use super::FENCE_TIMEOUT_NS;
 
 /// Frames a batch keeps in flight: one drawing while the other is read
 /// back. More would only add memory on a device with one queue.
@@ -134,7 +132,7 @@ struct SlotResources {
     target: Target,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-    // Owns everything above; drops (waiting for the device) when replaced.
+    // Owns everything above; drops (waiting for the slot's fence) when replaced.
     set: ResourceSet,
 }
 
@@ -218,10 +216,12 @@ impl Renderer {
         // SAFETY: the pool is live; buffers are freed with the pool.
         let buffers =
             unsafe { device.allocate_command_buffers(&info) }.call("vkAllocateCommandBuffers")?;
+        // Created signalled, so that a resource set guarded by a fence that
+        // has never been submitted frees at once (`submit` resets it first).
         let new_fence = || {
+            let info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
             // SAFETY: a valid create-info; destroyed in Renderer::drop.
-            unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
-                .call("vkCreateFence")
+            unsafe { device.create_fence(&info, None) }.call("vkCreateFence")
         };
         self.upload_commands = buffers[0];
         self.upload_fence = new_fence()?;
@@ -506,10 +506,11 @@ impl Renderer {
         {
             return Ok(());
         }
-        // Dropping the old set waits for the device and frees it first, so
-        // two targets of a big size never coexist in one slot.
+        // Dropping the old set waits for this slot's fence (the only work
+        // that used it) and frees it first, so two targets of a big size
+        // never coexist in one slot.
         self.slots[slot].resources = None;
-        let mut set = ResourceSet::new(&self.ctx);
+        let mut set = ResourceSet::new(&self.ctx, self.slots[slot].fence);
         let extent = vk::Extent2D {
             width: key.width,
             height: key.height,
@@ -662,7 +663,7 @@ impl Renderer {
                         | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 )
                 .old_layout(vk::ImageLayout::UNDEFINED)
-                .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .new_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
                 .image(target.depth.image)
                 .subresource_range(subresource_range(target.depth_aspect)),
         ];
@@ -692,7 +693,9 @@ impl Renderer {
         let colour_attachments = [colour_attachment];
         let depth_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(target.depth.view)
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            // ATTACHMENT_OPTIMAL (synchronization2, enabled) rather than
+            // DEPTH_ATTACHMENT_OPTIMAL, which needs separateDepthStencilLayouts.
+            .image_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
             .clear_value(vk::ClearValue {
@@ -859,9 +862,14 @@ fn submit(
     // is used only from the renderer's thread.
     unsafe {
         device.reset_fences(&[fence]).call("vkResetFences")?;
-        device
-            .queue_submit2(queue, &submit, fence)
-            .call("vkQueueSubmit2")
+        let result = device.queue_submit2(queue, &submit, fence);
+        if result.is_err() {
+            // The fence was reset but nothing will signal it; an empty
+            // submission does, so the resource set it guards can still be
+            // freed. If this fails too the device is lost and waits return.
+            let _ = device.queue_submit2(queue, &[], fence);
+        }
+        result.call("vkQueueSubmit2")
     }
 }
 
@@ -909,6 +917,10 @@ impl Submitter for Uploader<'_> {
         unsafe { self.device.end_command_buffer(self.commands) }.call("vkEndCommandBuffer")?;
         submit(self.device, self.queue, self.commands, self.fence)?;
         wait_for(self.device, self.fence)
+    }
+
+    fn fence(&self) -> vk::Fence {
+        self.fence
     }
 }
 
