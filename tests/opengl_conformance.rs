@@ -31,10 +31,10 @@ mod common;
 use std::collections::BTreeMap;
 
 use common::{diff_image, max_channel_diff, render, save, scene_with, with_renderer};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
 use shadelab::opengl::{GlModel, OpenGl};
-use shadelab::scene::{Light, LightKind, Material, MeshSpec, Scene};
+use shadelab::scene::{Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel};
 use shadelab::shading::ShadingModel;
 
 /// Share of compared pixels that must be within 1 level.
@@ -201,16 +201,14 @@ const ALL_GL: [ShadingModel; 3] = [
     ShadingModel::Interpolation,
     ShadingModel::Phong,
 ];
+const PER_FRAGMENT: [ShadingModel; 1] = [ShadingModel::Phong];
+
+fn uv_sphere(slices: u32, stacks: u32) -> MeshSpec {
+    MeshSpec::UvSphere { slices, stacks }
+}
 
 fn sphere(lights: Vec<Light>, material: Material) -> Scene {
-    let mut scene = scene_with(
-        MeshSpec::UvSphere {
-            slices: 24,
-            stacks: 12,
-        },
-        material,
-        lights,
-    );
+    let mut scene = scene_with(uv_sphere(24, 12), material, lights);
     scene.options.global_ambient = Vec3::splat(0.1);
     scene
 }
@@ -236,33 +234,345 @@ fn case(name: &'static str, scene: Scene, models: &[ShadingModel]) -> Case {
     }
 }
 
-fn light_kinds() -> Vec<Case> {
+fn directional(direction: Vec3) -> Light {
+    Light::white(LightKind::Directional { direction })
+}
+
+fn point(position: Vec3) -> Light {
+    Light::white(LightKind::Point { position })
+}
+
+fn spot(position: Vec3, direction: Vec3, cutoff_degrees: f32, exponent: f32) -> Light {
+    Light::white(LightKind::Spot {
+        position,
+        direction,
+        cutoff_degrees,
+        exponent,
+    })
+}
+
+/// One light of each kind, coloured apart so a swapped term shows.
+fn three_lights() -> Vec<Light> {
     vec![
+        Light {
+            diffuse: Vec3::new(0.6, 0.3, 0.2),
+            specular: Vec3::splat(0.5),
+            ..directional(Vec3::new(-1.0, 1.0, 1.0))
+        },
+        Light {
+            diffuse: Vec3::new(0.2, 0.5, 0.3),
+            specular: Vec3::new(0.3, 0.6, 0.3),
+            attenuation: [0.5, 0.2, 0.05],
+            ambient: Vec3::splat(0.1),
+            ..point(Vec3::new(2.0, -1.0, 2.5))
+        },
+        Light {
+            diffuse: Vec3::new(0.2, 0.3, 0.9),
+            specular: Vec3::splat(0.8),
+            attenuation: [1.0, 0.05, 0.0],
+            ..spot(
+                Vec3::new(0.0, 2.0, 3.0),
+                Vec3::new(0.0, -0.6, -1.0),
+                25.0,
+                3.0,
+            )
+        },
+    ]
+}
+
+/// A directional and an unattenuated point light.
+fn unattenuated_lights() -> Vec<Light> {
+    let mut lights = three_lights();
+    lights.truncate(2);
+    lights[1].attenuation = [1.0, 0.0, 0.0];
+    lights
+}
+
+/// A subdivided plane facing the camera, lit by `light`: a surface a
+/// spot's cone can cross, with vertices for per-vertex lighting.
+fn wall(light: Light, subdivisions: u32) -> Scene {
+    let mut scene = scene_with(MeshSpec::Plane { subdivisions }, grey(30.0), vec![light]);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 2.6);
+    scene
+}
+
+/// The torus of the issue: three lights that saturate diffuse where the
+/// highlights are, so the colour control matters per vertex.
+fn torus(lights: Vec<Light>) -> Scene {
+    let mut material = grey(25.0);
+    material.diffuse = Vec3::new(0.9, 0.7, 0.6);
+    let mut scene = scene_with(
+        MeshSpec::Torus {
+            major_segments: 32,
+            minor_segments: 16,
+            major_radius: 1.0,
+            minor_radius: 0.4,
+        },
+        material,
+        lights,
+    );
+    scene.objects[0].transform = Mat4::from_rotation_x(0.9);
+    scene.options.global_ambient = Vec3::splat(0.2);
+    scene
+}
+
+/// Lights, light model and materials: the state of glLight, glLightModel
+/// and glMaterial.
+fn lighting_state() -> Vec<Case> {
+    let mut cases = vec![
         case(
             "directional",
-            sphere(
-                vec![Light::white(LightKind::Directional {
-                    direction: Vec3::new(-1.0, 1.0, 1.5),
-                })],
-                grey(20.0),
-            ),
+            sphere(vec![directional(Vec3::new(-1.0, 1.0, 1.5))], grey(20.0)),
             &ALL_GL,
         ),
         case(
             "point",
+            sphere(vec![point(Vec3::new(1.5, 1.0, 2.0))], grey(20.0)),
+            &ALL_GL,
+        ),
+        case(
+            "spot",
             sphere(
-                vec![Light::white(LightKind::Point {
-                    position: Vec3::new(1.5, 1.0, 2.0),
-                })],
+                vec![spot(
+                    Vec3::new(0.5, 2.0, 3.0),
+                    Vec3::new(-0.2, -0.6, -1.0),
+                    30.0,
+                    4.0,
+                )],
                 grey(20.0),
             ),
             &ALL_GL,
         ),
+    ];
+    for (name, attenuation) in [
+        ("attenuation_constant", [2.0, 0.0, 0.0]),
+        ("attenuation_linear", [0.2, 0.4, 0.0]),
+        ("attenuation_quadratic", [0.3, 0.0, 0.15]),
+    ] {
+        let light = Light {
+            attenuation,
+            ..point(Vec3::new(-1.0, 1.5, 1.8))
+        };
+        cases.push(case(name, sphere(vec![light], grey(15.0)), &ALL_GL));
+    }
+    // The cone's edge runs across the wall between vertices: a hard edge
+    // (exponent 0) and a soft one.
+    cases.push(case(
+        "spot_cone_edge_hard",
+        wall(
+            spot(
+                Vec3::new(0.3, 0.2, 2.0),
+                Vec3::new(-0.1, 0.0, -1.0),
+                18.0,
+                0.0,
+            ),
+            6,
+        ),
+        &ALL_GL,
+    ));
+    cases.push(case(
+        "spot_exponent_soft",
+        wall(
+            spot(
+                Vec3::new(-0.2, 0.3, 1.5),
+                Vec3::new(0.2, -0.1, -1.0),
+                40.0,
+                20.0,
+            ),
+            8,
+        ),
+        &ALL_GL,
+    ));
+    let mut local = sphere(three_lights(), grey(30.0));
+    local.options.local_viewer = true;
+    cases.push(case("local_viewer", local, &ALL_GL));
+    cases.push(case(
+        "infinite_viewer_three_kinds",
+        sphere(three_lights(), grey(30.0)),
+        &ALL_GL,
+    ));
+    let mut phong = sphere(three_lights(), grey(30.0));
+    phong.options.specular = SpecularModel::Phong;
+    cases.push(case(
+        "phong_specular_infinite_viewer",
+        phong.clone(),
+        &PER_FRAGMENT,
+    ));
+    phong.options.local_viewer = true;
+    cases.push(case("phong_specular_local_viewer", phong, &PER_FRAGMENT));
+    // Shininess 0 on the fixed function only with lights Mesa lights
+    // correctly there; see mesa_fixed_function_shininess_zero_deviates.
+    cases.push(case(
+        "shininess_0",
+        sphere(unattenuated_lights(), grey(0.0)),
+        &ALL_GL,
+    ));
+    cases.push(case(
+        "shininess_0_attenuated_lights",
+        sphere(three_lights(), grey(0.0)),
+        &PER_FRAGMENT,
+    ));
+    for (name, shininess) in [("shininess_0_5", 0.5), ("shininess_128", 128.0)] {
+        cases.push(case(name, sphere(three_lights(), grey(shininess)), &ALL_GL));
+    }
+    let mut glowing = grey(20.0);
+    glowing.emission = Vec3::new(0.3, 0.05, 0.1);
+    cases.push(case(
+        "emission",
+        sphere(vec![directional(Vec3::new(1.0, 0.5, 1.0))], glowing),
+        &ALL_GL,
+    ));
+    let mut ambient = sphere(vec![directional(Vec3::new(1.0, 0.5, 1.0))], grey(20.0));
+    ambient.options.global_ambient = Vec3::new(0.5, 0.3, 0.7);
+    cases.push(case("global_ambient", ambient, &ALL_GL));
+    cases.push(case("two_sided_back_material", two_sided(true), &ALL_GL));
+    cases.push(case("one_sided_back_faces", two_sided(false), &ALL_GL));
+    cases.push(case(
+        "eight_lights",
+        sphere(eight_lights(), grey(12.0)),
+        &ALL_GL,
+    ));
+    let mut separate = torus(three_lights());
+    separate.options.separate_specular = true;
+    cases.push(case("separate_specular", separate, &ALL_GL));
+    cases.push(case("single_colour_torus", torus(three_lights()), &ALL_GL));
+    cases
+}
+
+/// Two planes, the right one turned so its back faces the camera; its
+/// back material is green, its front red.
+fn two_sided(on: bool) -> Scene {
+    let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
+    let back = Material {
+        specular: Vec3::new(0.2, 0.2, 0.9),
+        ..Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0)
+    };
+    let mut scene = scene_with(
+        MeshSpec::Plane { subdivisions: 4 },
+        front,
+        vec![point(Vec3::new(0.0, 0.5, 2.0))],
+    );
+    let plane = scene.objects[0].mesh.clone();
+    scene.objects[0].transform =
+        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    let mut turned = Object::new(plane, front);
+    turned.back_material = back;
+    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
+        * Mat4::from_rotation_y(150f32.to_radians())
+        * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects.push(turned);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    scene.options.two_sided = on;
+    scene.options.local_viewer = true;
+    scene
+}
+
+/// GL's eight lights, every kind, dim enough not to saturate.
+fn eight_lights() -> Vec<Light> {
+    (0..8)
+        .map(|i| {
+            let angle = i as f32 * std::f32::consts::TAU / 8.0;
+            let place = Vec3::new(angle.cos() * 3.0, angle.sin() * 3.0, 2.0);
+            let colour = Vec3::new(0.1 + 0.02 * i as f32, 0.15, 0.2 - 0.02 * i as f32);
+            let light = match i % 3 {
+                0 => directional(place),
+                1 => point(place),
+                _ => spot(place, -place, 25.0, 2.0),
+            };
+            Light {
+                diffuse: colour,
+                specular: colour,
+                ambient: Vec3::splat(0.01),
+                ..light
+            }
+        })
+        .collect()
+}
+
+/// Geometry and transforms: faceted meshes, non-uniform scale, a moved
+/// camera.
+fn geometry_state() -> Vec<Case> {
+    let mut cube = scene_with(MeshSpec::Cube, grey(20.0), three_lights());
+    cube.objects[0].transform = Mat4::from_rotation_y(0.6)
+        * Mat4::from_rotation_x(0.4)
+        * Mat4::from_scale(Vec3::splat(0.8));
+    cube.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    let mut ico = scene_with(
+        MeshSpec::Icosphere { subdivisions: 1 },
+        grey(20.0),
+        three_lights(),
+    );
+    ico.options.local_viewer = true;
+    let mut torus = torus(three_lights());
+    torus.objects[0].transform =
+        Mat4::from_rotation_x(0.7) * Mat4::from_scale(Vec3::new(1.0, 0.6, 1.2));
+    torus.camera.eye = Vec3::new(1.5, 2.0, 3.0);
+    torus.camera.up = Vec3::new(0.1, 1.0, 0.0);
+    let mut snowman = scene_with(MeshSpec::Snowman, grey(10.0), three_lights());
+    snowman.camera.eye = Vec3::new(0.0, 0.0, 5.0);
+    vec![
+        case("faceted_cube", cube, &ALL_GL),
+        case("faceted_icosphere", ico, &ALL_GL),
+        case("snowman_coarse_spheres", snowman, &ALL_GL),
+        case("nonuniform_scale_moved_camera", torus, &ALL_GL),
     ]
 }
 
 #[test]
-fn fixed_function_and_glsl_agree_with_shadelab() {
-    let cases = light_kinds();
-    run(cases);
+fn lighting_state_agrees_with_opengl() {
+    run(lighting_state());
+}
+
+#[test]
+fn geometry_and_transforms_agree_with_opengl() {
+    run(geometry_state());
+}
+
+/// A known deviation of Mesa's fixed function from the GL specification,
+/// pinned so that the exclusion above is revisited when Mesa changes.
+///
+/// With shininess 0 and an attenuated light (a spot, or a positional light
+/// with attenuation other than (1, 0, 0)), Mesa's `ffvertex_prog.c`
+/// replicates n.l into all four inputs of its LIT operation, so the
+/// specular exponent becomes n.l and the factor (n.l)^(n.l) (between
+/// 0.69 and 1) where GL 2.1's equation gives (n.h)^0 = 1. shadelab and the
+/// GLSL port follow the specification. Here: specular only, one spot with
+/// exponent 0 (spot factor 1 inside the cone), Ks = Is = 1: the
+/// specification's colour is exactly 1 (255) wherever n.l > 0 inside the
+/// cone.
+#[test]
+fn mesa_fixed_function_shininess_zero_deviates() {
+    let mut material = grey(0.0);
+    material.specular = Vec3::ONE;
+    let light = spot(
+        Vec3::new(0.0, 0.0, 3.0),
+        Vec3::new(0.0, 0.0, -1.0),
+        60.0,
+        0.0,
+    );
+    let mut scene = sphere(vec![light], material);
+    scene.options.components = shadelab::scene::Components {
+        specular: true,
+        ..shadelab::scene::Components::NONE
+    };
+    let mut opengl = OpenGl::new().unwrap_or_else(|e| panic!("{e}"));
+    let fixed = opengl
+        .render(&scene, 64, 64, GlModel::Smooth)
+        .expect("fixed function");
+    let glsl = opengl
+        .render(&scene, 64, 64, GlModel::PerFragment)
+        .expect("GLSL");
+    // Halfway to the rim, n.l is about 0.6: Mesa gives about 0.6^0.6 = 0.74.
+    let (x, y) = (48, 32);
+    assert_eq!(
+        glsl.pixel(x, y)[0],
+        255,
+        "the GLSL port follows the specification"
+    );
+    let mesa = fixed.pixel(x, y)[0];
+    assert!(
+        (150..=220).contains(&mesa),
+        "Mesa's fixed function gave {mesa} at ({x}, {y}); if it is 255 Mesa follows the \
+         specification now: compare shininess 0 with attenuated lights in the suite again"
+    );
 }

@@ -286,7 +286,12 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             GLint::from(options.local_viewer),
         );
         (gl.glLightModeli)(GL_LIGHT_MODEL_TWO_SIDE, GLint::from(options.two_sided));
-        (gl.glLightModeli)(GL_LIGHT_MODEL_COLOR_CONTROL, GL_SINGLE_COLOR as GLint);
+        let colour_control = if options.separate_specular {
+            GL_SEPARATE_SPECULAR_COLOR
+        } else {
+            GL_SINGLE_COLOR
+        };
+        (gl.glLightModeli)(GL_LIGHT_MODEL_COLOR_CONTROL, colour_control as GLint);
     }
     frustum(gl, scene, width, height);
     look_at(gl, scene);
@@ -341,6 +346,10 @@ pub fn set_program_uniforms(gl: &Gl, program: GLuint, scene: &Scene) {
     set(c"light_count", scene.lights.len() as i32);
     set(c"local_viewer", i32::from(scene.options.local_viewer));
     set(c"two_sided", i32::from(scene.options.two_sided));
+    set(
+        c"separate_specular",
+        i32::from(scene.options.separate_specular),
+    );
     set(
         c"phong_specular",
         i32::from(scene.options.specular == SpecularModel::Phong),

@@ -437,3 +437,18 @@ impl Drop for OpenGl {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_opengl_names_the_packages_to_install() {
+        let message =
+            GlError::NotInstalled("libEGL.so.1: cannot open shared object file".into()).to_string();
+        for package in ["libegl1", "libegl-mesa0", "libgl1-mesa-dri"] {
+            assert!(message.contains(package), "{message}");
+        }
+        assert!(message.contains("libEGL.so.1"), "{message}");
+    }
+}

@@ -15,6 +15,10 @@ uniform int light_count;     // lights 0 .. light_count-1 are enabled
 uniform bool local_viewer;   // GL_LIGHT_MODEL_LOCAL_VIEWER
 uniform bool two_sided;      // GL_LIGHT_MODEL_TWO_SIDE
 uniform bool phong_specular; // (r.v)^s instead of GL's (n.h)^s
+// GL_LIGHT_MODEL_COLOR_CONTROL = GL_SEPARATE_SPECULAR_COLOR: the specular
+// terms form the secondary colour, clamped on its own and added to the
+// clamped primary (section 2.14.1 and the colour sum of 3.9).
+uniform bool separate_specular;
 
 varying vec3 eye_position;
 varying vec3 eye_normal;
@@ -31,6 +35,7 @@ float power_of(float x, float y) {
 vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
     // e_cm + a_cm * a_cs, as GL's own gl_*LightModelProduct.sceneColor.
     vec3 c = scene_colour.rgb;
+    vec3 secondary = vec3(0.0);
     // VP_e: toward the eye (local viewer) or (0, 0, 1) (infinite viewer).
     vec3 to_eye = local_viewer ? normalize(-V) : vec3(0.0, 0.0, 1.0);
     for (int i = 0; i < gl_MaxLights; ++i) {
@@ -60,8 +65,8 @@ vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
                 ? power_of(cos_angle, light.spotExponent) : 0.0;
         }
         float n_dot_VP = max(dot(n, VP), 0.0);
-        vec3 term = m.ambient.rgb * light.ambient.rgb
-                  + n_dot_VP * m.diffuse.rgb * light.diffuse.rgb;
+        c += attenuation * spot * (m.ambient.rgb * light.ambient.rgb
+                                   + n_dot_VP * m.diffuse.rgb * light.diffuse.rgb);
         // f_i: no specular where the surface faces away from the light.
         if (n_dot_VP != 0.0) {
             float base;
@@ -70,11 +75,14 @@ vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
             } else {
                 base = dot(n, normalize(VP + to_eye));
             }
-            term += power_of(max(base, 0.0), m.shininess) * m.specular.rgb * light.specular.rgb;
+            secondary += attenuation * spot * power_of(max(base, 0.0), m.shininess)
+                         * m.specular.rgb * light.specular.rgb;
         }
-        c += attenuation * spot * term;
     }
-    return c;
+    if (separate_specular) {
+        return clamp(c, 0.0, 1.0) + clamp(secondary, 0.0, 1.0);
+    }
+    return c + secondary;
 }
 
 void main() {
