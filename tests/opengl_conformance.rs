@@ -383,6 +383,7 @@ fn lighting_state() -> Vec<Case> {
         ),
         &ALL_GL,
     ));
+    cases.push(spot_boundary());
     let mut local = sphere(three_lights(), grey(30.0));
     local.options.local_viewer = true;
     cases.push(case("local_viewer", local, &ALL_GL));
@@ -437,6 +438,33 @@ fn lighting_state() -> Vec<Case> {
     cases.push(case("separate_specular", separate, &ALL_GL));
     cases.push(case("single_colour_torus", torus(three_lights()), &ALL_GL));
     cases
+}
+
+/// A point exactly on a spot's cone: a 0-degree cone along the axis of a
+/// spot at the eye, seen by the centre pixel of an odd image (its centre
+/// lies exactly on the axis) and by the plane's middle vertex. GL 2.1's
+/// text lights that point; Mesa's fixed function does not. Whichever rule
+/// shadelab follows shows as the middle vertex's colour spread over its
+/// triangles (gouraud) or as the centre pixel (phong).
+fn spot_boundary() -> Case {
+    let mut scene = wall(
+        spot(
+            Vec3::new(0.0, 0.0, 2.6),
+            Vec3::new(0.0, 0.0, -1.0),
+            0.0,
+            0.0,
+        ),
+        4,
+    );
+    scene.objects[0].transform = Mat4::from_scale(Vec3::splat(3.0));
+    scene.camera.fov_y_degrees = 60.0;
+    Case {
+        name: "spot_boundary",
+        scene,
+        width: 33,
+        height: 33,
+        models: ALL_GL.to_vec(),
+    }
 }
 
 /// Two planes, the right one turned so its back faces the camera; its

@@ -60,8 +60,11 @@ vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
         float spot = 1.0;
         if (light.spotCutoff != 180.0) {
             float cos_angle = dot(-VP, normalize(light.spotDirection));
-            // The specification's rule: a point exactly on the cone is inside.
-            spot = cos_angle >= light.spotCosCutoff
+            // Strict, as Mesa's fixed function decides it: a point exactly on
+            // the cone (a 0-degree cone's own axis) is dark there, where GL
+            // 2.1's text (spot_i for P_pli . s_dli >= cos c_rli) would light
+            // it; tests/opengl_conformance.rs, spot_boundary, measures it.
+            spot = cos_angle > light.spotCosCutoff
                 ? power_of(cos_angle, light.spotExponent) : 0.0;
         }
         float n_dot_VP = max(dot(n, VP), 0.0);
