@@ -1,38 +1,27 @@
 // OpenGL's fixed-function local lighting model (OpenGL 2.1, section 2.14.1),
 // evaluated in eye space. This file is the single GLSL statement of the
-// equation in DESIGN.md; src/lighting.rs is its CPU mirror (f64) and the
+// equation in docs/architecture.md; src/lighting.rs is its CPU mirror (f64) and the
 // tests hold the two together. The uniform blocks below are mirrored by
 // src/gpu/uniforms.rs; a test reads their offsets back from the SPIR-V.
 
 #ifndef SHADELAB_LIGHTING_GLSL
 #define SHADELAB_LIGHTING_GLSL
 
-// Same value as uniforms::MAX_LIGHTS (checked by the layout test).
-#define MAX_LIGHTS 16
+// MAX_LIGHTS, the FLAG_* and COMPONENT_* bits, the specialisation constant
+// ids and the attribute locations: generated from src/shared_constants.rs.
+#include "shared_constants.glsl"
 
 // The shape of the scene's lighting, fixed per pipeline as specialisation
 // constants (src/gpu/uniforms.rs, LightingVariant, sets them): the light
 // loop then has a constant trip count and every test of a light's kind or a
 // flag below is decided when the pipeline is built, not per pixel.
-layout(constant_id = 1) const uint LIGHT_COUNT = 0u;
+layout(constant_id = CONSTANT_ID_LIGHT_COUNT) const uint LIGHT_COUNT = 0u;
 // Bit i: light i is positional (point or spot) rather than directional.
-layout(constant_id = 2) const uint POSITIONAL_LIGHTS = 0u;
+layout(constant_id = CONSTANT_ID_POSITIONAL_LIGHTS) const uint POSITIONAL_LIGHTS = 0u;
 // Bit i: light i is a spot light.
-layout(constant_id = 3) const uint SPOT_LIGHTS = 0u;
-layout(constant_id = 4) const uint FLAGS = 0u;
-layout(constant_id = 5) const uint COMPONENTS = 15u;
-
-// FLAGS bits
-#define FLAG_LOCAL_VIEWER 1u
-#define FLAG_TWO_SIDED 2u
-#define FLAG_PHONG_SPECULAR 4u
-#define FLAG_SEPARATE_SPECULAR 8u
-
-// COMPONENTS bits: which terms of the sum are drawn.
-#define COMPONENT_AMBIENT 1u
-#define COMPONENT_DIFFUSE 2u
-#define COMPONENT_SPECULAR 4u
-#define COMPONENT_EMISSION 8u
+layout(constant_id = CONSTANT_ID_SPOT_LIGHTS) const uint SPOT_LIGHTS = 0u;
+layout(constant_id = CONSTANT_ID_FLAGS) const uint FLAGS = 0u;
+layout(constant_id = CONSTANT_ID_COMPONENTS) const uint COMPONENTS = 15u;
 
 struct Light {
     vec4 position;          // eye space; w = 0: directional, xyz points toward the light

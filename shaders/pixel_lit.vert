@@ -5,14 +5,14 @@
 // variants: VERTEX_COLOUR
 #include "lighting.glsl"
 
-layout(location = 0) in vec3 in_position;
-layout(location = 1) in vec3 in_normal;
+layout(location = LOCATION_POSITION) in vec3 in_position;
+layout(location = LOCATION_NORMAL) in vec3 in_normal;
 
 layout(location = 0) out vec3 out_eye_position;
 layout(location = 1) out vec3 out_eye_normal;
 #ifdef VERTEX_COLOUR
 // A factor on Kd and Ka, interpolated for the fragment shader.
-layout(location = 3) in vec3 in_colour;
+layout(location = LOCATION_COLOUR) in vec3 in_colour;
 layout(location = 2) out vec3 out_colour;
 #endif
 

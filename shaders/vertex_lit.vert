@@ -20,13 +20,13 @@
 #define VARYING
 #endif
 
-layout(location = 0) in vec3 in_position;
-layout(location = 1) in vec3 in_normal;
+layout(location = LOCATION_POSITION) in vec3 in_position;
+layout(location = LOCATION_NORMAL) in vec3 in_normal;
 // Where the equation is evaluated: the vertex itself, or for flat shading
 // the centroid of its triangle (all three vertices then get one colour).
-layout(location = 2) in vec3 in_lit_at;
+layout(location = LOCATION_LIT_AT) in vec3 in_lit_at;
 // Vertex colour: a factor on Kd and Ka (the triangle's mean for flat shading).
-layout(location = 3) in vec3 in_colour;
+layout(location = LOCATION_COLOUR) in vec3 in_colour;
 
 layout(location = 0) VARYING out vec4 out_front;
 #ifdef TWO_SIDED

@@ -20,3 +20,4 @@ pub mod output;
 pub mod reference;
 pub mod scene;
 pub mod shading;
+pub mod shared_constants;

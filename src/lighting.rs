@@ -1,7 +1,7 @@
 //! The CPU reference of the lighting equation, in f64.
 //!
-//! This mirrors `shaders/lighting.glsl` term by term (see DESIGN.md, "The
-//! lighting equation"). The GPU evaluates in f32, so the two agree to a
+//! This mirrors `shaders/lighting.glsl` term by term (see
+//! docs/architecture.md, "The lighting equation"). The GPU evaluates in f32, so the two agree to a
 //! fraction of an 8-bit level except where the equation is steep (a sharp
 //! highlight); the tests state their tolerances accordingly.
 //!
@@ -14,8 +14,7 @@ use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
 use crate::scene::{Components, LightKind, Material, Scene, SpecularModel};
 
-/// How many lights the shaders hold (`MAX_LIGHTS` in `lighting.glsl`).
-pub const MAX_LIGHTS: usize = 16;
+pub use crate::shared_constants::MAX_LIGHTS;
 
 /// A light in eye space, ready for the equation.
 #[derive(Clone, Copy, Debug, PartialEq)]

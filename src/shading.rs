@@ -62,7 +62,7 @@ impl ShadingModel {
         ShadingModel::Phong,
     ];
 
-    /// The model's place on the two axes: the table of DESIGN.md.
+    /// The model's place on the two axes: the table in docs/architecture.md.
     pub fn recipe(self) -> Recipe {
         use LightingRate::*;
         use NormalSource::*;

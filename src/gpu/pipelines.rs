@@ -12,6 +12,9 @@ use super::shaders;
 use super::uniforms::{LightingVariant, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED};
 use super::{Context, GpuError, VkContext};
 use crate::shading::{LightingRate, ShadedVertex};
+use crate::shared_constants::{
+    LOCATION_COLOUR, LOCATION_LIT_AT, LOCATION_NORMAL, LOCATION_POSITION,
+};
 
 /// Which pipeline a lighting rate needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -165,13 +168,14 @@ impl Pipelines {
             }
         };
 
-        // The lighting variant's fields are constants 1 to 5 of
-        // lighting.glsl, in field order; both stages take the same map.
+        // The lighting variant's fields are the constants of lighting.glsl;
+        // both stages take the same map.
         let spec_data = bytemuck::bytes_of(&key.lighting);
-        let spec_entries: Vec<vk::SpecializationMapEntry> = (0..spec_data.len() as u32 / 4)
-            .map(|i| vk::SpecializationMapEntry {
-                constant_id: LightingVariant::FIRST_CONSTANT_ID + i,
-                offset: i * 4,
+        let spec_entries: Vec<vk::SpecializationMapEntry> = LightingVariant::constant_ids()
+            .iter()
+            .map(|&(constant_id, offset)| vk::SpecializationMapEntry {
+                constant_id,
+                offset: offset as u32,
                 size: 4,
             })
             .collect();
@@ -214,30 +218,30 @@ impl Pipelines {
                 offset: offset as u32,
             };
         let position = attribute(
-            0,
+            LOCATION_POSITION,
             0,
             vk::Format::R32G32B32_SFLOAT,
             offset_of!(ShadedVertex, position),
         );
         let normal = attribute(
-            1,
+            LOCATION_NORMAL,
             0,
             vk::Format::R16G16B16A16_SNORM,
             offset_of!(ShadedVertex, normal),
         );
         let colour = attribute(
-            3,
+            LOCATION_COLOUR,
             0,
             vk::Format::R8G8B8A8_UNORM,
             offset_of!(ShadedVertex, colour),
         );
         let lit_at_position = attribute(
-            2,
+            LOCATION_LIT_AT,
             0,
             vk::Format::R32G32B32_SFLOAT,
             offset_of!(ShadedVertex, position),
         );
-        let lit_at_own = attribute(2, 1, vk::Format::R32G32B32_SFLOAT, 0);
+        let lit_at_own = attribute(LOCATION_LIT_AT, 1, vk::Format::R32G32B32_SFLOAT, 0);
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
         let (attributes, bindings) = match key.kind {

@@ -7,25 +7,18 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{DMat3, DVec3, Mat4};
 
-use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms, MAX_LIGHTS};
+use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::SpecularModel;
+use crate::shared_constants::MAX_LIGHTS;
 
-/// `FLAGS` bit: local viewer.
-pub const FLAG_LOCAL_VIEWER: u32 = 1;
-/// `FLAGS` bit: two-sided lighting.
-pub const FLAG_TWO_SIDED: u32 = 2;
-/// `FLAGS` bit: Phong (reflection vector) specular.
-pub const FLAG_PHONG_SPECULAR: u32 = 4;
-/// `FLAGS` bit: `GL_SEPARATE_SPECULAR_COLOR`.
-pub const FLAG_SEPARATE_SPECULAR: u32 = 8;
-/// `COMPONENTS` bit: ambient terms.
-pub const COMPONENT_AMBIENT: u32 = 1;
-/// `COMPONENTS` bit: diffuse terms.
-pub const COMPONENT_DIFFUSE: u32 = 2;
-/// `COMPONENTS` bit: specular terms.
-pub const COMPONENT_SPECULAR: u32 = 4;
-/// `COMPONENTS` bit: emission.
-pub const COMPONENT_EMISSION: u32 = 8;
+pub use crate::shared_constants::{
+    COMPONENT_AMBIENT, COMPONENT_DIFFUSE, COMPONENT_EMISSION, COMPONENT_SPECULAR,
+    FLAG_LOCAL_VIEWER, FLAG_PHONG_SPECULAR, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED,
+};
+use crate::shared_constants::{
+    CONSTANT_ID_COMPONENTS, CONSTANT_ID_FLAGS, CONSTANT_ID_LIGHT_COUNT,
+    CONSTANT_ID_POSITIONAL_LIGHTS, CONSTANT_ID_SPOT_LIGHTS,
+};
 /// `spot_cos_cutoff` of a light that is not a spot. The shaders never read
 /// it (`SPOT_LIGHTS` says which lights are spots); a value no cosine takes
 /// makes a mistake visible.
@@ -33,7 +26,7 @@ pub const NOT_A_SPOT: f32 = -2.0;
 
 /// The shape of a scene's lighting: how many lights, which are positional
 /// or spots, the flags and the components drawn. These are the
-/// specialisation constants of `lighting.glsl` (ids 1 to 5), so each shape
+/// specialisation constants of `lighting.glsl` (ids `CONSTANT_ID_*`), so each shape
 /// gets its own pipeline with the light loop unrolled and every branch on
 /// them folded away; on a CPU rasteriser that halves the fragment cost.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Pod, Zeroable)]
@@ -52,8 +45,17 @@ pub struct LightingVariant {
 }
 
 impl LightingVariant {
-    /// The first specialisation constant id; ids follow in field order.
-    pub const FIRST_CONSTANT_ID: u32 = 1;
+    /// The specialisation map: each field's constant id and byte offset.
+    pub fn constant_ids() -> [(u32, usize); 5] {
+        use std::mem::offset_of;
+        [
+            (CONSTANT_ID_LIGHT_COUNT, offset_of!(Self, light_count)),
+            (CONSTANT_ID_POSITIONAL_LIGHTS, offset_of!(Self, positional)),
+            (CONSTANT_ID_SPOT_LIGHTS, offset_of!(Self, spot)),
+            (CONSTANT_ID_FLAGS, offset_of!(Self, flags)),
+            (CONSTANT_ID_COMPONENTS, offset_of!(Self, components)),
+        ]
+    }
 
     /// The variant of `lighting`.
     pub fn new(lighting: &EyeLighting) -> Self {

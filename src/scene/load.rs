@@ -110,18 +110,18 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
         model.lights.clone()
     };
     let mut warnings = model.warnings.clone();
-    if lights.len() > crate::lighting::MAX_LIGHTS {
+    if lights.len() > crate::shared_constants::MAX_LIGHTS {
         warnings.push(format!(
             "the file has {} lights; the first {} are used",
             lights.len(),
-            crate::lighting::MAX_LIGHTS
+            crate::shared_constants::MAX_LIGHTS
         ));
     }
     let scene = Scene {
         camera,
         lights: lights
             .into_iter()
-            .take(crate::lighting::MAX_LIGHTS)
+            .take(crate::shared_constants::MAX_LIGHTS)
             .collect(),
         options: LightingOptions {
             two_sided: model.two_sided,

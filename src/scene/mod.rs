@@ -22,7 +22,7 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3, Vec4};
 
-use crate::lighting::MAX_LIGHTS;
+use crate::shared_constants::MAX_LIGHTS;
 
 /// Which specular term the equation uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
