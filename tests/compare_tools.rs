@@ -185,28 +185,23 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     assert_eq!(crop.width(), 4 * (256 / 6));
 }
 
+/// A model given twice would write its files twice over; the library test
+/// `an_image_contender_equal_to_the_render_reports_zero` (tests/compare_run.rs)
+/// measures a render against itself instead.
 #[test]
-fn a_model_compared_with_itself_reports_zero() {
+fn a_model_given_twice_is_refused() {
     let dir = scratch("compare-self");
-    shadelab_ok(
+    let out = shadelab(
         &dir,
-        &[
-            "compare",
-            "--models",
-            "phong,phong",
-            "--mesh",
-            "uv-sphere:12x8",
-            "--size",
-            "96x96",
-            "--json",
-            "m.json",
-        ],
+        &["compare", "--models", "phong,phong", "--size", "32x32"],
     );
-    let m = &json(&dir.join("m.json"))["pairs"][0]["metrics"];
-    assert_eq!(m["max_difference"], 0);
-    assert_eq!(m["rmse"], 0.0);
-    assert_eq!(m["psnr_db"], serde_json::Value::Null);
-    assert_eq!(json(&dir.join("m.json"))["pairs"][0]["flip"]["mean"], 0.0);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("phong is given twice"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!dir.join("compare/phong.png").exists());
 }
 
 #[test]

@@ -3,7 +3,6 @@
 
 use std::path::Path;
 use std::process::ExitCode;
-use std::rc::Rc;
 
 use anyhow::{bail, Context as _, Result};
 use serde::Serialize;
@@ -11,17 +10,17 @@ use serde::Serialize;
 use super::animation::check_animation_output;
 use super::{progress, CompareArgs};
 use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
-use shadelab::animation::Frames;
-use shadelab::compare::composite::{arrange, opaque, with_colour_bar, Layout, Panel};
-use shadelab::compare::crop::{crop_zoom, largest_difference, Rect};
-use shadelab::compare::difference::difference_map;
-use shadelab::compare::flip::{flip, FlipMap, FlipStats};
+use shadelab::compare::crop::Rect;
+use shadelab::compare::flip::FlipStats;
 use shadelab::compare::html::{compare_report, CompareReport, PairReport};
-use shadelab::compare::metrics::{measure, Mask, Metrics};
-use shadelab::compare::{from_render, save_rgb, save_rgba, RgbImage, RgbaImage};
+use shadelab::compare::metrics::Metrics;
+use shadelab::compare::run::{
+    animate, background_rgba8, compare, measure_renders, Closeup, CompareOptions, Comparison,
+    Contender,
+};
+use shadelab::compare::{save_rgb, save_rgba};
 use shadelab::gpu::{Context, RenderSettings, Renderer};
 use shadelab::output::write_bytes;
-use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -64,45 +63,21 @@ struct ReportJson<'a> {
     pairs: Vec<PairJson<'a>>,
 }
 
-/// The 8-bit colour the renderer clears to: what background pixels hold.
-fn background_rgba8(colour: glam::Vec4, srgb: bool) -> [u8; 4] {
-    let encode = |v: f32| {
-        let v = v.clamp(0.0, 1.0);
-        if srgb {
-            if v <= 0.003_130_8 {
-                v * 12.92
-            } else {
-                1.055 * v.powf(1.0 / 2.4) - 0.055
-            }
-        } else {
-            v
-        }
-    };
-    let c = colour.to_array();
-    [
-        (encode(c[0]) * 255.0).round() as u8,
-        (encode(c[1]) * 255.0).round() as u8,
-        (encode(c[2]) * 255.0).round() as u8,
-        (c[3].clamp(0.0, 1.0) * 255.0).round() as u8,
-    ]
-}
-
-struct Pair {
-    test: ShadingModel,
-    metrics: Metrics,
-    flip: FlipMap,
-    flip_stats: FlipStats,
-    mask: Mask,
-    difference: String,
-    flip_file: String,
+/// The files of one pair: its difference map and its FLIP map.
+fn pair_files(test: &str, reference: &str) -> (String, String) {
+    (
+        format!("diff-{test}-{reference}.png"),
+        format!("flip-{test}-{reference}.png"),
+    )
 }
 
 pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let models = args.models.0.clone();
     let reference = args.reference.unwrap_or(models[models.len() - 1]);
-    if !models.contains(&reference) {
+    // The first render of the reference model is the reference.
+    let Some(reference_index) = models.iter().position(|&m| m == reference) else {
         bail!("--reference {reference} is not one of --models");
-    }
+    };
     let loaded = super::scene_args::base_input(
         args.scene_file.as_deref(),
         &args.scene.load,
@@ -134,27 +109,34 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     };
     super::out_dir::prepare(&args.out_dir)?;
     let out = |name: &str| args.out_dir.join(name);
+    let options = CompareOptions {
+        reference: reference_index,
+        mask_background: args.mask_background(),
+        background: background_rgba8(scene.background, args.image.srgb),
+        diff_scale: args.diff_scale,
+        closeup: match (args.crop, args.highlight) {
+            (Some(rect), _) => Closeup::Rect(rect),
+            (None, true) => Closeup::Highlight,
+            (None, false) => Closeup::None,
+        },
+        zoom: args.zoom,
+    };
 
     let context = Context::new(&args.device.options())?;
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context)?;
     let device_name = renderer.context().device_name().to_string();
-    let renders = match animation {
-        None => {
-            // One batch: the mesh is uploaded once for all the models, and
-            // each image is converted while the next one renders.
-            let mut renders: Vec<(ShadingModel, RgbaImage)> = Vec::new();
-            renderer.render_many(
-                settings.iter().map(|s| (&scene, *s)),
-                |index, image, _| -> Result<()> {
-                    renders.push((models[index], from_render(image)));
-                    Ok(())
-                },
-            )?;
-            renders
-        }
+    let result = match animation {
+        None => compare(
+            &mut renderer,
+            &scene,
+            settings.iter().map(|s| Contender::model(*s)).collect(),
+            &options,
+        )?,
         Some((frames, path)) => {
-            let (first, composites) = render_animation(&mut renderer, frames, &models, &settings)?;
+            let bar = progress::bar((frames.len() * models.len()) as u64);
+            let (first, composites) = animate(&mut renderer, frames, &settings, || bar.inc(1))?;
+            bar.finish_and_clear();
             write_animation(path, &composites, args.animate.fps())?;
             println!(
                 "wrote {} ({} {} fps, {} frames of {} side by side)",
@@ -168,120 +150,32 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
                     .collect::<Vec<_>>()
                     .join(", "),
             );
-            first
+            measure_renders(first, &options)?
         }
     };
     drop(renderer);
 
-    for (model, image) in &renders {
-        save_rgba(&out(&format!("{model}.png")), image)?;
+    for render in &result.renders {
+        save_rgba(&out(&format!("{}.png", render.name)), &render.image)?;
     }
-    save_rgb(&out("side-by-side.png"), &side_by_side(&renders)?)?;
-
-    let background = background_rgba8(scene.background, args.image.srgb);
-    // The first render of the reference model is the reference; any other
-    // render, another copy of the same model included, is measured against it.
-    let reference_index = models
-        .iter()
-        .position(|&m| m == reference)
-        .expect("checked above");
-    let reference_image = &renders[reference_index].1;
-    let (width, height) = reference_image.dimensions();
-    let mut pairs = Vec::new();
-    for (_, (model, image)) in renders
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| *i != reference_index)
-    {
-        let mask = if args.mask_background() {
-            Mask::without_background(image, reference_image, background)
-        } else {
-            Mask::all(width, height)
-        };
-        let metrics = measure(image, reference_image, &mask);
-        let flip_map = flip(reference_image, image);
-        let flip_stats = flip_map.stats(&mask);
-        let difference = format!("diff-{model}-{reference}.png");
-        let map = difference_map(image, reference_image, &mask, args.diff_scale);
-        save_rgb(
-            &out(&difference),
-            &with_colour_bar(&map, &args.diff_scale.colour_bar())?,
-        )?;
-        let flip_file = format!("flip-{model}-{reference}.png");
-        save_rgb(
-            &out(&flip_file),
-            &with_colour_bar(&flip_map.to_image(&mask), &FlipMap::colour_bar())?,
-        )?;
-        pairs.push(Pair {
-            test: *model,
-            metrics,
-            flip: flip_map,
-            flip_stats,
-            mask,
-            difference,
-            flip_file,
-        });
+    save_rgb(&out("side-by-side.png"), &result.side_by_side)?;
+    let reference_name = result.reference_name();
+    for pair in &result.pairs {
+        let (difference, flip_file) = pair_files(result.test_name(pair), reference_name);
+        save_rgb(&out(&difference), &pair.difference_map)?;
+        save_rgb(&out(&flip_file), &pair.flip_map)?;
     }
-
-    // Close-ups: the given rectangle, or the region where the first pair differs most.
-    let closeup = match (args.crop, args.highlight) {
-        (Some(rect), _) => Some(rect),
-        (None, true) => {
-            let first = &pairs[0];
-            let image = &renders
-                .iter()
-                .find(|(m, _)| *m == first.test)
-                .expect("rendered")
-                .1;
-            let side = (width.min(height) / 6).max(8);
-            Some(largest_difference(
-                image,
-                reference_image,
-                &first.mask,
-                side,
-                side,
-            ))
-        }
-        (None, false) => None,
-    };
     let mut crops: Vec<(String, String)> = Vec::new();
-    if let Some(rect) = closeup {
-        let mut images: Vec<(String, RgbaImage)> = Vec::new();
-        for (model, image) in &renders {
-            images.push((model.name().to_string(), crop_zoom(image, rect, args.zoom)?));
-        }
-        for pair in &pairs {
-            let image = &renders
-                .iter()
-                .find(|(m, _)| *m == pair.test)
-                .expect("rendered")
-                .1;
-            let map = difference_map(image, reference_image, &pair.mask, args.diff_scale);
-            images.push((
-                format!("diff {}-{reference}", pair.test),
-                crop_zoom(&opaque(&map), rect, args.zoom)?,
-            ));
-            images.push((
-                format!("flip {}-{reference}", pair.test),
-                crop_zoom(&opaque(&pair.flip.to_image(&pair.mask)), rect, args.zoom)?,
-            ));
-        }
-        for (label, image) in &images {
+    if let Some(closeups) = &result.closeups {
+        for (label, image) in &closeups.images {
             let file = format!("closeup-{}.png", label.replace(' ', "-"));
             save_rgba(&out(&file), image)?;
             crops.push((label.clone(), file));
         }
-        let panels: Vec<Panel<'_>> = images
-            .iter()
-            .map(|(label, image)| Panel { label, image })
-            .collect();
-        let title = format!("close-up of {rect} (x,y,w,h), enlarged {}x", args.zoom);
-        save_rgb(
-            &out("closeup-side-by-side.png"),
-            &arrange(&panels, Layout::Row, Some(&title))?,
-        )?;
+        save_rgb(&out("closeup-side-by-side.png"), &closeups.composite)?;
     }
 
+    let (width, height) = result.size();
     let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
     let description = format!(
         "{} under {}; {width}x{height}, {triangles} triangles, {} sample(s) per pixel, on {device_name}; \
@@ -293,28 +187,38 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         args.image.settings_over(&loaded.image, reference).samples,
     );
     println!("{description}");
-    println!("{}", table(&pairs, reference));
-    if let Some(rect) = closeup {
-        println!("close-up: {rect} (x,y,w,h) enlarged {}x", args.zoom);
+    println!("{}", table(&result));
+    if let Some(closeups) = &result.closeups {
+        println!(
+            "close-up: {} (x,y,w,h) enlarged {}x",
+            closeups.rect, closeups.zoom
+        );
     }
 
+    let files: Vec<(String, String)> = result
+        .pairs
+        .iter()
+        .map(|p| pair_files(result.test_name(p), reference_name))
+        .collect();
     if let Some(path) = &args.json {
         let json = ReportJson {
             width,
             height,
-            models: models.iter().map(|m| m.name()).collect(),
-            reference: reference.name(),
+            models: result.renders.iter().map(|r| r.name.as_str()).collect(),
+            reference: reference_name,
             mask_background: args.mask_background(),
-            closeup,
-            pairs: pairs
+            closeup: result.closeups.as_ref().map(|c| c.rect),
+            pairs: result
+                .pairs
                 .iter()
-                .map(|p| PairJson {
-                    test: p.test.name(),
-                    reference: reference.name(),
+                .zip(&files)
+                .map(|(p, (difference, flip_file))| PairJson {
+                    test: result.test_name(p),
+                    reference: reference_name,
                     metrics: &p.metrics,
                     flip: &p.flip_stats,
-                    difference_map: &p.difference,
-                    flip_map: &p.flip_file,
+                    difference_map: difference,
+                    flip_map: flip_file,
                 })
                 .collect(),
         };
@@ -327,25 +231,31 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         let report = CompareReport {
             description,
             command: command_line(),
-            renders: renders
+            renders: result
+                .renders
                 .iter()
-                .map(|(m, _)| (m.name().to_string(), format!("{m}.png")))
+                .map(|r| (r.name.clone(), format!("{}.png", r.name)))
                 .collect(),
             composite: "side-by-side.png".into(),
-            pairs: pairs
+            pairs: result
+                .pairs
                 .iter()
-                .map(|p| PairReport {
-                    test: p.test.name().into(),
-                    reference: reference.name().into(),
-                    metrics: p.metrics.clone(),
-                    flip: p.flip_stats,
-                    difference: p.difference.clone(),
-                    flip_map: p.flip_file.clone(),
-                    crops: crops
-                        .iter()
-                        .filter(|(label, _)| !label.contains(' ') || label.contains(p.test.name()))
-                        .cloned()
-                        .collect(),
+                .zip(&files)
+                .map(|(p, (difference, flip_file))| {
+                    let test = result.test_name(p);
+                    PairReport {
+                        test: test.into(),
+                        reference: reference_name.into(),
+                        metrics: p.metrics.clone(),
+                        flip: p.flip_stats,
+                        difference: difference.clone(),
+                        flip_map: flip_file.clone(),
+                        crops: crops
+                            .iter()
+                            .filter(|(label, _)| !label.contains(' ') || label.contains(test))
+                            .cloned()
+                            .collect(),
+                    }
                 })
                 .collect(),
             masked: args.mask_background(),
@@ -354,58 +264,6 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     }
     println!("wrote {}", display_dir(&args.out_dir));
     Ok(super::validation_status(&counts))
-}
-
-/// Renders every model at every frame of the sequence through one renderer
-/// and lays each frame's renders side by side, labelled, as
-/// `side-by-side.png` is. Returns the renders of frame 0 (the scene as
-/// given: the usual outputs are made from them) and the composites.
-fn render_animation(
-    renderer: &mut Renderer,
-    frames: Frames<'_>,
-    models: &[ShadingModel],
-    settings: &[RenderSettings],
-) -> Result<(Renders, Vec<RgbaImage>)> {
-    let count = frames.len();
-    let bar = progress::bar((count * models.len()) as u64);
-    let mut first = Vec::new();
-    let mut current: Renders = Vec::with_capacity(models.len());
-    let mut composites = Vec::with_capacity(count);
-    // Each frame's scene is shared by its renders, one per model.
-    let jobs = frames.flat_map(|scene| {
-        let scene = Rc::new(scene);
-        settings.iter().map(move |s| (Rc::clone(&scene), *s))
-    });
-    renderer.render_many(jobs, |index, image, _| -> Result<()> {
-        current.push((models[index % models.len()], from_render(image)));
-        if current.len() == models.len() {
-            composites.push(opaque(&side_by_side(&current)?));
-            if index < models.len() {
-                first = std::mem::take(&mut current);
-            } else {
-                current.clear();
-            }
-        }
-        bar.inc(1);
-        Ok(())
-    })?;
-    bar.finish_and_clear();
-    Ok((first, composites))
-}
-
-/// One render per model, in the order of `--models`.
-type Renders = Vec<(ShadingModel, RgbaImage)>;
-
-/// The renders in a row, each labelled with its model's name.
-fn side_by_side(renders: &[(ShadingModel, RgbaImage)]) -> Result<RgbImage> {
-    let panels: Vec<Panel<'_>> = renders
-        .iter()
-        .map(|(m, image)| Panel {
-            label: m.name(),
-            image,
-        })
-        .collect();
-    Ok(arrange(&panels, Layout::Row, None)?)
 }
 
 fn display_dir(dir: &Path) -> String {
@@ -419,7 +277,9 @@ fn command_line() -> String {
 }
 
 /// The metrics table printed on stdout.
-fn table(pairs: &[Pair], reference: ShadingModel) -> String {
+fn table(result: &Comparison) -> String {
+    let pairs = &result.pairs;
+    let reference = result.reference_name();
     let mut out = format!(
         "{:<24} {:>4} {:>11} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
         "pair",
@@ -441,7 +301,7 @@ fn table(pairs: &[Pair], reference: ShadingModel) -> String {
         let psnr = m.psnr_db.map_or("inf".into(), |v| format!("{v:.2}"));
         out.push_str(&format!(
             "\n{:<24} {:>4} {:>11} {:>8.3} {:>8.3} {:>7} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>7.4} {:>7.4}",
-            format!("{} vs {reference}", p.test),
+            format!("{} vs {reference}", result.test_name(p)),
             m.max_difference,
             at,
             m.mean_absolute_error,

@@ -1,9 +1,9 @@
 //! Comparing images: the metrics, maps, composites and pages with which
 //! shadelab shows what one shading model loses against another.
 //!
-//! Nothing here touches Vulkan. The commands render with [`crate::gpu`] and
-//! hand the pixels here as [`RgbaImage`]s; everything below works on any two
-//! images of the same size, which is what `shadelab diff` needs too.
+//! Nothing here touches Vulkan. [`run`] renders through [`crate::gpu`]'s
+//! `Renderer`; everything else works on [`RgbaImage`]s, any two images of the
+//! same size, which is what `shadelab diff` needs too.
 //!
 //! * [`metrics`]: max difference and where, mean absolute error, RMSE,
 //!   PSNR, share of pixels over 1/2/4/8 levels, with a background mask.
@@ -15,6 +15,7 @@
 //! * [`sweep`]: the error-versus-tessellation table, CSV and plot.
 //! * [`figures`]: the course notes' figures as built-in scenes.
 //! * [`html`]: the self-contained report and gallery pages.
+//! * [`run`]: `shadelab compare` itself: render, measure, close-ups.
 
 pub mod colour_map;
 pub mod composite;
@@ -24,6 +25,7 @@ pub mod figures;
 pub mod flip;
 pub mod html;
 pub mod metrics;
+pub mod run;
 pub mod sweep;
 pub mod text;
 pub mod truth;
@@ -33,7 +35,7 @@ use std::path::{Path, PathBuf};
 
 pub use image::{RgbImage, RgbaImage};
 
-use crate::gpu::RenderedImage;
+use crate::gpu::{GpuError, RenderedImage};
 use crate::output::{write_png, OutputError};
 
 /// What can go wrong while comparing images and writing the results.
@@ -72,6 +74,23 @@ pub enum CompareError {
     /// An output file could not be written.
     #[error(transparent)]
     Write(#[from] OutputError),
+    /// Rendering an image to compare failed.
+    #[error(transparent)]
+    Render(#[from] GpuError),
+    /// Fewer than two images to compare.
+    #[error("a comparison needs at least two images, not {0}")]
+    TooFew(usize),
+    /// Two images share a name, so their files and labels would collide.
+    #[error("{0} is given twice; each image of a comparison needs its own name")]
+    DuplicateName(String),
+    /// The reference index is past the images.
+    #[error("reference {reference} is not one of the {count} images")]
+    NoReference {
+        /// The index asked for.
+        reference: usize,
+        /// How many images there are.
+        count: usize,
+    },
     /// Drawing text or a plot failed.
     #[error("cannot draw {what}: {message}")]
     Draw {
