@@ -14,14 +14,12 @@ use super::memory::{subresource_range, Buffer, ResourceSet};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
-use super::{Context, GpuError, VkContext};
+use super::{conv, Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
 
-/// No render on any device shadelab supports takes this long; reaching it
-/// means the driver is stuck, and an error beats a hang.
-const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
+use super::FENCE_TIMEOUT_NS;
 
 /// Frames a batch keeps in flight: one drawing while the other is read
 /// back. More would only add memory on a device with one queue.
@@ -134,7 +132,7 @@ struct SlotResources {
     target: Target,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-    // Owns everything above; drops (waiting for the device) when replaced.
+    // Owns everything above; drops (waiting for the slot's fence) when replaced.
     set: ResourceSet,
 }
 
@@ -218,10 +216,12 @@ impl Renderer {
         // SAFETY: the pool is live; buffers are freed with the pool.
         let buffers =
             unsafe { device.allocate_command_buffers(&info) }.call("vkAllocateCommandBuffers")?;
+        // Created signalled, so that a resource set guarded by a fence that
+        // has never been submitted frees at once (`submit` resets it first).
         let new_fence = || {
+            let info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
             // SAFETY: a valid create-info; destroyed in Renderer::drop.
-            unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
-                .call("vkCreateFence")
+            unsafe { device.create_fence(&info, None) }.call("vkCreateFence")
         };
         self.upload_commands = buffers[0];
         self.upload_fence = new_fence()?;
@@ -251,23 +251,23 @@ impl Renderer {
     }
 
     /// Checks the size and sample count against the device's limits.
-    pub fn check_settings(
-        &self,
-        settings: &RenderSettings,
-    ) -> Result<vk::SampleCountFlags, GpuError> {
+    pub fn check_settings(&self, settings: &RenderSettings) -> Result<(), GpuError> {
+        self.checked_samples(settings).map(drop)
+    }
+
+    /// [`Renderer::check_settings`], giving the sample count as Vulkan's flag.
+    fn checked_samples(&self, settings: &RenderSettings) -> Result<vk::SampleCountFlags, GpuError> {
         let max = Target::max_side(&self.ctx);
         let (width, height) = (settings.width, settings.height);
         if width == 0 || height == 0 || width > max || height > max {
             return Err(GpuError::InvalidSize { width, height, max });
         }
         let supported = Target::sample_counts(&self.ctx);
-        let flag = vk::SampleCountFlags::from_raw(settings.samples);
-        if !settings.samples.is_power_of_two() || settings.samples > 64 || !supported.contains(flag)
-        {
-            let list: Vec<String> = (0..7)
-                .map(|b| 1u32 << b)
-                .filter(|n| supported.as_raw() & n != 0)
-                .map(|n| n.to_string())
+        let Some(flag) = conv::sample_count(settings.samples).filter(|f| supported.contains(*f))
+        else {
+            let list: Vec<String> = conv::sample_counts(supported)
+                .iter()
+                .map(u32::to_string)
                 .collect();
             return Err(GpuError::Unsupported(format!(
                 "{} samples per pixel are not supported by {}; it supports {}",
@@ -275,7 +275,7 @@ impl Renderer {
                 self.ctx.device_name(),
                 list.join(", ")
             )));
-        }
+        };
         // Refuse up front what cannot fit, rather than failing (or, on a CPU
         // device, swapping) halfway through allocation.
         let needed = Target::bytes_needed(&self.ctx, width, height, settings.samples);
@@ -343,7 +343,7 @@ impl Renderer {
         for (index, (item, settings)) in frames.into_iter().enumerate() {
             let scene: &Scene = item.borrow();
             scene.validate().map_err(GpuError::from)?;
-            let samples = self.check_settings(&settings)?;
+            let samples = self.checked_samples(&settings)?;
             let slot = index % FRAMES_IN_FLIGHT;
             // The slot's last frame is the oldest in flight: handing it on
             // first keeps the frames in order.
@@ -506,10 +506,11 @@ impl Renderer {
         {
             return Ok(());
         }
-        // Dropping the old set waits for the device and frees it first, so
-        // two targets of a big size never coexist in one slot.
+        // Dropping the old set waits for this slot's fence (the only work
+        // that used it) and frees it first, so two targets of a big size
+        // never coexist in one slot.
         self.slots[slot].resources = None;
-        let mut set = ResourceSet::new(&self.ctx);
+        let mut set = ResourceSet::new(&self.ctx, self.slots[slot].fence);
         let extent = vk::Extent2D {
             width: key.width,
             height: key.height,
@@ -662,7 +663,7 @@ impl Renderer {
                         | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 )
                 .old_layout(vk::ImageLayout::UNDEFINED)
-                .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .new_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
                 .image(target.depth.image)
                 .subresource_range(subresource_range(target.depth_aspect)),
         ];
@@ -692,7 +693,9 @@ impl Renderer {
         let colour_attachments = [colour_attachment];
         let depth_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(target.depth.view)
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            // ATTACHMENT_OPTIMAL (synchronization2, enabled) rather than
+            // DEPTH_ATTACHMENT_OPTIMAL, which needs separateDepthStencilLayouts.
+            .image_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
             .clear_value(vk::ClearValue {
@@ -859,9 +862,14 @@ fn submit(
     // is used only from the renderer's thread.
     unsafe {
         device.reset_fences(&[fence]).call("vkResetFences")?;
-        device
-            .queue_submit2(queue, &submit, fence)
-            .call("vkQueueSubmit2")
+        let result = device.queue_submit2(queue, &submit, fence);
+        if result.is_err() {
+            // The fence was reset but nothing will signal it; an empty
+            // submission does, so the resource set it guards can still be
+            // freed. If this fails too the device is lost and waits return.
+            let _ = device.queue_submit2(queue, &[], fence);
+        }
+        result.call("vkQueueSubmit2")
     }
 }
 
@@ -873,10 +881,7 @@ fn wait_for(device: &ash::Device, fence: vk::Fence) -> Result<(), GpuError> {
         Err(vk::Result::TIMEOUT) => Err(GpuError::Timeout {
             seconds: FENCE_TIMEOUT_NS / 1_000_000_000,
         }),
-        Err(result) => Err(GpuError::Vulkan {
-            call: "vkWaitForFences",
-            result,
-        }),
+        Err(result) => Err(super::conv::vulkan_error("vkWaitForFences", result)),
     }
 }
 
@@ -912,6 +917,10 @@ impl Submitter for Uploader<'_> {
         unsafe { self.device.end_command_buffer(self.commands) }.call("vkEndCommandBuffer")?;
         submit(self.device, self.queue, self.commands, self.fence)?;
         wait_for(self.device, self.fence)
+    }
+
+    fn fence(&self) -> vk::Fence {
+        self.fence
     }
 }
 
