@@ -56,13 +56,8 @@ fn models(folder: &Path) -> Vec<PathBuf> {
 /// is one shadelab refuses.
 fn refused_extension(path: &Path) -> Option<&'static str> {
     let text = path.to_string_lossy();
-    if text.contains("glTF-Draco") {
-        Some("KHR_draco_mesh_compression")
-    } else if text.contains("glTF-Quantized") {
-        Some("KHR_mesh_quantization")
-    } else {
-        None
-    }
+    text.contains("glTF-Draco")
+        .then_some("KHR_draco_mesh_compression")
 }
 
 fn options() -> LoadOptions {
@@ -189,10 +184,101 @@ fn every_sample_model_renders_or_fails_as_documented() {
             rendered += 1;
         }
     });
+    let refused = all
+        .iter()
+        .filter(|p| refused_extension(p).is_some())
+        .count();
+    assert!(refused >= 1, "the corpus has a Draco model");
     assert_eq!(
         rendered,
-        all.len() - 2,
-        "all but the two refused models render"
+        all.len() - refused,
+        "all but the Draco models render"
+    );
+}
+
+/// KHR_mesh_quantization: the quantized Duck (normalized i8 normals,
+/// unnormalized u16 positions and texture coordinates, dequantized by its
+/// node's scale and translation) renders like the float one, seen by the
+/// same (the file's) camera: within 2 levels wherever both cover the
+/// pixel (but for inner edges, see below), coverage differing only along
+/// the silhouette.
+#[test]
+fn quantized_duck_matches_the_binary_duck() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let load = |path: &str| {
+        model_scene(&folder.join(path), &options())
+            .unwrap_or_else(|e| panic!("{path}: {e}"))
+            .scene
+    };
+    let float = load("Duck/glTF-Binary/Duck.glb");
+    let quantized = load("Duck/glTF-Quantized/Duck.gltf");
+    let size = 128;
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        samples: 1,
+        srgb: false,
+        shading: ShadingModel::Phong,
+    };
+    let (a, b) = common::with_renderer(|renderer| {
+        let a = renderer
+            .render(&float, &settings)
+            .expect("render Duck.glb")
+            .0;
+        let b = renderer
+            .render(&quantized, &settings)
+            .expect("render quantized Duck")
+            .0;
+        (a, b)
+    });
+    let pixels = (size * size) as usize;
+    // Alpha is opaque everywhere: coverage is "not the background colour".
+    let background = (float.background * 255.0).round().as_uvec4();
+    let background = [background.x, background.y, background.z].map(|v| v as u8);
+    let covered = |image: &[u8], i: usize| image[i * 4..i * 4 + 3] != background;
+    let mut covered_both = 0;
+    let mut worst = 0;
+    let mut over_two = 0;
+    let mut coverage_differs = 0;
+    for i in 0..pixels {
+        let (ca, cb) = (covered(&a.pixels, i), covered(&b.pixels, i));
+        if ca != cb {
+            coverage_differs += 1;
+        } else if ca {
+            covered_both += 1;
+            let d = common::max_channel_diff(&a.pixels, &b.pixels, i);
+            worst = worst.max(d);
+            over_two += usize::from(d > 2);
+        }
+    }
+    // Quantized positions move edges by a fraction of a pixel, and an
+    // inner edge (the eye against the head) may then take the other
+    // surface's colour: one pixel in a thousand may differ by more.
+    let allowed = covered_both / 1000;
+    if over_two > allowed || coverage_differs > pixels / 200 {
+        common::save("quantized_duck", "float.png", size, size, &a.pixels);
+        common::save("quantized_duck", "quantized.png", size, size, &b.pixels);
+        common::save(
+            "quantized_duck",
+            "diff.png",
+            size,
+            size,
+            &common::diff_image(&a.pixels, &b.pixels),
+        );
+    }
+    assert!(
+        covered_both > pixels / 25,
+        "the Duck is drawn ({covered_both} pixels)"
+    );
+    assert!(
+        over_two <= allowed,
+        "{over_two} of {covered_both} pixels differ by more than 2 levels (largest {worst})"
+    );
+    assert!(
+        coverage_differs <= pixels / 200,
+        "{coverage_differs} pixels covered by one Duck only"
     );
 }
 

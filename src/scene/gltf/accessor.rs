@@ -271,8 +271,32 @@ pub fn read_indices(accessor: &Accessor<'_>, buffers: &[Vec<u8>]) -> Result<Vec<
     })
 }
 
+/// Component types an attribute may have, by glTF 2.0 and
+/// `KHR_mesh_quantization` (its table of extended types): `(type,
+/// normalized)`; a float is never normalized.
+pub mod types {
+    use gltf::accessor::DataType::{self, F32, I16, I8, U16, U8};
+
+    /// `POSITION` with quantization: any 8- or 16-bit integer, normalized or not.
+    pub const POSITION: &[(DataType, bool)] = &[
+        (F32, false),
+        (I8, false),
+        (I8, true),
+        (U8, false),
+        (U8, true),
+        (I16, false),
+        (I16, true),
+        (U16, false),
+        (U16, true),
+    ];
+    /// `NORMAL` with quantization: signed normalized integers.
+    pub const NORMAL: &[(DataType, bool)] = &[(F32, false), (I8, true), (I16, true)];
+    /// `COLOR_0` (core).
+    pub const COLOUR: &[(DataType, bool)] = &[(F32, false), (U8, true), (U16, true)];
+}
+
 /// Checks that an accessor has one of the allowed shapes before reading it,
-/// e.g. POSITION must be a float VEC3.
+/// e.g. POSITION must be a VEC3 of one of [`types::POSITION`].
 pub fn expect(
     accessor: &Accessor<'_>,
     what: &str,
@@ -280,23 +304,26 @@ pub fn expect(
     types: &[(DataType, bool)],
 ) -> Result<(), GltfProblem> {
     let shape = (accessor.data_type(), accessor.normalized());
-    let float_ok =
-        |&(t, n): &(DataType, bool)| t == shape.0 && (n == shape.1 || t == DataType::F32);
-    if dimensions.contains(&accessor.dimensions()) && types.iter().any(float_ok) {
+    let allowed = |&(t, n): &(DataType, bool)| t == shape.0 && (n == shape.1 || t == DataType::F32);
+    if dimensions.contains(&accessor.dimensions()) && types.iter().any(allowed) {
         return Ok(());
     }
     Err(GltfProblem::Accessor {
         index: accessor.index(),
         problem: format!(
-            "{what} cannot be {:?} {:?}{} (quantized attributes, KHR_mesh_quantization, \
-             are not supported)",
+            "{what} cannot be {:?} {:?}{} (glTF and KHR_mesh_quantization allow {})",
             accessor.dimensions(),
             accessor.data_type(),
             if accessor.normalized() {
                 " normalized"
             } else {
                 ""
-            }
+            },
+            types
+                .iter()
+                .map(|(t, n)| format!("{t:?}{}", if *n { " normalized" } else { "" }))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     })
 }

@@ -22,7 +22,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{Mat4, Quat, Vec3};
-use gltf::accessor::{DataType, Dimensions};
+use gltf::accessor::Dimensions;
 use gltf::mesh::Mode;
 
 pub use container::ExternalFiles;
@@ -34,10 +34,12 @@ use super::{Camera, Light, Material, Mesh, Object};
 use material::{PbrFactors, PunctualKind, PunctualLight};
 
 /// Extensions a file may list in `extensionsRequired`. Lights, emissive
-/// strength and the specular extension are read; texture transforms only
-/// move textures, which shadelab does not draw.
+/// strength and the specular extension are read; quantized attributes are
+/// decoded to floats (the node transforms that dequantize them are applied
+/// like any other); texture transforms only move textures.
 pub const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
+    "KHR_mesh_quantization",
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
     "KHR_texture_transform",
@@ -627,7 +629,7 @@ impl<'d> Loader<'d> {
             &position_accessor,
             "POSITION",
             &[Dimensions::Vec3],
-            &[(DataType::F32, false)],
+            accessor::types::POSITION,
         )?;
         let positions: Vec<Vec3> = accessor::read_vectors(&position_accessor, self.buffers)?
             .into_iter()
@@ -690,11 +692,7 @@ impl<'d> Loader<'d> {
                     &colours,
                     "COLOR_0",
                     &[Dimensions::Vec3, Dimensions::Vec4],
-                    &[
-                        (DataType::F32, false),
-                        (DataType::U8, true),
-                        (DataType::U16, true),
-                    ],
+                    accessor::types::COLOUR,
                 )?;
                 let values = accessor::read_vectors(&colours, self.buffers)?;
                 if values.len() != vertex_count {
@@ -726,7 +724,7 @@ impl<'d> Loader<'d> {
                     &normals,
                     "NORMAL",
                     &[Dimensions::Vec3],
-                    &[(DataType::F32, false)],
+                    accessor::types::NORMAL,
                 )?;
                 let values = accessor::read_vectors(&normals, self.buffers)?;
                 if values.len() != vertex_count {
