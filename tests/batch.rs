@@ -35,6 +35,7 @@ fn settings(width: u32, height: u32, samples: u32, shading: ShadingModel) -> Ren
         samples,
         srgb: false,
         shading,
+        overlay: Default::default(),
     }
 }
 

@@ -257,6 +257,7 @@ fn png_settings() {
                     width: 1024,
                     height: 1024,
                     shading: ShadingModel::Phong,
+                    overlay: Default::default(),
                     ..RenderSettings::default()
                 };
                 (*name, renderer.render(scene, &settings).expect("render").0)

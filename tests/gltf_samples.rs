@@ -133,6 +133,7 @@ fn every_sample_model_renders_or_fails_as_documented() {
                 samples: 1,
                 srgb: false,
                 shading: ShadingModel::Phong,
+                overlay: Default::default(),
             };
             let (image, _) = renderer
                 .render(&scene, &settings)

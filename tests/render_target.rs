@@ -30,6 +30,7 @@ fn settings(width: u32, height: u32, samples: u32) -> RenderSettings {
         samples,
         srgb: false,
         shading: ShadingModel::Phong,
+        overlay: Default::default(),
     }
 }
 

@@ -37,6 +37,7 @@ fn every_example_scene_parses_and_renders() {
                 samples: 1,
                 srgb: false,
                 shading: loaded.image.model.unwrap_or(ShadingModel::Phong),
+                overlay: Default::default(),
             };
             let (image, _) = renderer
                 .render(&loaded.scene, &settings)

@@ -214,4 +214,6 @@ fn rust_uniform_structs_match_the_glsl_blocks_in_every_lit_shader() {
         shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR,
         "pixel_lit.frag (vertex colour)",
     );
+    // The overlay reads the same blocks to place its lines on the edges.
+    check_module(shaders::OVERLAY_VERT, "overlay.vert");
 }

@@ -224,6 +224,7 @@ impl Config {
             samples: self.samples,
             srgb: false,
             shading: self.model,
+            overlay: Default::default(),
         }
     }
 }

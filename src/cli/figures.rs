@@ -45,6 +45,7 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
         samples: args.samples,
         srgb: false,
         shading: model,
+        overlay: Default::default(),
     };
     let jobs: Vec<(&Scene, RenderSettings)> = figures
         .iter()

@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use glam::{Vec3, Vec4};
 
 use super::spec;
-use shadelab::gpu::RenderSettings;
+use shadelab::gpu::{Overlay, RenderSettings};
 use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
@@ -43,6 +43,10 @@ pub struct ImageArgs {
     /// Store sRGB-encoded colours (default: the equation's values, as GL's default framebuffer).
     #[arg(long)]
     pub srgb: bool,
+    /// Teaching overlays over the shaded image: wireframe (the triangle edges), vertices
+    /// (dots), both comma-separated, or none.
+    #[arg(long, value_name = "LIST", default_value = "none")]
+    pub overlay: Overlay,
 }
 
 impl ImageArgs {
@@ -60,6 +64,7 @@ impl ImageArgs {
             samples: self.samples.or(file.samples).unwrap_or(1),
             srgb: self.srgb || file.srgb.unwrap_or(false),
             shading,
+            overlay: self.overlay,
         }
     }
 

@@ -119,6 +119,9 @@ pub struct Context {
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
     pub(crate) depth_format: vk::Format,
+    /// The optional 1.0 features enabled (those the overlays use, where the
+    /// device has them).
+    pub(crate) features: vk::PhysicalDeviceFeatures,
     device_name: String,
     /// Time spent creating the instance (loader, layers, driver discovery).
     pub instance_time: Duration,
@@ -459,11 +462,21 @@ impl Context {
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
+        // SAFETY: a plain query on a device of `instance`.
+        let available = unsafe { instance.get_physical_device_features(physical) };
+        // The overlays draw the mesh again as lines and points; the shading
+        // itself needs none of these, so a device without them still renders.
+        let features = vk::PhysicalDeviceFeatures::default()
+            .fill_mode_non_solid(available.fill_mode_non_solid == vk::TRUE)
+            .wide_lines(available.wide_lines == vk::TRUE)
+            .large_points(available.large_points == vk::TRUE);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
+            .enabled_features(&features)
             .push_next(&mut features13);
         // SAFETY: `physical` is a 1.3 device of `instance` (checked by
-        // choose); the features enabled are core in 1.3.
+        // choose); the features enabled are core in 1.3 or were reported
+        // available just above.
         let device =
             unsafe { instance.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: family and index 0 were requested at device creation.
@@ -504,6 +517,7 @@ impl Context {
             queue,
             queue_family,
             depth_format,
+            features,
             device_name: report.name,
             instance_time,
             device_time: start.elapsed(),

@@ -13,6 +13,7 @@ mod context;
 mod debug;
 mod geometry;
 mod memory;
+mod overlay;
 pub mod pipeline_cache;
 mod pipelines;
 mod renderer;
@@ -24,6 +25,7 @@ pub use context::{
     system_report, Context, ContextOptions, DeviceKind, DeviceReport, DeviceSelector, SystemReport,
 };
 pub use debug::ValidationCounts;
+pub use overlay::Overlay;
 pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
 
 use ash::vk;

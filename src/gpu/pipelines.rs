@@ -53,7 +53,10 @@ pub(crate) struct Pipelines {
     cache: PipelineCache,
 }
 
-fn shader_module(device: &ash::Device, spirv: &[u8]) -> Result<vk::ShaderModule, GpuError> {
+pub(super) fn shader_module(
+    device: &ash::Device,
+    spirv: &[u8],
+) -> Result<vk::ShaderModule, GpuError> {
     // read_spv copies into u32 words: include_bytes! data is only byte-aligned.
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
         .map_err(|e| GpuError::Unsupported(format!("embedded SPIR-V is malformed: {e}")))?;

@@ -11,6 +11,7 @@ use ash::vk;
 
 use super::geometry::{self, GeometryCache, Layout, SceneGeometry, Submitter};
 use super::memory::{subresource_range, Buffer, ResourceSet};
+use super::overlay::{Overlay, OverlayPass, OverlayPipelines};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
@@ -40,6 +41,8 @@ pub struct RenderSettings {
     pub srgb: bool,
     /// Which of the four shading models.
     pub shading: ShadingModel,
+    /// Teaching overlays drawn over the shaded image (none by default).
+    pub overlay: Overlay,
 }
 
 impl Default for RenderSettings {
@@ -50,6 +53,7 @@ impl Default for RenderSettings {
             samples: 1,
             srgb: false,
             shading: ShadingModel::Phong,
+            overlay: Overlay::NONE,
         }
     }
 }
@@ -107,6 +111,8 @@ pub struct Timings {
 /// geometry and per-frame targets between renders.
 pub struct Renderer {
     pipelines: Pipelines,
+    /// Made on the first render with an overlay.
+    overlays: Option<OverlayPipelines>,
     geometry: GeometryCache,
     slots: Vec<Slot>,
     command_pool: vk::CommandPool,
@@ -189,6 +195,7 @@ impl Renderer {
         let pipelines = Pipelines::new(&ctx)?;
         let mut renderer = Renderer {
             pipelines,
+            overlays: None,
             geometry: GeometryCache::default(),
             slots: Vec::new(),
             command_pool: vk::CommandPool::null(),
@@ -385,6 +392,7 @@ impl Renderer {
                 Target::colour_format(settings.srgb),
                 samples,
             )?;
+            let overlay_passes = self.overlay_passes(&settings, samples)?;
             timings.pipelines = start.elapsed();
 
             let started = Instant::now();
@@ -398,7 +406,7 @@ impl Renderer {
             self.prepare_slot(slot, key)?;
             let offsets = self.write_uniforms(slot, scene, &lighting)?;
             let geometry = self.geometry.get(geometry);
-            self.record(slot, pipeline, geometry, &offsets, scene)?;
+            self.record(slot, pipeline, &overlay_passes, geometry, &offsets, scene)?;
             // Everything the device needs is recorded or uploaded: a scene
             // handed over by value (and with it, if this was its last
             // reference, its meshes) is freed before the draw, not after.
@@ -413,6 +421,30 @@ impl Renderer {
             });
         }
         self.deliver_all(on_frame)
+    }
+
+    /// The overlay draws a frame with these settings needs (none for most).
+    fn overlay_passes(
+        &mut self,
+        settings: &RenderSettings,
+        samples: vk::SampleCountFlags,
+    ) -> Result<Vec<OverlayPass>, GpuError> {
+        if settings.overlay.is_none() {
+            return Ok(Vec::new());
+        }
+        let overlays = match &mut self.overlays {
+            Some(o) => o,
+            None => self
+                .overlays
+                .insert(OverlayPipelines::new(&self.ctx, self.pipelines.set_layout)?),
+        };
+        overlays.passes(
+            &self.ctx,
+            settings.overlay,
+            Target::colour_format(settings.srgb),
+            samples,
+            (settings.width, settings.height),
+        )
     }
 
     /// Hands on every frame in flight, oldest first.
@@ -622,6 +654,7 @@ impl Renderer {
         &self,
         slot: usize,
         pipeline: vk::Pipeline,
+        overlay_passes: &[OverlayPass],
         geometry: &SceneGeometry,
         offsets: &[u32],
         scene: &Scene,
@@ -806,6 +839,49 @@ impl Renderer {
                         None => device.cmd_draw(cb, draw.vertex_count, 1, 0, 0),
                     }
                 }
+                // The same draws again, as lines or points, over the image
+                // (passes exist only once the overlay pipelines do).
+                let overlay_layout = self.overlays.as_ref().map(|o| o.layout);
+                for (pass, layout) in overlay_passes
+                    .iter()
+                    .filter_map(|p| Some((p, overlay_layout?)))
+                {
+                    device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pass.pipeline);
+                    device.cmd_set_line_width(cb, pass.line_width);
+                    device.cmd_push_constants(
+                        cb,
+                        layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        bytemuck::bytes_of(&pass.push),
+                    );
+                    for (draw, &offset) in geometry.draws.iter().zip(offsets) {
+                        if draw.vertex_count == 0 {
+                            continue;
+                        }
+                        device.cmd_bind_descriptor_sets(
+                            cb,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            layout,
+                            0,
+                            &[resources.descriptor_set],
+                            &[offset],
+                        );
+                        device.cmd_bind_vertex_buffers(
+                            cb,
+                            0,
+                            &[buffer.buffer],
+                            &[draw.vertex_offset],
+                        );
+                        match draw.indices {
+                            Some((at, index_type, count)) => {
+                                device.cmd_bind_index_buffer(cb, buffer.buffer, at, index_type);
+                                device.cmd_draw_indexed(cb, count, 1, 0, 0, 0);
+                            }
+                            None => device.cmd_draw(cb, draw.vertex_count, 1, 0, 0),
+                        }
+                    }
+                }
             }
             device.cmd_end_rendering(cb);
             if let Some(pool) = self.queries {
@@ -934,6 +1010,9 @@ impl Drop for Renderer {
             }
             device.destroy_fence(self.upload_fence, None);
             device.destroy_command_pool(self.command_pool, None);
+            if let Some(mut overlays) = self.overlays.take() {
+                overlays.destroy(device);
+            }
             self.pipelines.destroy(device);
         }
     }

@@ -59,6 +59,7 @@ pub fn render(
         samples: 1,
         srgb: false,
         shading: model,
+        overlay: Default::default(),
     };
     renderer.render(scene, &settings).expect("render").0
 }

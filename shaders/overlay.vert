@@ -1,0 +1,19 @@
+#version 450
+// Teaching overlay (wireframe, vertex dots): the prepared mesh's own vertex
+// stream, drawn again over the shaded image with a line or point polygon
+// mode. The position is transformed exactly as the shading pipelines do, so
+// the lines lie on the rasterised triangles' edges.
+#include "lighting.glsl"
+
+layout(location = 0) in vec3 in_position;
+
+layout(push_constant) uniform OverlayBlock {
+    vec4 colour;
+    float point_size;
+} overlay;
+
+void main() {
+    gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));
+    // Read only when the polygon mode is POINT; lines ignore it.
+    gl_PointSize = overlay.point_size;
+}
