@@ -326,10 +326,10 @@ impl OverlayPipelines {
         }
         match result {
             Ok(pipelines) => Ok(pipelines[0]),
-            Err((_, result)) => Err(GpuError::Vulkan {
-                call: "vkCreateGraphicsPipelines",
+            Err((_, result)) => Err(super::conv::vulkan_error(
+                "vkCreateGraphicsPipelines",
                 result,
-            }),
+            )),
         }
     }
 
