@@ -21,3 +21,4 @@ pub mod output;
 pub mod reference;
 pub mod scene;
 pub mod shading;
+pub mod shared_constants;

@@ -14,6 +14,7 @@ mod conv;
 mod debug;
 mod geometry;
 mod memory;
+mod overlay;
 pub mod pipeline_cache;
 mod pipelines;
 mod renderer;
@@ -26,6 +27,7 @@ pub use context::{
 };
 pub use conv::VulkanCode;
 pub use debug::ValidationCounts;
+pub use overlay::Overlay;
 pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
 
 use ash::vk;
