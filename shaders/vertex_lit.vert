@@ -12,9 +12,10 @@
 #include "lighting.glsl"
 
 #ifdef FLAT
-// The three vertices of a flat triangle carry one colour already; reading
-// it un-interpolated makes every pixel of the triangle bit-identical on any
-// rasteriser.
+// Un-interpolated: every pixel of the triangle gets its provoking (first)
+// vertex's colour, bit-identical on any rasteriser. For the notes' flat the
+// three vertices carry one colour anyway; for GL's flat mesh preparation
+// has put GL's provoking (last) vertex first.
 #define VARYING flat
 #else
 #define VARYING

@@ -183,8 +183,10 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                         LitColour::mix(pw, [f(a), f(b), f(c)]).combined()
                     };
                     let colour = match recipe.rate {
-                        LightingRate::PerTriangle => {
-                            // Every corner of a flat triangle has the same colour.
+                        LightingRate::PerTriangle | LightingRate::PerProvokingVertex => {
+                            // Every corner of a flat triangle has the same
+                            // colour; for GL's flat the first corner is the
+                            // provoking one (prepared_indices put it there).
                             if front_facing {
                                 a.front.combined()
                             } else {

@@ -11,11 +11,17 @@ use glam::Vec3;
 
 use crate::scene::Mesh;
 
-/// The four shading models of the course notes.
+/// The four shading models of the course notes, and OpenGL's own flat
+/// shading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ShadingModel {
-    /// One colour per triangle: face normal, lit once at the centroid.
+    /// One colour per triangle: face normal, lit once at the centroid (the
+    /// course notes' flat shading).
     Flat,
+    /// OpenGL's `glShadeModel(GL_FLAT)`: each triangle takes the colour lit
+    /// at its provoking vertex (the last of a GL triangle) with that
+    /// vertex's own (smooth) normal and position.
+    GlFlat,
     /// Face normals lit at each vertex; colours interpolated.
     Interpolation,
     /// Smooth vertex normals lit at each vertex; colours interpolated.
@@ -38,6 +44,12 @@ pub enum NormalSource {
 pub enum LightingRate {
     /// Once per triangle, at its centroid (vertex-lit pipeline, flat colour).
     PerTriangle,
+    /// At each vertex, but each triangle shows the colour of its provoking
+    /// vertex, GL's last (vertex-lit pipeline, flat colour): `GL_FLAT`.
+    /// Vulkan's provoking vertex is the first, so mesh preparation rotates
+    /// each triangle's corners (a, b, c) to (c, a, b), which keeps the
+    /// winding; no extension is needed.
+    PerProvokingVertex,
     /// At each vertex, colours interpolated (vertex-lit pipeline).
     PerVertex,
     /// At each pixel on interpolated normals (pixel-lit pipeline).
@@ -54,7 +66,17 @@ pub struct Recipe {
 }
 
 impl ShadingModel {
-    /// Every model, in the order of the notes.
+    /// Every model, the notes' four and then GL's flat.
+    pub const EVERY: [ShadingModel; 5] = [
+        ShadingModel::Flat,
+        ShadingModel::Interpolation,
+        ShadingModel::Gouraud,
+        ShadingModel::Phong,
+        ShadingModel::GlFlat,
+    ];
+
+    /// The four models of the notes, in their order (`all` on the command
+    /// line).
     pub const ALL: [ShadingModel; 4] = [
         ShadingModel::Flat,
         ShadingModel::Interpolation,
@@ -68,6 +90,7 @@ impl ShadingModel {
         use NormalSource::*;
         let (normals, rate) = match self {
             ShadingModel::Flat => (Face, PerTriangle),
+            ShadingModel::GlFlat => (Vertex, PerProvokingVertex),
             ShadingModel::Interpolation => (Face, PerVertex),
             ShadingModel::Gouraud => (Vertex, PerVertex),
             ShadingModel::Phong => (Vertex, PerPixel),
@@ -79,6 +102,7 @@ impl ShadingModel {
     pub fn name(self) -> &'static str {
         match self {
             ShadingModel::Flat => "flat",
+            ShadingModel::GlFlat => "gl-flat",
             ShadingModel::Interpolation => "interpolation",
             ShadingModel::Gouraud => "gouraud",
             ShadingModel::Phong => "phong",
@@ -94,13 +118,16 @@ impl fmt::Display for ShadingModel {
 
 /// An unknown shading model name.
 #[derive(Debug, thiserror::Error)]
-#[error("unknown shading model '{0}' (expected flat, interpolation, gouraud or phong)")]
+#[error(
+    "unknown shading model '{0}' (expected flat, interpolation, gouraud, phong or gl-flat, \
+     which is glShadeModel(GL_FLAT))"
+)]
 pub struct UnknownShadingModel(pub String);
 
 impl FromStr for ShadingModel {
     type Err = UnknownShadingModel;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ShadingModel::ALL
+        ShadingModel::EVERY
             .into_iter()
             .find(|m| m.name().eq_ignore_ascii_case(s))
             .ok_or_else(|| UnknownShadingModel(s.to_string()))
@@ -242,7 +269,7 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
     let mut lit_at = vec![[0.0; 3]; if size.lit_at { size.vertices } else { 0 }];
     prepare_into(mesh, recipe, &mut vertices, &mut lit_at);
     let indices = match size.indices {
-        Some(_) => mesh.indices.clone(),
+        Some(_) => prepared_indices(mesh, recipe).collect(),
         None => (0..size.vertices as u32).collect(),
     };
     PreparedMesh {
@@ -250,6 +277,22 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
         lit_at,
         indices,
     }
+}
+
+/// The indices of `mesh` prepared for `recipe` when it stays indexed
+/// ([`PreparedSize::indices`]): the mesh's own, except that for
+/// [`LightingRate::PerProvokingVertex`] each triangle (a, b, c) becomes
+/// (c, a, b), so that Vulkan's provoking vertex (the first) is GL's (the
+/// last). The rotation keeps the winding.
+pub fn prepared_indices(mesh: &Mesh, recipe: Recipe) -> impl Iterator<Item = u32> + '_ {
+    let rotate = recipe.rate == LightingRate::PerProvokingVertex;
+    mesh.indices.chunks_exact(3).flat_map(move |t| {
+        if rotate {
+            [t[2], t[0], t[1]]
+        } else {
+            [t[0], t[1], t[2]]
+        }
+    })
 }
 
 /// Writes the vertices of `mesh` prepared for `recipe` into `vertices`
@@ -328,9 +371,12 @@ fn unwelded_range(
     lit_at: &mut [[f32; 3]],
 ) {
     let per_triangle = recipe.rate == LightingRate::PerTriangle;
+    let rotate = recipe.rate == LightingRate::PerProvokingVertex;
     for (k, corners_out) in out.chunks_exact_mut(3).enumerate() {
         let t = first + k;
-        let triangle = mesh.triangle(t);
+        let [a, b, c] = mesh.triangle(t);
+        // As prepared_indices: GL's provoking (last) corner first.
+        let triangle = if rotate { [c, a, b] } else { [a, b, c] };
         let corners = triangle.map(|i| mesh.positions[i as usize]);
         let normals = triangle.map(|i| mesh.normals[i as usize]);
         let smooth = (normals[0] + normals[1] + normals[2])
@@ -427,8 +473,28 @@ mod tests {
     }
 
     #[test]
+    fn gl_flat_puts_the_last_corner_first_and_keeps_the_winding() {
+        let mesh = tilted_triangle();
+        let prepared = prepare(&mesh, ShadingModel::GlFlat.recipe());
+        assert_eq!(prepared.indices, vec![2, 0, 1]);
+        let corner = |i: u32| prepared.vertices[i as usize].position();
+        let [a, b, c] = [0, 1, 2].map(|k| corner(prepared.indices[k]));
+        let face = face_normal(a, b, c, Vec3::ZERO);
+        assert!((face - Vec3::new(0.0, -1.0, 1.0).normalize()).length() < 1e-6);
+        // Unwelded recipes rotate the same way.
+        let faceted = prepare(
+            &mesh,
+            Recipe {
+                normals: NormalSource::Face,
+                rate: LightingRate::PerProvokingVertex,
+            },
+        );
+        assert_eq!(faceted.vertices[0].position(), mesh.positions[2]);
+    }
+
+    #[test]
     fn every_model_parses_from_its_name() {
-        for model in ShadingModel::ALL {
+        for model in ShadingModel::EVERY {
             assert_eq!(model.name().parse::<ShadingModel>().unwrap(), model);
         }
         assert!("goraud".parse::<ShadingModel>().is_err());

@@ -180,3 +180,90 @@ fn separate_specular_changes_nothing_per_pixel() {
         );
     });
 }
+
+fn three_light_sphere() -> Scene {
+    let mut scene = bright_torus();
+    scene.objects[0].mesh = std::sync::Arc::new(
+        MeshSpec::UvSphere {
+            slices: 14,
+            stacks: 9,
+        }
+        .build()
+        .expect("valid sphere"),
+    );
+    scene.objects[0].transform = Mat4::from_rotation_y(0.4);
+    scene
+}
+
+#[test]
+fn gl_flat_matches_the_reference_in_every_lighting_mode() {
+    let mut scene = three_light_sphere();
+    with_renderer(|r| {
+        check_with(r, "gl_flat", &scene, (150, 130), ShadingModel::GlFlat);
+        scene.options.separate_specular = true;
+        scene.options.two_sided = true;
+        check_with(
+            r,
+            "gl_flat_separate_two_sided",
+            &scene,
+            (150, 130),
+            ShadingModel::GlFlat,
+        );
+    });
+}
+
+/// Independent of mesh preparation: each pixel of a GL_FLAT triangle is the
+/// equation evaluated at the triangle's last vertex as the mesh lists it,
+/// with that vertex's normal, not at its first (Vulkan's provoking vertex)
+/// and not at the centroid with the face normal (the notes' flat).
+#[test]
+fn gl_flat_paints_each_triangle_with_its_last_vertex() {
+    use shadelab::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
+    let scene = three_light_sphere();
+    let (w, h) = (150, 130);
+    let gpu = with_renderer(|r| render(r, &scene, w, h, ShadingModel::GlFlat));
+    let coverage = reference::render(&scene, w, h, ShadingModel::GlFlat);
+    let object = &scene.objects[0];
+    let mesh = &object.mesh;
+    let lighting = EyeLighting::from_scene(&scene);
+    let transforms =
+        ObjectTransforms::new(scene.camera.view().as_dmat4(), object.transform.as_dmat4());
+    let material = EyeMaterial::from(&object.material);
+    let lit_at_corner = |corner: usize| {
+        let v = mesh.indices[corner] as usize;
+        let p = transforms
+            .model_view
+            .transform_point3(mesh.positions[v].as_dvec3());
+        let n = (transforms.normal_matrix * mesh.normals[v].as_dvec3()).normalize();
+        let c = lighting.shade(p, n, &material);
+        c.to_array()
+            .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+    };
+    let (mut checked, mut first_would_differ) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = coverage.index(x, y);
+            let Some((_, triangle)) = coverage.coverage[i] else {
+                continue;
+            };
+            if coverage.edge_distance[i] < 0.5 {
+                continue;
+            }
+            let expected = lit_at_corner(triangle * 3 + 2);
+            let first = lit_at_corner(triangle * 3);
+            let actual = gpu.pixel(x, y);
+            let d = (0..3).map(|c| actual[c].abs_diff(expected[c])).max();
+            assert!(
+                d <= Some(1),
+                "pixel ({x}, {y}) of triangle {triangle}: {actual:?}, the last vertex gives {expected:?}"
+            );
+            checked += 1;
+            first_would_differ += usize::from((0..3).any(|c| first[c].abs_diff(expected[c]) > 2));
+        }
+    }
+    assert!(checked > 2000, "only {checked} pixels checked");
+    assert!(
+        first_would_differ * 2 > checked,
+        "the first vertex would pass too often ({first_would_differ} of {checked})"
+    );
+}

@@ -102,8 +102,9 @@ struct RenderArgs {
     /// of the numbered frames, out.png giving out-000.png, out-001.png, ...
     #[arg(short, long, value_name = "FILE", default_value = "shadelab.png")]
     output: PathBuf,
-    /// Shading model: flat, interpolation, gouraud or phong [default: phong, or the scene
-    /// file's].
+    /// Shading model: flat, interpolation, gouraud, phong, or gl-flat (OpenGL's
+    /// glShadeModel(GL_FLAT): each triangle lit at its last vertex with that vertex's normal;
+    /// `flat` is the notes' face normal at the centroid) [default: phong, or the scene file's].
     #[arg(short, long, value_name = "MODEL", value_parser = parse_model)]
     model: Option<ShadingModel>,
     /// Print how long each stage took (with a frame sequence: totals over the frames).
@@ -154,7 +155,8 @@ struct CompareArgs {
     /// Scene file to start from (default: the built-in scene); the flags below change it.
     #[arg(value_name = "SCENE")]
     scene_file: Option<PathBuf>,
-    /// Shading models to render, comma-separated, or `all` (flat, interpolation, gouraud, phong).
+    /// Shading models to render, comma-separated, or `all` (flat, interpolation, gouraud, phong;
+    /// gl-flat, glShadeModel(GL_FLAT), when named).
     #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_compared_models)]
     models: Models,
     /// The model every other is measured against [default: the last of --models].

@@ -416,6 +416,31 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         closeup: None,
     });
 
+    // Not a figure of the notes: what a GL program's glShadeModel(GL_FLAT)
+    // draws, beside the notes' flat, on the same smooth sphere.
+    let smooth_sphere = scene(
+        sphere(16, 8),
+        Material::plastic(Vec3::new(0.3, 0.45, 0.75), 30.0),
+        UPPER_LEFT,
+    );
+    figures.push(Figure {
+        name: "flat-vs-gl-flat",
+        notes_figure: "OpenGL's GL_FLAT (not in the notes)",
+        title: "The notes' flat shading versus OpenGL's",
+        caption: "A 16x8 sphere. The notes' flat shading lights each triangle once, at its \
+                  centroid, with its face normal. OpenGL's glShadeModel(GL_FLAT) lights every \
+                  vertex with its own smooth normal and paints each triangle with the colour \
+                  of its last (provoking) vertex, so the facets are shifted toward that \
+                  corner's light and a highlight can jump to one triangle of a vertex's fan.",
+        panels: vec![
+            render("flat (notes)", smooth_sphere.clone(), ShadingModel::Flat),
+            render("gl-flat (GL_FLAT)", smooth_sphere, ShadingModel::GlFlat),
+        ],
+        layout: Layout::Row,
+        comparison: true,
+        closeup: None,
+    });
+
     figures
 }
 
@@ -461,11 +486,11 @@ mod tests {
     #[test]
     fn every_figure_is_valid_and_named_uniquely() {
         let figures = catalogue(64, 64);
-        assert_eq!(figures.len(), 10);
+        assert_eq!(figures.len(), 11);
         let mut names: Vec<_> = figures.iter().map(|f| f.name).collect();
         names.sort();
         names.dedup();
-        assert_eq!(names.len(), 10);
+        assert_eq!(names.len(), 11);
         for f in &figures {
             assert!(!f.panels.is_empty());
             assert!(!f.comparison || f.panels.len() >= 2, "{}", f.name);

@@ -11,7 +11,9 @@ use ash::vk;
 use super::memory::{Buffer, ResourceSet};
 use super::{Context, GpuError};
 use crate::scene::{Mesh, Scene};
-use crate::shading::{prepare_into, NormalSource, PreparedSize, Recipe, ShadedVertex};
+use crate::shading::{
+    prepare_into, prepared_indices, NormalSource, PreparedSize, Recipe, ShadedVertex,
+};
 
 /// Cached uploads are kept while their total stays under this, and at most
 /// [`MAX_ENTRIES`] of them: enough for a comparison's two preparations of a
@@ -25,6 +27,8 @@ const MAX_ENTRIES: usize = 8;
 struct Preparation {
     normals: NormalSource,
     per_triangle: bool,
+    /// Indices rotated so GL's provoking vertex comes first (gl-flat).
+    provoking_first: bool,
 }
 
 impl From<Recipe> for Preparation {
@@ -32,6 +36,7 @@ impl From<Recipe> for Preparation {
         Preparation {
             normals: recipe.normals,
             per_triangle: recipe.rate == crate::shading::LightingRate::PerTriangle,
+            provoking_first: recipe.rate == crate::shading::LightingRate::PerProvokingVertex,
         }
     }
 }
@@ -238,21 +243,23 @@ fn fill(scene: &Scene, recipe: Recipe, layout: &Layout, bytes: &mut [u8]) -> Res
         prepare_into(&object.mesh, recipe, vertices, lit_at);
         if let (Some((at, _, count)), Some(ty)) = (draw.indices, index_type) {
             let start = at as usize;
-            let mesh_indices = &object.mesh.indices;
+            let mesh_indices = prepared_indices(&object.mesh, recipe);
             if *ty == vk::IndexType::UINT16 {
                 let out: &mut [u16] =
                     bytemuck::try_cast_slice_mut(&mut bytes[start..start + count as usize * 2])
                         .map_err(misaligned)?;
                 // Every index is below the vertex count (Mesh::validate), so
                 // it fits in 16 bits here.
-                for (o, &i) in out.iter_mut().zip(mesh_indices) {
+                for (o, i) in out.iter_mut().zip(mesh_indices) {
                     *o = i as u16;
                 }
             } else {
                 let out: &mut [u32] =
                     bytemuck::try_cast_slice_mut(&mut bytes[start..start + count as usize * 4])
                         .map_err(misaligned)?;
-                out.copy_from_slice(mesh_indices);
+                for (o, i) in out.iter_mut().zip(mesh_indices) {
+                    *o = i;
+                }
             }
         }
     }

@@ -21,8 +21,12 @@ use crate::shared_constants::{
 pub(crate) enum PipelineKind {
     /// Lit in the vertex shader, colours interpolated.
     VertexLit,
-    /// Lit in the vertex shader, one colour per triangle (the FLAT variant).
+    /// Lit in the vertex shader, one colour per triangle (the FLAT variant),
+    /// lit at a separate point (binding 1: the centroid).
     VertexLitFlat,
+    /// Lit in the vertex shader at each vertex, the provoking vertex's
+    /// colour for the whole triangle (the FLAT variant, lit where drawn).
+    VertexLitProvoking,
     /// Lit in the fragment shader.
     PixelLit,
 }
@@ -31,6 +35,7 @@ impl From<LightingRate> for PipelineKind {
     fn from(rate: LightingRate) -> Self {
         match rate {
             LightingRate::PerTriangle => PipelineKind::VertexLitFlat,
+            LightingRate::PerProvokingVertex => PipelineKind::VertexLitProvoking,
             LightingRate::PerVertex => PipelineKind::VertexLit,
             LightingRate::PerPixel => PipelineKind::PixelLit,
         }
@@ -134,7 +139,10 @@ impl Pipelines {
     fn build(&self, ctx: &Context, key: PipelineKey) -> Result<vk::Pipeline, GpuError> {
         let device = &ctx.device;
         let two_sided = key.lighting.flags & FLAG_TWO_SIDED != 0;
-        let flat = key.kind == PipelineKind::VertexLitFlat;
+        let flat = matches!(
+            key.kind,
+            PipelineKind::VertexLitFlat | PipelineKind::VertexLitProvoking
+        );
         let separate_specular = key.lighting.flags & FLAG_SEPARATE_SPECULAR != 0;
         let (vertex_spirv, fragment_spirv) = match key.kind {
             PipelineKind::PixelLit => {
@@ -242,7 +250,9 @@ impl Pipelines {
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
         let (attributes, bindings) = match key.kind {
-            PipelineKind::VertexLit => (vec![position, normal, lit_at_position, colour], 1),
+            PipelineKind::VertexLit | PipelineKind::VertexLitProvoking => {
+                (vec![position, normal, lit_at_position, colour], 1)
+            }
             PipelineKind::VertexLitFlat => (vec![position, normal, lit_at_own, colour], 2),
             PipelineKind::PixelLit if key.vertex_colour => (vec![position, normal, colour], 1),
             PipelineKind::PixelLit => (vec![position, normal], 1),
