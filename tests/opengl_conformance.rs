@@ -202,6 +202,7 @@ const ALL_GL: [ShadingModel; 3] = [
     ShadingModel::Phong,
 ];
 const PER_FRAGMENT: [ShadingModel; 1] = [ShadingModel::Phong];
+const GL_FLAT: [ShadingModel; 1] = [ShadingModel::GlFlat];
 
 fn uv_sphere(slices: u32, stacks: u32) -> MeshSpec {
     MeshSpec::UvSphere { slices, stacks }
@@ -544,6 +545,42 @@ fn geometry_state() -> Vec<Case> {
         case("snowman_coarse_spheres", snowman, &ALL_GL),
         case("nonuniform_scale_moved_camera", torus, &ALL_GL),
     ]
+}
+
+/// `glShadeModel(GL_FLAT)`: each triangle the colour of its last vertex.
+fn flat_shading() -> Vec<Case> {
+    let mut local = torus(three_lights());
+    local.options.local_viewer = true;
+    let mut separate = torus(three_lights());
+    separate.options.separate_specular = true;
+    vec![
+        case(
+            "gl_flat_sphere",
+            sphere(three_lights(), grey(30.0)),
+            &GL_FLAT,
+        ),
+        case("gl_flat_torus_local_viewer", local, &GL_FLAT),
+        case("gl_flat_separate_specular", separate, &GL_FLAT),
+        case("gl_flat_two_sided", two_sided(true), &GL_FLAT),
+        case(
+            "gl_flat_spot_cone_edge",
+            wall(
+                spot(
+                    Vec3::new(0.3, 0.2, 2.0),
+                    Vec3::new(-0.1, 0.0, -1.0),
+                    18.0,
+                    0.0,
+                ),
+                6,
+            ),
+            &GL_FLAT,
+        ),
+    ]
+}
+
+#[test]
+fn gl_flat_agrees_with_opengl() {
+    run(flat_shading());
 }
 
 #[test]

@@ -57,6 +57,7 @@ impl GlModel {
             ShadingModel::Interpolation => Some(GlModel::Faceted),
             ShadingModel::Gouraud => Some(GlModel::Smooth),
             ShadingModel::Phong => Some(GlModel::PerFragment),
+            ShadingModel::GlFlat => Some(GlModel::Flat),
         }
     }
 
