@@ -287,3 +287,65 @@ fn the_device_can_be_chosen_by_environment_variable() {
     let out = run("0");
     assert!(out.status.success(), "{}", text(&out.stderr));
 }
+
+/// `compare` with OpenGL itself as models: shadelab's gouraud next to Mesa's
+/// fixed function and phong next to the per-fragment GLSL port, measured
+/// with the same table (the conformance suite holds the tolerance; here
+/// at most 2 levels on the built-in scene).
+#[test]
+fn compare_shows_opengl_next_to_shadelab() {
+    let dir = scratch("compare_opengl");
+    let out = common::command::shadelab_ok(
+        &dir,
+        &[
+            "compare",
+            "--models",
+            "gouraud,opengl-glsl,opengl",
+            "--size",
+            "48",
+            "--out-dir",
+            "out",
+        ],
+    );
+    let stdout = text(&out.stdout);
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("gouraud vs opengl "))
+        .unwrap_or_else(|| panic!("no gouraud vs opengl row in:\n{stdout}"));
+    let max: u32 = row
+        .split_whitespace()
+        .nth(3)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no maximum in '{row}'"));
+    assert!(max <= 2, "gouraud is {max} levels from OpenGL: {row}");
+    for file in [
+        "gouraud.png",
+        "opengl.png",
+        "opengl-glsl.png",
+        "diff-gouraud-opengl.png",
+    ] {
+        assert!(dir.join("out").join(file).is_file(), "{file} missing");
+    }
+}
+
+#[test]
+fn opengl_models_refuse_what_opengl_cannot_draw() {
+    assert_fails(
+        "compare_opengl_samples",
+        &["compare", "--models", "gouraud,opengl", "--samples", "4"],
+        1,
+        "one sample per pixel",
+    );
+    assert_fails(
+        "compare_opengl_phong_specular",
+        &["compare", "--models", "phong,opengl", "--specular", "phong"],
+        1,
+        "Blinn's only",
+    );
+    assert_fails(
+        "compare_unknown_opengl_model",
+        &["compare", "--models", "gouraud,opengl-gouraud"],
+        2,
+        "opengl-glsl",
+    );
+}

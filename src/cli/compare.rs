@@ -8,7 +8,7 @@ use anyhow::{bail, Context as _, Result};
 use serde::Serialize;
 
 use super::animation::check_animation_output;
-use super::{progress, CompareArgs};
+use super::{progress, CompareArgs, Compared};
 use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
 use shadelab::compare::crop::Rect;
 use shadelab::compare::flip::FlipStats;
@@ -18,9 +18,12 @@ use shadelab::compare::run::{
     animate, background_rgba8, compare, measure_renders, Closeup, CompareOptions, Comparison,
     Contender,
 };
-use shadelab::compare::{save_rgb, save_rgba};
+use shadelab::compare::{from_render, save_rgb, save_rgba};
 use shadelab::gpu::{Context, RenderSettings, Renderer};
+use shadelab::opengl::OpenGl;
 use shadelab::output::write_bytes;
+use shadelab::scene::Scene;
+use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -29,6 +32,8 @@ Examples:
   shadelab compare --models all --json metrics.json  flat, interpolation, gouraud against phong
   shadelab compare --crop 200,120,64,64 --zoom 8     close-ups of one region
   shadelab compare --models gouraud,phong --reference gouraud --diff-scale 16
+  shadelab compare --models gouraud,opengl,phong,opengl-glsl --reference opengl
+                                                     shadelab next to what OpenGL itself draws
   shadelab compare --orbit-light 24 --mesh uv-sphere:12x8 --animate orbit.gif
                                                      the light circling, the models side by side
 
@@ -63,6 +68,36 @@ struct ReportJson<'a> {
     pairs: Vec<PairJson<'a>>,
 }
 
+/// The entries as contenders: shadelab's renders, and OpenGL's images drawn
+/// here with one OpenGL context for all of them.
+fn contenders(
+    scene: &Scene,
+    models: &[Compared],
+    settings: &[RenderSettings],
+) -> Result<Vec<Contender>> {
+    let mut opengl = None;
+    models
+        .iter()
+        .zip(settings)
+        .map(|(&model, s)| match model {
+            Compared::Model(_) => Ok(Contender::model(*s)),
+            Compared::OpenGl(gl_model) => {
+                let gl = match &mut opengl {
+                    Some(gl) => gl,
+                    None => opengl.insert(OpenGl::new()?),
+                };
+                let image = gl
+                    .render(scene, s.width, s.height, gl_model)
+                    .with_context(|| format!("OpenGL ({gl_model})"))?;
+                Ok(Contender::Image {
+                    name: gl_model.name().to_string(),
+                    image: from_render(image),
+                })
+            }
+        })
+        .collect()
+}
+
 /// The files of one pair: its difference map and its FLIP map.
 fn pair_files(test: &str, reference: &str) -> (String, String) {
     (
@@ -85,11 +120,30 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     )?;
     let mut scene = loaded.scene;
     args.scene.apply(&mut scene)?;
+    // An OpenGL entry takes the image size of the others; its drawing is its own.
     let settings: Vec<RenderSettings> = models
         .iter()
-        .map(|&m| args.image.settings_over(&loaded.image, m))
+        .map(|&m| match m {
+            Compared::Model(m) => args.image.settings_over(&loaded.image, m),
+            Compared::OpenGl(_) => args
+                .image
+                .settings_over(&loaded.image, ShadingModel::Gouraud),
+        })
         .collect();
+    let uses_opengl = models.iter().any(|m| matches!(m, Compared::OpenGl(_)));
+    for &model in &models {
+        if let Compared::OpenGl(gl_model) = model {
+            shadelab::opengl::check_scene(&scene, gl_model)
+                .with_context(|| format!("--models {gl_model}"))?;
+        }
+    }
+    if uses_opengl && (settings[0].samples != 1 || settings[0].srgb) {
+        bail!("OpenGL models render with one sample per pixel and no sRGB encoding; drop --samples and --srgb");
+    }
     let animation = match (args.motion.motion(), &args.animate.animate) {
+        (Some(_), Some(_)) if uses_opengl => {
+            bail!("--animate with OpenGL models is not supported; compare one frame")
+        }
         (Some((motion, count)), Some(path)) => {
             check_animation_output(path)?;
             let frames = motion.frames(&scene, count)?;
@@ -130,7 +184,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         None => compare(
             &mut renderer,
             &scene,
-            settings.iter().map(|s| Contender::model(*s)).collect(),
+            contenders(&scene, &models, &settings)?,
             &options,
         )?,
         Some((frames, path)) => {
@@ -184,7 +238,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             .as_deref()
             .map_or("the built-in scene".to_string(), |p| p.display().to_string()),
         models.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
-        args.image.settings_over(&loaded.image, reference).samples,
+        settings[reference_index].samples,
     );
     println!("{description}");
     println!("{}", table(&result));

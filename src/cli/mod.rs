@@ -26,6 +26,7 @@ use shadelab::compare::crop::{Rect, MAX_ZOOM};
 use shadelab::compare::difference::DiffScale;
 use shadelab::compare::verdict::Thresholds;
 use shadelab::gpu::{self, ContextOptions, DeviceSelector};
+use shadelab::opengl::GlModel;
 use shadelab::shading::ShadingModel;
 
 /// Exit status when the validation layer reported problems.
@@ -139,14 +140,60 @@ fn parse_models(s: &str) -> Result<Models, String> {
         .map(Models)
 }
 
-fn parse_compared_models(s: &str) -> Result<Models, String> {
-    let models = parse_models(s)?;
-    if models.0.len() < 2 {
+/// One entry of `compare --models`: a shading model rendered by shadelab,
+/// or OpenGL itself drawing the scene (`opengl`, `opengl-faceted`,
+/// `opengl-flat`, `opengl-glsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Compared {
+    Model(ShadingModel),
+    OpenGl(GlModel),
+}
+
+impl Compared {
+    fn name(self) -> &'static str {
+        match self {
+            Compared::Model(m) => m.name(),
+            Compared::OpenGl(m) => m.name(),
+        }
+    }
+}
+
+impl std::fmt::Display for Compared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The entries of `compare --models`.
+#[derive(Clone, Debug)]
+struct ComparedModels(Vec<Compared>);
+
+fn parse_compared(s: &str) -> Result<Compared, String> {
+    if let Some(m) = GlModel::ALL
+        .into_iter()
+        .find(|m| m.name().eq_ignore_ascii_case(s))
+    {
+        return Ok(Compared::OpenGl(m));
+    }
+    parse_model(s).map(Compared::Model).map_err(|e| {
+        format!("{e}; or OpenGL itself: opengl, opengl-faceted, opengl-flat, opengl-glsl")
+    })
+}
+
+fn parse_compared_models(s: &str) -> Result<ComparedModels, String> {
+    let models = if s.trim().eq_ignore_ascii_case("all") {
+        ShadingModel::ALL.map(Compared::Model).to_vec()
+    } else {
+        s.split(',')
+            .map(|m| parse_compared(m.trim()))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    if models.len() < 2 {
         return Err(format!(
             "give at least two models to compare (e.g. gouraud,phong or all), got '{s}'"
         ));
     }
-    Ok(models)
+    Ok(ComparedModels(models))
 }
 
 #[derive(Args, Debug)]
@@ -156,12 +203,14 @@ struct CompareArgs {
     #[arg(value_name = "SCENE")]
     scene_file: Option<PathBuf>,
     /// Shading models to render, comma-separated, or `all` (flat, interpolation, gouraud, phong;
-    /// gl-flat, glShadeModel(GL_FLAT), when named).
+    /// gl-flat, glShadeModel(GL_FLAT), when named). OpenGL itself draws opengl (fixed function,
+    /// gouraud's counterpart), opengl-faceted (interpolation's), opengl-flat (gl-flat's) and
+    /// opengl-glsl (GL's equation per fragment, phong's).
     #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_compared_models)]
-    models: Models,
+    models: ComparedModels,
     /// The model every other is measured against [default: the last of --models].
-    #[arg(long, value_name = "MODEL", value_parser = parse_model)]
-    reference: Option<ShadingModel>,
+    #[arg(long, value_name = "MODEL", value_parser = parse_compared)]
+    reference: Option<Compared>,
     /// Folder for the images (and report.html); created if missing.
     #[arg(long, value_name = "DIR", default_value = "compare")]
     out_dir: PathBuf,

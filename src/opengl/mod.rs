@@ -76,6 +76,14 @@ pub enum GlError {
     },
 }
 
+/// Whether OpenGL can be told everything `scene` says, for `model`: an
+/// error names what it cannot (more than 8 lights, Phong specular in the
+/// fixed function, exponents above 128, ...). [`OpenGl::render`] checks
+/// the same; this lets a caller refuse before doing any work.
+pub fn check_scene(scene: &Scene, model: GlModel) -> Result<(), GlError> {
+    draw::check_expressible(scene, model)
+}
+
 /// An OpenGL compatibility context on EGL's surfaceless platform, with an
 /// offscreen framebuffer. It is bound to the thread that made it (a GL
 /// context is current on one thread), which the raw handles inside keep
