@@ -275,3 +275,35 @@ fn separate_specular_is_read_from_the_lighting_table() {
     let wrong = parse_gl_error(&format!("[lighting]\nseparate_specular = 1\n{ONE_SPHERE}"));
     assert!(wrong.starts_with("gl.toml:2:"), "{wrong}");
 }
+
+#[test]
+fn transform_lists_compose_like_gl_calls() {
+    use glam::{Mat4, Vec3};
+    let scene = parse_gl(
+        "[[object]]\nmesh = \"cube\"\ntransform = [\n  { translate = [2, 0, 0] },\n  \
+         { rotate = 90, axis = [0, 2, 0] },\n  { scale = [1, 3, 1] },\n  \
+         { matrix = [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,5,1] },\n]\n",
+    );
+    // Worked by hand: the point (1, 1, 0) is moved to z = 5 by the matrix
+    // (column-major: the last column is the translation), scaled to
+    // (1, 3, 5), turned 90 degrees about +y to (5, 3, -1), then moved by
+    // (2, 0, 0) to (7, 3, -1).
+    let m: Mat4 = scene.objects[0].transform;
+    let p = m.transform_point3(Vec3::new(1.0, 1.0, 0.0));
+    assert!((p - Vec3::new(7.0, 3.0, -1.0)).length() < 1e-5, "{p}");
+
+    let both = parse_gl_error(
+        "[[object]]\nmesh = \"cube\"\nscale = 2\ntransform = [{ translate = [1, 0, 0] }]\n",
+    );
+    assert!(both.contains("not both"), "{both}");
+    let two_keys = parse_gl_error(
+        "[[object]]\nmesh = \"cube\"\ntransform = [{ translate = [1, 0, 0], scale = 2 }]\n",
+    );
+    assert!(two_keys.contains("transform step 1"), "{two_keys}");
+    let zero_axis = parse_gl_error(
+        "[[object]]\nmesh = \"cube\"\ntransform = [{ rotate = 10, axis = [0, 0, 0] }]\n",
+    );
+    assert!(zero_axis.contains("non-zero axis"), "{zero_axis}");
+    let singular = parse_gl_error("[[object]]\nmesh = \"cube\"\ntransform = [{ scale = 0 }]\n");
+    assert!(singular.contains("invertible"), "{singular}");
+}

@@ -226,8 +226,76 @@ struct ObjectTable {
     translate: Option<[f32; 3]>,
     rotate: Option<[f32; 3]>,
     scale: Option<Scale>,
+    transform: Option<Vec<TransformStep>>,
     material: Option<MaterialTable>,
     back_material: Option<MaterialTable>,
+}
+
+/// One step of an object's `transform` list: exactly one of `translate`,
+/// `rotate` (degrees, about `axis`), `scale` or `matrix` (16 numbers,
+/// column-major as `glLoadMatrixf` and glTF).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransformStep {
+    translate: Option<[f32; 3]>,
+    rotate: Option<f32>,
+    axis: Option<[f32; 3]>,
+    scale: Option<Scale>,
+    matrix: Option<[f32; 16]>,
+}
+
+impl TransformStep {
+    /// The step's matrix, as the GL call it stands for builds it.
+    fn matrix(&self) -> Result<Mat4, String> {
+        let given = [
+            self.translate.is_some(),
+            self.rotate.is_some(),
+            self.scale.is_some(),
+            self.matrix.is_some(),
+        ];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(
+                "each transform step needs exactly one of translate, rotate, scale or matrix"
+                    .into(),
+            );
+        }
+        if self.axis.is_some() && self.rotate.is_none() {
+            return Err("axis belongs to a rotate step".into());
+        }
+        if let Some(t) = self.translate {
+            return Ok(Mat4::from_translation(Vec3::from(t)));
+        }
+        if let Some(angle) = self.rotate {
+            let axis = Vec3::from(self.axis.unwrap_or([0.0, 0.0, 1.0]));
+            // glRotate normalises the axis; a zero axis has no rotation.
+            let Some(axis) = axis.try_normalize() else {
+                return Err("a rotate step needs a non-zero axis".into());
+            };
+            return Ok(Mat4::from_axis_angle(axis, angle.to_radians()));
+        }
+        if let Some(scale) = self.scale {
+            return Ok(Mat4::from_scale(match scale {
+                Scale::Uniform(s) => Vec3::splat(s),
+                Scale::Axes(a) => Vec3::from(a),
+            }));
+        }
+        Ok(Mat4::from_cols_array(&self.matrix.unwrap_or_default()))
+    }
+}
+
+/// The product of the steps in the order written: each step post-multiplies
+/// the matrix so far, as each `glTranslate`/`glRotate`/`glScale`/
+/// `glMultMatrix` call does, so the last step is applied to the vertices
+/// first.
+fn compose(steps: &[TransformStep]) -> Result<Mat4, String> {
+    steps
+        .iter()
+        .enumerate()
+        .try_fold(Mat4::IDENTITY, |m, (i, step)| {
+            step.matrix()
+                .map(|s| m * s)
+                .map_err(|e| format!("transform step {}: {e}", i + 1))
+        })
 }
 
 #[derive(Debug, Deserialize)]
@@ -625,19 +693,29 @@ impl Builder<'_> {
         let t = table.get_ref();
         let fail =
             |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
-        let transform = {
-            let scale = match t.scale {
-                None => Vec3::ONE,
-                Some(Scale::Uniform(s)) => Vec3::splat(s),
-                Some(Scale::Axes(a)) => Vec3::from(a),
-            };
-            let [rx, ry, rz] = t.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
-            let rotation = Quat::from_euler(EulerRot::ZYX, rz, ry, rx);
-            Mat4::from_scale_rotation_translation(
-                scale,
-                rotation,
-                Vec3::from(t.translate.unwrap_or([0.0; 3])),
-            )
+        let transform = match &t.transform {
+            Some(steps) => {
+                if t.translate.is_some() || t.rotate.is_some() || t.scale.is_some() {
+                    return Err(fail(
+                        "give transform = [...] or translate/rotate/scale, not both".into(),
+                    ));
+                }
+                compose(steps).map_err(&fail)?
+            }
+            None => {
+                let scale = match t.scale {
+                    None => Vec3::ONE,
+                    Some(Scale::Uniform(s)) => Vec3::splat(s),
+                    Some(Scale::Axes(a)) => Vec3::from(a),
+                };
+                let [rx, ry, rz] = t.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
+                let rotation = Quat::from_euler(EulerRot::ZYX, rz, ry, rx);
+                Mat4::from_scale_rotation_translation(
+                    scale,
+                    rotation,
+                    Vec3::from(t.translate.unwrap_or([0.0; 3])),
+                )
+            }
         };
         if !transform.is_finite() || transform.determinant() == 0.0 {
             return Err(fail("its transform must be finite and invertible".into()));
