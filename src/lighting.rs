@@ -443,4 +443,30 @@ mod tests {
         let outside = lighting.shade(DVec3::new(1.01, 0.0, -1.0), DVec3::Z, &m);
         assert_eq!(outside.x, 0.0);
     }
+
+    #[test]
+    fn a_point_exactly_on_the_cone_is_outside_as_in_mesa() {
+        // A 0 degree cone: cos(cutoff) = 1 exactly, and the point straight
+        // below the light has cos(angle) = 1 exactly. GL 2.1's text would
+        // light it (>=); Mesa does not (>), and neither do we.
+        let kind = LightKind::Spot {
+            position: Vec3::ZERO,
+            direction: -Vec3::Z,
+            cutoff_degrees: 0.0,
+            exponent: 0.0,
+        };
+        let options = LightingOptions {
+            global_ambient: DVec3::ZERO.as_vec3(),
+            ..Default::default()
+        };
+        let lighting = one_light(kind, options);
+        let cone = lighting.lights[0].spot.expect("a spot");
+        assert_eq!(cone.cos_cutoff, 1.0);
+        let m = EyeMaterial {
+            diffuse: DVec3::ONE,
+            ..white_material(1.0)
+        };
+        let c = lighting.shade(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, &m);
+        assert_eq!(c.truncate(), DVec3::ZERO, "{c}");
+    }
 }

@@ -267,3 +267,40 @@ fn gl_flat_paints_each_triangle_with_its_last_vertex() {
         "the first vertex would pass too often ({first_would_differ} of {checked})"
     );
 }
+
+/// The spot cone is strict, as Mesa evaluates it (and unlike the letter of
+/// the GL 2.1 specification, which counts a point exactly on the cone as
+/// inside): a spot with a 0 degree cutoff lights nothing, not even the
+/// vertex exactly on its axis. The plane's centre vertex lies exactly on the
+/// axis (cos = 1 = cos(0) in f32 and f64), so with `>=` the triangles
+/// around it would be lit.
+#[test]
+fn a_point_exactly_on_the_spot_cone_is_outside() {
+    let spot = Light::white(LightKind::Spot {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        direction: -Vec3::Z,
+        cutoff_degrees: 0.0,
+        exponent: 0.0,
+    });
+    let mut scene = scene_with(
+        MeshSpec::Plane { subdivisions: 2 },
+        Material::plastic(Vec3::ONE, 10.0),
+        vec![spot],
+    );
+    scene.objects[0].material.ambient = Vec3::ZERO;
+    scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+        let cpu = reference::render(&scene, 64, 64, model).to_rgba8();
+        let gpu = with_renderer(|r| render(r, &scene, 64, 64, model));
+        for (name, pixels) in [("reference", &cpu), ("gpu", &gpu.pixels)] {
+            let lit = pixels
+                .chunks_exact(4)
+                .filter(|p| p[0] > 0 || p[1] > 0 || p[2] > 0)
+                .count();
+            assert_eq!(
+                lit, 0,
+                "{model} {name}: {lit} pixels lit by a 0 degree spot"
+            );
+        }
+    }
+}
