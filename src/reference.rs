@@ -6,7 +6,7 @@
 //! projection of [`crate::scene::Camera`], pixel centres at half-integers,
 //! perspective-correct interpolation, a depth test with `LESS`, colours
 //! clamped per vertex before interpolation in the vertex-lit models, and
-//! front faces counter-clockwise on screen. It does no clipping: triangles
+//! the scene's face culling and front-face winding. It does no clipping: triangles
 //! with a vertex behind the eye are skipped, so tests keep their geometry
 //! in front of the camera.
 //!
@@ -18,7 +18,7 @@
 use glam::{DMat4, DVec2, DVec3, DVec4};
 
 use crate::lighting::{EyeLighting, EyeMaterial, LitColour, ObjectTransforms};
-use crate::scene::Scene;
+use crate::scene::{CullFace, FrontFace, Scene};
 use crate::shading::{prepare, LightingRate, ShadingModel};
 
 /// The result of [`render`].
@@ -142,7 +142,20 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
             }
             // Y points down in framebuffer space, so a triangle that is
             // counter-clockwise on screen has negative signed area here.
-            let front_facing = area < 0.0;
+            let counter_clockwise = area < 0.0;
+            let front_facing = match scene.options.front_face {
+                FrontFace::CounterClockwise => counter_clockwise,
+                FrontFace::Clockwise => !counter_clockwise,
+            };
+            let culled = match scene.options.cull_face {
+                CullFace::None => false,
+                CullFace::Back => !front_facing,
+                CullFace::Front => front_facing,
+                CullFace::FrontAndBack => true,
+            };
+            if culled {
+                continue;
+            }
             let min = pa.min(pb).min(pc);
             let max = pa.max(pb).max(pc);
             let x0 = (min.x - 0.5).ceil().max(0.0) as u32;

@@ -304,3 +304,106 @@ fn a_point_exactly_on_the_spot_cone_is_outside() {
         }
     }
 }
+
+/// Two planes side by side, the left facing the camera (counter-clockwise
+/// on screen), the right turned away (its back seen), with distinct front
+/// and back materials and two-sided lighting.
+fn facing_and_turned_planes() -> Scene {
+    use shadelab::scene::Object;
+    let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
+    let back = Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0);
+    let light = Light::white(LightKind::Point {
+        position: Vec3::new(0.0, 0.5, 2.0),
+    });
+    let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
+    scene.objects[0].back_material = back;
+    let plane = scene.objects[0].mesh.clone();
+    scene.objects[0].transform =
+        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    let mut turned = Object::new(plane, front);
+    turned.back_material = back;
+    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
+        * Mat4::from_rotation_y(150f32.to_radians())
+        * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects.push(turned);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    scene.options.two_sided = true;
+    scene
+}
+
+/// Covered pixels (alpha > 0 on the test's transparent background) in the
+/// left and right halves.
+fn covered_halves(image: &RenderedImage) -> (usize, usize) {
+    let (mut left, mut right) = (0, 0);
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if image.pixel(x, y)[3] > 0 {
+                if x < image.width / 2 {
+                    left += 1;
+                } else {
+                    right += 1;
+                }
+            }
+        }
+    }
+    (left, right)
+}
+
+#[test]
+fn face_culling_and_winding_follow_gl() {
+    use shadelab::scene::{CullFace, FrontFace};
+    let mut scene = facing_and_turned_planes();
+    with_renderer(|r| {
+        for front_face in [FrontFace::CounterClockwise, FrontFace::Clockwise] {
+            for cull in [
+                CullFace::None,
+                CullFace::Back,
+                CullFace::Front,
+                CullFace::FrontAndBack,
+            ] {
+                scene.options.front_face = front_face;
+                scene.options.cull_face = cull;
+                let name = format!("faces_{front_face:?}_{cull:?}");
+                for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                    let image = render(r, &scene, 200, 100, model);
+                    // Which plane is drawn, from GL's rules alone: with ccw
+                    // the left plane is a front face, the right a back face.
+                    let left_is_front = front_face == FrontFace::CounterClockwise;
+                    let drawn = |front: bool| match cull {
+                        CullFace::None => true,
+                        CullFace::Back => front,
+                        CullFace::Front => !front,
+                        CullFace::FrontAndBack => false,
+                    };
+                    let (left, right) = covered_halves(&image);
+                    assert_eq!(
+                        left > 1000,
+                        drawn(left_is_front),
+                        "{name} {model}: left {left}"
+                    );
+                    assert_eq!(
+                        right > 1000,
+                        drawn(!left_is_front),
+                        "{name} {model}: right {right}"
+                    );
+                    assert!(left.min(right) == 0 || left.min(right) > 1000, "{name}");
+                    if left + right > 0 {
+                        check_with(r, &format!("{name}_{model}"), &scene, (200, 100), model);
+                    }
+                }
+            }
+        }
+        // Two-sided lighting asks the same question: with cw fronts, the
+        // left plane shows its back (green) material, lit from behind its
+        // flipped normal, so by the global ambient only.
+        scene.options.global_ambient = Vec3::splat(0.5);
+        scene.options.cull_face = CullFace::None;
+        scene.options.front_face = FrontFace::Clockwise;
+        let image = render(r, &scene, 200, 100, ShadingModel::Phong);
+        let [red, green, _, _] = image.pixel(50, 50);
+        assert!(
+            green > red,
+            "cw: the facing plane should use the back material: {red} {green}"
+        );
+    });
+}

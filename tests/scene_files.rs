@@ -307,3 +307,25 @@ fn transform_lists_compose_like_gl_calls() {
     let singular = parse_gl_error("[[object]]\nmesh = \"cube\"\ntransform = [{ scale = 0 }]\n");
     assert!(singular.contains("invertible"), "{singular}");
 }
+
+#[test]
+fn polygon_table_sets_culling_and_winding() {
+    use shadelab::scene::{CullFace, FrontFace};
+    let s = parse_gl(&format!(
+        "[polygon]\ncull_face = \"front_and_back\"\nfront_face = \"cw\"\n{ONE_SPHERE}"
+    ));
+    assert_eq!(s.options.cull_face, CullFace::FrontAndBack);
+    assert_eq!(s.options.front_face, FrontFace::Clockwise);
+    let d = parse_gl(ONE_SPHERE);
+    assert_eq!(
+        (d.options.cull_face, d.options.front_face),
+        (CullFace::None, FrontFace::CounterClockwise)
+    );
+    let bad = parse_gl_error(&format!(
+        "[polygon]\ncull_face = \"sideways\"\n{ONE_SPHERE}"
+    ));
+    assert!(
+        bad.starts_with("gl.toml:1:") && bad.contains("front_and_back"),
+        "{bad}"
+    );
+}

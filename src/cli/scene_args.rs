@@ -15,7 +15,7 @@ use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
-use shadelab::scene::{Components, Light, MeshSpec, Scene, SpecularModel};
+use shadelab::scene::{Components, CullFace, FrontFace, Light, MeshSpec, Scene, SpecularModel};
 use shadelab::shading::ShadingModel;
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -179,11 +179,26 @@ pub struct SceneArgs {
     /// per vertex, specular is clamped and interpolated apart from the rest and added per pixel.
     #[arg(long)]
     pub separate_specular: bool,
+    /// Face culling, glCullFace: none, back, front or front_and_back [default: none].
+    #[arg(long, value_name = "FACES", value_parser = parse_cull)]
+    pub cull_face: Option<CullFace>,
+    /// Front faces, glFrontFace: ccw or cw (decides culling and two-sided lighting)
+    /// [default: ccw].
+    #[arg(long, value_name = "WINDING", value_parser = parse_front)]
+    pub front_face: Option<FrontFace>,
     /// Background colour.
     #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba)]
     pub background: Option<Vec4>,
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+fn parse_cull(s: &str) -> Result<CullFace, String> {
+    s.parse()
+}
+
+fn parse_front(s: &str) -> Result<FrontFace, String> {
+    s.parse()
 }
 
 fn parse_mesh(s: &str) -> Result<MeshSpec, String> {
@@ -233,6 +248,8 @@ impl SceneArgs {
         options.local_viewer |= self.local_viewer;
         options.two_sided |= self.two_sided;
         options.separate_specular |= self.separate_specular;
+        options.cull_face = self.cull_face.unwrap_or(options.cull_face);
+        options.front_face = self.front_face.unwrap_or(options.front_face);
         options.specular = match self.specular {
             Some(SpecularArg::Blinn) => SpecularModel::Blinn,
             Some(SpecularArg::Phong) => SpecularModel::Phong,

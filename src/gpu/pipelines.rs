@@ -11,6 +11,7 @@ use super::pipeline_cache::PipelineCache;
 use super::shaders;
 use super::uniforms::{LightingVariant, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED};
 use super::{Context, GpuError, VkContext};
+use crate::scene::{CullFace, FrontFace, LightingOptions};
 use crate::shading::{LightingRate, ShadedVertex};
 use crate::shared_constants::{
     LOCATION_COLOUR, LOCATION_LIT_AT, LOCATION_NORMAL, LOCATION_POSITION,
@@ -42,14 +43,51 @@ impl From<LightingRate> for PipelineKind {
     }
 }
 
+/// Everything a pipeline depends on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct PipelineKey {
-    kind: PipelineKind,
-    lighting: LightingVariant,
-    /// Pixel-lit only: the shaders with the vertex colour varying.
-    vertex_colour: bool,
-    colour_format: vk::Format,
-    samples: vk::SampleCountFlags,
+pub(crate) struct PipelineKey {
+    /// Which pipeline.
+    pub kind: PipelineKind,
+    /// The specialisation constants.
+    pub lighting: LightingVariant,
+    /// Some mesh drawn has vertex colours; only the pixel-lit shaders need
+    /// a variant for them (the vertex-lit ones fold them in per vertex).
+    pub vertex_colour: bool,
+    /// The colour attachment's format.
+    pub colour_format: vk::Format,
+    /// Samples per pixel.
+    pub samples: vk::SampleCountFlags,
+    /// Culling and winding.
+    pub faces: Faces,
+}
+
+/// Face culling and winding of a pipeline, from `glCullFace` and
+/// `glFrontFace`. The projection flips Y in the matrix (not the viewport),
+/// so a triangle counter-clockwise in GL's window coordinates is
+/// counter-clockwise in Vulkan's framebuffer too and the enums map one to
+/// one (see Camera::projection).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct Faces {
+    cull: vk::CullModeFlags,
+    front: vk::FrontFace,
+}
+
+impl Faces {
+    /// The faces state of `options`.
+    pub fn new(options: &LightingOptions) -> Self {
+        Faces {
+            cull: match options.cull_face {
+                CullFace::None => vk::CullModeFlags::NONE,
+                CullFace::Back => vk::CullModeFlags::BACK,
+                CullFace::Front => vk::CullModeFlags::FRONT,
+                CullFace::FrontAndBack => vk::CullModeFlags::FRONT_AND_BACK,
+            },
+            front: match options.front_face {
+                FrontFace::CounterClockwise => vk::FrontFace::COUNTER_CLOCKWISE,
+                FrontFace::Clockwise => vk::FrontFace::CLOCKWISE,
+            },
+        }
+    }
 }
 
 /// The descriptor set layout, pipeline layout and the pipelines made so far.
@@ -108,24 +146,11 @@ impl Pipelines {
         })
     }
 
-    /// The pipeline for `kind` and `lighting`, building it on first
-    /// request. `vertex_colour`: some mesh drawn has vertex colours (the
-    /// vertex-lit shaders fold them in per vertex and need no variant).
-    pub fn get(
-        &mut self,
-        ctx: &Context,
-        kind: PipelineKind,
-        lighting: LightingVariant,
-        vertex_colour: bool,
-        colour_format: vk::Format,
-        samples: vk::SampleCountFlags,
-    ) -> Result<vk::Pipeline, GpuError> {
+    /// The pipeline for `key`, building it on first request.
+    pub fn get(&mut self, ctx: &Context, key: PipelineKey) -> Result<vk::Pipeline, GpuError> {
         let key = PipelineKey {
-            kind,
-            lighting,
-            vertex_colour: vertex_colour && kind == PipelineKind::PixelLit,
-            colour_format,
-            samples,
+            vertex_colour: key.vertex_colour && key.kind == PipelineKind::PixelLit,
+            ..key
         };
         if let Some(&pipeline) = self.built.get(&key) {
             return Ok(pipeline);
@@ -266,12 +291,10 @@ impl Pipelines {
         let viewport = vk::PipelineViewportStateCreateInfo::default()
             .viewport_count(1)
             .scissor_count(1);
-        // No culling, as GL's default; counter-clockwise is front because the
-        // projection's Y flip keeps GL's winding (see Camera::projection).
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::NONE)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .cull_mode(key.faces.cull)
+            .front_face(key.faces.front)
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(key.samples);

@@ -11,7 +11,7 @@ use ash::vk;
 
 use super::geometry::{self, GeometryCache, Layout, SceneGeometry, Submitter};
 use super::memory::{subresource_range, Buffer, ResourceSet};
-use super::pipelines::{PipelineKind, Pipelines};
+use super::pipelines::{Faces, PipelineKey, PipelineKind, Pipelines};
 use super::target::Target;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
 use super::{conv, Context, GpuError, VkContext};
@@ -379,11 +379,14 @@ impl Renderer {
             let lighting = EyeLighting::from_scene(scene);
             let pipeline = self.pipelines.get(
                 &self.ctx,
-                PipelineKind::from(recipe.rate),
-                LightingVariant::new(&lighting),
-                scene.objects.iter().any(|o| !o.mesh.colours.is_empty()),
-                Target::colour_format(settings.srgb),
-                samples,
+                PipelineKey {
+                    kind: PipelineKind::from(recipe.rate),
+                    lighting: LightingVariant::new(&lighting),
+                    vertex_colour: scene.objects.iter().any(|o| !o.mesh.colours.is_empty()),
+                    colour_format: Target::colour_format(settings.srgb),
+                    samples,
+                    faces: Faces::new(&scene.options),
+                },
             )?;
             timings.pipelines = start.elapsed();
 

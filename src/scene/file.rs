@@ -160,6 +160,14 @@ struct LightingTable {
     separate_specular: Option<bool>,
 }
 
+/// `[polygon]`: GL's face state.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolygonTable {
+    cull_face: Option<String>,
+    front_face: Option<String>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightTable {
@@ -304,6 +312,7 @@ struct FileTables {
     image: Option<ImageTable>,
     camera: Option<Spanned<CameraTable>>,
     lighting: Option<Spanned<LightingTable>>,
+    polygon: Option<Spanned<PolygonTable>>,
     light: Option<Vec<Spanned<LightTable>>>,
     material: Option<MaterialTable>,
     object: Option<Vec<Spanned<ObjectTable>>>,
@@ -438,6 +447,16 @@ impl Builder<'_> {
         let mut options = LightingOptions::default();
         if let Some(lighting) = &tables.lighting {
             self.lighting(lighting, &mut options)?;
+        }
+        if let Some(polygon) = &tables.polygon {
+            let t = polygon.get_ref();
+            let invalid = |m: String| self.invalid(polygon.span(), m);
+            if let Some(c) = &t.cull_face {
+                options.cull_face = c.parse().map_err(invalid)?;
+            }
+            if let Some(f) = &t.front_face {
+                options.front_face = f.parse().map_err(invalid)?;
+            }
         }
 
         let mut base = Scene::default_scene().objects[0].material;

@@ -71,7 +71,63 @@ impl Default for Components {
     }
 }
 
-/// The global switches of GL's light model (`glLightModel`).
+/// `glCullFace`, with `GL_CULL_FACE` enabled (anything but `None`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CullFace {
+    /// `GL_CULL_FACE` disabled: every triangle is drawn (GL's default).
+    #[default]
+    None,
+    /// `GL_BACK`: back faces are not drawn.
+    Back,
+    /// `GL_FRONT`: front faces are not drawn.
+    Front,
+    /// `GL_FRONT_AND_BACK`: no triangle is drawn.
+    FrontAndBack,
+}
+
+/// `glFrontFace`: which winding on screen is a front face. It decides
+/// culling and, under two-sided lighting, which material and normal a
+/// triangle gets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FrontFace {
+    /// `GL_CCW`: counter-clockwise in window coordinates is front (GL's default).
+    #[default]
+    CounterClockwise,
+    /// `GL_CW`: clockwise is front.
+    Clockwise,
+}
+
+impl std::str::FromStr for CullFace {
+    type Err = String;
+    /// `none`, `back`, `front` or `front_and_back` (also `front-and-back`).
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().replace('-', "_").as_str() {
+            "none" => Ok(CullFace::None),
+            "back" => Ok(CullFace::Back),
+            "front" => Ok(CullFace::Front),
+            "front_and_back" => Ok(CullFace::FrontAndBack),
+            _ => Err(format!(
+                "unknown cull_face {s:?} (expected none, back, front or front_and_back)"
+            )),
+        }
+    }
+}
+
+impl std::str::FromStr for FrontFace {
+    type Err = String;
+    /// `ccw` or `cw`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "ccw" => Ok(FrontFace::CounterClockwise),
+            "cw" => Ok(FrontFace::Clockwise),
+            _ => Err(format!("unknown front_face {s:?} (expected ccw or cw)")),
+        }
+    }
+}
+
+/// The global switches of GL's light model (`glLightModel`), and the GL
+/// state that decides how triangles are lit and drawn around it
+/// (face culling and winding).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightingOptions {
     /// Ia_global, GL's `GL_LIGHT_MODEL_AMBIENT` (default 0.2).
@@ -91,6 +147,10 @@ pub struct LightingOptions {
     /// (specular) colour separately, interpolates them separately and adds
     /// them per fragment (after texturing). Per pixel it changes nothing.
     pub separate_specular: bool,
+    /// `glCullFace` / `GL_CULL_FACE`.
+    pub cull_face: CullFace,
+    /// `glFrontFace`.
+    pub front_face: FrontFace,
 }
 
 impl Default for LightingOptions {
@@ -102,6 +162,8 @@ impl Default for LightingOptions {
             specular: SpecularModel::Blinn,
             components: Components::ALL,
             separate_specular: false,
+            cull_face: CullFace::None,
+            front_face: FrontFace::CounterClockwise,
         }
     }
 }
