@@ -33,8 +33,10 @@ use std::collections::BTreeMap;
 use common::{diff_image, max_channel_diff, render, save, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
-use shadelab::opengl::{GlModel, OpenGl};
-use shadelab::scene::{Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel};
+use shadelab::opengl::{GlModel, GlTransform, OpenGl};
+use shadelab::scene::{
+    CullFace, FrontFace, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
+};
 use shadelab::shading::ShadingModel;
 
 /// Share of compared pixels that must be within 1 level.
@@ -46,6 +48,11 @@ const MAX_DIFF: u8 = 2;
 struct Case {
     name: &'static str,
     scene: Scene,
+    /// What OpenGL is given, when it differs from `scene` in how the same
+    /// state is said (a transform built by GL's own matrix calls).
+    gl_scene: Option<Scene>,
+    /// Nothing is drawn (every face culled): both images must be empty.
+    empty: bool,
     width: u32,
     height: u32,
     models: Vec<ShadingModel>,
@@ -60,6 +67,8 @@ struct Stats {
     max_diff: u8,
     max_at: (u32, u32),
     coverage: usize,
+    /// Pixels covered in either image, edges included.
+    covered_any: usize,
 }
 
 impl Stats {
@@ -67,7 +76,10 @@ impl Stats {
         self.within_one as f64 / self.compared.max(1) as f64
     }
 
-    fn passes(&self) -> bool {
+    fn passes(&self, empty: bool) -> bool {
+        if empty {
+            return self.covered_any == 0;
+        }
         self.compared > 0
             && self.coverage == 0
             && self.max_diff <= MAX_DIFF
@@ -95,6 +107,9 @@ fn compare(actual: &RenderedImage, expected: &RenderedImage) -> Stats {
     let mut s = Stats::default();
     for y in 0..i64::from(actual.height) {
         for x in 0..i64::from(actual.width) {
+            if covered(actual, x, y) || covered(expected, x, y) {
+                s.covered_any += 1;
+            }
             let near_silhouette = (-1..=1).any(|dy| {
                 (-1..=1).any(|dx| {
                     !covered(actual, x + dx, y + dy) || !covered(expected, x + dx, y + dy)
@@ -143,8 +158,9 @@ fn run(cases: Vec<Case>) {
             for &model in &case.models {
                 let gl_model = GlModel::counterpart(model)
                     .unwrap_or_else(|| panic!("{model} has no OpenGL counterpart"));
+                let gl_scene = case.gl_scene.as_ref().unwrap_or(&case.scene);
                 let expected = opengl
-                    .render(&case.scene, case.width, case.height, gl_model)
+                    .render(gl_scene, case.width, case.height, gl_model)
                     .unwrap_or_else(|e| panic!("{}: OpenGL: {e}", case.name));
                 let actual = render(renderer, &case.scene, case.width, case.height, model);
                 let s = compare(&actual, &expected);
@@ -160,7 +176,7 @@ fn run(cases: Vec<Case>) {
                     s.coverage
                 );
                 per_model.entry(label).or_default().add(&s);
-                if !s.passes() || std::env::var_os("CONFORMANCE_SAVE").is_some() {
+                if !s.passes(case.empty) || std::env::var_os("CONFORMANCE_SAVE").is_some() {
                     let dir = format!("opengl_conformance/{}-{model}", case.name);
                     let (w, h) = (case.width, case.height);
                     save(&dir, "actual.png", w, h, &actual.pixels);
@@ -203,6 +219,12 @@ const ALL_GL: [ShadingModel; 3] = [
 ];
 const PER_FRAGMENT: [ShadingModel; 1] = [ShadingModel::Phong];
 const GL_FLAT: [ShadingModel; 1] = [ShadingModel::GlFlat];
+const ALL_GL_AND_FLAT: [ShadingModel; 4] = [
+    ShadingModel::Gouraud,
+    ShadingModel::Interpolation,
+    ShadingModel::Phong,
+    ShadingModel::GlFlat,
+];
 
 fn uv_sphere(slices: u32, stacks: u32) -> MeshSpec {
     MeshSpec::UvSphere { slices, stacks }
@@ -229,6 +251,8 @@ fn case(name: &'static str, scene: Scene, models: &[ShadingModel]) -> Case {
     Case {
         name,
         scene,
+        gl_scene: None,
+        empty: false,
         width: 96,
         height: 80,
         models: models.to_vec(),
@@ -462,6 +486,8 @@ fn spot_boundary() -> Case {
     Case {
         name: "spot_boundary",
         scene,
+        gl_scene: None,
+        empty: false,
         width: 33,
         height: 33,
         models: ALL_GL.to_vec(),
@@ -576,6 +602,127 @@ fn flat_shading() -> Vec<Case> {
             &GL_FLAT,
         ),
     ]
+}
+
+/// `glCullFace` and `glFrontFace`, alone and with two-sided lighting.
+fn culling() -> Vec<Case> {
+    let mut cases = Vec::new();
+    for (name, cull, front, two_sided_on) in [
+        (
+            "cull_back",
+            CullFace::Back,
+            FrontFace::CounterClockwise,
+            false,
+        ),
+        (
+            "cull_front",
+            CullFace::Front,
+            FrontFace::CounterClockwise,
+            false,
+        ),
+        (
+            "cull_front_two_sided",
+            CullFace::Front,
+            FrontFace::CounterClockwise,
+            true,
+        ),
+        (
+            "front_face_cw_two_sided",
+            CullFace::None,
+            FrontFace::Clockwise,
+            true,
+        ),
+        (
+            "front_face_cw_cull_back",
+            CullFace::Back,
+            FrontFace::Clockwise,
+            false,
+        ),
+    ] {
+        let mut scene = two_sided(two_sided_on);
+        scene.options.cull_face = cull;
+        scene.options.front_face = front;
+        cases.push(case(name, scene, &ALL_GL_AND_FLAT));
+    }
+    // Front culled on a closed mesh: the inside of the torus shows.
+    let mut inside = torus(three_lights());
+    inside.options.cull_face = CullFace::Front;
+    inside.options.two_sided = true;
+    inside.objects[0].back_material = Material {
+        diffuse: Vec3::new(0.2, 0.7, 0.3),
+        ..grey(10.0)
+    };
+    cases.push(case("cull_front_torus_inside", inside, &ALL_GL_AND_FLAT));
+    let mut nothing = two_sided(true);
+    nothing.options.cull_face = CullFace::FrontAndBack;
+    cases.push(Case {
+        empty: true,
+        ..case("cull_front_and_back", nothing, &ALL_GL)
+    });
+    cases
+}
+
+/// An object placed by a list of GL calls in a scene file; OpenGL gets the
+/// matrix its own matrix stack makes from the same calls.
+fn transform_lists(opengl: &mut OpenGl) -> Vec<Case> {
+    let text = "\
+[camera]
+eye = [0.5, 1.0, 4.0]
+[lighting]
+global_ambient = 0.1
+[[light]]
+type = \"point\"
+position = [-2, 2, 3]
+[[object]]
+mesh = \"torus:32x16\"
+material = { colour = [0.3, 0.5, 0.8], shininess = 30 }
+transform = [
+  { translate = [0.2, -0.1, 0] },
+  { rotate = 50, axis = [1, 1, 0] },
+  { scale = [1.2, 0.5, 0.9] },
+  { rotate = -30, axis = [0, 0, 1] },
+  { matrix = [1,0,0,0, 0.3,1,0,0, 0,0,1,0, 0,0.1,0,1] },
+]
+";
+    let mut scene = shadelab::scene::file::parse(
+        text,
+        std::path::Path::new("transform-list.toml"),
+        None,
+        &shadelab::scene::file::FramingOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .scene;
+    scene.background = glam::Vec4::ZERO;
+    let steps = [
+        GlTransform::Translate(Vec3::new(0.2, -0.1, 0.0)),
+        GlTransform::Rotate {
+            degrees: 50.0,
+            axis: Vec3::new(1.0, 1.0, 0.0),
+        },
+        GlTransform::Scale(Vec3::new(1.2, 0.5, 0.9)),
+        GlTransform::Rotate {
+            degrees: -30.0,
+            axis: Vec3::Z,
+        },
+        GlTransform::Matrix([
+            1.0, 0.0, 0.0, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.1, 0.0, 1.0,
+        ]),
+    ];
+    let mut gl_scene = scene.clone();
+    gl_scene.objects[0].transform = opengl.compose(&steps).expect("GL composes the steps");
+    vec![Case {
+        gl_scene: Some(gl_scene),
+        ..case("transform_list", scene, &ALL_GL_AND_FLAT)
+    }]
+}
+
+#[test]
+fn culling_and_transforms_agree_with_opengl() {
+    let mut cases = culling();
+    let mut opengl = OpenGl::new().unwrap_or_else(|e| panic!("{e}"));
+    cases.extend(transform_lists(&mut opengl));
+    drop(opengl);
+    run(cases);
 }
 
 #[test]

@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
-use crate::scene::{LightKind, Material, Scene, SpecularModel};
+use crate::scene::{CullFace, FrontFace, LightKind, Material, Scene, SpecularModel};
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
 /// How OpenGL draws: which of shadelab's shading models each one is the
@@ -251,6 +251,18 @@ fn material(gl: &Gl, scene: &Scene, face: GLenum, m: &Material) {
     }
 }
 
+/// `glEnable(GL_CULL_FACE)` and `glCullFace(face)`.
+///
+/// # Safety
+/// A current context; `face` one of GL_FRONT, GL_BACK, GL_FRONT_AND_BACK.
+unsafe fn cull(gl: &Gl, face: GLenum) {
+    // SAFETY: as the caller promises.
+    unsafe {
+        (gl.glEnable)(GL_CULL_FACE);
+        (gl.glCullFace)(face);
+    }
+}
+
 /// Draws the whole scene with the current program (0: fixed function).
 pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlModel) {
     let bg = scene.background;
@@ -267,8 +279,16 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
         (gl.glClear)(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         (gl.glEnable)(GL_DEPTH_TEST);
         (gl.glDepthFunc)(GL_LESS);
-        (gl.glDisable)(GL_CULL_FACE);
-        (gl.glFrontFace)(GL_CCW);
+        match options.cull_face {
+            CullFace::None => (gl.glDisable)(GL_CULL_FACE),
+            CullFace::Back => cull(gl, GL_BACK),
+            CullFace::Front => cull(gl, GL_FRONT),
+            CullFace::FrontAndBack => cull(gl, GL_FRONT_AND_BACK),
+        }
+        (gl.glFrontFace)(match options.front_face {
+            FrontFace::CounterClockwise => GL_CCW,
+            FrontFace::Clockwise => GL_CW,
+        });
         (gl.glEnable)(GL_LIGHTING);
         // shadelab normalises transformed normals, GL only when asked.
         (gl.glEnable)(GL_NORMALIZE);

@@ -29,6 +29,8 @@ pub use draw::GlModel;
 
 use api::*;
 
+use glam::{Mat4, Vec3};
+
 use crate::gpu::RenderedImage;
 use crate::scene::Scene;
 
@@ -74,6 +76,24 @@ pub enum GlError {
         /// Requested height.
         height: u32,
     },
+}
+
+/// One call of a GL program's object transform, for [`OpenGl::compose`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GlTransform {
+    /// `glTranslatef(x, y, z)`.
+    Translate(Vec3),
+    /// `glRotatef(degrees, x, y, z)`.
+    Rotate {
+        /// Angle in degrees, counter-clockwise looking down the axis.
+        degrees: f32,
+        /// The axis (GL normalises it).
+        axis: Vec3,
+    },
+    /// `glScalef(x, y, z)`.
+    Scale(Vec3),
+    /// `glMultMatrixf(m)`, column-major.
+    Matrix([f32; 16]),
 }
 
 /// Whether OpenGL can be told everything `scene` says, for `model`: an
@@ -306,6 +326,39 @@ impl OpenGl {
         let image = self.read_pixels(width, height);
         self.check("reading the pixels back")?;
         Ok(image)
+    }
+
+    /// The matrix GL's own matrix stack builds from `steps` called in
+    /// order on an identity model-view matrix: the product a GL program's
+    /// `glTranslate`/`glRotate`/`glScale`/`glMultMatrix` sequence makes,
+    /// for checking a composition against GL's.
+    pub fn compose(&mut self, steps: &[GlTransform]) -> Result<Mat4, GlError> {
+        self.make_current()?;
+        let gl = self.gl;
+        let mut m = [0f32; 16];
+        // SAFETY: a current context; the matrix is pushed and popped around
+        // the calls so no state leaks into a render; glGetFloatv writes 16
+        // floats for GL_MODELVIEW_MATRIX into `m`, which holds 16; each
+        // Matrix step points at 16 floats.
+        unsafe {
+            (gl.glMatrixMode)(GL_MODELVIEW);
+            (gl.glPushMatrix)();
+            (gl.glLoadIdentity)();
+            for step in steps {
+                match *step {
+                    GlTransform::Translate(t) => (gl.glTranslatef)(t.x, t.y, t.z),
+                    GlTransform::Rotate { degrees, axis } => {
+                        (gl.glRotatef)(degrees, axis.x, axis.y, axis.z)
+                    }
+                    GlTransform::Scale(s) => (gl.glScalef)(s.x, s.y, s.z),
+                    GlTransform::Matrix(ref c) => (gl.glMultMatrixf)(c.as_ptr()),
+                }
+            }
+            (gl.glGetFloatv)(GL_MODELVIEW_MATRIX, m.as_mut_ptr());
+            (gl.glPopMatrix)();
+        }
+        self.check("composing a transform")?;
+        Ok(Mat4::from_cols_array(&m))
     }
 
     fn bind_framebuffer(&mut self, width: u32, height: u32) -> Result<(), GlError> {
