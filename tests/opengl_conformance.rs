@@ -62,6 +62,7 @@ struct Case {
 #[derive(Clone, Copy, Debug, Default)]
 struct Stats {
     compared: usize,
+    identical: usize,
     within_one: usize,
     over_two: usize,
     max_diff: u8,
@@ -88,6 +89,7 @@ impl Stats {
 
     fn add(&mut self, o: &Stats) {
         self.compared += o.compared;
+        self.identical += o.identical;
         self.within_one += o.within_one;
         self.over_two += o.over_two;
         self.coverage += o.coverage;
@@ -133,6 +135,9 @@ fn compare(actual: &RenderedImage, expected: &RenderedImage) -> Stats {
             let i = y as usize * actual.width as usize + x as usize;
             let d = max_channel_diff(&actual.pixels, &expected.pixels, i);
             s.compared += 1;
+            if d == 0 {
+                s.identical += 1;
+            }
             if d <= 1 {
                 s.within_one += 1;
             }
@@ -197,12 +202,15 @@ fn run(cases: Vec<Case>) {
             }
         }
     });
+    let renders: usize = cases.iter().map(|c| c.models.len()).sum();
+    eprintln!("{} scenes, {renders} renders compared", cases.len());
     for (label, s) in &per_model {
         eprintln!(
-            "TOTAL {label:<30} pixels {:>7}  max difference {}  within 1 level {:.4} %",
+            "TOTAL {label:<30} pixels {:>7}  max difference {}  within 1 level {:.4} %  identical {:.2} %",
             s.compared,
             s.max_diff,
-            100.0 * s.share_within_one()
+            100.0 * s.share_within_one(),
+            100.0 * s.identical as f64 / s.compared.max(1) as f64
         );
     }
     assert!(
@@ -716,28 +724,18 @@ transform = [
     }]
 }
 
+/// The whole suite in one run, so that its per-model totals (printed
+/// with `--nocapture`) are the numbers the README quotes.
 #[test]
-fn culling_and_transforms_agree_with_opengl() {
-    let mut cases = culling();
+fn shadelab_renders_what_opengl_renders() {
+    let mut cases = lighting_state();
+    cases.extend(geometry_state());
+    cases.extend(flat_shading());
+    cases.extend(culling());
     let mut opengl = OpenGl::new().unwrap_or_else(|e| panic!("{e}"));
     cases.extend(transform_lists(&mut opengl));
     drop(opengl);
     run(cases);
-}
-
-#[test]
-fn gl_flat_agrees_with_opengl() {
-    run(flat_shading());
-}
-
-#[test]
-fn lighting_state_agrees_with_opengl() {
-    run(lighting_state());
-}
-
-#[test]
-fn geometry_and_transforms_agree_with_opengl() {
-    run(geometry_state());
 }
 
 /// A known deviation of Mesa's fixed function from the GL specification,
