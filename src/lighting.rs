@@ -12,7 +12,7 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
-use crate::scene::{Components, LightKind, Material, Scene, SpecularModel};
+use crate::scene::{Components, LightKind, LightSpace, Material, Scene, SpecularModel};
 
 pub use crate::shared_constants::MAX_LIGHTS;
 
@@ -146,16 +146,21 @@ impl LitColour {
 }
 
 impl EyeLighting {
-    /// Moves the scene's lights to eye space with the camera's view matrix:
-    /// positions by the full matrix, directions by its upper 3x3, as
-    /// `glLightfv` does.
+    /// Moves the scene's world-space lights to eye space with the camera's
+    /// view matrix: positions by the full matrix, directions by its upper
+    /// 3x3, as `glLightfv` does. Eye-space lights are taken as given (GL
+    /// moves them by the identity).
     pub fn from_scene(scene: &Scene) -> Self {
-        let view = scene.camera.view().as_dmat4();
-        let rotate = DMat3::from_mat4(view);
+        let camera_view = scene.camera.view().as_dmat4();
         let lights = scene
             .lights
             .iter()
             .map(|light| {
+                let view = match light.space {
+                    LightSpace::World => camera_view,
+                    LightSpace::Eye => DMat4::IDENTITY,
+                };
+                let rotate = DMat3::from_mat4(view);
                 let point = |p: Vec3| view.transform_point3(p.as_dvec3());
                 let (position, spot) = match light.kind {
                     LightKind::Directional { direction } => (

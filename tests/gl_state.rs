@@ -407,3 +407,109 @@ fn face_culling_and_winding_follow_gl() {
         );
     });
 }
+
+fn parse_scene(text: &str) -> Scene {
+    use shadelab::scene::file::{parse, FramingOptions};
+    match parse(
+        text,
+        std::path::Path::new("test.toml"),
+        None,
+        &FramingOptions::default(),
+    ) {
+        Ok(file) => file.scene,
+        Err(e) => panic!("the test's scene does not parse: {e}"),
+    }
+}
+
+/// `defaults = "opengl"`: every value not written is GL's initial state,
+/// written here from the GL 2.1 specification's state tables, not read
+/// from the code.
+#[test]
+fn opengl_defaults_are_gls_initial_state() {
+    use shadelab::scene::LightSpace;
+    let scene = parse_scene(
+        r#"
+defaults = "opengl"
+[[light]]
+[[light]]
+position = [0, 3, 0]
+[[light]]
+position = [0, 3, 0]
+type = "spot"
+[[object]]
+mesh = "uv-sphere"
+"#,
+    );
+    let m = &scene.objects[0].material;
+    assert_eq!(
+        (m.ambient, m.diffuse, m.specular, m.emission, m.shininess),
+        (
+            Vec3::splat(0.2),
+            Vec3::splat(0.8),
+            Vec3::ZERO,
+            Vec3::ZERO,
+            0.0
+        )
+    );
+    assert_eq!(scene.objects[0].back_material, *m);
+    assert_eq!(scene.options.global_ambient, Vec3::splat(0.2));
+    assert_eq!(scene.background, glam::Vec4::ZERO);
+    let [l0, l1, l2] = &scene.lights[..] else {
+        panic!("three lights expected: {:?}", scene.lights)
+    };
+    // GL_LIGHT0: (0, 0, 1, 0) in eye coordinates, white diffuse and specular.
+    assert_eq!(l0.kind, LightKind::Directional { direction: Vec3::Z });
+    assert_eq!(l0.space, LightSpace::Eye);
+    assert_eq!((l0.diffuse, l0.specular), (Vec3::ONE, Vec3::ONE));
+    // GL_LIGHT1 and up: black; a positional light; cutoff 180: no spot.
+    for l in [l1, l2] {
+        assert_eq!(
+            l.kind,
+            LightKind::Point {
+                position: Vec3::new(0.0, 3.0, 0.0)
+            }
+        );
+        assert_eq!(l.space, LightSpace::World);
+        assert_eq!((l.diffuse, l.specular), (Vec3::ZERO, Vec3::ZERO));
+    }
+    for l in &scene.lights {
+        assert_eq!((l.ambient, l.attenuation), (Vec3::ZERO, [1.0, 0.0, 0.0]));
+    }
+    // Without [[light]], GL lights nothing; shadelab adds its own light.
+    let none = parse_scene("defaults = \"opengl\"\n[[object]]\nmesh = \"cube\"\n");
+    assert!(none.lights.is_empty(), "{:?}", none.lights);
+    let friendly = parse_scene("[[object]]\nmesh = \"cube\"\n");
+    assert_eq!(friendly.lights.len(), 1);
+    assert_ne!(friendly.objects[0].material, Material::default());
+}
+
+/// A GL-defaults scene renders as GL would: the headlight GL_LIGHT0 on the
+/// default material gives 0.2 * 0.2 + 0.8 * (n.l) where the sphere faces
+/// the camera, the black GL_LIGHT1 adds nothing, the background is clear
+/// black; and the GPU agrees with the reference everywhere.
+#[test]
+fn an_opengl_defaults_scene_renders_as_gl() {
+    let text = r#"
+defaults = "opengl"
+[camera]
+eye = [2, 1, 3]
+[[light]]
+[[light]]
+position = [-3, 0, 1]
+[[object]]
+mesh = "uv-sphere:48x24"
+"#;
+    let scene = parse_scene(text);
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            let image = check_with(r, &format!("gl_defaults_{model}"), &scene, (96, 96), model);
+            let centre = image.pixel(48, 48);
+            // 0.04 + 0.8 * n.l with n.l within 0.3% of 1: 213 or 214.
+            assert!(
+                (213..=214).contains(&centre[0]) && centre[0] == centre[2],
+                "{model}: centre {centre:?}"
+            );
+            assert_eq!(image.pixel(0, 0), [0, 0, 0, 0], "{model}: background");
+        }
+    });
+}

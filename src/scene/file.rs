@@ -19,8 +19,8 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, Scene,
-    SpecularModel,
+    Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
+    Object, Scene, SpecularModel,
 };
 use crate::shading::ShadingModel;
 
@@ -172,7 +172,7 @@ struct PolygonTable {
 #[serde(deny_unknown_fields)]
 struct LightTable {
     #[serde(rename = "type")]
-    kind: String,
+    kind: Option<String>,
     position: Option<[f32; 3]>,
     direction: Option<[f32; 3]>,
     colour: Option<Colour>,
@@ -306,9 +306,43 @@ fn compose(steps: &[TransformStep]) -> Result<Mat4, String> {
         })
 }
 
+/// Where the values a scene file does not write come from (the top-level
+/// `defaults` key).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Defaults {
+    /// shadelab's own (`"shadelab"`, the default): a red plastic material,
+    /// white lights, a default light when none is given, a dark grey
+    /// background.
+    #[default]
+    Shadelab,
+    /// OpenGL's initial state (`"opengl"`), so that a GL program can be
+    /// ported call by call: material ambient 0.2, diffuse 0.8, no specular
+    /// or emission, shininess 0; `GL_LIGHT0` white, lights 1 and up black;
+    /// a light's position (0, 0, 1, 0) in eye space; spot cutoff 180 (not a
+    /// spot); no light unless one is written; black background; and, for
+    /// the later GL state, what GL does when it is not enabled. See
+    /// docs/scene-format.md, "OpenGL's defaults".
+    OpenGl,
+}
+
+impl std::str::FromStr for Defaults {
+    type Err = String;
+    /// `shadelab` or `opengl`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "shadelab" => Ok(Defaults::Shadelab),
+            "opengl" | "gl" => Ok(Defaults::OpenGl),
+            _ => Err(format!(
+                "unknown defaults {s:?} (expected \"shadelab\" or \"opengl\")"
+            )),
+        }
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileTables {
+    defaults: Option<Spanned<String>>,
     image: Option<ImageTable>,
     camera: Option<Spanned<CameraTable>>,
     lighting: Option<Spanned<LightingTable>>,
@@ -414,14 +448,21 @@ pub fn parse(
             message: e.message().trim().replace('\n', "; "),
         }
     })?;
-    Builder {
+    let mut builder = Builder {
         text,
         file,
         folder,
         framing,
+        defaults: Defaults::Shadelab,
         warnings: Vec::new(),
+    };
+    if let Some(d) = &tables.defaults {
+        builder.defaults = d
+            .get_ref()
+            .parse()
+            .map_err(|e| builder.invalid(d.span(), e))?;
     }
-    .build(tables)
+    builder.build(tables)
 }
 
 struct Builder<'a> {
@@ -429,6 +470,7 @@ struct Builder<'a> {
     file: &'a Path,
     folder: Option<&'a Path>,
     framing: &'a FramingOptions,
+    defaults: Defaults,
     warnings: Vec<String>,
 }
 
@@ -459,7 +501,12 @@ impl Builder<'_> {
             }
         }
 
-        let mut base = Scene::default_scene().objects[0].material;
+        let gl = self.defaults == Defaults::OpenGl;
+        let mut base = if gl {
+            Material::default()
+        } else {
+            Scene::default_scene().objects[0].material
+        };
         if let Some(m) = &tables.material {
             m.apply(&mut base);
         }
@@ -493,9 +540,12 @@ impl Builder<'_> {
         let lights = match &tables.light {
             Some(lights) => lights
                 .iter()
-                .map(|l| self.light(l))
+                .enumerate()
+                .map(|(i, l)| self.light(i, l))
                 .collect::<Result<Vec<_>, _>>()?,
             None if !file_lights.is_empty() => file_lights,
+            // GL enables no light until the program does.
+            None if gl => Vec::new(),
             None => vec![framing::default_light(&camera)],
         };
         let mut scene = Scene {
@@ -503,7 +553,12 @@ impl Builder<'_> {
             lights,
             options,
             objects,
-            background: Scene::default_scene().background,
+            // glClearColor's initial value.
+            background: if gl {
+                Vec4::ZERO
+            } else {
+                Scene::default_scene().background
+            },
         };
         if let Some(background) = background {
             scene.background = match background {
@@ -653,38 +708,82 @@ impl Builder<'_> {
         Ok(camera)
     }
 
-    fn light(&self, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
+    /// Light `index` (from 0, GL's `GL_LIGHTi`) of the file.
+    fn light(&self, index: usize, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
         let span = table.span();
         let t = table.get_ref();
-        let need = |what: &str, value: Option<[f32; 3]>| {
-            value.map(Vec3::from).ok_or_else(|| {
-                self.invalid(span.clone(), format!("a {} light needs {what}", t.kind))
-            })
-        };
-        let kind = match t.kind.to_ascii_lowercase().as_str() {
-            "directional" => LightKind::Directional {
-                direction: need("direction (toward the light)", t.direction)?,
+        let gl = self.defaults == Defaults::OpenGl;
+        let invalid = |message: String| self.invalid(span.clone(), message);
+        let kind_name = match &t.kind {
+            Some(k) => k.to_ascii_lowercase(),
+            // GL has no light types: a light is directional, positional or
+            // a spot by its position's w and its cutoff.
+            None if gl => match (t.position, t.cutoff) {
+                (None, _) => "directional".into(),
+                (Some(_), Some(c)) if c != 180.0 => "spot".into(),
+                (Some(_), _) => "point".into(),
             },
-            "point" => LightKind::Point {
-                position: need("position", t.position)?,
-            },
-            "spot" => {
-                let position = need("position", t.position)?;
-                LightKind::Spot {
-                    position,
-                    direction: t.direction.map_or(-position, Vec3::from),
-                    cutoff_degrees: t.cutoff.unwrap_or(30.0),
-                    exponent: t.exponent.unwrap_or(0.0),
-                }
-            }
-            other => {
-                return Err(self.invalid(
-                    span,
-                    format!("unknown light type {other:?} (expected directional, point or spot)"),
+            None => {
+                return Err(invalid(
+                    "a light needs type = \"directional\", \"point\" or \"spot\"".into(),
                 ))
             }
         };
+        let mut space = LightSpace::World;
+        let need = |what: &str, value: Option<[f32; 3]>| {
+            value
+                .map(Vec3::from)
+                .ok_or_else(|| invalid(format!("a {kind_name} light needs {what}")))
+        };
+        // GL_SPOT_CUTOFF 180 means "not a spot"; it is GL's default.
+        let cutoff = t.cutoff.or(if gl { Some(180.0) } else { None });
+        let kind = match kind_name.as_str() {
+            "directional" => match (t.direction, t.position) {
+                (None, None) if gl => {
+                    // GL's initial GL_POSITION, (0, 0, 1, 0), was never
+                    // moved by a view matrix: it is in eye space.
+                    space = LightSpace::Eye;
+                    LightKind::Directional { direction: Vec3::Z }
+                }
+                (direction, _) => LightKind::Directional {
+                    direction: need("direction (toward the light)", direction)?,
+                },
+            },
+            "spot" if cutoff != Some(180.0) => {
+                let position = need("position", t.position)?;
+                let direction = match t.direction {
+                    Some(d) => Vec3::from(d),
+                    // GL's initial GL_SPOT_DIRECTION, (0, 0, -1), is in eye
+                    // space; a world-space light cannot inherit it.
+                    None if gl => return Err(invalid(
+                        "a spot light needs direction (GL's default, [0, 0, -1], is in eye space)"
+                            .into(),
+                    )),
+                    None => -position,
+                };
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cutoff_degrees: cutoff.unwrap_or(30.0),
+                    exponent: t.exponent.unwrap_or(0.0),
+                }
+            }
+            "point" | "spot" => LightKind::Point {
+                position: need("position", t.position)?,
+            },
+            other => {
+                return Err(invalid(format!(
+                    "unknown light type {other:?} (expected directional, point or spot)"
+                )))
+            }
+        };
         let mut light = Light::white(kind);
+        light.space = space;
+        if gl && index > 0 {
+            // GL_LIGHT1 and up start black; only GL_LIGHT0 is white.
+            light.diffuse = Vec3::ZERO;
+            light.specular = Vec3::ZERO;
+        }
         if let Some(c) = t.colour {
             light.diffuse = c.rgb();
             light.specular = c.rgb();
@@ -694,7 +793,7 @@ impl Builder<'_> {
         light.specular = t.specular.map_or(light.specular, Colour::rgb);
         light.attenuation = t.attenuation.unwrap_or(light.attenuation);
         if let Some(problem) = light.problem() {
-            return Err(self.invalid(span, problem));
+            return Err(invalid(problem));
         }
         Ok(light)
     }

@@ -3,9 +3,9 @@
 use glam::Vec3;
 
 /// What kind of light, and where it is. Positions and directions are in
-/// world space; they are moved to eye space by the camera's view matrix, as
-/// `glLightfv(GL_POSITION)` does with the model-view matrix current at the
-/// time.
+/// the light's [`LightSpace`]: world-space ones are moved to eye space by
+/// the camera's view matrix, as `glLightfv(GL_POSITION)` does with the
+/// model-view matrix current at the time; eye-space ones are used as given.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
     /// A light at infinity (GL position with w = 0). `direction` points
@@ -59,11 +59,40 @@ impl LightKind {
     }
 }
 
+/// The coordinates a light's position and direction are given in: which
+/// model-view matrix was current when a GL program called
+/// `glLightfv(GL_POSITION)` and `glLightfv(GL_SPOT_DIRECTION)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightSpace {
+    /// World space (the default): set after the view transform, so the
+    /// light stays put in the scene when the camera moves.
+    #[default]
+    World,
+    /// Eye space: set while the model-view matrix is the identity, before
+    /// the view transform, so the light moves with the camera (a
+    /// headlight). GL's initial light position, (0, 0, 1, 0), is one.
+    Eye,
+}
+
+impl std::str::FromStr for LightSpace {
+    type Err = String;
+    /// `world` or `eye`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "world" => Ok(LightSpace::World),
+            "eye" => Ok(LightSpace::Eye),
+            _ => Err(format!("unknown light space {s:?} (expected world or eye)")),
+        }
+    }
+}
+
 /// One light with its three colours and distance attenuation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
     /// Kind and placement.
     pub kind: LightKind,
+    /// The coordinates of `kind`'s position and direction.
+    pub space: LightSpace,
     /// Ambient intensity Ia_i.
     pub ambient: Vec3,
     /// Diffuse intensity Id_i.
@@ -81,6 +110,7 @@ impl Light {
     pub fn white(kind: LightKind) -> Self {
         Light {
             kind,
+            space: LightSpace::World,
             ambient: Vec3::ZERO,
             diffuse: Vec3::ONE,
             specular: Vec3::ONE,

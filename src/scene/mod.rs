@@ -13,7 +13,7 @@ pub mod normals;
 pub mod primitives;
 
 pub use camera::Camera;
-pub use light::{Light, LightKind};
+pub use light::{Light, LightKind, LightSpace};
 pub use material::Material;
 pub use mesh::{Mesh, MeshError};
 pub use primitives::MeshSpec;

@@ -241,6 +241,7 @@ pub fn light(p: &PunctualLight) -> Light {
     };
     Light {
         kind,
+        space: crate::scene::LightSpace::World,
         ambient: Vec3::ZERO,
         diffuse: colour,
         specular: colour,
