@@ -15,6 +15,7 @@ pub mod animation;
 pub mod bench;
 pub mod compare;
 pub mod gpu;
+pub mod input;
 pub mod lighting;
 pub mod output;
 pub mod reference;

@@ -97,6 +97,10 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// one. The file is not synced to disk: that protects against a power cut,
 /// not against shadelab failing, and it would cost an animation's frames
 /// tens of milliseconds each.
+///
+/// While it exists the temporary file is listed, so that
+/// [`remove_temporary_files`] can delete it when the process is
+/// interrupted.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<fs::File>) -> Result<(), OutputError>,
@@ -107,22 +111,66 @@ pub fn write_atomically(
     };
     let temporary = temporary_path(path);
     let result = (|| {
-        let file = fs::File::create(&temporary).map_err(io_error)?;
+        let file = create_temporary(&temporary).map_err(io_error)?;
         let mut writer = BufWriter::new(file);
         write(&mut writer)?;
         writer.into_inner().map_err(|e| io_error(e.into_error()))?;
-        fs::rename(&temporary, path).map_err(io_error)
+        rename_temporary(&temporary, path).map_err(io_error)
     })();
     if result.is_err() {
+        let mut list = temporaries();
         let _ = fs::remove_file(&temporary);
+        list.retain(|t| *t != temporary);
     }
     result
+}
+
+/// The temporary files of atomic writes in progress. Creating, renaming
+/// and removing one happens with the list locked, so that whoever holds it
+/// (see [`remove_temporary_files`]) sees every temporary file that exists.
+static TEMPORARIES: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the list was held leaves it as it was: still usable.
+    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn create_temporary(temporary: &Path) -> io::Result<fs::File> {
+    let mut list = temporaries();
+    let file = fs::File::create(temporary)?;
+    list.push(temporary.to_path_buf());
+    Ok(file)
+}
+
+fn rename_temporary(temporary: &Path, path: &Path) -> io::Result<()> {
+    let mut list = temporaries();
+    fs::rename(temporary, path)?;
+    list.retain(|t| t != temporary);
+    Ok(())
+}
+
+/// Holds the list of temporary files, emptied: while it lives no atomic
+/// write creates or renames a file.
+pub struct TemporariesRemoved {
+    _list: std::sync::MutexGuard<'static, Vec<PathBuf>>,
+}
+
+/// Removes the temporary file of every atomic write in progress and stops
+/// all further ones, for a process about to exit on a signal or a closed
+/// output: the files already renamed into place are complete and stay. The
+/// writes resume when the returned guard is dropped.
+pub fn remove_temporary_files() -> TemporariesRemoved {
+    let mut list = temporaries();
+    for temporary in list.drain(..) {
+        let _ = fs::remove_file(temporary);
+    }
+    TemporariesRemoved { _list: list }
 }
 
 /// `dir/.name.tmp-PID-N`: hidden, in the same folder (so rename is
 /// atomic), and unique per process and per write, so that threads writing
 /// the same file (encoder workers, tests sharing a cache) never share one.
-fn temporary_path(path: &Path) -> PathBuf {
+pub fn temporary_path(path: &Path) -> PathBuf {
     static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let name = path
@@ -132,17 +180,32 @@ fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
 }
 
-/// Flushes stdout, ignoring a closed pipe (e.g. `shadelab info | head`).
-pub fn flush_stdout() {
-    let _ = io::stdout().flush();
-}
-
 /// Writes PNGs on worker threads, so that a batch's encoding overlaps the
 /// rendering of the frames after it. At most `2 x workers` images wait in
 /// its queue: a slow disk slows the renderer down instead of filling memory.
+///
+/// Images are numbered in the order they are queued. When one cannot be
+/// written (a full disk), no later one is written, and those already
+/// written after it are removed: a frame sequence that fails is complete up
+/// to the first failure and has no gaps.
 pub struct PngWriterPool {
-    sender: Option<std::sync::mpsc::SyncSender<(PathBuf, RenderedImage)>>,
-    workers: Vec<std::thread::JoinHandle<Result<(), OutputError>>>,
+    sender: Option<std::sync::mpsc::SyncSender<(u64, PathBuf, RenderedImage)>>,
+    workers: Vec<std::thread::JoinHandle<()>>,
+    state: std::sync::Arc<std::sync::Mutex<PoolState>>,
+    queued: std::cell::Cell<u64>,
+}
+
+/// What the workers have done.
+#[derive(Default)]
+struct PoolState {
+    /// The earliest image that could not be written, and why.
+    failure: Option<(u64, OutputError)>,
+    /// The images written.
+    written: Vec<(u64, PathBuf)>,
+}
+
+fn lock_state(state: &std::sync::Mutex<PoolState>) -> std::sync::MutexGuard<'_, PoolState> {
+    state.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 impl PngWriterPool {
@@ -150,61 +213,94 @@ impl PngWriterPool {
     pub fn new(workers: usize) -> Self {
         let workers = workers.max(1);
         let (sender, receiver) =
-            std::sync::mpsc::sync_channel::<(PathBuf, RenderedImage)>(2 * workers);
+            std::sync::mpsc::sync_channel::<(u64, PathBuf, RenderedImage)>(2 * workers);
         let receiver = std::sync::Arc::new(std::sync::Mutex::new(receiver));
+        let state = std::sync::Arc::new(std::sync::Mutex::new(PoolState::default()));
         let workers = (0..workers)
             .map(|_| {
                 let receiver = std::sync::Arc::clone(&receiver);
+                let state = std::sync::Arc::clone(&state);
                 std::thread::spawn(move || loop {
                     // The lock is held only while taking a job, not while
                     // encoding it. A poisoned lock means another worker
                     // panicked; stop taking work.
                     let job = match receiver.lock() {
                         Ok(r) => r.recv(),
-                        Err(_) => return Ok(()),
+                        Err(_) => return,
                     };
-                    let Ok((path, image)) = job else {
-                        return Ok(());
+                    let Ok((number, path, image)) = job else {
+                        return;
                     };
-                    write_png(&path, &image)?;
+                    let failed_before =
+                        |s: &PoolState| s.failure.as_ref().is_some_and(|(f, _)| *f < number);
+                    if failed_before(&lock_state(&state)) {
+                        continue;
+                    }
+                    let result = write_png(&path, &image);
+                    let mut s = lock_state(&state);
+                    match result {
+                        Ok(()) => s.written.push((number, path)),
+                        Err(error) if !failed_before(&s) => s.failure = Some((number, error)),
+                        Err(_) => {}
+                    }
                 })
             })
             .collect();
         PngWriterPool {
             sender: Some(sender),
             workers,
+            state,
+            queued: std::cell::Cell::new(0),
         }
     }
 
     /// Queues `image` to be written to `path`; blocks while the queue is
-    /// full. Fails early if a worker has already failed (its error is
-    /// returned by [`PngWriterPool::finish`]).
+    /// full. Fails once an image could not be written: the error itself
+    /// comes from [`PngWriterPool::finish`].
     pub fn write(&self, path: PathBuf, image: RenderedImage) -> Result<(), OutputError> {
-        let sender = self.sender.as_ref().expect("finish consumes the pool");
+        let stopped = || OutputError::Io {
+            path: path.clone(),
+            source: io::Error::other("not written: an earlier image could not be written"),
+        };
+        if lock_state(&self.state).failure.is_some() {
+            return Err(stopped());
+        }
+        let number = self.queued.get();
+        self.queued.set(number + 1);
+        let Some(sender) = self.sender.as_ref() else {
+            return Err(stopped());
+        };
         sender
-            .send((path.clone(), image))
-            .map_err(|_| OutputError::Io {
-                path,
-                source: io::Error::other("a PNG writer thread stopped after an error"),
-            })
+            .send((number, path.clone(), image))
+            .map_err(|_| stopped())
     }
 
-    /// Waits for every queued image to be written; the first error, if any.
+    /// Waits for every queued image to be written; the error of the first
+    /// image that could not be, if any (the images after it removed).
     pub fn finish(mut self) -> Result<(), OutputError> {
+        self.stop()
+    }
+
+    fn stop(&mut self) -> Result<(), OutputError> {
         drop(self.sender.take());
-        let mut first = Ok(());
+        let mut panicked = false;
         for worker in self.workers.drain(..) {
-            let result = worker.join().unwrap_or_else(|_| {
-                Err(OutputError::Io {
-                    path: PathBuf::new(),
-                    source: io::Error::other("a PNG writer thread panicked"),
-                })
-            });
-            if first.is_ok() {
-                first = result;
-            }
+            panicked |= worker.join().is_err();
         }
-        first
+        let mut state = lock_state(&self.state);
+        if let Some((number, error)) = state.failure.take() {
+            for (_, path) in state.written.iter().filter(|(n, _)| *n > number) {
+                let _ = fs::remove_file(path);
+            }
+            return Err(error);
+        }
+        if panicked {
+            return Err(OutputError::Io {
+                path: PathBuf::new(),
+                source: io::Error::other("a PNG writer thread panicked"),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -212,10 +308,7 @@ impl Drop for PngWriterPool {
     fn drop(&mut self) {
         // Dropped without finish (an error elsewhere): let the workers
         // drain what is queued and stop.
-        drop(self.sender.take());
-        for worker in self.workers.drain(..) {
-            let _ = worker.join();
-        }
+        let _ = self.stop();
     }
 }
 
@@ -250,6 +343,75 @@ mod tests {
                 .into_raw(),
             image.pixels
         );
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_sequence_that_fails_stops_at_the_failed_image_without_gaps() {
+        let dir = std::env::temp_dir().join(format!("shadelab-pool-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        // Image 3's name is taken by a non-empty folder: its rename fails.
+        fs::create_dir_all(dir.join("f-3.png/inside")).unwrap();
+        let image = RenderedImage {
+            width: 64,
+            height: 64,
+            pixels: vec![7; 64 * 64 * 4],
+        };
+        let pool = PngWriterPool::new(3);
+        for i in 0..12 {
+            // Queuing may stop early, once the failure is known.
+            if pool
+                .write(dir.join(format!("f-{i}.png")), image.clone())
+                .is_err()
+            {
+                break;
+            }
+        }
+        let error = pool.finish().unwrap_err().to_string();
+        assert!(error.contains("f-3.png"), "{error}");
+        for i in 0..3 {
+            assert!(dir.join(format!("f-{i}.png")).is_file(), "frame {i} kept");
+        }
+        for i in 4..12 {
+            assert!(
+                !dir.join(format!("f-{i}.png")).exists(),
+                "frame {i} removed"
+            );
+        }
+        let names: Vec<String> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(names.is_empty(), "temporary files left: {names:?}");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn interrupted_writes_leave_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("shadelab-temp-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("slow.png");
+        let (started, wait) = std::sync::mpsc::channel();
+        let (resume, resumed) = std::sync::mpsc::channel::<()>();
+        let writer = std::thread::spawn(move || {
+            write_atomically(&target, |w| {
+                w.write_all(b"partial").unwrap();
+                started.send(()).unwrap();
+                let _ = resumed.recv();
+                Ok(())
+            })
+        });
+        wait.recv().unwrap();
+        let held = remove_temporary_files();
+        let left: Vec<_> = fs::read_dir(&dir).unwrap().collect();
+        assert!(left.is_empty(), "{left:?}");
+        drop(held);
+        resume.send(()).unwrap();
+        // The write goes on after the guard is dropped and fails: its
+        // temporary file is gone.
+        assert!(writer.join().unwrap().is_err());
         fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -186,27 +186,34 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
 }
 
 #[test]
-fn a_model_compared_with_itself_reports_zero() {
+fn a_model_rendered_twice_measures_zero() {
+    // compare refuses a model given twice (meaningless input); the same
+    // render made twice and measured by diff shows the renderer is
+    // deterministic and the metrics report no difference.
     let dir = scratch("compare-self");
-    shadelab_ok(
-        &dir,
-        &[
-            "compare",
-            "--models",
-            "phong,phong",
-            "--mesh",
-            "uv-sphere:12x8",
-            "--size",
-            "96x96",
-            "--json",
-            "m.json",
-        ],
-    );
-    let m = &json(&dir.join("m.json"))["pairs"][0]["metrics"];
+    let out = shadelab(&dir, &["compare", "--models", "phong,phong"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("phong is given twice"));
+    for name in ["a.png", "b.png"] {
+        shadelab_ok(
+            &dir,
+            &[
+                "render",
+                "--mesh",
+                "uv-sphere:12x8",
+                "--size",
+                "96x96",
+                "-o",
+                name,
+            ],
+        );
+    }
+    shadelab_ok(&dir, &["diff", "a.png", "b.png", "--json", "m.json"]);
+    let m = &json(&dir.join("m.json"))["metrics"];
     assert_eq!(m["max_difference"], 0);
     assert_eq!(m["rmse"], 0.0);
     assert_eq!(m["psnr_db"], serde_json::Value::Null);
-    assert_eq!(json(&dir.join("m.json"))["pairs"][0]["flip"]["mean"], 0.0);
+    assert_eq!(json(&dir.join("m.json"))["flip"]["mean"], 0.0);
 }
 
 #[test]

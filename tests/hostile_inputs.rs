@@ -172,11 +172,9 @@ fn zero_byte_and_broken_scene_files() {
     let bad = dir.join("bad.toml");
     fs::write(&bad, "[[object]]\nmesh = \"teapot\"\n").unwrap();
     let gltf_broken = dir.join("model.toml");
-    fs::write(
-        &gltf_broken,
-        format!("[[object]]\ngltf = {:?}\n", data("nan-position.gltf")),
-    )
-    .unwrap();
+    // The model sits in the scene file's folder: models elsewhere are refused.
+    fs::copy(data("nan-position.gltf"), dir.join("nan-position.gltf")).unwrap();
+    fs::write(&gltf_broken, "[[object]]\ngltf = \"nan-position.gltf\"\n").unwrap();
     let out = scratch("scene-files-out");
     for (test, file, expected) in [
         ("empty-toml", &empty, "the scene file is empty"),

@@ -2,6 +2,7 @@
 //! N`, `--animate FILE`, `--fps` and `--no-frames`, shared by `render` and
 //! `compare`.
 
+use super::exit::outln;
 use std::path::Path;
 use std::time::Duration;
 
@@ -18,11 +19,11 @@ use shadelab::gpu::Timings;
 pub struct MotionArgs {
     /// Render N frames with the eye orbiting the camera's target about its up axis, one full
     /// turn (frame 0 is the scene as given).
-    #[arg(long, value_name = "N", value_parser = parse_frame_count)]
+    #[arg(long, value_name = "N", value_parser = parse_frame_count, allow_hyphen_values = true)]
     pub turntable: Option<usize>,
     /// Render N frames with every light circling the view axis through the target, one full
     /// turn: the highlight travels round the object (frame 0 is the scene as given).
-    #[arg(long, value_name = "N", value_parser = parse_frame_count)]
+    #[arg(long, value_name = "N", value_parser = parse_frame_count, allow_hyphen_values = true)]
     pub orbit_light: Option<usize>,
 }
 
@@ -45,7 +46,7 @@ pub struct AnimateArgs {
     #[arg(long, value_name = "FILE", requires = "motion")]
     pub animate: Option<std::path::PathBuf>,
     /// Frames per second of the animation, 1 to 50 [default: 12].
-    #[arg(long, value_name = "FPS", requires = "animate", value_parser = parse_fps)]
+    #[arg(long, value_name = "FPS", requires = "animate", value_parser = parse_fps, allow_hyphen_values = true)]
     pub fps: Option<u32>,
 }
 
@@ -129,6 +130,6 @@ impl TimingSums {
 /// Prints `--timings` rows in milliseconds.
 pub fn print_rows(rows: &[(&str, Duration)]) {
     for (stage, time) in rows {
-        println!("  {stage:<14} {:>10.2} ms", time.as_secs_f64() * 1e3);
+        outln!("  {stage:<14} {:>10.2} ms", time.as_secs_f64() * 1e3);
     }
 }

@@ -1,6 +1,7 @@
 //! `shadelab bench`: parsing the filters and reporting; the measuring,
 //! statistics, table and JSON are in `shadelab::bench`.
 
+use super::exit::{errln, out, outln};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -119,7 +120,7 @@ impl BenchArgs {
 
 fn write_json(path: &Path, json: &str) -> Result<()> {
     write_bytes(path, json.as_bytes())?;
-    println!("wrote {}", path.display());
+    outln!("wrote {}", path.display());
     Ok(())
 }
 
@@ -134,7 +135,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
     let total = plan.configurations().len() as u64;
     let bar = super::progress::bar(total);
     let report = run_matrix(&plan, &args.device.options(), |event| match event {
-        Progress::Device(name) => eprintln!(
+        Progress::Device(name) => errln!(
             "shadelab bench: {total} configuration(s) on {name}, 1 + {} frame(s) each",
             plan.frames
         ),
@@ -159,7 +160,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
                 Outcome::Failed(why) => format!("FAILED: {why}"),
             };
             bar.suspend(|| {
-                eprintln!(
+                errln!(
                     "[{}/{total}] {} {}x{} {} {} sample(s): {what}",
                     index + 1,
                     c.mesh.label,
@@ -172,7 +173,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
         }
     })?;
     bar.finish_and_clear();
-    print!("{}", matrix_table(&report));
+    out!("{}", matrix_table(&report));
     if let Some(path) = &args.json {
         write_json(path, &to_json(Some(&report), None))?;
     }
@@ -187,7 +188,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
         bail!("{failed} configuration(s) failed (listed in the table)");
     }
     if errors + warnings > 0 {
-        eprintln!(
+        errln!(
             "shadelab: the validation layer reported {errors} error(s) and {warnings} warning(s)"
         );
         return Ok(ExitCode::from(EXIT_VALIDATION));
@@ -209,12 +210,12 @@ fn run_target_processes(args: &BenchArgs) -> Result<ExitCode> {
     let bar = super::progress::bar(targets.len() as u64);
     let results = run_targets(&exe, &targets, args.runs, &extra, |target| {
         bar.inc(1);
-        bar.suspend(|| eprintln!("shadelab bench: {} x{}", target.name, args.runs));
+        bar.suspend(|| errln!("shadelab bench: {} x{}", target.name, args.runs));
         bar.set_message(target.name.clone());
     })
     .context("cannot make a temporary folder for the targets' images")?;
     bar.finish_and_clear();
-    print!("{}", targets_table(&results));
+    out!("{}", targets_table(&results));
     if let Some(path) = &args.json {
         write_json(path, &to_json(None, Some(&results)))?;
     }

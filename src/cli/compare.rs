@@ -1,6 +1,7 @@
 //! `shadelab compare`: one scene under several shading models, measured
 //! against a reference model, with maps, composites, close-ups and a page.
 
+use super::exit::outln;
 use std::path::Path;
 use std::process::ExitCode;
 use std::rc::Rc;
@@ -103,6 +104,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     if !models.contains(&reference) {
         bail!("--reference {reference} is not one of --models");
     }
+    super::scene_args::check_load_flags(args.scene_file.as_deref(), &args.scene.load)?;
     let loaded = super::scene_args::base_input(
         args.scene_file.as_deref(),
         &args.scene.load,
@@ -132,8 +134,36 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         ),
         (None, _) => None,
     };
+    // Checks before any work: the close-up fits, the folder is writable,
+    // and no output is an input or another output.
+    if let Some(rect) = args.crop {
+        let (width, height) = (settings[0].width, settings[0].height);
+        if !rect.fits(width, height) {
+            bail!("--crop {rect} does not fit inside the {width}x{height} image");
+        }
+    }
     super::out_dir::prepare(&args.out_dir)?;
     let out = |name: &str| args.out_dir.join(name);
+    let written = out_dir_files(
+        &models,
+        reference,
+        args.crop.is_some() || args.highlight,
+        args.html,
+    );
+    let mut files = super::guard::Files::new();
+    for file in &loaded.files {
+        files.input(file, "the input file");
+    }
+    for name in &written {
+        files.output(&out(name), "output");
+    }
+    if let Some(path) = &args.json {
+        files.output(path, "--json");
+    }
+    if let Some((_, path)) = &animation {
+        files.output(path, "--animate");
+    }
+    files.check()?;
 
     let context = Context::new(&args.device.options())?;
     let counts = context.validation_counts();
@@ -156,7 +186,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         Some((frames, path)) => {
             let (first, composites) = render_animation(&mut renderer, frames, &models, &settings)?;
             write_animation(path, &composites, args.animate.fps())?;
-            println!(
+            outln!(
                 "wrote {} ({} {} fps, {} frames of {} side by side)",
                 path.display(),
                 AnimationFormat::from_path(path)?.name(),
@@ -173,6 +203,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     };
     drop(renderer);
 
+    super::out_dir::start_run(&args.out_dir, &written)?;
     for (model, image) in &renders {
         save_rgba(&out(&format!("{model}.png")), image)?;
     }
@@ -292,10 +323,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         models.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
         args.image.settings_over(&loaded.image, reference).samples,
     );
-    println!("{description}");
-    println!("{}", table(&pairs, reference));
+    outln!("{description}");
+    outln!("{}", table(&pairs, reference));
     if let Some(rect) = closeup {
-        println!("close-up: {rect} (x,y,w,h) enlarged {}x", args.zoom);
+        outln!("close-up: {rect} (x,y,w,h) enlarged {}x", args.zoom);
     }
 
     if let Some(path) = &args.json {
@@ -321,7 +352,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         let text =
             serde_json::to_string_pretty(&json).context("cannot encode the metrics as JSON")?;
         write_bytes(path, text.as_bytes())?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     if args.html {
         let report = CompareReport {
@@ -352,7 +383,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         };
         write_bytes(&out("report.html"), compare_report(&report).as_bytes())?;
     }
-    println!("wrote {}", display_dir(&args.out_dir));
+    outln!("wrote {}", display_dir(&args.out_dir));
     Ok(super::validation_status(&counts))
 }
 
@@ -391,6 +422,34 @@ fn render_animation(
     })?;
     bar.finish_and_clear();
     Ok((first, composites))
+}
+
+/// Every file a run writes into --out-dir, as the code below names them.
+fn out_dir_files(
+    models: &[ShadingModel],
+    reference: ShadingModel,
+    closeup: bool,
+    html: bool,
+) -> Vec<String> {
+    let tests = models.iter().filter(|&&m| m != reference);
+    let mut files: Vec<String> = models.iter().map(|m| format!("{m}.png")).collect();
+    files.push("side-by-side.png".into());
+    for test in tests.clone() {
+        files.push(format!("diff-{test}-{reference}.png"));
+        files.push(format!("flip-{test}-{reference}.png"));
+    }
+    if closeup {
+        files.extend(models.iter().map(|m| format!("closeup-{m}.png")));
+        for test in tests {
+            files.push(format!("closeup-diff-{test}-{reference}.png"));
+            files.push(format!("closeup-flip-{test}-{reference}.png"));
+        }
+        files.push("closeup-side-by-side.png".into());
+    }
+    if html {
+        files.push("report.html".into());
+    }
+    files
 }
 
 /// One render per model, in the order of `--models`.

@@ -1,18 +1,21 @@
 //! `shadelab diff A.png B.png`: the metrics and maps of `compare` for any
 //! two images, with pass/warn/fail thresholds for CI.
 
+use super::exit::{errln, outln};
 use std::process::ExitCode;
 
 use anyhow::{Context as _, Result};
 use serde::Serialize;
 
+use super::guard::Files;
 use super::DiffArgs;
 use shadelab::compare::composite::with_colour_bar;
 use shadelab::compare::difference::difference_map;
 use shadelab::compare::flip::{flip, FlipMap, FlipStats};
 use shadelab::compare::metrics::{measure, Mask, Metrics};
 use shadelab::compare::verdict::{judge, Verdict};
-use shadelab::compare::{load_image, same_size, save_rgb, CompareError};
+use shadelab::compare::{load_image_within, same_size, save_rgb, CompareError};
+use shadelab::input::{FileAccess, DEFAULT_MAX_BYTES};
 use shadelab::output::write_bytes;
 
 /// Exit status: both images within every threshold.
@@ -44,6 +47,9 @@ exceed --fail, or any pixel exceeds --hardfail; otherwise warn when more than
 --failpercent (no warnings unless asked for); --fail and --failpercent
 default to 0, so without flags any difference fails, as with idiff.";
 
+/// What `--out-dir` receives.
+const OUT_DIR_FILES: [&str; 2] = ["diff.png", "flip.png"];
+
 #[derive(Serialize)]
 struct DiffJson<'a> {
     a: String,
@@ -54,6 +60,8 @@ struct DiffJson<'a> {
 }
 
 pub fn run(args: DiffArgs) -> Result<ExitCode> {
+    // 1 means "warn" here.
+    super::exit::set_output_error_status(EXIT_UNREADABLE);
     match compare(&args) {
         Ok(verdict) => Ok(ExitCode::from(match verdict {
             Verdict::Pass => EXIT_PASS,
@@ -61,7 +69,7 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
             Verdict::Fail => EXIT_FAIL,
         })),
         Err(error) => {
-            eprintln!("shadelab: error: {error:#}");
+            errln!("shadelab: error: {}", super::error_chain(&error));
             let size = matches!(
                 error.downcast_ref::<CompareError>(),
                 Some(CompareError::SizeMismatch { .. })
@@ -76,8 +84,29 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
 }
 
 fn compare(args: &DiffArgs) -> Result<Verdict> {
-    let a = load_image(&args.a)?;
-    let b = load_image(&args.b)?;
+    // Checks before any work: the outputs can be written and none is one
+    // of the two images.
+    let mut files = Files::new();
+    files
+        .input(&args.a, "the image A")
+        .input(&args.b, "the image B");
+    if let Some(dir) = &args.out_dir {
+        super::out_dir::prepare(dir)?;
+        for name in OUT_DIR_FILES {
+            files.output(&dir.join(name), "output");
+        }
+    }
+    if let Some(path) = &args.json {
+        super::out_dir::check_writable(path, "JSON file")?;
+        files.output(path, "--json");
+    }
+    files.check()?;
+    let access = FileAccess {
+        max_bytes: args.max_input_size.unwrap_or(DEFAULT_MAX_BYTES),
+        ..FileAccess::default()
+    };
+    let a = load_image_within(&args.a, &access)?;
+    let b = load_image_within(&args.b, &access)?;
     same_size(
         &args.a.display().to_string(),
         &a,
@@ -107,7 +136,7 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
         Verdict::Fail => "FAIL",
     };
     let m = &metrics;
-    println!(
+    outln!(
         "{} vs {}: {}x{}, {} pixels counted",
         args.a.display(),
         args.b.display(),
@@ -116,26 +145,32 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
         m.counted_pixels
     );
     let at = m.max_at.map_or("-".into(), |(x, y)| format!("({x}, {y})"));
-    println!("  max difference   {} levels at {at}", m.max_difference);
-    println!("  mean abs error   {:.4} levels", m.mean_absolute_error);
-    println!("  RMSE             {:.4} levels", m.rmse);
-    println!(
+    outln!("  max difference   {} levels at {at}", m.max_difference);
+    outln!("  mean abs error   {:.4} levels", m.mean_absolute_error);
+    outln!("  RMSE             {:.4} levels", m.rmse);
+    outln!(
         "  PSNR             {}",
         m.psnr_db.map_or("inf".into(), |v| format!("{v:.2} dB"))
     );
     for o in &m.over {
-        println!(
+        outln!(
             "  over {} levels    {:.3} % ({} pixels)",
-            o.levels, o.percent, o.pixels
+            o.levels,
+            o.percent,
+            o.pixels
         );
     }
-    println!(
+    outln!(
         "  FLIP             mean {:.4}, median {:.4}, p95 {:.4}, p99 {:.4}, max {:.4}",
-        flip_stats.mean, flip_stats.median, flip_stats.p95, flip_stats.p99, flip_stats.max
+        flip_stats.mean,
+        flip_stats.median,
+        flip_stats.p95,
+        flip_stats.p99,
+        flip_stats.max
     );
-    println!("{word}");
+    outln!("{word}");
     if let Some(dir) = &args.out_dir {
-        super::out_dir::prepare(dir)?;
+        super::out_dir::start_run(dir, &OUT_DIR_FILES.map(String::from))?;
         let map = difference_map(&a, &b, &mask, args.diff_scale);
         save_rgb(
             &dir.join("diff.png"),

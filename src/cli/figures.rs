@@ -1,6 +1,7 @@
 //! `shadelab figures`: the course notes' figures, one PNG each, and a
 //! gallery page.
 
+use super::exit::outln;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -31,6 +32,12 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
     super::out_dir::prepare(&panels_dir)?;
     let (width, height) = args.size;
     let figures = catalogue(width, height);
+    let mut written = vec!["index.html".to_string()];
+    for figure in &figures {
+        written.push(format!("{}.png", figure.name));
+        written
+            .extend((0..figure.panels.len()).map(|i| format!("panels/{}", figure.panel_file(i))));
+    }
 
     let context = Context::new(&args.device.options())?;
     let counts = context.validation_counts();
@@ -62,6 +69,7 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
             Ok(())
         })
         .context("cannot render the figures")?;
+    super::out_dir::start_run(&args.out_dir, &written)?;
     let mut rendered = rendered.into_iter();
     let mut entries = Vec::new();
     for figure in &figures {
@@ -105,7 +113,7 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
         &args.out_dir.join("index.html"),
         gallery(&entries, &command).as_bytes(),
     )?;
-    println!(
+    outln!(
         "wrote {} figures ({total} panels, {width}x{height}) and {} in {:.1} s",
         entries.len(),
         args.out_dir.join("index.html").display(),

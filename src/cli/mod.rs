@@ -6,7 +6,9 @@ mod animation;
 mod bench;
 mod compare;
 mod diff;
+pub(crate) mod exit;
 mod figures;
+mod guard;
 mod info;
 mod out_dir;
 mod progress;
@@ -70,7 +72,7 @@ enum Command {
 struct DeviceArgs {
     /// Device to use: its index in `shadelab info` or part of its name
     /// (default: discrete > integrated > virtual > CPU).
-    #[arg(long, value_name = "N|NAME", env = gpu::DEVICE_ENV)]
+    #[arg(long, value_name = "N|NAME", env = gpu::DEVICE_ENV, value_parser = parse_device)]
     device: Option<DeviceSelector>,
     /// Enable the Khronos validation layer; exit with status 3 if it reports anything.
     #[arg(long, env = gpu::VALIDATION_ENV, value_parser = clap::builder::FalseyValueParser::new())]
@@ -132,10 +134,16 @@ fn parse_models(s: &str) -> Result<Models, String> {
     if s.trim().eq_ignore_ascii_case("all") {
         return Ok(Models(ShadingModel::ALL.to_vec()));
     }
-    s.split(',')
+    let models = s
+        .split(',')
         .map(|m| parse_model(m.trim()))
-        .collect::<Result<Vec<_>, _>>()
-        .map(Models)
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, model) in models.iter().enumerate() {
+        if models[..i].contains(model) {
+            return Err(format!("{model} is given twice in '{s}'"));
+        }
+    }
+    Ok(Models(models))
 }
 
 fn parse_compared_models(s: &str) -> Result<Models, String> {
@@ -151,7 +159,8 @@ fn parse_compared_models(s: &str) -> Result<Models, String> {
 #[derive(Args, Debug)]
 #[command(after_long_help = compare::EXAMPLES)]
 struct CompareArgs {
-    /// Scene file to start from (default: the built-in scene); the flags below change it.
+    /// What to compare: a scene file (.toml) or a glTF 2.0 model (.gltf, .glb)
+    /// [default: the built-in scene]; the flags below change it.
     #[arg(value_name = "SCENE")]
     scene_file: Option<PathBuf>,
     /// Shading models to render, comma-separated, or `all` (flat, interpolation, gouraud, phong).
@@ -170,24 +179,34 @@ struct CompareArgs {
     #[arg(long)]
     html: bool,
     /// Close-ups of this rectangle of every image (X,Y,W,H in pixels).
-    #[arg(long, value_name = "X,Y,W,H", conflicts_with = "highlight")]
+    #[arg(
+        long,
+        value_name = "X,Y,W,H",
+        conflicts_with = "highlight",
+        allow_hyphen_values = true
+    )]
     crop: Option<Rect>,
     /// Close-ups of the region where the first pair differs most, found automatically.
     #[arg(long)]
     highlight: bool,
     /// Enlargement of the close-ups (nearest neighbour).
-    #[arg(long, value_name = "K", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=MAX_ZOOM as i64))]
+    #[arg(long, value_name = "K", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=MAX_ZOOM as i64), allow_hyphen_values = true)]
     zoom: u32,
     /// Leave pixels that are the background colour in both images out of every average
     /// and percentage (the default).
-    #[arg(long, overrides_with = "no_mask_background")]
+    #[arg(long, conflicts_with = "no_mask_background")]
     mask_background: bool,
     /// Count every pixel, background included.
-    #[arg(long, overrides_with = "mask_background")]
+    #[arg(long)]
     no_mask_background: bool,
     /// Scale of the difference maps: `log` (1 level visible, nothing saturates) or N
     /// (linear, saturating at N levels).
-    #[arg(long, value_name = "log|N", default_value = "log")]
+    #[arg(
+        long,
+        value_name = "log|N",
+        default_value = "log",
+        allow_hyphen_values = true
+    )]
     diff_scale: DiffScale,
     #[command(flatten)]
     motion: MotionArgs,
@@ -254,24 +273,24 @@ struct DiffArgs {
     #[arg(value_name = "B.png")]
     b: PathBuf,
     /// A pixel differing by more than T levels counts toward failure.
-    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels)]
+    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels, allow_hyphen_values = true)]
     fail: f64,
     /// Fail only when more than P percent of the pixels exceed --fail.
-    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent)]
+    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent, allow_hyphen_values = true)]
     failpercent: f64,
     /// Fail when any pixel differs by more than H levels, whatever --failpercent allows.
-    #[arg(long, value_name = "H", value_parser = parse_levels)]
+    #[arg(long, value_name = "H", value_parser = parse_levels, allow_hyphen_values = true)]
     hardfail: Option<f64>,
     /// A pixel differing by more than T levels counts toward a warning [default: --fail's T,
     /// so that without --warn a comparison passes or fails].
-    #[arg(long, value_name = "T", value_parser = parse_levels)]
+    #[arg(long, value_name = "T", value_parser = parse_levels, allow_hyphen_values = true)]
     warn: Option<f64>,
     /// Warn only when more than P percent of the pixels exceed --warn [default: --failpercent's P].
-    #[arg(long, value_name = "P", value_parser = parse_percent)]
+    #[arg(long, value_name = "P", value_parser = parse_percent, allow_hyphen_values = true)]
     warnpercent: Option<f64>,
     /// Leave out pixels of this colour in both images: `auto` (the top-left pixel's) or
     /// R,G,B[,A] (default: count every pixel, as idiff does).
-    #[arg(long, value_name = "auto|R,G,B[,A]", value_parser = parse_background)]
+    #[arg(long, value_name = "auto|R,G,B[,A]", value_parser = parse_background, allow_hyphen_values = true)]
     mask_background: Option<BackgroundArg>,
     /// Write diff.png and flip.png into DIR (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -280,8 +299,17 @@ struct DiffArgs {
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     /// Scale of the difference map: `log` or N (linear, saturating at N levels).
-    #[arg(long, value_name = "log|N", default_value = "log")]
+    #[arg(
+        long,
+        value_name = "log|N",
+        default_value = "log",
+        allow_hyphen_values = true
+    )]
     diff_scale: DiffScale,
+    /// Refuse images larger than SIZE, as files or decoded (bytes, or with K, M, G: 512M,
+    /// 2G) [default: 1G].
+    #[arg(long, value_name = "SIZE", value_parser = scene_args::parse_max_size, allow_hyphen_values = true)]
+    max_input_size: Option<u64>,
 }
 
 impl DiffArgs {
@@ -314,13 +342,25 @@ fn parse_slices(s: &str) -> Result<Slices, String> {
 }
 
 #[derive(Args, Debug)]
-#[command(after_long_help = sweep::EXAMPLES)]
+#[command(
+    after_long_help = sweep::EXAMPLES,
+    mut_arg("size", |a| a.help("Image size, WxH or N for NxN [default: 512x512]")),
+    mut_arg("samples", |a| a.help(
+        "Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist) \
+         [default: 1]"
+    )),
+    mut_arg("background", |a| a.help("Background colour, components from 0 to 1 \
+        [default: 0.1,0.1,0.12,1]")),
+    // Sweep reads no input file: the flags about reading one do not apply
+    // (and are refused, see sweep::run).
+    mut_args(|a| if sweep::INPUT_FLAGS.contains(&a.get_id().as_str()) { a.hide(true) } else { a }),
+)]
 struct SweepArgs {
     /// Folder for sweep.csv, sweep.png and sweep.svg; created if missing.
     #[arg(long, value_name = "DIR", default_value = "sweep")]
     out_dir: PathBuf,
     /// Slice counts of the UV spheres (stacks are half of each).
-    #[arg(long, value_name = "LIST", default_value = "6,8,12,16,24,32,48,64,128,192,256,512", value_parser = parse_slices)]
+    #[arg(long, value_name = "LIST", default_value = "6,8,12,16,24,32,48,64,128,192,256,512", value_parser = parse_slices, allow_hyphen_values = true)]
     slices: Slices,
     /// Shading models to measure, comma-separated, or `all`.
     #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_models)]
@@ -340,10 +380,15 @@ struct FiguresArgs {
     #[arg(long, value_name = "DIR", default_value = "figures")]
     out_dir: PathBuf,
     /// Size of each rendered panel, WxH or N for NxN.
-    #[arg(short, long, value_name = "WxH", default_value = "320x320", value_parser = spec::size)]
+    #[arg(short, long, value_name = "WxH", default_value = "320x320", value_parser = spec::size, allow_hyphen_values = true)]
     size: (u32, u32),
     /// Samples per pixel (multisampling smooths the silhouettes; 1 or 4 on lavapipe).
-    #[arg(long, value_name = "N", default_value_t = 4)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 4,
+        allow_hyphen_values = true
+    )]
     samples: u32,
     #[command(flatten)]
     device: DeviceArgs,
@@ -361,29 +406,44 @@ struct BenchArgs {
     #[arg(long, conflicts_with_all = ["quick", "frames", "meshes", "sizes", "models", "samples"])]
     targets: bool,
     /// With --targets: runs of each target (the median is reported).
-    #[arg(long, value_name = "N", default_value_t = 3, requires = "targets", value_parser = clap::value_parser!(u32).range(1..=100))]
+    #[arg(long, value_name = "N", default_value_t = 3, requires = "targets", value_parser = clap::value_parser!(u32).range(1..=100), allow_hyphen_values = true)]
     runs: u32,
     /// Frames measured per configuration after its first frame [default: 5, --quick: 3].
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000), allow_hyphen_values = true)]
     frames: Option<u32>,
     /// Meshes, comma-separated: 2k, 100k, 1m (UV spheres of 2,048, 100,352 and 1,000,000
     /// triangles) or any --mesh spec such as uv-sphere:8x6 or cube [default: 2k,100k,1m].
     #[arg(long, value_name = "LIST", value_parser = bench::parse_meshes)]
     meshes: Option<bench::Meshes>,
     /// Image sizes, comma-separated: WxH, or N for NxN [default: 256,1024,2048].
-    #[arg(long, value_name = "LIST", value_parser = bench::parse_sizes)]
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_sizes, allow_hyphen_values = true)]
     sizes: Option<bench::Sizes>,
     /// Shading models, comma-separated, or `all` [default: flat,gouraud,phong].
     #[arg(long, value_name = "LIST", value_parser = parse_models)]
     models: Option<Models>,
     /// Samples per pixel, comma-separated [default: 1,4].
-    #[arg(long, value_name = "LIST", value_parser = bench::parse_samples)]
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_samples, allow_hyphen_values = true)]
     samples: Option<bench::SampleCounts>,
     /// Also write the results as JSON to FILE (written atomically).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     #[command(flatten)]
     device: DeviceArgs,
+}
+
+/// A device index or part of a name; an empty name, which every device's
+/// name contains, is refused.
+fn parse_device(s: &str) -> Result<DeviceSelector, String> {
+    if s.trim().is_empty() {
+        return Err(
+            "expected a device index or part of a device name (see shadelab info), got an \
+             empty name"
+                .into(),
+        );
+    }
+    s.trim()
+        .parse()
+        .map_err(|e: std::convert::Infallible| match e {})
 }
 
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
@@ -393,6 +453,7 @@ fn parse_model(s: &str) -> Result<ShadingModel, String> {
 
 /// Runs the command line and turns errors into a message and exit status 1.
 pub fn main() -> ExitCode {
+    exit::handle_signals();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render::run(*args),
@@ -403,14 +464,33 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(*args),
         Command::Info(args) => info::run(&args),
     };
-    shadelab::output::flush_stdout();
+    exit::flush_stdout();
     match result {
         Ok(status) => status,
         Err(error) => {
-            eprintln!("shadelab: error: {error:#}");
+            exit::errln!("shadelab: error: {}", error_chain(&error));
             ExitCode::FAILURE
         }
     }
+}
+
+/// An error and its causes on one line, `a: b: c`, each said once: many
+/// errors already include their cause's message in their own, and `{:#}`
+/// would print it twice ("cannot write x: Read-only file system (os error
+/// 30): Read-only file system (os error 30)").
+pub fn error_chain(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if text.is_empty() || line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
 }
 
 /// Reports validation messages counted during a command; a non-zero count
@@ -419,7 +499,7 @@ fn validation_status(counts: &gpu::ValidationCounts) -> ExitCode {
     if counts.total() == 0 {
         return ExitCode::SUCCESS;
     }
-    eprintln!(
+    exit::errln!(
         "shadelab: the validation layer reported {} error(s) and {} warning(s)",
         counts.errors(),
         counts.warnings()

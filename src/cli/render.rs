@@ -1,5 +1,6 @@
 //! `shadelab render`: one scene to one PNG.
 
+use super::exit::outln;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -8,6 +9,7 @@ use anyhow::{bail, Result};
 use image::RgbaImage;
 
 use super::animation::{check_animation_output, print_rows, TimingSums};
+use super::guard::Files;
 use super::out_dir::check_writable;
 use super::{progress, RenderArgs};
 use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
@@ -23,7 +25,7 @@ pub const EXAMPLES: &str = "\
 Examples:
   shadelab render                                    the default scene to ./shadelab.png
   shadelab render model.glb -m gouraud               a glTF model, framed and lit by default
-  shadelab render assets/scenes/shininess.toml        a scene file (flags override it)
+  shadelab render assets/scenes/spotlight-triangle.toml  a scene file (flags override it)
   shadelab render -m gouraud --mesh uv-sphere:12x8 -o gouraud.png
   shadelab render --light spot:pos=0,0,3:dir=0,0,-1:cutoff=8:exponent=4 --mesh plane
   shadelab render --light directional:dir=1,1,1 --light point:pos=-2,0,2:colour=0,0,1
@@ -60,15 +62,32 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     }
     if let Some(path) = &args.animate.animate {
         check_animation_output(path)?;
-        if let Some((_, count)) = batch {
-            if !args.no_frames && (0..count).any(|i| frame_path(&args.output, i, count) == *path) {
-                bail!(
-                    "--animate {} would overwrite one of the numbered frames",
-                    path.display()
-                );
+    }
+    super::scene_args::check_load_flags(args.input.as_deref(), &args.scene.load)?;
+    // Checked before loading (cheap) and again with every file the input
+    // named, before rendering.
+    let outputs = |files: &mut Files| {
+        match batch {
+            Some((_, count)) if !args.no_frames => {
+                for i in 0..count {
+                    files.output(&frame_path(&args.output, i, count), "frame");
+                }
+            }
+            Some(_) => {}
+            None => {
+                files.output(&args.output, "-o");
             }
         }
+        if let Some(path) = &args.animate.animate {
+            files.output(path, "--animate");
+        }
+    };
+    let mut files = Files::new();
+    if let Some(input) = &args.input {
+        files.input(input, "the input");
     }
+    outputs(&mut files);
+    files.check()?;
     let load_start = Instant::now();
     let loaded = super::scene_args::base_input(
         args.input.as_deref(),
@@ -76,6 +95,12 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         args.image.aspect(),
     )?;
     let load_time = load_start.elapsed();
+    let mut files = Files::new();
+    for file in &loaded.files {
+        files.input(file, "the input file");
+    }
+    outputs(&mut files);
+    files.check()?;
     let mut scene = loaded.scene;
     let mesh_time = args.scene.apply(&mut scene)?;
     let model = args
@@ -109,7 +134,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let encode = start.elapsed();
     drop(renderer);
 
-    println!(
+    outln!(
         "wrote {} ({}x{}, {}, {} triangles, {})",
         args.output.display(),
         settings.width,
@@ -134,11 +159,11 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
             ("total", total.elapsed()),
         ];
         for (stage, time) in rows {
-            println!("  {stage:<11} {:>9.2} ms", ms(time));
+            outln!("  {stage:<11} {:>9.2} ms", ms(time));
         }
         // Read last, after the image is written and the device is gone.
         if let Some(bytes) = targets::peak_memory_bytes() {
-            println!("{}", targets::peak_memory_row(bytes));
+            outln!("{}", targets::peak_memory_row(bytes));
         }
     }
     Ok(super::validation_status(&counts))
@@ -184,7 +209,7 @@ fn run_batch(
     let mut sums = TimingSums::default();
     let start = Instant::now();
     let writers = PngWriterPool::new(PNG_WRITERS);
-    renderer.render_many(
+    let rendered = renderer.render_many(
         frames.map(|frame| (frame, settings)),
         |index, image, timings| -> Result<()> {
             sums.add(&timings);
@@ -200,10 +225,14 @@ fn run_batch(
             bar.inc(1);
             Ok(())
         },
-    )?;
-    // What encoding did not hide behind rendering.
+    );
+    // What encoding did not hide behind rendering. A frame that could not
+    // be written stops the rendering too; its error is the one to report.
     let encode_start = Instant::now();
-    writers.finish()?;
+    let written = writers.finish();
+    bar.finish_and_clear();
+    written?;
+    rendered?;
     let encode = encode_start.elapsed();
     let wall = start.elapsed();
     bar.finish_and_clear();
@@ -218,7 +247,7 @@ fn run_batch(
         triangle_count(scene),
     );
     if write_frames {
-        println!(
+        outln!(
             "wrote {} ... {} ({described})",
             frame_path(&args.output, 0, count).display(),
             frame_path(&args.output, count - 1, count).display(),
@@ -230,7 +259,7 @@ fn run_batch(
         write_animation(path, &held, args.animate.fps())?;
         animation_time = t.elapsed();
         let format = AnimationFormat::from_path(path)?;
-        println!(
+        outln!(
             "wrote {} ({} {} fps, {})",
             path.display(),
             format.name(),
@@ -243,7 +272,7 @@ fn run_batch(
         );
     }
     if args.timings {
-        println!("  {:<14} {count:>10}", "frames");
+        outln!("  {:<14} {count:>10}", "frames");
         let mut rows = vec![
             ("instance", instance_time),
             ("device", device_time),

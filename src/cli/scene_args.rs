@@ -2,15 +2,17 @@
 //! renders. They change a base scene (the built-in default, or later a
 //! scene file): a flag that is not given leaves the base as it is.
 
+use super::exit::errln;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context as _, Result};
+use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use glam::{Vec3, Vec4};
 
 use super::spec;
 use shadelab::gpu::RenderSettings;
+use shadelab::input::FileAccess;
 use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
@@ -34,11 +36,11 @@ pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
 #[derive(Args, Debug, Clone)]
 pub struct ImageArgs {
     /// Image size, WxH or N for NxN [default: 512x512, or the scene file's].
-    #[arg(short, long, value_name = "WxH", value_parser = spec::size)]
+    #[arg(short, long, value_name = "WxH", value_parser = spec::size, allow_hyphen_values = true)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist)
     /// [default: 1, or the scene file's].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub samples: Option<u32>,
     /// Store sRGB-encoded colours (default: the equation's values, as GL's default framebuffer).
     #[arg(long)]
@@ -73,11 +75,11 @@ impl ImageArgs {
 #[derive(Args, Debug, Clone, Default)]
 pub struct LoadArgs {
     /// glTF: which of the file's scenes to draw [default: its default scene].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub gltf_scene: Option<usize>,
     /// glTF: use camera N of the file (a perspective camera that a node of the scene places)
     /// [default: the first such camera; without one the model is framed].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub camera_index: Option<usize>,
     /// Frame the whole model from this side, instead of a camera in the file: front (from +Z),
     /// side (from +X), top (from +Y) or iso.
@@ -89,8 +91,20 @@ pub struct LoadArgs {
     pub normal_weighting: Option<NormalWeighting>,
     /// Generated normals: faces meeting at more than DEG degrees keep a hard edge
     /// [default: none, fully smooth].
-    #[arg(long, value_name = "DEG", value_parser = parse_crease)]
+    #[arg(long, value_name = "DEG", value_parser = parse_crease, allow_hyphen_values = true)]
     pub crease_angle: Option<f32>,
+    /// Also let a model or scene file read the files it names from inside DIR (repeatable);
+    /// by default they must lie inside the folder of the file that names them.
+    #[arg(long, value_name = "DIR")]
+    pub allow_files_under: Vec<std::path::PathBuf>,
+    /// Refuse input files larger than SIZE (bytes, or with K, M, G: 512M, 2G) [default: 1G].
+    #[arg(long, value_name = "SIZE", value_parser = parse_max_size, allow_hyphen_values = true)]
+    pub max_input_size: Option<u64>,
+}
+
+/// `--max-input-size`.
+pub fn parse_max_size(s: &str) -> Result<u64, String> {
+    shadelab::input::parse_size(s)
 }
 
 fn parse_view(s: &str) -> Result<View, String> {
@@ -105,7 +119,7 @@ fn parse_crease(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(angle) if (0.0..=180.0).contains(&angle) => Ok(angle),
         _ => Err(format!(
-            "expected an angle from 0 to 180 degrees, got {s:?}"
+            "expected an angle from 0 to 180 degrees, got '{s}'"
         )),
     }
 }
@@ -124,6 +138,17 @@ impl LoadArgs {
             },
             gltf_scene: self.gltf_scene,
             camera_index: self.camera_index,
+            files: self.file_access(),
+        }
+    }
+
+    /// The limits on what the input may read.
+    pub fn file_access(&self) -> FileAccess {
+        FileAccess {
+            max_bytes: self
+                .max_input_size
+                .unwrap_or(shadelab::input::DEFAULT_MAX_BYTES),
+            extra_roots: self.allow_files_under.clone(),
         }
     }
 }
@@ -139,17 +164,19 @@ pub struct SceneArgs {
     /// triangle).
     #[arg(long, value_name = "SPEC", value_parser = parse_mesh)]
     pub mesh: Option<MeshSpec>,
-    /// Eye position.
+    /// Eye position [default: the input's camera; without an input 0,0,3.5; a glTF model
+    /// without a camera is framed].
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
-    /// Point looked at.
+    /// Point looked at [default: the input's; without an input 0,0,0].
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub target: Option<Vec3>,
-    /// Up direction.
+    /// Up direction [default: the input's; without an input 0,1,0].
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub up: Option<Vec3>,
-    /// Vertical field of view in degrees.
-    #[arg(long, value_name = "DEG")]
+    /// Vertical field of view in degrees, above 0 and below 180 [default: the input's; without
+    /// an input 40].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub fov: Option<f32>,
     /// A light (repeatable; replaces the scene's lights; `none` for no light):
     /// KIND:key=value:... with KIND directional|point|spot and keys pos, dir, colour,
@@ -167,7 +194,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "LIST", value_parser = spec::components)]
     pub components: Option<Components>,
     /// Global ambient intensity (GL_LIGHT_MODEL_AMBIENT) [default: 0.2].
-    #[arg(long, value_name = "R,G,B", value_parser = spec::colour)]
+    #[arg(long, value_name = "R,G,B", value_parser = spec::colour, allow_hyphen_values = true)]
     pub global_ambient: Option<Vec3>,
     /// Local viewer: view vector toward the eye instead of +Z.
     #[arg(long)]
@@ -175,8 +202,9 @@ pub struct SceneArgs {
     /// Two-sided lighting: back faces use the flipped normal and the back material.
     #[arg(long)]
     pub two_sided: bool,
-    /// Background colour.
-    #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba)]
+    /// Background colour, components from 0 to 1 [default: the scene file's, else
+    /// 0.1,0.1,0.12,1].
+    #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba, allow_hyphen_values = true)]
     pub background: Option<Vec4>,
     #[command(flatten)]
     pub load: LoadArgs,
@@ -239,6 +267,31 @@ impl SceneArgs {
     }
 }
 
+/// Refuses load flags that the input cannot use: `--gltf-scene` and
+/// `--camera-index` choose within a glTF file, so they need one.
+pub fn check_load_flags(path: Option<&std::path::Path>, load_args: &LoadArgs) -> Result<()> {
+    let is_gltf = path
+        .and_then(|p| p.extension())
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+    if is_gltf {
+        return Ok(());
+    }
+    let flag = match (load_args.gltf_scene, load_args.camera_index) {
+        (Some(_), _) => "--gltf-scene",
+        (None, Some(_)) => "--camera-index",
+        (None, None) => return Ok(()),
+    };
+    match path {
+        None => bail!("{flag} chooses within a glTF file; give a .gltf or .glb model to use it"),
+        Some(p) => bail!(
+            "{flag} chooses within a glTF file, and {} is not one (a scene file gives \
+             gltf_scene per object)",
+            p.display()
+        ),
+    }
+}
+
 /// What a command starts from before its flags apply: the built-in default
 /// scene, or the file at `path` (a `.toml` scene file, a `.gltf` or `.glb`
 /// model) read with the load flags, framed for the image aspect when the
@@ -254,11 +307,12 @@ pub fn base_input(
             scene: Scene::default_scene(),
             image: FileImage::default(),
             warnings: Vec::new(),
+            files: Vec::new(),
         });
     };
     let loaded = load::load(path, &load_args.options(aspect))?;
     for warning in &loaded.warnings {
-        eprintln!("shadelab: warning: {warning}");
+        errln!("shadelab: warning: {warning}");
     }
     Ok(loaded)
 }

@@ -1,6 +1,7 @@
 //! `shadelab sweep`: Gouraud and Phong error against the analytic sphere
 //! as the UV sphere gets finer.
 
+use super::exit::{out, outln};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -29,9 +30,37 @@ the exact unit sphere through the same camera and evaluates the lighting
 equation at each pixel centre; the error (RMSE in 8-bit levels) counts the
 pixels both the render and the true sphere cover.";
 
+/// What --out-dir receives.
+const OUT_DIR_FILES: [&str; 3] = ["sweep.csv", "sweep.png", "sweep.svg"];
+
+/// The flags of `SceneArgs` about reading an input file, which sweep has
+/// not got.
+pub const INPUT_FLAGS: [&str; 7] = [
+    "gltf_scene",
+    "camera_index",
+    "view",
+    "normal_weighting",
+    "crease_angle",
+    "allow_files_under",
+    "max_input_size",
+];
+
 pub fn run(args: SweepArgs) -> Result<ExitCode> {
     if args.scene.mesh.is_some() {
         bail!("sweep builds its own UV spheres; leave out --mesh (use --slices)");
+    }
+    let load = &args.scene.load;
+    let given = [
+        ("--gltf-scene", load.gltf_scene.is_some()),
+        ("--camera-index", load.camera_index.is_some()),
+        ("--view", load.view.is_some()),
+        ("--normal-weighting", load.normal_weighting.is_some()),
+        ("--crease-angle", load.crease_angle.is_some()),
+        ("--allow-files-under", !load.allow_files_under.is_empty()),
+        ("--max-input-size", load.max_input_size.is_some()),
+    ];
+    if let Some((flag, _)) = given.iter().find(|(_, given)| *given) {
+        bail!("{flag} is about reading an input file, and sweep reads none");
     }
     let mut scene = shadelab::scene::Scene::default_scene();
     args.scene.apply(&mut scene)?;
@@ -115,15 +144,16 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     drop(renderer);
 
     let out = |name: &str| args.out_dir.join(name);
+    super::out_dir::start_run(&args.out_dir, &OUT_DIR_FILES.map(String::from))?;
     write_bytes(&out("sweep.csv"), to_csv(&rows).as_bytes())?;
     save_rgb(&out("sweep.png"), &plot_png(&rows, 960, 640)?)?;
     write_bytes(&out("sweep.svg"), plot_svg(&rows, 960, 640)?.as_bytes())?;
-    println!(
+    outln!(
         "RMSE against the analytic sphere, 8-bit levels ({width}x{height}, {:.1} s):",
         start.elapsed().as_secs_f64()
     );
-    print!("{}", to_table(&rows));
-    println!(
+    out!("{}", to_table(&rows));
+    outln!(
         "wrote {}/sweep.csv, sweep.png, sweep.svg",
         args.out_dir.display()
     );

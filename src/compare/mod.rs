@@ -59,6 +59,14 @@ pub enum CompareError {
         /// The cause.
         source: image::ImageError,
     },
+    /// An input image is not a regular file, is too large, or cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: crate::input::ReadError,
+    },
     /// A crop rectangle does not lie inside the image.
     #[error("crop {rect} does not fit inside the {width}x{height} image")]
     CropOutside {
@@ -84,12 +92,50 @@ pub enum CompareError {
 
 /// Opens a PNG (or any format the `image` crate was built with) as RGBA8.
 pub fn load_image(path: &Path) -> Result<RgbaImage, CompareError> {
-    image::open(path)
-        .map(|i| i.to_rgba8())
-        .map_err(|source| CompareError::Unreadable {
+    load_image_within(path, &crate::input::FileAccess::default())
+}
+
+/// [`load_image`] within limits: the file is read only if it is a regular
+/// file of at most `access.max_bytes`, and the decoder may allocate no more
+/// than that either (a small PNG can claim a huge image).
+pub fn load_image_within(
+    path: &Path,
+    access: &crate::input::FileAccess,
+) -> Result<RgbaImage, CompareError> {
+    let bytes = crate::input::read_file(path, access).map_err(|source| CompareError::Input {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let unreadable = |source| CompareError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| unreadable(image::ImageError::IoError(e)))?;
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(access.max_bytes);
+    reader.limits(limits);
+    let decoder = reader.into_decoder().map_err(unreadable)?;
+    // The header's size decides the allocations (the decoded pixels, then
+    // their RGBA8 copy): checked before either is made.
+    let (width, height) = image::ImageDecoder::dimensions(&decoder);
+    let rgba8 = u64::from(width) * u64::from(height) * 4;
+    let decoded = image::ImageDecoder::total_bytes(&decoder).max(rgba8);
+    if decoded > access.max_bytes {
+        return Err(CompareError::Input {
             path: path.to_path_buf(),
-            source,
-        })
+            source: crate::input::ReadError::DecodedTooLarge {
+                width,
+                height,
+                bytes: decoded,
+                limit: access.max_bytes,
+            },
+        });
+    }
+    image::DynamicImage::from_decoder(decoder)
+        .map(|i| i.to_rgba8())
+        .map_err(unreadable)
 }
 
 /// Converts a render into the image type used here (no copy).

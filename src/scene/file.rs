@@ -22,6 +22,7 @@ use super::{
     Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, Scene,
     SpecularModel,
 };
+use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
 
 /// Why a scene file cannot be used.
@@ -277,6 +278,8 @@ pub struct SceneFile {
     pub image: FileImage,
     /// One line per thing skipped or approximated.
     pub warnings: Vec<String>,
+    /// The files read besides the scene file: glTF models and their buffers.
+    pub files: Vec<PathBuf>,
 }
 
 /// The line and column (from 1; column in characters) of byte `at` of `text`.
@@ -289,9 +292,20 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
 }
 
 /// Reads and interprets the scene file at `path`. Relative glTF paths are
-/// resolved against the scene file's folder.
+/// resolved against the scene file's folder, with the default
+/// [`FileAccess`].
 pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFileError> {
-    let text = std::fs::read(path).map_err(|e| SceneFileError::Io {
+    load_with(path, framing, &FileAccess::default())
+}
+
+/// [`load`] with explicit limits: the largest file read, and the folders
+/// besides the scene file's own that its glTF models may come from.
+pub fn load_with(
+    path: &Path,
+    framing: &FramingOptions,
+    access: &FileAccess,
+) -> Result<SceneFile, SceneFileError> {
+    let text = read_file(path, access).map_err(|e| SceneFileError::Io {
         file: path.to_path_buf(),
         reason: e.to_string(),
     })?;
@@ -311,7 +325,7 @@ pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFil
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    parse(&text, path, Some(folder), framing)
+    parse_with(&text, path, Some(folder), framing, access)
 }
 
 /// Interprets scene-file text. `file` names it in messages; `folder`
@@ -321,6 +335,18 @@ pub fn parse(
     file: &Path,
     folder: Option<&Path>,
     framing: &FramingOptions,
+) -> Result<SceneFile, SceneFileError> {
+    parse_with(text, file, folder, framing, &FileAccess::default())
+}
+
+/// [`parse`] with explicit limits for the glTF models the file names (see
+/// [`load_with`]).
+pub fn parse_with(
+    text: &str,
+    file: &Path,
+    folder: Option<&Path>,
+    framing: &FramingOptions,
+    access: &FileAccess,
 ) -> Result<SceneFile, SceneFileError> {
     if text.trim().is_empty() {
         return Err(SceneFileError::Empty {
@@ -341,7 +367,9 @@ pub fn parse(
         file,
         folder,
         framing,
+        access,
         warnings: Vec::new(),
+        files: Vec::new(),
     }
     .build(tables)
 }
@@ -351,7 +379,9 @@ struct Builder<'a> {
     file: &'a Path,
     folder: Option<&'a Path>,
     framing: &'a FramingOptions,
+    access: &'a FileAccess,
     warnings: Vec<String>,
+    files: Vec<PathBuf>,
 }
 
 impl Builder<'_> {
@@ -433,6 +463,7 @@ impl Builder<'_> {
             scene,
             image,
             warnings: self.warnings,
+            files: self.files,
         })
     }
 
@@ -658,14 +689,23 @@ impl Builder<'_> {
                 let Some(folder) = self.folder else {
                     return Err(fail("glTF objects are not allowed here".into()));
                 };
-                let path = folder.join(relative);
+                // The same rule as for a model's buffers: a scene file
+                // from elsewhere must not make shadelab read files outside
+                // its folder.
+                let path = resolve_inside(folder, relative, self.access).map_err(|e| {
+                    fail(format!(
+                        "cannot read gltf = {:?}: {e}",
+                        relative.display().to_string()
+                    ))
+                })?;
                 let normals = self.normals(t.normals.as_ref()).map_err(&fail)?;
-                let model = gltf_loader::load(
+                let model = gltf_loader::load_with(
                     &path,
                     &GltfOptions {
                         scene: t.gltf_scene,
                         normals,
                     },
+                    self.access,
                 )
                 .map_err(|source| SceneFileError::Gltf {
                     file: self.file.to_path_buf(),
@@ -673,6 +713,8 @@ impl Builder<'_> {
                     index,
                     source,
                 })?;
+                self.files.push(path.clone());
+                self.files.extend(model.files.iter().cloned());
                 self.warnings.extend(
                     model
                         .warnings

@@ -7,9 +7,10 @@ use super::file::{self, FileImage, FramingOptions, SceneFileError};
 use super::framing::{self, View};
 use super::gltf::{self, GltfError, GltfOptions, GltfProblem};
 use super::{LightingOptions, Scene};
+use crate::input::FileAccess;
 
 /// Choices for loading that the file itself does not make.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct LoadOptions {
     /// Framing, view and normal generation.
     pub framing: FramingOptions,
@@ -18,6 +19,9 @@ pub struct LoadOptions {
     /// For glTF models: which of the file's cameras (`None`: the first one
     /// the scene places, if any).
     pub camera_index: Option<usize>,
+    /// Size limit of the files read, and folders besides each file's own
+    /// that the files it names may come from.
+    pub files: FileAccess,
 }
 
 /// A loaded input: the scene, the image settings it states, and warnings.
@@ -29,6 +33,9 @@ pub struct Loaded {
     pub image: FileImage,
     /// One line per thing skipped or approximated.
     pub warnings: Vec<String>,
+    /// Every file read: the input itself, the glTF models a scene file
+    /// names, and their buffers.
+    pub files: Vec<PathBuf>,
 }
 
 /// Why an input file cannot be used.
@@ -54,11 +61,14 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
         .map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("toml") => {
-            let loaded = file::load(path, &options.framing)?;
+            let loaded = file::load_with(path, &options.framing, &options.files)?;
+            let mut files = vec![path.to_path_buf()];
+            files.extend(loaded.files);
             Ok(Loaded {
                 scene: loaded.scene,
                 image: loaded.image,
                 warnings: loaded.warnings,
+                files,
             })
         }
         Some("gltf" | "glb") => Ok(model_scene(path, options)?),
@@ -74,12 +84,13 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
         file: path.to_path_buf(),
         problem,
     };
-    let model = gltf::load(
+    let model = gltf::load_with(
         path,
         &GltfOptions {
             scene: options.gltf_scene,
             normals: options.framing.normals,
         },
+        &options.files,
     )?;
     let file_camera = match (options.framing.view, options.camera_index) {
         // An explicit view asks for framing; a camera index for that camera.
@@ -130,9 +141,12 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
         objects: model.objects,
         background: Scene::default_scene().background,
     };
+    let mut files = vec![path.to_path_buf()];
+    files.extend(model.files.iter().cloned());
     Ok(Loaded {
         scene,
         image: FileImage::default(),
         warnings,
+        files,
     })
 }

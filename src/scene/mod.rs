@@ -179,6 +179,9 @@ pub enum SceneError {
     /// A transform or option holds NaN or infinity.
     #[error("{0} must hold finite numbers")]
     NotFinite(&'static str),
+    /// A background component outside 0 to 1 (the image stores no other).
+    #[error("background colour components must be from 0 to 1, got {0}")]
+    Background(String),
 }
 
 impl Scene {
@@ -228,6 +231,10 @@ impl Scene {
         }
         if !self.background.is_finite() {
             return Err(SceneError::NotFinite("background colour"));
+        }
+        if self.background.min_element() < 0.0 || self.background.max_element() > 1.0 {
+            let c = self.background.to_array().map(|v| v.to_string());
+            return Err(SceneError::Background(c.join(",")));
         }
         for (i, object) in self.objects.iter().enumerate() {
             for material in [&object.material, &object.back_material] {

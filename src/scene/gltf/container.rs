@@ -6,11 +6,12 @@
 //! that every length is checked against the bytes actually present before
 //! anything is sliced: a hostile header must give an error, not a panic.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 
 use super::error::GltfProblem;
+use crate::input::{read_prefix, resolve_inside, FileAccess};
 
 /// `glTF` in little-endian: the first four bytes of every `.glb`.
 const GLB_MAGIC: &[u8; 4] = b"glTF";
@@ -134,32 +135,42 @@ fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
 /// Where the asset's external files are looked up, and whether they may be.
 #[derive(Clone, Copy, Debug)]
 pub enum ExternalFiles<'a> {
-    /// Relative URIs resolve against this folder (the asset's own).
-    In(&'a Path),
+    /// Relative URIs resolve against `folder` (the asset's own) and must
+    /// stay inside it or one of `access`'s extra roots.
+    In {
+        /// The asset's folder.
+        folder: &'a Path,
+        /// Size limit and extra roots.
+        access: &'a FileAccess,
+    },
     /// External files are refused (loading from memory, as the fuzzer does).
     Refused,
 }
 
-/// The data of buffer `index`, cut to its declared `byte_length`.
+/// The data of buffer `index`, cut to its declared `byte_length`, and the
+/// file it came from, if any.
 ///
 /// `uri` is the buffer's URI, `None` for the `.glb`'s BIN chunk. A buffer
 /// shorter than it claims is an error; a longer one is cut (the spec allows
-/// padding).
+/// padding). A file URI must be relative and stay inside the asset's folder
+/// (see [`crate::input::resolve_inside`]), so that a downloaded model
+/// cannot make shadelab read `/etc/passwd` or `../../secret`.
 pub fn buffer_data(
     index: usize,
     uri: Option<&str>,
     byte_length: usize,
     bin: Option<&[u8]>,
     files: ExternalFiles<'_>,
-) -> Result<Vec<u8>, GltfProblem> {
+) -> Result<(Vec<u8>, Option<PathBuf>), GltfProblem> {
     let problem = |problem: String| GltfProblem::Buffer { index, problem };
+    let mut file = None;
     let mut data = match uri {
         None => bin
             .ok_or_else(|| problem("has no uri and the file has no BIN chunk".into()))?
             .to_vec(),
         Some(uri) if uri.starts_with("data:") => decode_data_uri(uri).map_err(problem)?,
         Some(uri) => {
-            let ExternalFiles::In(folder) = files else {
+            let ExternalFiles::In { folder, access } = files else {
                 return Err(problem(format!(
                     "external file {uri:?} is not allowed here"
                 )));
@@ -171,13 +182,17 @@ pub fn buffer_data(
             }
             let name = percent_decode(uri)
                 .ok_or_else(|| problem(format!("{uri:?} has a malformed %-escape")))?;
-            let path = folder.join(&name);
-            // Read no more than the buffer claims plus a little: a huge
-            // file behind a small buffer is not loaded in full.
-            read_prefix(&path, byte_length).map_err(|e| GltfProblem::Io {
+            let io = |path: &Path, e: crate::input::ReadError| GltfProblem::Io {
                 what: format!("buffer {index} file {}", path.display()),
                 reason: e.to_string(),
-            })?
+            };
+            let path = resolve_inside(folder, Path::new(&name), access)
+                .map_err(|e| io(&folder.join(&name), e))?;
+            // Read no more than the buffer claims: a huge file behind a
+            // small buffer is not loaded in full.
+            let data = read_prefix(&path, byte_length as u64, access).map_err(|e| io(&path, e))?;
+            file = Some(path);
+            data
         }
     };
     if data.len() < byte_length {
@@ -187,16 +202,7 @@ pub fn buffer_data(
         )));
     }
     data.truncate(byte_length);
-    Ok(data)
-}
-
-/// The first `limit` bytes of a file (all of it when shorter).
-fn read_prefix(path: &Path, limit: usize) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    let file = std::fs::File::open(path)?;
-    let mut data = Vec::new();
-    file.take(limit as u64).read_to_end(&mut data)?;
-    Ok(data)
+    Ok((data, file))
 }
 
 #[cfg(test)]
@@ -291,7 +297,8 @@ mod tests {
             None,
             ExternalFiles::Refused,
         )
-        .unwrap();
+        .unwrap()
+        .0;
         assert_eq!(data, [0, 1, 2, 3]);
         let short = buffer_data(
             2,

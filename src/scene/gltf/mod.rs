@@ -25,6 +25,7 @@ use glam::{Mat4, Quat, Vec3};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
+use crate::input::FileAccess;
 pub use container::ExternalFiles;
 pub use error::{GltfError, GltfProblem};
 
@@ -87,6 +88,8 @@ pub struct GltfModel {
     pub warnings: Vec<String>,
     /// The scene drawn.
     pub scene: usize,
+    /// The files read besides the model's own: its external buffers.
+    pub files: Vec<std::path::PathBuf>,
 }
 
 impl GltfModel {
@@ -120,13 +123,24 @@ impl GltfModel {
 }
 
 /// Loads the glTF file at `path` (`.gltf` or `.glb`; the content decides),
-/// resolving external buffers relative to its folder.
+/// resolving external buffers relative to its folder, with the default
+/// [`FileAccess`].
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel, GltfError> {
+    load_with(path, options, &FileAccess::default())
+}
+
+/// [`load`] with explicit limits: the largest file read and the folders
+/// external buffers may come from besides the model's own.
+pub fn load_with(
+    path: &Path,
+    options: &GltfOptions,
+    access: &FileAccess,
+) -> Result<GltfModel, GltfError> {
     let fail = |problem| GltfError {
         file: path.to_path_buf(),
         problem,
     };
-    let bytes = std::fs::read(path).map_err(|e| {
+    let bytes = crate::input::read_file(path, access).map_err(|e| {
         fail(GltfProblem::Io {
             what: "the file".into(),
             reason: e.to_string(),
@@ -136,7 +150,7 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel, GltfError> 
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    load_bytes(&bytes, ExternalFiles::In(folder), options).map_err(fail)
+    load_bytes(&bytes, ExternalFiles::In { folder, access }, options).map_err(fail)
 }
 
 /// Loads a glTF asset from memory; `files` says where external buffers are
@@ -187,6 +201,7 @@ pub fn load_bytes(
         other => GltfProblem::Invalid(other.to_string()),
     })?;
 
+    let mut files_read = Vec::new();
     let buffers = document
         .buffers()
         .map(|buffer| {
@@ -194,9 +209,12 @@ pub fn load_bytes(
                 gltf::buffer::Source::Bin => None,
                 gltf::buffer::Source::Uri(uri) => Some(uri),
             };
-            container::buffer_data(buffer.index(), uri, buffer.length(), bin, files)
+            let (data, file) =
+                container::buffer_data(buffer.index(), uri, buffer.length(), bin, files)?;
+            files_read.extend(file);
+            Ok(data)
         })
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, GltfProblem>>()?;
 
     Loader {
         document: &document,
@@ -210,6 +228,7 @@ pub fn load_bytes(
             two_sided: false,
             warnings: Vec::new(),
             scene: 0,
+            files: files_read,
         },
         skipped: Vec::new(),
         textured_materials: 0,

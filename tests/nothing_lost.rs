@@ -1,0 +1,667 @@
+//! Nothing lost, nothing reached: the `shadelab` command under hostile
+//! input and hostile conditions (docs/files.md). No output replaces an
+//! input, a model reads nothing outside its folder, reads are bounded, and
+//! a closed stdout, a signal, a full disk or an old output folder leave the
+//! user's files as they should be.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+
+use common::command::{shadelab, shadelab_ok, text};
+
+fn scratch(name: &str) -> PathBuf {
+    common::command::scratch("nothing-lost", name)
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/gltf")
+        .join(name)
+}
+
+/// Status 1 (or `status`), one error line containing every `expected`.
+fn assert_error(out: &Output, status: i32, expected: &[&str]) {
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(status), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "expected {e:?} in {stderr}");
+    }
+}
+
+/// Names in `dir` (recursively, relative), sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p.clone());
+            }
+            out.push(p.strip_prefix(dir).unwrap().display().to_string());
+        }
+    }
+    out.sort();
+    out
+}
+
+fn temporaries(dir: &Path) -> Vec<String> {
+    names(dir)
+        .into_iter()
+        .filter(|n| n.contains(".tmp-"))
+        .collect()
+}
+
+/// Two small different PNGs, a.png and b.png, in `dir`.
+fn two_images(dir: &Path) {
+    shadelab_ok(dir, &["render", "--size", "24", "-o", "a.png"]);
+    shadelab_ok(
+        dir,
+        &["render", "--size", "24", "--mesh", "cube", "-o", "b.png"],
+    );
+}
+
+/// The tests' quad as a `.gltf` in `dir/model/` whose buffer is the file
+/// `uri`; its bytes are written to `dir/model/quad.bin` and
+/// `dir/outside.bin`.
+fn quad_with_buffer(dir: &Path, name: &str, uri: &str) -> PathBuf {
+    use base64::Engine as _;
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&fs::read(data("quad.gltf")).unwrap()).unwrap();
+    let data_uri = json["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(data_uri.split_once(',').unwrap().1)
+        .unwrap();
+    fs::create_dir_all(dir.join("model")).unwrap();
+    fs::write(dir.join("model/quad.bin"), &bytes).unwrap();
+    fs::write(dir.join("outside.bin"), &bytes).unwrap();
+    json["buffers"][0]["uri"] = uri.into();
+    let path = dir.join("model").join(name);
+    fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    path
+}
+
+#[test]
+fn an_output_never_overwrites_an_input() {
+    let dir = scratch("overwrite");
+    two_images(&dir);
+    let a = fs::read(dir.join("a.png")).unwrap();
+    fs::hard_link(dir.join("a.png"), dir.join("hard.png")).unwrap();
+    std::os::unix::fs::symlink("a.png", dir.join("soft.png")).unwrap();
+    fs::create_dir(dir.join("sub")).unwrap();
+    for json in ["a.png", "hard.png", "soft.png", "sub/../a.png", "./b.png"] {
+        let out = shadelab(&dir, &["diff", "a.png", "b.png", "--json", json]);
+        assert_error(&out, 4, &["refusing to overwrite an input", json]);
+    }
+    // An input called diff.png, and the out-dir that would receive diff.png.
+    fs::copy(dir.join("a.png"), dir.join("diff.png")).unwrap();
+    let out = shadelab(&dir, &["diff", "diff.png", "b.png", "--out-dir", "."]);
+    assert_error(&out, 4, &["diff.png", "the image A"]);
+    assert_eq!(fs::read(dir.join("a.png")).unwrap(), a);
+    assert_eq!(fs::read(dir.join("diff.png")).unwrap(), a);
+
+    // compare's --json naming its own scene file, and an out-dir render
+    // named like the scene's input.
+    fs::write(dir.join("s.toml"), "[[object]]\nmesh = \"cube\"\n").unwrap();
+    let scene = fs::read(dir.join("s.toml")).unwrap();
+    let out = shadelab(
+        &dir,
+        &[
+            "compare",
+            "s.toml",
+            "--size",
+            "16",
+            "--out-dir",
+            ".",
+            "--json",
+            "s.toml",
+        ],
+    );
+    assert_error(&out, 1, &["--json s.toml", "s.toml"]);
+    assert_eq!(fs::read(dir.join("s.toml")).unwrap(), scene);
+
+    // A glTF buffer is an input too: a model whose buffer file is called
+    // phong.png survives `compare --out-dir` of its folder.
+    let model = quad_with_buffer(&dir, "m.gltf", "phong.png");
+    fs::copy(dir.join("model/quad.bin"), dir.join("model/phong.png")).unwrap();
+    let buffer = fs::read(dir.join("model/phong.png")).unwrap();
+    let out = shadelab(
+        &dir,
+        &[
+            "compare",
+            model.to_str().unwrap(),
+            "--size",
+            "16",
+            "--out-dir",
+            "model",
+        ],
+    );
+    assert_error(&out, 1, &["phong.png", "the input file"]);
+    assert_eq!(fs::read(dir.join("model/phong.png")).unwrap(), buffer);
+    let out = shadelab(
+        &dir,
+        &["render", model.to_str().unwrap(), "-o", "model/phong.png"],
+    );
+    assert_error(&out, 1, &["phong.png"]);
+    assert_eq!(fs::read(dir.join("model/phong.png")).unwrap(), buffer);
+
+    // Two outputs that are one file.
+    let out = shadelab(
+        &dir,
+        &[
+            "render",
+            "--turntable",
+            "3",
+            "-s",
+            "16",
+            "-o",
+            "t.png",
+            "--animate",
+            "t-001.png",
+        ],
+    );
+    assert_error(&out, 1, &["two outputs are the same file", "t-001.png"]);
+    assert!(!dir.join("t-000.png").exists());
+}
+
+#[test]
+fn a_models_files_stay_inside_its_folder() {
+    let dir = scratch("reach");
+    let ok = quad_with_buffer(&dir, "ok.gltf", "quad.bin");
+    shadelab_ok(
+        &dir,
+        &["render", ok.to_str().unwrap(), "-s", "16", "-o", "ok.png"],
+    );
+    std::os::unix::fs::symlink("../outside.bin", dir.join("model/link.bin")).unwrap();
+    for (name, uri, expected) in [
+        ("up.gltf", "../outside.bin", "leaves the folder"),
+        ("escaped.gltf", "%2e%2e/outside.bin", "leaves the folder"),
+        ("passwd.gltf", "/etc/passwd", "absolute path"),
+        ("link.gltf", "link.bin", "symbolic link"),
+    ] {
+        let model = quad_with_buffer(&dir, name, uri);
+        let out = shadelab(&dir, &["render", model.to_str().unwrap(), "-o", "x.png"]);
+        assert_error(&out, 1, &[name, expected, "--allow-files-under"]);
+        assert!(!dir.join("x.png").exists());
+    }
+    // The flag widens the root explicitly.
+    let up = dir.join("model/up.gltf");
+    shadelab_ok(
+        &dir,
+        &[
+            "render",
+            up.to_str().unwrap(),
+            "-s",
+            "16",
+            "--allow-files-under",
+            ".",
+            "-o",
+            "up.png",
+        ],
+    );
+    // A scene file's models follow the same rule, relative to it.
+    fs::create_dir(dir.join("scenes")).unwrap();
+    fs::write(
+        dir.join("scenes/up.toml"),
+        "[[object]]\ngltf = \"../model/ok.gltf\"\n",
+    )
+    .unwrap();
+    fs::write(
+        dir.join("scenes/abs.toml"),
+        "[[object]]\ngltf = \"/dev/zero\"\n",
+    )
+    .unwrap();
+    let out = shadelab(&dir, &["render", "scenes/up.toml", "-o", "x.png"]);
+    assert_error(&out, 1, &["up.toml:1", "leaves the folder"]);
+    let out = shadelab(&dir, &["render", "scenes/abs.toml", "-o", "x.png"]);
+    assert_error(&out, 1, &["abs.toml:1", "absolute path"]);
+    shadelab_ok(
+        &dir,
+        &[
+            "render",
+            "scenes/up.toml",
+            "-s",
+            "16",
+            "--allow-files-under",
+            "model",
+            "-o",
+            "scene.png",
+        ],
+    );
+}
+
+/// Runs shadelab with a deadline: a read of /dev/zero or a FIFO must not
+/// hang or grow without bound.
+fn shadelab_within(dir: &Path, args: &[&str], limit: Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("shadelab {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn reads_are_bounded() {
+    let dir = scratch("bounded");
+    let limit = Duration::from_secs(20);
+    for name in ["z.glb", "z.gltf", "z.toml"] {
+        std::os::unix::fs::symlink("/dev/zero", dir.join(name)).unwrap();
+        let out = shadelab_within(&dir, &["render", name, "-o", "x.png"], limit);
+        assert_error(&out, 1, &[name, "character device, not a regular file"]);
+    }
+    let fifo = dir.join("f.gltf");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let out = shadelab_within(&dir, &["render", "f.gltf", "-o", "x.png"], limit);
+    assert_error(&out, 1, &["f.gltf", "FIFO"]);
+    // A scene's model that is a device, reached through an allowed folder.
+    fs::write(dir.join("s.toml"), "[[object]]\ngltf = \"/dev/zero\"\n").unwrap();
+    let out = shadelab_within(
+        &dir,
+        &[
+            "render",
+            "s.toml",
+            "--allow-files-under",
+            "/dev",
+            "-o",
+            "x.png",
+        ],
+        limit,
+    );
+    assert_error(&out, 1, &["s.toml", "character device"]);
+    // The size limit, and the flag that moves it.
+    let model = quad_with_buffer(&dir, "q.gltf", "quad.bin");
+    let out = shadelab(
+        &dir,
+        &[
+            "render",
+            model.to_str().unwrap(),
+            "--max-input-size",
+            "100",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert_error(&out, 1, &["q.gltf", "over the limit of 100 bytes"]);
+    two_images(&dir);
+    let out = shadelab(&dir, &["diff", "a.png", "b.png", "--max-input-size", "50"]);
+    assert_error(&out, 4, &["a.png", "over the limit of 50 bytes"]);
+    std::os::unix::fs::symlink("/dev/zero", dir.join("zero.png")).unwrap();
+    let out = shadelab_within(&dir, &["diff", "zero.png", "b.png"], limit);
+    assert_error(&out, 4, &["zero.png", "character device"]);
+    // A small PNG that claims 60000x60000 RGBA pixels (13 GiB decoded).
+    let png = png_claiming(60_000, 60_000);
+    fs::write(dir.join("huge.png"), &png).unwrap();
+    let out = shadelab_within(&dir, &["diff", "huge.png", "b.png"], limit);
+    assert_error(&out, 4, &["huge.png"]);
+    assert!(
+        text(&out.stderr).contains("60000x60000 image"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!dir.join("x.png").exists());
+}
+
+/// A PNG of a header and nothing else: signature, IHDR (8-bit RGBA of
+/// `width` x `height`), IEND.
+fn png_claiming(width: u32, height: u32) -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = !0u32;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xEDB8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+    let chunk = |kind: &[u8], body: &[u8]| {
+        let mut c = (body.len() as u32).to_be_bytes().to_vec();
+        let mut typed = kind.to_vec();
+        typed.extend_from_slice(body);
+        c.extend_from_slice(&typed);
+        c.extend_from_slice(&crc32(&typed).to_be_bytes());
+        c
+    };
+    let mut ihdr = width.to_be_bytes().to_vec();
+    ihdr.extend_from_slice(&height.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 6, 0, 0, 0]);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(chunk(b"IHDR", &ihdr));
+    // The start of a zlib stream, so the decoder gets as far as the pixels.
+    png.extend(chunk(b"IDAT", &[0x78, 0x9c, 0x03, 0x00]));
+    png.extend(chunk(b"IEND", &[]));
+    png
+}
+
+/// Runs shadelab with stdout a pipe whose reading end is already closed.
+fn with_closed_stdout(dir: &Path, args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn a_closed_or_full_stdout_is_not_a_crash() {
+    let dir = scratch("stdout");
+    two_images(&dir);
+    for args in [
+        &["info"][..],
+        &["render", "-s", "16", "-o", "r.png"],
+        &["render", "-s", "16", "--turntable", "2", "-o", "t.png"],
+        &["compare", "-s", "16", "--out-dir", "c"],
+        &["sweep", "-s", "16", "--slices", "6,8", "--out-dir", "s"],
+        &[
+            "bench",
+            "--meshes",
+            "cube",
+            "--sizes",
+            "16",
+            "--models",
+            "flat",
+            "--samples",
+            "1",
+            "--frames",
+            "1",
+        ],
+    ] {
+        let out = with_closed_stdout(&dir, args);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+    }
+    // diff keeps 0 to 4 for its verdicts: a closed stdout is 141 there too.
+    let out = with_closed_stdout(&dir, &["diff", "a.png", "b.png"]);
+    assert_eq!(out.status.code(), Some(141), "{}", text(&out.stderr));
+    // A full stdout is an error with a message, said once.
+    for (args, status) in [(&["info"][..], 1), (&["diff", "a.png", "a.png"], 4)] {
+        let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .args(args)
+            .current_dir(&dir)
+            .stdout(fs::File::create("/dev/full").unwrap())
+            .output()
+            .unwrap();
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(status), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr.matches("No space left on device").count(),
+            1,
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
+
+#[test]
+fn signals_leave_no_debris() {
+    let dir = scratch("signals");
+    for (signal, status) in [("TERM", 143), ("INT", 130)] {
+        let frames = dir.join(signal);
+        fs::create_dir(&frames).unwrap();
+        let child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .args(["render", "--turntable", "400", "-s", "192", "-o"])
+            .arg(frames.join("f.png"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Interrupt it while it writes frames.
+        let start = Instant::now();
+        while names(&frames).len() < 3 {
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "no frames written"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let killed = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(status), "{}", text(&out.stderr));
+        assert!(temporaries(&frames).is_empty(), "{:?}", names(&frames));
+        // What is left is complete frames, numbered from 0 without a gap.
+        let left = names(&frames);
+        assert!(!left.is_empty() && left.len() < 400);
+        for (i, name) in left.iter().enumerate() {
+            assert_eq!(*name, format!("f-{i:03}.png"));
+            image::open(frames.join(name)).expect("a complete PNG");
+        }
+    }
+}
+
+#[test]
+fn an_out_dir_holds_one_run() {
+    let dir = scratch("out-dir");
+    let common = ["--size", "32", "--mesh", "uv-sphere:8x6", "--out-dir", "o"];
+    let run = |extra: &[&str]| {
+        let mut args = vec!["compare"];
+        args.extend(common);
+        args.extend(extra);
+        shadelab_ok(&dir, &args);
+        names(&dir.join("o"))
+    };
+    let first = run(&["--html", "--highlight", "--models", "all"]);
+    assert!(first.contains(&"report.html".to_string()));
+    assert!(first.iter().any(|n| n.starts_with("closeup-")));
+    fs::write(dir.join("o/notes.txt"), "mine").unwrap();
+    let second = run(&[]);
+    let expected = [
+        ".shadelab-files",
+        "diff-gouraud-phong.png",
+        "flip-gouraud-phong.png",
+        "gouraud.png",
+        "notes.txt",
+        "phong.png",
+        "side-by-side.png",
+    ];
+    assert_eq!(second, expected);
+    // Another command into the same folder replaces the run as a whole.
+    let out = shadelab(
+        &dir,
+        &["sweep", "--size", "32", "--slices", "6,8", "--out-dir", "o"],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(
+        names(&dir.join("o")),
+        [
+            ".shadelab-files",
+            "notes.txt",
+            "sweep.csv",
+            "sweep.png",
+            "sweep.svg"
+        ]
+    );
+}
+
+#[test]
+fn a_failed_frame_sequence_names_the_frame_and_the_cause_and_leaves_no_gap() {
+    let dir = scratch("frames");
+    // Frame 4's name is taken by a non-empty folder: writing it fails.
+    fs::create_dir_all(dir.join("f-004.png/keep")).unwrap();
+    let out = shadelab(
+        &dir,
+        &["render", "--turntable", "10", "-s", "32", "-o", "f.png"],
+    );
+    assert_error(&out, 1, &["f-004.png"]);
+    let stderr = text(&out.stderr);
+    assert!(!stderr.contains("writer thread"), "{stderr}");
+    // The cause, said once.
+    assert_eq!(stderr.matches("(os error").count(), 1, "{stderr}");
+    let mut left = names(&dir);
+    left.retain(|n| !n.starts_with("f-004.png"));
+    assert_eq!(left, ["f-000.png", "f-001.png", "f-002.png", "f-003.png"]);
+}
+
+#[test]
+fn negative_numbers_are_values() {
+    let dir = scratch("negative");
+    for (args, expected) in [
+        (&["render", "--fov", "-5"][..], "field of view"),
+        (&["render", "--background", "-1,0,0"], "background"),
+        (&["render", "--crease-angle", "-1"], "0 to 180"),
+        (
+            &["render", "--eye", "-1,0,3", "--fov", "-5"],
+            "field of view",
+        ),
+        (&["render", "--global-ambient", "-0.5"], "negative"),
+        (&["compare", "--crop", "-1,0,4,4"], "-1,0,4,4"),
+        (&["diff", "a.png", "b.png", "--fail", "-1"], "levels >= 0"),
+        (
+            &["diff", "a.png", "b.png", "--failpercent", "-1"],
+            "percentage",
+        ),
+    ] {
+        let out = shadelab(&dir, args);
+        let stderr = text(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(
+            !stderr.contains("-- -"),
+            "{args:?}: clap's advice: {stderr}"
+        );
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    assert!(names(&dir).is_empty());
+}
+
+#[test]
+fn checks_come_before_work() {
+    let dir = scratch("early");
+    let quick = |args: &[&str]| {
+        let start = Instant::now();
+        let out = shadelab(&dir, args);
+        (out, start.elapsed())
+    };
+    // A crop outside the image fails before anything is rendered.
+    let (out, _) = quick(&[
+        "compare",
+        "--size",
+        "64",
+        "--crop",
+        "60,60,10,10",
+        "--out-dir",
+        "c",
+    ]);
+    assert_error(&out, 1, &["60,60,10,10", "64x64"]);
+    assert!(!dir.join("c").exists() || names(&dir.join("c")).iter().all(|n| !n.ends_with(".png")));
+    // An unwritable --json or --animate (its folder is a file).
+    fs::write(dir.join("file"), "").unwrap();
+    let (out, _) = quick(&["bench", "--quick", "--json", "file/b.json"]);
+    assert_error(&out, 1, &["file/b.json"]);
+    let (out, _) = quick(&[
+        "render",
+        "--turntable",
+        "4",
+        "-s",
+        "16",
+        "-o",
+        "t.png",
+        "--animate",
+        "file/a.gif",
+    ]);
+    assert_error(&out, 1, &["file/a.gif"]);
+    assert!(!dir.join("t-000.png").exists());
+    // Flags the input cannot use.
+    for (args, expected) in [
+        (&["render", "--camera-index", "0"][..], "--camera-index"),
+        (&["render", "--gltf-scene", "1"], "--gltf-scene"),
+        (&["compare", "--camera-index", "0"], "--camera-index"),
+    ] {
+        let (out, _) = quick(args);
+        assert_error(&out, 1, &[expected, "glTF"]);
+    }
+    fs::write(dir.join("s.toml"), "[[object]]\nmesh = \"cube\"\n").unwrap();
+    let (out, _) = quick(&["render", "s.toml", "--gltf-scene", "0"]);
+    assert_error(&out, 1, &["--gltf-scene", "s.toml"]);
+    for args in [
+        &["compare", "--models", "gouraud,gouraud"][..],
+        &["sweep", "--models", "phong,flat,phong"],
+        &["compare", "--mask-background", "--no-mask-background"],
+        &["render", "--device", ""],
+    ] {
+        let (out, _) = quick(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+    }
+    assert!(!dir.join("shadelab.png").exists());
+}
+
+#[test]
+fn help_is_true() {
+    let dir = scratch("help");
+    let help = |command: &str| text(&shadelab_ok(&dir, &[command, "--help"]).stdout);
+    // Every file the help of any command cites exists.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for command in ["render", "compare", "diff", "sweep", "figures", "bench"] {
+        let text = help(command);
+        for word in text.split_whitespace() {
+            if word.starts_with("assets/") {
+                assert!(root.join(word).exists(), "{command} --help cites {word}");
+            }
+        }
+    }
+    let sweep = help("sweep");
+    assert!(!sweep.contains("scene file"), "{sweep}");
+    let compare = help("compare");
+    let scene = compare
+        .split("[SCENE]")
+        .nth(2)
+        .and_then(|s| s.split("Options:").next())
+        .unwrap_or_default()
+        .to_string();
+    assert!(scene.contains("glTF"), "{scene}");
+    // The defaults shown are the built-in scene's.
+    let render = help("render");
+    let camera = shadelab::scene::Camera::default();
+    let background = shadelab::scene::Scene::default_scene().background;
+    let v = |v: &[f32]| v.iter().map(f32::to_string).collect::<Vec<_>>().join(",");
+    for (flag, default) in [
+        ("--eye", v(&camera.eye.to_array())),
+        ("--fov", camera.fov_y_degrees.to_string()),
+        ("--background", v(&background.to_array())),
+    ] {
+        let section = render
+            .split(&format!("{flag} <"))
+            .nth(1)
+            .unwrap()
+            .split("\n\n")
+            .next()
+            .unwrap()
+            .to_string();
+        assert!(section.contains("[default:"), "{flag}: {section}");
+        assert!(section.contains(&default), "{flag}: {default} in {section}");
+    }
+}
