@@ -1,37 +1,27 @@
 // OpenGL's fixed-function local lighting model (OpenGL 2.1, section 2.14.1),
 // evaluated in eye space. This file is the single GLSL statement of the
-// equation in DESIGN.md; src/lighting.rs is its CPU mirror (f64) and the
+// equation in docs/architecture.md; src/lighting.rs is its CPU mirror (f64) and the
 // tests hold the two together. The uniform blocks below are mirrored by
 // src/gpu/uniforms.rs; a test reads their offsets back from the SPIR-V.
 
 #ifndef SHADELAB_LIGHTING_GLSL
 #define SHADELAB_LIGHTING_GLSL
 
-// Same value as uniforms::MAX_LIGHTS (checked by the layout test).
-#define MAX_LIGHTS 16
+// MAX_LIGHTS, the FLAG_* and COMPONENT_* bits, the specialisation constant
+// ids and the attribute locations: generated from src/shared_constants.rs.
+#include "shared_constants.glsl"
 
 // The shape of the scene's lighting, fixed per pipeline as specialisation
 // constants (src/gpu/uniforms.rs, LightingVariant, sets them): the light
 // loop then has a constant trip count and every test of a light's kind or a
 // flag below is decided when the pipeline is built, not per pixel.
-layout(constant_id = 1) const uint LIGHT_COUNT = 0u;
+layout(constant_id = CONSTANT_ID_LIGHT_COUNT) const uint LIGHT_COUNT = 0u;
 // Bit i: light i is positional (point or spot) rather than directional.
-layout(constant_id = 2) const uint POSITIONAL_LIGHTS = 0u;
+layout(constant_id = CONSTANT_ID_POSITIONAL_LIGHTS) const uint POSITIONAL_LIGHTS = 0u;
 // Bit i: light i is a spot light.
-layout(constant_id = 3) const uint SPOT_LIGHTS = 0u;
-layout(constant_id = 4) const uint FLAGS = 0u;
-layout(constant_id = 5) const uint COMPONENTS = 15u;
-
-// FLAGS bits
-#define FLAG_LOCAL_VIEWER 1u
-#define FLAG_TWO_SIDED 2u
-#define FLAG_PHONG_SPECULAR 4u
-
-// COMPONENTS bits: which terms of the sum are drawn.
-#define COMPONENT_AMBIENT 1u
-#define COMPONENT_DIFFUSE 2u
-#define COMPONENT_SPECULAR 4u
-#define COMPONENT_EMISSION 8u
+layout(constant_id = CONSTANT_ID_SPOT_LIGHTS) const uint SPOT_LIGHTS = 0u;
+layout(constant_id = CONSTANT_ID_FLAGS) const uint FLAGS = 0u;
+layout(constant_id = CONSTANT_ID_COMPONENTS) const uint COMPONENTS = 15u;
 
 struct Light {
     vec4 position;          // eye space; w = 0: directional, xyz points toward the light
@@ -86,15 +76,32 @@ Material tinted(Material m, vec3 colour) {
     return m;
 }
 
+// GL's two colours (src/lighting.rs, LitColour): primary = emission +
+// ambient + diffuse with the alpha, secondary = specular, each clamped.
+// Under GL_SINGLE_COLOR the whole sum is primary and secondary is black.
+struct Lit {
+    vec4 primary;
+    vec3 secondary;
+};
+
+// GL's colour sum, per fragment: primary + secondary, clamped. This is the
+// one place a texture would plug in: GL_MODULATE multiplies the texel into
+// `primary` before the sum (primary.rgb *= texel.rgb; primary.a *= texel.a),
+// so a separate specular highlight stays white on a dark texture.
+vec4 colour_sum(vec4 primary, vec3 secondary) {
+    return vec4(min(primary.rgb + secondary, vec3(1.0)), primary.a);
+}
+
 // The lighting equation at eye-space point p with unit normal n, already
-// flipped for a back face under two-sided lighting. Returns the colour
-// clamped to [0,1] and the material's diffuse alpha.
-vec4 shade(vec3 p, vec3 n, Material m) {
+// flipped for a back face under two-sided lighting, split into GL's primary
+// and secondary colours.
+Lit shade_split(vec3 p, vec3 n, Material m) {
     const bool want_ambient = (COMPONENTS & COMPONENT_AMBIENT) != 0u;
     const bool want_diffuse = (COMPONENTS & COMPONENT_DIFFUSE) != 0u;
     const bool want_specular = (COMPONENTS & COMPONENT_SPECULAR) != 0u;
 
     vec3 colour = vec3(0.0);
+    vec3 specular = vec3(0.0);
     if ((COMPONENTS & COMPONENT_EMISSION) != 0u) {
         colour += m.emission.rgb;
     }
@@ -145,11 +152,24 @@ vec4 shade(vec3 p, vec3 n, Material m) {
                 float h_length = length(h);
                 base = h_length > 0.0 ? dot(n, h / h_length) : 0.0;
             }
-            term += m.specular.rgb * light.specular.rgb * power_as_gl(max(base, 0.0), m.shininess);
+            specular += attenuation * spot * m.specular.rgb * light.specular.rgb
+                * power_as_gl(max(base, 0.0), m.shininess);
         }
         colour += attenuation * spot * term;
     }
-    return vec4(clamp(colour, 0.0, 1.0), clamp(m.diffuse.a, 0.0, 1.0));
+    if ((FLAGS & FLAG_SEPARATE_SPECULAR) == 0u) {
+        colour += specular;
+        specular = vec3(0.0);
+    }
+    return Lit(vec4(clamp(colour, 0.0, 1.0), clamp(m.diffuse.a, 0.0, 1.0)),
+               clamp(specular, 0.0, 1.0));
+}
+
+// The equation with GL's colour sum applied: the colour of a point lit
+// where it is drawn (the pixel-lit pipeline).
+vec4 shade(vec3 p, vec3 n, Material m) {
+    Lit lit = shade_split(p, n, m);
+    return colour_sum(lit.primary, lit.secondary);
 }
 
 #endif

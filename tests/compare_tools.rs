@@ -185,35 +185,23 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     assert_eq!(crop.width(), 4 * (256 / 6));
 }
 
+/// A model given twice would write its files twice over; the library test
+/// `an_image_contender_equal_to_the_render_reports_zero` (tests/compare_run.rs)
+/// measures a render against itself instead.
 #[test]
-fn a_model_rendered_twice_measures_zero() {
-    // compare refuses a model given twice (meaningless input); the same
-    // render made twice and measured by diff shows the renderer is
-    // deterministic and the metrics report no difference.
+fn a_model_given_twice_is_refused() {
     let dir = scratch("compare-self");
-    let out = shadelab(&dir, &["compare", "--models", "phong,phong"]);
+    let out = shadelab(
+        &dir,
+        &["compare", "--models", "phong,phong", "--size", "32x32"],
+    );
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("phong is given twice"));
-    for name in ["a.png", "b.png"] {
-        shadelab_ok(
-            &dir,
-            &[
-                "render",
-                "--mesh",
-                "uv-sphere:12x8",
-                "--size",
-                "96x96",
-                "-o",
-                name,
-            ],
-        );
-    }
-    shadelab_ok(&dir, &["diff", "a.png", "b.png", "--json", "m.json"]);
-    let m = &json(&dir.join("m.json"))["metrics"];
-    assert_eq!(m["max_difference"], 0);
-    assert_eq!(m["rmse"], 0.0);
-    assert_eq!(m["psnr_db"], serde_json::Value::Null);
-    assert_eq!(json(&dir.join("m.json"))["flip"]["mean"], 0.0);
+    assert!(
+        text(&out.stderr).contains("phong is given twice"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!dir.join("compare/phong.png").exists());
 }
 
 #[test]

@@ -53,7 +53,7 @@ fn main() {
         if !present && required == Required::Always {
             panic!(
                 "lib{lib}.a not found in {}: install Debian's or Ubuntu's glslang-dev and \
-                 spirv-tools (see README.md, 'How shaders are built'), or set SHADERC_LIB_DIR",
+                 spirv-tools (see docs/architecture.md, 'How shaders are built'), or set SHADERC_LIB_DIR",
                 dir.display()
             );
         }

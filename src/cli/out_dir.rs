@@ -73,9 +73,15 @@ pub fn check_writable(path: &Path, what: &str) -> Result<()> {
 /// The names a manifest lists that are safe to remove: relative paths
 /// made of plain names only (no `..`, no root), as shadelab writes them.
 fn listed(dir: &Path) -> Vec<PathBuf> {
-    let Ok(text) = fs::read_to_string(dir.join(MANIFEST)) else {
+    // A manifest is a few kilobytes; anything else is not one.
+    let access = shadelab::input::FileAccess {
+        max_bytes: 1 << 20,
+        ..Default::default()
+    };
+    let Ok(bytes) = shadelab::input::read_file(&dir.join(MANIFEST), &access) else {
         return Vec::new();
     };
+    let text = String::from_utf8_lossy(&bytes);
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(PathBuf::from)

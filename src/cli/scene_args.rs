@@ -11,7 +11,7 @@ use clap::{Args, ValueEnum};
 use glam::{Vec3, Vec4};
 
 use super::spec;
-use shadelab::gpu::RenderSettings;
+use shadelab::gpu::{Overlay, RenderSettings};
 use shadelab::input::FileAccess;
 use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
@@ -45,6 +45,10 @@ pub struct ImageArgs {
     /// Store sRGB-encoded colours (default: the equation's values, as GL's default framebuffer).
     #[arg(long)]
     pub srgb: bool,
+    /// Teaching overlays over the shaded image: wireframe (the triangle edges), vertices
+    /// (dots), both comma-separated, or none.
+    #[arg(long, value_name = "LIST", default_value = "none")]
+    pub overlay: Overlay,
 }
 
 impl ImageArgs {
@@ -62,6 +66,7 @@ impl ImageArgs {
             samples: self.samples.or(file.samples).unwrap_or(1),
             srgb: self.srgb || file.srgb.unwrap_or(false),
             shading,
+            overlay: self.overlay,
         }
     }
 
@@ -202,6 +207,10 @@ pub struct SceneArgs {
     /// Two-sided lighting: back faces use the flipped normal and the back material.
     #[arg(long)]
     pub two_sided: bool,
+    /// Separate specular colour (GL_LIGHT_MODEL_COLOR_CONTROL = GL_SEPARATE_SPECULAR_COLOR):
+    /// per vertex, specular is clamped and interpolated apart from the rest and added per pixel.
+    #[arg(long)]
+    pub separate_specular: bool,
     /// Background colour, components from 0 to 1 [default: the scene file's, else
     /// 0.1,0.1,0.12,1].
     #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba, allow_hyphen_values = true)]
@@ -256,6 +265,7 @@ impl SceneArgs {
         options.global_ambient = self.global_ambient.unwrap_or(options.global_ambient);
         options.local_viewer |= self.local_viewer;
         options.two_sided |= self.two_sided;
+        options.separate_specular |= self.separate_specular;
         options.specular = match self.specular {
             Some(SpecularArg::Blinn) => SpecularModel::Blinn,
             Some(SpecularArg::Phong) => SpecularModel::Phong,

@@ -119,6 +119,9 @@ pub struct Context {
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
     pub(crate) depth_format: vk::Format,
+    /// The optional 1.0 features enabled (those the overlays use, where the
+    /// device has them).
+    pub(crate) features: vk::PhysicalDeviceFeatures,
     device_name: String,
     /// Time spent creating the instance (loader, layers, driver discovery).
     pub instance_time: Duration,
@@ -211,18 +214,6 @@ pub enum DeviceKind {
     Other,
 }
 
-impl From<vk::PhysicalDeviceType> for DeviceKind {
-    fn from(t: vk::PhysicalDeviceType) -> Self {
-        match t {
-            vk::PhysicalDeviceType::DISCRETE_GPU => DeviceKind::DiscreteGpu,
-            vk::PhysicalDeviceType::INTEGRATED_GPU => DeviceKind::IntegratedGpu,
-            vk::PhysicalDeviceType::VIRTUAL_GPU => DeviceKind::VirtualGpu,
-            vk::PhysicalDeviceType::CPU => DeviceKind::Cpu,
-            _ => DeviceKind::Other,
-        }
-    }
-}
-
 impl fmt::Display for DeviceKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
@@ -273,7 +264,7 @@ fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice
     DeviceReport {
         index,
         name: c_str(props.device_name_as_c_str()),
-        kind: props.device_type.into(),
+        kind: super::conv::device_kind(props.device_type),
         api_version: version_string(props.api_version),
         driver: format!(
             "{} ({})",
@@ -282,10 +273,7 @@ fn describe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice
         ),
         unusable,
         max_image_dimension_2d: limits.max_image_dimension2_d,
-        sample_counts: [1u32, 2, 4, 8, 16, 32, 64]
-            .into_iter()
-            .filter(|n| counts.as_raw() & n != 0)
-            .collect(),
+        sample_counts: super::conv::sample_counts(counts),
         max_uniform_buffer_range: limits.max_uniform_buffer_range,
         timestamp_period_ns: limits.timestamp_period,
         heaps: memory
@@ -459,11 +447,21 @@ impl Context {
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
+        // SAFETY: a plain query on a device of `instance`.
+        let available = unsafe { instance.get_physical_device_features(physical) };
+        // The overlays draw the mesh again as lines and points; the shading
+        // itself needs none of these, so a device without them still renders.
+        let features = vk::PhysicalDeviceFeatures::default()
+            .fill_mode_non_solid(available.fill_mode_non_solid == vk::TRUE)
+            .wide_lines(available.wide_lines == vk::TRUE)
+            .large_points(available.large_points == vk::TRUE);
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
+            .enabled_features(&features)
             .push_next(&mut features13);
         // SAFETY: `physical` is a 1.3 device of `instance` (checked by
-        // choose); the features enabled are core in 1.3.
+        // choose); the features enabled are core in 1.3 or were reported
+        // available just above.
         let device =
             unsafe { instance.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: family and index 0 were requested at device creation.
@@ -504,6 +502,7 @@ impl Context {
             queue,
             queue_family,
             depth_format,
+            features,
             device_name: report.name,
             instance_time,
             device_time: start.elapsed(),

@@ -72,7 +72,7 @@ fn file_name(props: &vk::PhysicalDeviceProperties) -> String {
 
 /// Whether `data` starts with a version-one pipeline cache header for this
 /// device (the layout the Vulkan specification fixes for every driver).
-pub fn header_matches(data: &[u8], props: &vk::PhysicalDeviceProperties) -> bool {
+pub(crate) fn header_matches(data: &[u8], props: &vk::PhysicalDeviceProperties) -> bool {
     let word = |at: usize| {
         data.get(at..at + 4)
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
@@ -92,7 +92,9 @@ impl PipelineCache {
         let path = cache_dir().map(|dir| dir.join(file_name(&ctx.properties)));
         let seed = path
             .as_deref()
-            .and_then(|p| fs::read(p).ok())
+            // Through the bounded read: a cache file replaced by a FIFO or
+            // a device must not hang or fill memory.
+            .and_then(|p| crate::input::read_file(p, &crate::input::FileAccess::default()).ok())
             .filter(|data| header_matches(data, &ctx.properties));
         let create = |data: &[u8]| {
             let info = vk::PipelineCacheCreateInfo::default().initial_data(data);

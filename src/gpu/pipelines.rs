@@ -9,9 +9,12 @@ use ash::vk;
 
 use super::pipeline_cache::PipelineCache;
 use super::shaders;
-use super::uniforms::{LightingVariant, FLAG_TWO_SIDED};
+use super::uniforms::{LightingVariant, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED};
 use super::{Context, GpuError, VkContext};
 use crate::shading::{LightingRate, ShadedVertex};
+use crate::shared_constants::{
+    LOCATION_COLOUR, LOCATION_LIT_AT, LOCATION_NORMAL, LOCATION_POSITION,
+};
 
 /// Which pipeline a lighting rate needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -53,7 +56,10 @@ pub(crate) struct Pipelines {
     cache: PipelineCache,
 }
 
-fn shader_module(device: &ash::Device, spirv: &[u8]) -> Result<vk::ShaderModule, GpuError> {
+pub(super) fn shader_module(
+    device: &ash::Device,
+    spirv: &[u8],
+) -> Result<vk::ShaderModule, GpuError> {
     // read_spv copies into u32 words: include_bytes! data is only byte-aligned.
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
         .map_err(|e| GpuError::Unsupported(format!("embedded SPIR-V is malformed: {e}")))?;
@@ -89,10 +95,7 @@ impl Pipelines {
             Ok(layout) => layout,
             Err(result) => {
                 unsafe { ctx.device.destroy_descriptor_set_layout(set_layout, None) };
-                return Err(GpuError::Vulkan {
-                    call: "vkCreatePipelineLayout",
-                    result,
-                });
+                return Err(super::conv::vulkan_error("vkCreatePipelineLayout", result));
             }
         };
         Ok(Pipelines {
@@ -135,24 +138,25 @@ impl Pipelines {
         let device = &ctx.device;
         let two_sided = key.lighting.flags & FLAG_TWO_SIDED != 0;
         let flat = key.kind == PipelineKind::VertexLitFlat;
-        let (vertex_spirv, fragment_spirv) = match (key.kind, two_sided, flat, key.vertex_colour) {
-            (PipelineKind::PixelLit, _, _, false) => {
-                (shaders::PIXEL_LIT_VERT, shaders::PIXEL_LIT_FRAG)
+        let separate_specular = key.lighting.flags & FLAG_SEPARATE_SPECULAR != 0;
+        let (vertex_spirv, fragment_spirv) = match key.kind {
+            PipelineKind::PixelLit => {
+                let mask = usize::from(key.vertex_colour);
+                (
+                    shaders::PIXEL_LIT_VERT_VARIANTS[mask],
+                    shaders::PIXEL_LIT_FRAG_VARIANTS[mask],
+                )
             }
-            (PipelineKind::PixelLit, _, _, true) => (
-                shaders::PIXEL_LIT_VERT_VERTEX_COLOUR,
-                shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR,
-            ),
-            (_, false, false, _) => (shaders::VERTEX_LIT_VERT, shaders::VERTEX_LIT_FRAG),
-            (_, true, false, _) => (
-                shaders::VERTEX_LIT_VERT_TWO_SIDED,
-                shaders::VERTEX_LIT_FRAG_TWO_SIDED,
-            ),
-            (_, false, true, _) => (shaders::VERTEX_LIT_VERT_FLAT, shaders::VERTEX_LIT_FRAG_FLAT),
-            (_, true, true, _) => (
-                shaders::VERTEX_LIT_VERT_TWO_SIDED_FLAT,
-                shaders::VERTEX_LIT_FRAG_TWO_SIDED_FLAT,
-            ),
+            _ => {
+                // Bits in the order of vertex_lit.*'s `// variants:` line.
+                let mask = usize::from(two_sided)
+                    | usize::from(flat) << 1
+                    | usize::from(separate_specular) << 2;
+                (
+                    shaders::VERTEX_LIT_VERT_VARIANTS[mask],
+                    shaders::VERTEX_LIT_FRAG_VARIANTS[mask],
+                )
+            }
         };
         let vertex = shader_module(device, vertex_spirv)?;
         let fragment = match shader_module(device, fragment_spirv) {
@@ -164,13 +168,14 @@ impl Pipelines {
             }
         };
 
-        // The lighting variant's fields are constants 1 to 5 of
-        // lighting.glsl, in field order; both stages take the same map.
+        // The lighting variant's fields are the constants of lighting.glsl;
+        // both stages take the same map.
         let spec_data = bytemuck::bytes_of(&key.lighting);
-        let spec_entries: Vec<vk::SpecializationMapEntry> = (0..spec_data.len() as u32 / 4)
-            .map(|i| vk::SpecializationMapEntry {
-                constant_id: LightingVariant::FIRST_CONSTANT_ID + i,
-                offset: i * 4,
+        let spec_entries: Vec<vk::SpecializationMapEntry> = LightingVariant::constant_ids()
+            .iter()
+            .map(|&(constant_id, offset)| vk::SpecializationMapEntry {
+                constant_id,
+                offset: offset as u32,
                 size: 4,
             })
             .collect();
@@ -213,30 +218,30 @@ impl Pipelines {
                 offset: offset as u32,
             };
         let position = attribute(
-            0,
+            LOCATION_POSITION,
             0,
             vk::Format::R32G32B32_SFLOAT,
             offset_of!(ShadedVertex, position),
         );
         let normal = attribute(
-            1,
+            LOCATION_NORMAL,
             0,
             vk::Format::R16G16B16A16_SNORM,
             offset_of!(ShadedVertex, normal),
         );
         let colour = attribute(
-            3,
+            LOCATION_COLOUR,
             0,
             vk::Format::R8G8B8A8_UNORM,
             offset_of!(ShadedVertex, colour),
         );
         let lit_at_position = attribute(
-            2,
+            LOCATION_LIT_AT,
             0,
             vk::Format::R32G32B32_SFLOAT,
             offset_of!(ShadedVertex, position),
         );
-        let lit_at_own = attribute(2, 1, vk::Format::R32G32B32_SFLOAT, 0);
+        let lit_at_own = attribute(LOCATION_LIT_AT, 1, vk::Format::R32G32B32_SFLOAT, 0);
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
         let (attributes, bindings) = match key.kind {
@@ -299,10 +304,10 @@ impl Pipelines {
         }
         match result {
             Ok(pipelines) => Ok(pipelines[0]),
-            Err((_, result)) => Err(GpuError::Vulkan {
-                call: "vkCreateGraphicsPipelines",
+            Err((_, result)) => Err(super::conv::vulkan_error(
+                "vkCreateGraphicsPipelines",
                 result,
-            }),
+            )),
         }
     }
 

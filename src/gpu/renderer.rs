@@ -11,17 +11,16 @@ use ash::vk;
 
 use super::geometry::{self, GeometryCache, Layout, SceneGeometry, Submitter};
 use super::memory::{subresource_range, Buffer, ResourceSet};
+use super::overlay::{Overlay, OverlayPass, OverlayPipelines};
 use super::pipelines::{PipelineKind, Pipelines};
 use super::target::Target;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
-use super::{Context, GpuError, VkContext};
+use super::{conv, Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
 
-/// No render on any device shadelab supports takes this long; reaching it
-/// means the driver is stuck, and an error beats a hang.
-const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
+use super::FENCE_TIMEOUT_NS;
 
 /// Frames a batch keeps in flight: one drawing while the other is read
 /// back. More would only add memory on a device with one queue.
@@ -40,6 +39,8 @@ pub struct RenderSettings {
     pub srgb: bool,
     /// Which of the four shading models.
     pub shading: ShadingModel,
+    /// Teaching overlays drawn over the shaded image (none by default).
+    pub overlay: Overlay,
 }
 
 impl Default for RenderSettings {
@@ -50,6 +51,7 @@ impl Default for RenderSettings {
             samples: 1,
             srgb: false,
             shading: ShadingModel::Phong,
+            overlay: Overlay::NONE,
         }
     }
 }
@@ -107,6 +109,8 @@ pub struct Timings {
 /// geometry and per-frame targets between renders.
 pub struct Renderer {
     pipelines: Pipelines,
+    /// Made on the first render with an overlay.
+    overlays: Option<OverlayPipelines>,
     geometry: GeometryCache,
     slots: Vec<Slot>,
     command_pool: vk::CommandPool,
@@ -134,7 +138,7 @@ struct SlotResources {
     target: Target,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-    // Owns everything above; drops (waiting for the device) when replaced.
+    // Owns everything above; drops (waiting for the slot's fence) when replaced.
     set: ResourceSet,
 }
 
@@ -189,6 +193,7 @@ impl Renderer {
         let pipelines = Pipelines::new(&ctx)?;
         let mut renderer = Renderer {
             pipelines,
+            overlays: None,
             geometry: GeometryCache::default(),
             slots: Vec::new(),
             command_pool: vk::CommandPool::null(),
@@ -218,10 +223,12 @@ impl Renderer {
         // SAFETY: the pool is live; buffers are freed with the pool.
         let buffers =
             unsafe { device.allocate_command_buffers(&info) }.call("vkAllocateCommandBuffers")?;
+        // Created signalled, so that a resource set guarded by a fence that
+        // has never been submitted frees at once (`submit` resets it first).
         let new_fence = || {
+            let info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
             // SAFETY: a valid create-info; destroyed in Renderer::drop.
-            unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
-                .call("vkCreateFence")
+            unsafe { device.create_fence(&info, None) }.call("vkCreateFence")
         };
         self.upload_commands = buffers[0];
         self.upload_fence = new_fence()?;
@@ -251,23 +258,23 @@ impl Renderer {
     }
 
     /// Checks the size and sample count against the device's limits.
-    pub fn check_settings(
-        &self,
-        settings: &RenderSettings,
-    ) -> Result<vk::SampleCountFlags, GpuError> {
+    pub fn check_settings(&self, settings: &RenderSettings) -> Result<(), GpuError> {
+        self.checked_samples(settings).map(drop)
+    }
+
+    /// [`Renderer::check_settings`], giving the sample count as Vulkan's flag.
+    fn checked_samples(&self, settings: &RenderSettings) -> Result<vk::SampleCountFlags, GpuError> {
         let max = Target::max_side(&self.ctx);
         let (width, height) = (settings.width, settings.height);
         if width == 0 || height == 0 || width > max || height > max {
             return Err(GpuError::InvalidSize { width, height, max });
         }
         let supported = Target::sample_counts(&self.ctx);
-        let flag = vk::SampleCountFlags::from_raw(settings.samples);
-        if !settings.samples.is_power_of_two() || settings.samples > 64 || !supported.contains(flag)
-        {
-            let list: Vec<String> = (0..7)
-                .map(|b| 1u32 << b)
-                .filter(|n| supported.as_raw() & n != 0)
-                .map(|n| n.to_string())
+        let Some(flag) = conv::sample_count(settings.samples).filter(|f| supported.contains(*f))
+        else {
+            let list: Vec<String> = conv::sample_counts(supported)
+                .iter()
+                .map(u32::to_string)
                 .collect();
             return Err(GpuError::Unsupported(format!(
                 "{} samples per pixel are not supported by {}; it supports {}",
@@ -275,7 +282,7 @@ impl Renderer {
                 self.ctx.device_name(),
                 list.join(", ")
             )));
-        }
+        };
         // Refuse up front what cannot fit, rather than failing (or, on a CPU
         // device, swapping) halfway through allocation.
         let needed = Target::bytes_needed(&self.ctx, width, height, settings.samples);
@@ -343,7 +350,7 @@ impl Renderer {
         for (index, (item, settings)) in frames.into_iter().enumerate() {
             let scene: &Scene = item.borrow();
             scene.validate().map_err(GpuError::from)?;
-            let samples = self.check_settings(&settings)?;
+            let samples = self.checked_samples(&settings)?;
             let slot = index % FRAMES_IN_FLIGHT;
             // The slot's last frame is the oldest in flight: handing it on
             // first keeps the frames in order.
@@ -385,6 +392,7 @@ impl Renderer {
                 Target::colour_format(settings.srgb),
                 samples,
             )?;
+            let overlay_passes = self.overlay_passes(&settings, samples)?;
             timings.pipelines = start.elapsed();
 
             let started = Instant::now();
@@ -398,7 +406,7 @@ impl Renderer {
             self.prepare_slot(slot, key)?;
             let offsets = self.write_uniforms(slot, scene, &lighting)?;
             let geometry = self.geometry.get(geometry);
-            self.record(slot, pipeline, geometry, &offsets, scene)?;
+            self.record(slot, pipeline, &overlay_passes, geometry, &offsets, scene)?;
             // Everything the device needs is recorded or uploaded: a scene
             // handed over by value (and with it, if this was its last
             // reference, its meshes) is freed before the draw, not after.
@@ -413,6 +421,30 @@ impl Renderer {
             });
         }
         self.deliver_all(on_frame)
+    }
+
+    /// The overlay draws a frame with these settings needs (none for most).
+    fn overlay_passes(
+        &mut self,
+        settings: &RenderSettings,
+        samples: vk::SampleCountFlags,
+    ) -> Result<Vec<OverlayPass>, GpuError> {
+        if settings.overlay.is_none() {
+            return Ok(Vec::new());
+        }
+        let overlays = match &mut self.overlays {
+            Some(o) => o,
+            None => self
+                .overlays
+                .insert(OverlayPipelines::new(&self.ctx, self.pipelines.set_layout)?),
+        };
+        overlays.passes(
+            &self.ctx,
+            settings.overlay,
+            Target::colour_format(settings.srgb),
+            samples,
+            (settings.width, settings.height),
+        )
     }
 
     /// Hands on every frame in flight, oldest first.
@@ -506,10 +538,11 @@ impl Renderer {
         {
             return Ok(());
         }
-        // Dropping the old set waits for the device and frees it first, so
-        // two targets of a big size never coexist in one slot.
+        // Dropping the old set waits for this slot's fence (the only work
+        // that used it) and frees it first, so two targets of a big size
+        // never coexist in one slot.
         self.slots[slot].resources = None;
-        let mut set = ResourceSet::new(&self.ctx);
+        let mut set = ResourceSet::new(&self.ctx, self.slots[slot].fence);
         let extent = vk::Extent2D {
             width: key.width,
             height: key.height,
@@ -622,6 +655,7 @@ impl Renderer {
         &self,
         slot: usize,
         pipeline: vk::Pipeline,
+        overlay_passes: &[OverlayPass],
         geometry: &SceneGeometry,
         offsets: &[u32],
         scene: &Scene,
@@ -662,7 +696,7 @@ impl Renderer {
                         | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 )
                 .old_layout(vk::ImageLayout::UNDEFINED)
-                .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .new_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
                 .image(target.depth.image)
                 .subresource_range(subresource_range(target.depth_aspect)),
         ];
@@ -692,7 +726,9 @@ impl Renderer {
         let colour_attachments = [colour_attachment];
         let depth_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(target.depth.view)
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            // ATTACHMENT_OPTIMAL (synchronization2, enabled) rather than
+            // DEPTH_ATTACHMENT_OPTIMAL, which needs separateDepthStencilLayouts.
+            .image_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
             .clear_value(vk::ClearValue {
@@ -806,6 +842,49 @@ impl Renderer {
                         None => device.cmd_draw(cb, draw.vertex_count, 1, 0, 0),
                     }
                 }
+                // The same draws again, as lines or points, over the image
+                // (passes exist only once the overlay pipelines do).
+                let overlay_layout = self.overlays.as_ref().map(|o| o.layout);
+                for (pass, layout) in overlay_passes
+                    .iter()
+                    .filter_map(|p| Some((p, overlay_layout?)))
+                {
+                    device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pass.pipeline);
+                    device.cmd_set_line_width(cb, pass.line_width);
+                    device.cmd_push_constants(
+                        cb,
+                        layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        bytemuck::bytes_of(&pass.push),
+                    );
+                    for (draw, &offset) in geometry.draws.iter().zip(offsets) {
+                        if draw.vertex_count == 0 {
+                            continue;
+                        }
+                        device.cmd_bind_descriptor_sets(
+                            cb,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            layout,
+                            0,
+                            &[resources.descriptor_set],
+                            &[offset],
+                        );
+                        device.cmd_bind_vertex_buffers(
+                            cb,
+                            0,
+                            &[buffer.buffer],
+                            &[draw.vertex_offset],
+                        );
+                        match draw.indices {
+                            Some((at, index_type, count)) => {
+                                device.cmd_bind_index_buffer(cb, buffer.buffer, at, index_type);
+                                device.cmd_draw_indexed(cb, count, 1, 0, 0, 0);
+                            }
+                            None => device.cmd_draw(cb, draw.vertex_count, 1, 0, 0),
+                        }
+                    }
+                }
             }
             device.cmd_end_rendering(cb);
             if let Some(pool) = self.queries {
@@ -859,9 +938,14 @@ fn submit(
     // is used only from the renderer's thread.
     unsafe {
         device.reset_fences(&[fence]).call("vkResetFences")?;
-        device
-            .queue_submit2(queue, &submit, fence)
-            .call("vkQueueSubmit2")
+        let result = device.queue_submit2(queue, &submit, fence);
+        if result.is_err() {
+            // The fence was reset but nothing will signal it; an empty
+            // submission does, so the resource set it guards can still be
+            // freed. If this fails too the device is lost and waits return.
+            let _ = device.queue_submit2(queue, &[], fence);
+        }
+        result.call("vkQueueSubmit2")
     }
 }
 
@@ -873,10 +957,7 @@ fn wait_for(device: &ash::Device, fence: vk::Fence) -> Result<(), GpuError> {
         Err(vk::Result::TIMEOUT) => Err(GpuError::Timeout {
             seconds: FENCE_TIMEOUT_NS / 1_000_000_000,
         }),
-        Err(result) => Err(GpuError::Vulkan {
-            call: "vkWaitForFences",
-            result,
-        }),
+        Err(result) => Err(super::conv::vulkan_error("vkWaitForFences", result)),
     }
 }
 
@@ -913,6 +994,10 @@ impl Submitter for Uploader<'_> {
         submit(self.device, self.queue, self.commands, self.fence)?;
         wait_for(self.device, self.fence)
     }
+
+    fn fence(&self) -> vk::Fence {
+        self.fence
+    }
 }
 
 impl Drop for Renderer {
@@ -934,6 +1019,9 @@ impl Drop for Renderer {
             }
             device.destroy_fence(self.upload_fence, None);
             device.destroy_command_pool(self.command_pool, None);
+            if let Some(mut overlays) = self.overlays.take() {
+                overlays.destroy(device);
+            }
             self.pipelines.destroy(device);
         }
     }
