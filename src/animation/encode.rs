@@ -65,7 +65,7 @@ pub enum EncodeError {
     #[error("an animation needs at least one frame")]
     NoFrames,
     /// The frames are not all the same size.
-    #[error("frame {index} is {got:?} pixels, frame 0 is {expected:?}")]
+    #[error("frame {index} is {}x{} pixels, frame 0 is {}x{}", got.0, got.1, expected.0, expected.1)]
     FrameSize {
         /// The first frame of another size, from 0.
         index: usize,
