@@ -599,6 +599,8 @@ fn checks_come_before_work() {
         let (out, _) = quick(args);
         assert_error(&out, 1, &[expected, "glTF"]);
     }
+    let (out, _) = quick(&["render", "--allow-files-under", "no-such-folder"]);
+    assert_error(&out, 1, &["no-such-folder", "no such folder"]);
     fs::write(dir.join("s.toml"), "[[object]]\nmesh = \"cube\"\n").unwrap();
     let (out, _) = quick(&["render", "s.toml", "--gltf-scene", "0"]);
     assert_error(&out, 1, &["--gltf-scene", "s.toml"]);

@@ -284,6 +284,11 @@ pub fn check_load_flags(path: Option<&std::path::Path>, load_args: &LoadArgs) ->
         .and_then(|p| p.extension())
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+    for dir in &load_args.allow_files_under {
+        if !dir.is_dir() {
+            bail!("--allow-files-under {}: no such folder", dir.display());
+        }
+    }
     if is_gltf {
         return Ok(());
     }
