@@ -164,7 +164,28 @@ pub fn remove_temporary_files() -> TemporariesRemoved {
     for temporary in list.drain(..) {
         let _ = fs::remove_file(temporary);
     }
+    for folder in folders().drain(..) {
+        let _ = fs::remove_dir_all(folder);
+    }
     TemporariesRemoved { _list: list }
+}
+
+/// Scratch folders that live only as long as a command (`bench
+/// --targets`' images), removed by [`remove_temporary_files`] too.
+static FOLDERS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn folders() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    FOLDERS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Lists a scratch folder for removal if the process is interrupted.
+pub fn register_temporary_folder(path: &Path) {
+    folders().push(path.to_path_buf());
+}
+
+/// Takes a scratch folder off the list (its owner removes it).
+pub fn forget_temporary_folder(path: &Path) {
+    folders().retain(|f| f != path);
 }
 
 /// `dir/.name.tmp-PID-N`: hidden, in the same folder (so rename is

@@ -114,6 +114,8 @@ impl TemporaryFolder {
         let path = std::env::temp_dir().join(format!("shadelab-bench-{}", std::process::id()));
         let _ = fs::remove_dir_all(&path);
         fs::create_dir_all(&path)?;
+        // Removed on Ctrl-C too, not only when dropped.
+        crate::output::register_temporary_folder(&path);
         Ok(TemporaryFolder(path))
     }
 }
@@ -121,6 +123,7 @@ impl TemporaryFolder {
 impl Drop for TemporaryFolder {
     fn drop(&mut self) {
         let _ = fs::remove_dir_all(&self.0);
+        crate::output::forget_temporary_folder(&self.0);
     }
 }
 
