@@ -522,6 +522,75 @@ fn a_failed_frame_sequence_names_the_frame_and_the_cause_and_leaves_no_gap() {
     assert_eq!(left, ["f-000.png", "f-001.png", "f-002.png", "f-003.png"]);
 }
 
+/// A small tmpfs mounted for one test, unmounted when dropped.
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    /// `None` where mounting is not allowed (not root, or in a container
+    /// without the capability).
+    fn mount(path: &Path, size: &str) -> Option<SmallDisk> {
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(path)
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| SmallDisk(path.to_path_buf()))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_full_disk_during_a_turntable_is_reported_as_such() {
+    let dir = scratch("full-disk");
+    let disk = dir.join("disk");
+    fs::create_dir(&disk).unwrap();
+    // 192x192 frames are 10 to 22 KB: 60 KB fill up within a few frames.
+    let Some(mounted) = SmallDisk::mount(&disk, "60k") else {
+        eprintln!(
+            "skipped: cannot mount a tmpfs here (needs root); the folder test covers the rest"
+        );
+        return;
+    };
+    let out = shadelab(
+        &dir,
+        &[
+            "render",
+            "--turntable",
+            "10",
+            "-s",
+            "192",
+            "-o",
+            "disk/spin.png",
+        ],
+    );
+    let left = names(&disk);
+    drop(mounted);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(
+        stderr.matches("No space left on device").count(),
+        1,
+        "{stderr}"
+    );
+    assert!(!stderr.contains("writer thread"), "{stderr}");
+    // The frame named is the first one missing; all before it are there.
+    let written = left.len();
+    assert!(written > 0 && written < 10, "{left:?}");
+    for (i, name) in left.iter().enumerate() {
+        assert_eq!(*name, format!("spin-{i:03}.png"), "{left:?}");
+    }
+    assert!(
+        stderr.contains(&format!("spin-{written:03}.png")),
+        "names frame {written}: {stderr}"
+    );
+}
+
 #[test]
 fn negative_numbers_are_values() {
     let dir = scratch("negative");
