@@ -96,7 +96,17 @@ fn listed(dir: &Path) -> Vec<PathBuf> {
 pub fn start_run(dir: &Path, files: &[String]) -> Result<()> {
     for old in listed(dir) {
         let path = dir.join(&old);
-        if fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file()) {
+        // Every folder on the way must be a real folder inside `dir`: a
+        // `panels` replaced by a link must not lead the removal elsewhere.
+        let mut folder = dir.to_path_buf();
+        let mut inside = true;
+        if let Some(parent) = old.parent() {
+            for part in parent.components() {
+                folder.push(part);
+                inside &= fs::symlink_metadata(&folder).is_ok_and(|m| m.file_type().is_dir());
+            }
+        }
+        if inside && fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file()) {
             fs::remove_file(&path)
                 .with_context(|| format!("cannot remove {} of the previous run", path.display()))?;
         }
@@ -124,7 +134,16 @@ mod tests {
         for f in ["a.png", "panels/b.png", "mine.txt"] {
             fs::write(dir.join(f), b"x").unwrap();
         }
-        // A hostile manifest entry is not followed.
+        // A folder of the run replaced by a link to the user's files is
+        // not followed.
+        let elsewhere = dir.join("elsewhere");
+        fs::create_dir_all(&elsewhere).unwrap();
+        fs::write(elsewhere.join("b.png"), b"user's").unwrap();
+        fs::write(dir.join(MANIFEST), "linked/b.png\n").unwrap();
+        std::os::unix::fs::symlink(&elsewhere, dir.join("linked")).unwrap();
+        start_run(&dir, &["a.png".into(), "panels/b.png".into()]).unwrap();
+        assert!(elsewhere.join("b.png").exists());
+        // Nor a hostile manifest entry.
         let manifest = fs::read_to_string(dir.join(MANIFEST)).unwrap();
         fs::write(
             dir.join(MANIFEST),
