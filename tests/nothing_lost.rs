@@ -401,7 +401,12 @@ fn a_closed_or_full_stdout_is_not_a_crash() {
     let out = with_closed_stdout(&dir, &["diff", "a.png", "b.png"]);
     assert_eq!(out.status.code(), Some(141), "{}", text(&out.stderr));
     // A full stdout is an error with a message, said once.
-    for (args, status) in [(&["info"][..], 1), (&["diff", "a.png", "a.png"], 4)] {
+    for (args, status) in [
+        (&["info"][..], 1),
+        (&["diff", "a.png", "a.png"], 4),
+        (&["render", "--help"], 1),
+        (&["--version"], 1),
+    ] {
         let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
             .args(args)
             .current_dir(&dir)

@@ -54,7 +54,9 @@ pub fn flush_stdout() {
     }
 }
 
-fn stdout_failed(error: &io::Error) -> ! {
+/// Ends the command after a failed write to stdout (see the module
+/// documentation).
+pub fn stdout_failed(error: &io::Error) -> ! {
     if error.kind() == io::ErrorKind::BrokenPipe {
         terminate(EXIT_PIPE);
     }

@@ -454,7 +454,19 @@ fn parse_model(s: &str) -> Result<ShadingModel, String> {
 /// Runs the command line and turns errors into a message and exit status 1.
 pub fn main() -> ExitCode {
     exit::handle_signals();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version go to stdout, where clap ignores a write
+        // error; they get the handling of every other output.
+        Err(e) if !e.use_stderr() => {
+            if let Err(error) = e.print() {
+                exit::stdout_failed(&error);
+            }
+            exit::flush_stdout();
+            return ExitCode::from(e.exit_code() as u8);
+        }
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         Command::Render(args) => render::run(*args),
         Command::Compare(args) => compare::run(*args),
