@@ -652,6 +652,17 @@ fn checks_come_before_work() {
     let (out, _) = quick(&["bench", "--quick", "--json", "file/b.json"]);
     assert_error(&out, 1, &["file/b.json"]);
     let (out, _) = quick(&[
+        "compare",
+        "-s",
+        "16",
+        "--out-dir",
+        "c",
+        "--json",
+        "file/c.json",
+    ]);
+    assert_error(&out, 1, &["file/c.json"]);
+    assert!(!dir.join("c").exists() || names(&dir.join("c")).iter().all(|n| !n.ends_with(".png")));
+    let (out, _) = quick(&[
         "render",
         "--turntable",
         "4",

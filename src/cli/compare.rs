@@ -162,6 +162,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         files.output(&out(name), "output");
     }
     if let Some(path) = &args.json {
+        super::out_dir::check_writable(path, "JSON file")?;
         files.output(path, "--json");
     }
     if let Some((_, path)) = &animation {
