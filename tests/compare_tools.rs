@@ -195,7 +195,7 @@ fn a_model_given_twice_is_refused() {
         &dir,
         &["compare", "--models", "phong,phong", "--size", "32x32"],
     );
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(
         text(&out.stderr).contains("phong is given twice"),
         "{}",

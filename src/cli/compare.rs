@@ -1,6 +1,7 @@
 //! `shadelab compare`: one scene under several shading models, measured
 //! against a reference model, with maps, composites, close-ups and a page.
 
+use super::exit::outln;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -106,6 +107,29 @@ fn pair_files(test: &str, reference: &str) -> (String, String) {
     )
 }
 
+/// Every file a run writes into --out-dir, as the code below names them.
+fn out_dir_files(models: &[&str], reference: &str, closeup: bool, html: bool) -> Vec<String> {
+    let tests = models.iter().filter(|&&m| m != reference);
+    let mut files: Vec<String> = models.iter().map(|m| format!("{m}.png")).collect();
+    files.push("side-by-side.png".into());
+    for test in tests.clone() {
+        let (difference, flip) = pair_files(test, reference);
+        files.extend([difference, flip]);
+    }
+    if closeup {
+        files.extend(models.iter().map(|m| format!("closeup-{m}.png")));
+        for test in tests {
+            files.push(format!("closeup-diff-{test}-{reference}.png"));
+            files.push(format!("closeup-flip-{test}-{reference}.png"));
+        }
+        files.push("closeup-side-by-side.png".into());
+    }
+    if html {
+        files.push("report.html".into());
+    }
+    files
+}
+
 pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let models = args.models.0.clone();
     let reference = args.reference.unwrap_or(models[models.len() - 1]);
@@ -113,6 +137,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let Some(reference_index) = models.iter().position(|&m| m == reference) else {
         bail!("--reference {reference} is not one of --models");
     };
+    super::scene_args::check_load_flags(args.scene_file.as_deref(), &args.scene.load)?;
     let loaded = super::scene_args::base_input(
         args.scene_file.as_deref(),
         &args.scene.load,
@@ -161,8 +186,38 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         ),
         (None, _) => None,
     };
+    // Checks before any work: the close-up fits, the folder is writable,
+    // and no output is an input or another output.
+    if let Some(rect) = args.crop {
+        let (width, height) = (settings[0].width, settings[0].height);
+        if !rect.fits(width, height) {
+            bail!("--crop {rect} does not fit inside the {width}x{height} image");
+        }
+    }
     super::out_dir::prepare(&args.out_dir)?;
     let out = |name: &str| args.out_dir.join(name);
+    let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
+    let written = out_dir_files(
+        &names,
+        reference.name(),
+        args.crop.is_some() || args.highlight,
+        args.html,
+    );
+    let mut files = super::guard::Files::new();
+    for file in &loaded.files {
+        files.input(file, "the input file");
+    }
+    for name in &written {
+        files.output(&out(name), "output");
+    }
+    if let Some(path) = &args.json {
+        super::out_dir::check_writable(path, "JSON file")?;
+        files.output(path, "--json");
+    }
+    if let Some((_, path)) = &animation {
+        files.output(path, "--animate");
+    }
+    files.check()?;
     let options = CompareOptions {
         reference: reference_index,
         mask_background: args.mask_background(),
@@ -192,7 +247,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             let (first, composites) = animate(&mut renderer, frames, &settings, || bar.inc(1))?;
             bar.finish_and_clear();
             write_animation(path, &composites, args.animate.fps())?;
-            println!(
+            outln!(
                 "wrote {} ({} {} fps, {} frames of {} side by side)",
                 path.display(),
                 AnimationFormat::from_path(path)?.name(),
@@ -209,6 +264,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     };
     drop(renderer);
 
+    super::out_dir::start_run(&args.out_dir, &written)?;
     for render in &result.renders {
         save_rgba(&out(&format!("{}.png", render.name)), &render.image)?;
     }
@@ -240,12 +296,13 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         models.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
         settings[reference_index].samples,
     );
-    println!("{description}");
-    println!("{}", table(&result));
+    outln!("{description}");
+    outln!("{}", table(&result));
     if let Some(closeups) = &result.closeups {
-        println!(
+        outln!(
             "close-up: {} (x,y,w,h) enlarged {}x",
-            closeups.rect, closeups.zoom
+            closeups.rect,
+            closeups.zoom
         );
     }
 
@@ -279,7 +336,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         let text =
             serde_json::to_string_pretty(&json).context("cannot encode the metrics as JSON")?;
         write_bytes(path, text.as_bytes())?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     if args.html {
         let report = CompareReport {
@@ -316,7 +373,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         };
         write_bytes(&out("report.html"), compare_report(&report).as_bytes())?;
     }
-    println!("wrote {}", display_dir(&args.out_dir));
+    outln!("wrote {}", display_dir(&args.out_dir));
     Ok(super::validation_status(&counts))
 }
 

@@ -92,7 +92,9 @@ impl PipelineCache {
         let path = cache_dir().map(|dir| dir.join(file_name(&ctx.properties)));
         let seed = path
             .as_deref()
-            .and_then(|p| fs::read(p).ok())
+            // Through the bounded read: a cache file replaced by a FIFO or
+            // a device must not hang or fill memory.
+            .and_then(|p| crate::input::read_file(p, &crate::input::FileAccess::default()).ok())
             .filter(|data| header_matches(data, &ctx.properties));
         let create = |data: &[u8]| {
             let info = vk::PipelineCacheCreateInfo::default().initial_data(data);
