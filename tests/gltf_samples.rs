@@ -222,6 +222,7 @@ fn quantized_duck_matches_the_binary_duck() {
         samples: 1,
         srgb: false,
         shading: ShadingModel::Phong,
+        ..RenderSettings::default()
     };
     let (a, b) = common::with_renderer(|renderer| {
         let a = renderer

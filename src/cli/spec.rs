@@ -4,6 +4,7 @@
 
 use glam::{Vec3, Vec4};
 
+use shadelab::scene::fields::{fields, split_name, Field, Seen};
 use shadelab::scene::{Components, Light, LightKind, Material};
 
 fn number(s: &str, what: &str) -> Result<f32, String> {
@@ -97,16 +98,61 @@ pub fn components(s: &str) -> Result<Components, String> {
     Ok(c)
 }
 
-/// Splits `key=value` fields separated by ':'.
-fn fields(s: &str) -> Result<Vec<(String, &str)>, String> {
-    s.split(':')
-        .filter(|f| !f.is_empty())
-        .map(|f| {
-            f.split_once('=')
-                .map(|(k, v)| (k.trim().to_ascii_lowercase(), v))
-                .ok_or_else(|| format!("expected key=value, got '{f}'"))
-        })
-        .collect()
+/// The `key=value` fields of a light or material spec, by the shared
+/// tokeniser's rules: each key once (by its canonical name, from
+/// `canonical`), no empty or bare fields.
+fn key_values<'a>(
+    text: &'a str,
+    what: &str,
+    canonical: impl Fn(&str) -> Option<&'static str>,
+    known: &str,
+) -> Result<Vec<(&'static str, &'a str)>, String> {
+    let mut seen = Seen::default();
+    let mut out = Vec::new();
+    for field in fields(text).map_err(|e| e.to_string())? {
+        match field {
+            Field::Pair {
+                key,
+                raw_key,
+                value,
+            } => {
+                let key = canonical(&key)
+                    .ok_or_else(|| format!("unknown {what} key '{raw_key}' (expected {known})"))?;
+                seen.first(key).map_err(|e| e.to_string())?;
+                out.push((key, value));
+            }
+            Field::Bare(f) => return Err(format!("expected key=value, got '{f}'")),
+        }
+    }
+    Ok(out)
+}
+
+fn light_key(key: &str) -> Option<&'static str> {
+    Some(match key {
+        "pos" | "position" => "pos",
+        "dir" | "direction" => "dir",
+        "colour" | "color" => "colour",
+        "ambient" => "ambient",
+        "diffuse" => "diffuse",
+        "specular" => "specular",
+        "att" | "attenuation" => "att",
+        "cutoff" => "cutoff",
+        "exponent" => "exponent",
+        _ => return None,
+    })
+}
+
+fn material_key(key: &str) -> Option<&'static str> {
+    Some(match key {
+        "colour" | "color" => "colour",
+        "ambient" => "ambient",
+        "diffuse" => "diffuse",
+        "specular" => "specular",
+        "emission" => "emission",
+        "shininess" => "shininess",
+        "alpha" => "alpha",
+        _ => return None,
+    })
 }
 
 /// A light, or `None` for `--light none` (no lights at all).
@@ -116,9 +162,9 @@ fn fields(s: &str) -> Result<Vec<(String, &str)>, String> {
 /// `ambient`, `diffuse`, `specular`, `att` (kc,kl,kq), `cutoff` (degrees),
 /// `exponent`.
 pub fn light(s: &str) -> Result<Option<Light>, String> {
-    let (kind, rest) = s.split_once(':').unwrap_or((s, ""));
-    let kind = kind.trim().to_ascii_lowercase();
-    if kind == "none" && rest.is_empty() {
+    let (kind, rest) = split_name(s);
+    let kind = kind.to_ascii_lowercase();
+    if kind == "none" && rest.is_none() {
         return Ok(None);
     }
     let mut position = None;
@@ -128,28 +174,29 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
     let mut light = Light::white(LightKind::Point {
         position: Vec3::ZERO,
     });
-    for (key, value) in fields(rest)? {
-        match key.as_str() {
-            "pos" | "position" => position = Some(vec3(value)?),
-            "dir" | "direction" => direction = Some(vec3(value)?),
-            "colour" | "color" => {
+    let known = "pos, dir, colour, ambient, diffuse, specular, att, cutoff, exponent";
+    let given = match rest {
+        Some(rest) => key_values(rest, "light", light_key, known)?,
+        None => Vec::new(),
+    };
+    for (key, value) in given {
+        match key {
+            "pos" => position = Some(vec3(value)?),
+            "dir" => direction = Some(vec3(value)?),
+            "colour" => {
                 light.diffuse = colour(value)?;
                 light.specular = light.diffuse;
             }
             "ambient" => light.ambient = colour(value)?,
             "diffuse" => light.diffuse = colour(value)?,
             "specular" => light.specular = colour(value)?,
-            "att" | "attenuation" => match numbers(value, "attenuation")?[..] {
+            "att" => match numbers(value, "attenuation")?[..] {
                 [kc, kl, kq] => light.attenuation = [kc, kl, kq],
                 _ => return Err(format!("att needs three numbers kc,kl,kq, got '{value}'")),
             },
             "cutoff" => cutoff = number(value, "cutoff")?,
             "exponent" => exponent = number(value, "exponent")?,
-            other => {
-                return Err(format!(
-                    "unknown light key '{other}' (expected pos, dir, colour, ambient, diffuse, specular, att, cutoff, exponent)"
-                ))
-            }
+            _ => {}
         }
     }
     light.kind = match kind.as_str() {
@@ -185,7 +232,7 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
 /// `colour` (ambient and diffuse), `ambient`, `diffuse`, `specular`,
 /// `emission`, `shininess`, `alpha`.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct MaterialEdit(Vec<(String, String)>);
+pub struct MaterialEdit(Vec<(&'static str, String)>);
 
 impl MaterialEdit {
     /// Applies the edits to `material`.
@@ -193,8 +240,8 @@ impl MaterialEdit {
         for (key, value) in &self.0 {
             // Values were checked by `material_edit`.
             let c = || colour(value).unwrap_or_default();
-            match key.as_str() {
-                "colour" | "color" => {
+            match *key {
+                "colour" => {
                     material.ambient = c();
                     material.diffuse = c();
                 }
@@ -213,9 +260,10 @@ impl MaterialEdit {
 /// Parses and checks a material edit.
 pub fn material_edit(s: &str) -> Result<MaterialEdit, String> {
     let mut edits = Vec::new();
-    for (key, value) in fields(s)? {
-        match key.as_str() {
-            "colour" | "color" | "ambient" | "diffuse" | "specular" | "emission" => {
+    let known = "colour, ambient, diffuse, specular, emission, shininess, alpha";
+    for (key, value) in key_values(s, "material", material_key, known)? {
+        match key {
+            "colour" | "ambient" | "diffuse" | "specular" | "emission" => {
                 colour(value)?;
             }
             "shininess" => {
@@ -230,11 +278,7 @@ pub fn material_edit(s: &str) -> Result<MaterialEdit, String> {
                     return Err(format!("alpha must be in [0, 1], got {v}"));
                 }
             }
-            other => {
-                return Err(format!(
-                    "unknown material key '{other}' (expected colour, ambient, diffuse, specular, emission, shininess, alpha)"
-                ))
-            }
+            _ => {}
         }
         edits.push((key, value.to_string()));
     }
@@ -279,6 +323,40 @@ mod tests {
             .unwrap_err()
             .contains("zero"));
         assert_eq!(light("none").unwrap(), None);
+    }
+
+    #[test]
+    fn a_key_given_twice_is_refused() {
+        let e = light("point:pos=1,2,3:pos=4,5,6").unwrap_err();
+        assert!(e.contains("pos is given twice"), "{e}");
+        // Two spellings of one key are one key.
+        let e = light("point:pos=1,2,3:position=4,5,6").unwrap_err();
+        assert!(e.contains("pos is given twice"), "{e}");
+        let e = material_edit("shininess=4:colour=1:color=0.5").unwrap_err();
+        assert!(e.contains("colour is given twice"), "{e}");
+        // The mesh syntax follows the same tokeniser.
+        let e = "uv-sphere:slices=8:slices=9"
+            .parse::<shadelab::scene::MeshSpec>()
+            .unwrap_err();
+        assert!(e.to_string().contains("slices"), "{e}");
+    }
+
+    #[test]
+    fn fields_split_the_same_way_everywhere() {
+        // ',' before a key separates fields, as in a mesh spec.
+        assert_eq!(
+            light("spot:pos=0,0,3,dir=0,0,-1,cutoff=10"),
+            light("spot:pos=0,0,3:dir=0,0,-1:cutoff=10")
+        );
+        assert!(light("point:pos=1,2,3:")
+            .unwrap_err()
+            .contains("empty field"));
+        assert!(material_edit("shininess=4::alpha=1")
+            .unwrap_err()
+            .contains("empty field"));
+        assert!(light("point:pos=1,2,3:bright")
+            .unwrap_err()
+            .contains("key=value"));
     }
 
     #[test]

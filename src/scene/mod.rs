@@ -2,6 +2,7 @@
 //! options. Pure data on the CPU; nothing here knows about Vulkan.
 
 mod camera;
+pub mod fields;
 pub mod file;
 pub mod framing;
 pub mod gltf;

@@ -1,0 +1,548 @@
+//! The command-line syntax of the built-in meshes: `NAME` or
+//! `NAME:key=value,...`, split by the shared tokeniser
+//! ([`crate::scene::fields`]), and the canonical form `Display` writes.
+
+use std::fmt;
+use std::str::FromStr;
+
+use super::{
+    names, MeshSpec, DEFAULT_ICOSPHERE_SUBDIVISIONS, DEFAULT_MAJOR_RADIUS, DEFAULT_MAJOR_SEGMENTS,
+    DEFAULT_MINOR_RADIUS, DEFAULT_MINOR_SEGMENTS, DEFAULT_PLANE_SUBDIVISIONS, DEFAULT_SLICES,
+    DEFAULT_STACKS,
+};
+use crate::scene::fields::{fields, split_name, Field, FieldError};
+use crate::scene::mesh::MeshError;
+
+impl fmt::Display for MeshSpec {
+    /// Writes the canonical `NAME:key=value,...` form with every parameter
+    /// spelled out, so logs and report labels are unambiguous.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MeshSpec::UvSphere { slices, stacks } => {
+                write!(f, "{}:slices={slices},stacks={stacks}", names::UV_SPHERE)
+            }
+            MeshSpec::Icosphere { subdivisions } => {
+                write!(f, "{}:subdivisions={subdivisions}", names::ICOSPHERE)
+            }
+            MeshSpec::Torus {
+                major_segments,
+                minor_segments,
+                major_radius,
+                minor_radius,
+            } => write!(
+                f,
+                "{}:major={major_segments},minor={minor_segments},\
+                 major-radius={major_radius},minor-radius={minor_radius}",
+                names::TORUS
+            ),
+            MeshSpec::Cube => f.write_str(names::CUBE),
+            MeshSpec::Plane { subdivisions } => {
+                write!(f, "{}:subdivisions={subdivisions}", names::PLANE)
+            }
+            MeshSpec::Snowman => f.write_str(names::SNOWMAN),
+            MeshSpec::Triangle => f.write_str(names::TRIANGLE),
+        }
+    }
+}
+
+impl FromStr for MeshSpec {
+    type Err = MeshError;
+
+    /// Parses `NAME` or `NAME:key=value,key=value`; `uv-sphere` and `torus`
+    /// also take an `AxB` item for their two segment counts (`uv-sphere:8x6`,
+    /// `torus:48x24`). Names and keys are case-insensitive and surrounding
+    /// spaces are ignored. Omitted parameters take their defaults. The
+    /// result is range-checked (including [`MAX_TRIANGLES`]) so a parsed spec
+    /// always builds.
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let (name, params) = split_name(text);
+        let spec = match name.to_ascii_lowercase().as_str() {
+            names::UV_SPHERE => parse_uv_sphere(params)?,
+            names::ICOSPHERE => parse_icosphere(params)?,
+            names::TORUS => parse_torus(params)?,
+            names::PLANE => parse_plane(params)?,
+            names::CUBE => no_params(names::CUBE, params, MeshSpec::Cube)?,
+            names::SNOWMAN => no_params(names::SNOWMAN, params, MeshSpec::Snowman)?,
+            names::TRIANGLE => no_params(names::TRIANGLE, params, MeshSpec::Triangle)?,
+            _ => {
+                return Err(MeshError::UnknownMesh {
+                    name: name.to_string(),
+                })
+            }
+        };
+        spec.triangle_count()?;
+        Ok(spec)
+    }
+}
+
+/// One field of a parameter list.
+enum Item<'a> {
+    /// `key=value`: the key lower-cased, the key as written, the value.
+    Pair(String, &'a str, &'a str),
+    /// Anything without `=` (a shorthand, or a mistake).
+    Bare(&'a str),
+}
+
+fn items<'a>(mesh: &'static str, params: Option<&'a str>) -> Result<Vec<Item<'a>>, MeshError> {
+    let Some(params) = params else {
+        return Ok(Vec::new());
+    };
+    let fields = fields(params).map_err(|e| match e {
+        FieldError::Empty { .. } => MeshError::MalformedParameter {
+            mesh,
+            item: params.to_string(),
+            reason: "empty parameter (stray comma?)",
+        },
+        FieldError::Repeated { key } => MeshError::DuplicateKey { mesh, key },
+    })?;
+    Ok(fields
+        .into_iter()
+        .map(|f| match f {
+            Field::Pair {
+                key,
+                raw_key,
+                value,
+            } => Item::Pair(key, raw_key, value),
+            Field::Bare(item) => Item::Bare(item),
+        })
+        .collect())
+}
+
+fn no_params(
+    mesh: &'static str,
+    params: Option<&str>,
+    spec: MeshSpec,
+) -> Result<MeshSpec, MeshError> {
+    match params {
+        None => Ok(spec),
+        Some(params) => Err(MeshError::NoParameters {
+            mesh,
+            params: params.to_string(),
+        }),
+    }
+}
+
+/// Stores a parameter, refusing a second assignment so that
+/// `slices=8,slices=9` is not silently resolved either way.
+fn set<T>(
+    slot: &mut Option<T>,
+    mesh: &'static str,
+    key: &'static str,
+    value: T,
+) -> Result<(), MeshError> {
+    if slot.is_some() {
+        return Err(MeshError::DuplicateKey { mesh, key });
+    }
+    *slot = Some(value);
+    Ok(())
+}
+
+fn parse_u32(mesh: &'static str, key: &'static str, value: &str) -> Result<u32, MeshError> {
+    value.parse().map_err(|_| MeshError::BadValue {
+        mesh,
+        key,
+        value: value.to_string(),
+        expected: "a whole number from 0 to 4294967295",
+    })
+}
+
+fn parse_f32(mesh: &'static str, key: &'static str, value: &str) -> Result<f32, MeshError> {
+    value.parse().map_err(|_| MeshError::BadValue {
+        mesh,
+        key,
+        value: value.to_string(),
+        expected: "a number",
+    })
+}
+
+/// Parses an `AxB` shorthand into two counts.
+fn parse_pair(
+    mesh: &'static str,
+    item: &str,
+    keys: (&'static str, &'static str),
+    reason: &'static str,
+) -> Result<(u32, u32), MeshError> {
+    let Some((a, b)) = item.split_once(['x', 'X']) else {
+        return Err(MeshError::MalformedParameter {
+            mesh,
+            item: item.to_string(),
+            reason,
+        });
+    };
+    Ok((
+        parse_u32(mesh, keys.0, a.trim())?,
+        parse_u32(mesh, keys.1, b.trim())?,
+    ))
+}
+
+fn unknown_key(mesh: &'static str, key: &str, known: &'static str) -> MeshError {
+    MeshError::UnknownKey {
+        mesh,
+        key: key.to_string(),
+        known,
+    }
+}
+
+fn parse_uv_sphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    const MESH: &str = names::UV_SPHERE;
+    const KNOWN: &str = "slices, stacks (or SLICESxSTACKS)";
+    let (mut slices, mut stacks) = (None, None);
+    for item in items(MESH, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "slices" => set(
+                    &mut slices,
+                    MESH,
+                    "slices",
+                    parse_u32(MESH, "slices", value)?,
+                )?,
+                "stacks" => set(
+                    &mut stacks,
+                    MESH,
+                    "stacks",
+                    parse_u32(MESH, "stacks", value)?,
+                )?,
+                _ => return Err(unknown_key(MESH, key, KNOWN)),
+            },
+            Item::Bare(item) => {
+                let (a, b) = parse_pair(
+                    MESH,
+                    item,
+                    ("slices", "stacks"),
+                    "expected key=value or SLICESxSTACKS",
+                )?;
+                set(&mut slices, MESH, "slices", a)?;
+                set(&mut stacks, MESH, "stacks", b)?;
+            }
+        }
+    }
+    Ok(MeshSpec::UvSphere {
+        slices: slices.unwrap_or(DEFAULT_SLICES),
+        stacks: stacks.unwrap_or(DEFAULT_STACKS),
+    })
+}
+
+fn parse_icosphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    let subdivisions = parse_subdivisions(
+        names::ICOSPHERE,
+        params,
+        DEFAULT_ICOSPHERE_SUBDIVISIONS,
+        "expected key=value, e.g. subdivisions=3",
+    )?;
+    Ok(MeshSpec::Icosphere { subdivisions })
+}
+
+/// The one parameter of the icosphere and the plane: `subdivisions=N`.
+fn parse_subdivisions(
+    mesh: &'static str,
+    params: Option<&str>,
+    default: u32,
+    example: &'static str,
+) -> Result<u32, MeshError> {
+    let mut subdivisions = None;
+    for item in items(mesh, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "subdivisions" => set(
+                    &mut subdivisions,
+                    mesh,
+                    "subdivisions",
+                    parse_u32(mesh, "subdivisions", value)?,
+                )?,
+                _ => return Err(unknown_key(mesh, key, "subdivisions")),
+            },
+            Item::Bare(item) => {
+                return Err(MeshError::MalformedParameter {
+                    mesh,
+                    item: item.to_string(),
+                    reason: example,
+                })
+            }
+        }
+    }
+    Ok(subdivisions.unwrap_or(default))
+}
+
+fn parse_torus(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    const MESH: &str = names::TORUS;
+    const KNOWN: &str = "major (or major-segments), minor (or minor-segments), \
+                         major-radius, minor-radius (or MAJORxMINOR)";
+    let (mut major, mut minor, mut major_radius, mut minor_radius) = (None, None, None, None);
+    for item in items(MESH, params)? {
+        match item {
+            Item::Pair(lower, key, value) => match lower.as_str() {
+                "major" | "major-segments" => {
+                    set(&mut major, MESH, "major", parse_u32(MESH, "major", value)?)?
+                }
+                "minor" | "minor-segments" => {
+                    set(&mut minor, MESH, "minor", parse_u32(MESH, "minor", value)?)?
+                }
+                "major-radius" => set(
+                    &mut major_radius,
+                    MESH,
+                    "major-radius",
+                    parse_f32(MESH, "major-radius", value)?,
+                )?,
+                "minor-radius" => set(
+                    &mut minor_radius,
+                    MESH,
+                    "minor-radius",
+                    parse_f32(MESH, "minor-radius", value)?,
+                )?,
+                _ => return Err(unknown_key(MESH, key, KNOWN)),
+            },
+            Item::Bare(item) => {
+                let (a, b) = parse_pair(
+                    MESH,
+                    item,
+                    ("major", "minor"),
+                    "expected key=value or MAJORxMINOR",
+                )?;
+                set(&mut major, MESH, "major", a)?;
+                set(&mut minor, MESH, "minor", b)?;
+            }
+        }
+    }
+    Ok(MeshSpec::Torus {
+        major_segments: major.unwrap_or(DEFAULT_MAJOR_SEGMENTS),
+        minor_segments: minor.unwrap_or(DEFAULT_MINOR_SEGMENTS),
+        major_radius: major_radius.unwrap_or(DEFAULT_MAJOR_RADIUS),
+        minor_radius: minor_radius.unwrap_or(DEFAULT_MINOR_RADIUS),
+    })
+}
+
+fn parse_plane(params: Option<&str>) -> Result<MeshSpec, MeshError> {
+    let subdivisions = parse_subdivisions(
+        names::PLANE,
+        params,
+        DEFAULT_PLANE_SUBDIVISIONS,
+        "expected key=value, e.g. subdivisions=4",
+    )?;
+    Ok(MeshSpec::Plane { subdivisions })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_accepts_every_documented_form() {
+        let cases: &[(&str, MeshSpec)] = &[
+            ("uv-sphere", MeshSpec::DEFAULT_UV_SPHERE),
+            (
+                "uv-sphere:slices=8,stacks=6",
+                MeshSpec::UvSphere {
+                    slices: 8,
+                    stacks: 6,
+                },
+            ),
+            (
+                "uv-sphere:8x6",
+                MeshSpec::UvSphere {
+                    slices: 8,
+                    stacks: 6,
+                },
+            ),
+            (
+                "uv-sphere:stacks=6",
+                MeshSpec::UvSphere {
+                    slices: 64,
+                    stacks: 6,
+                },
+            ),
+            (
+                " UV-Sphere : 8X6 ",
+                MeshSpec::UvSphere {
+                    slices: 8,
+                    stacks: 6,
+                },
+            ),
+            ("icosphere", MeshSpec::Icosphere { subdivisions: 3 }),
+            (
+                "icosphere:subdivisions=2",
+                MeshSpec::Icosphere { subdivisions: 2 },
+            ),
+            ("torus", MeshSpec::DEFAULT_TORUS),
+            (
+                "torus:major=48,minor=24,major-radius=1,minor-radius=0.3",
+                MeshSpec::Torus {
+                    major_segments: 48,
+                    minor_segments: 24,
+                    major_radius: 1.0,
+                    minor_radius: 0.3,
+                },
+            ),
+            (
+                "torus:48x24",
+                MeshSpec::Torus {
+                    major_segments: 48,
+                    minor_segments: 24,
+                    major_radius: 1.0,
+                    minor_radius: 0.35,
+                },
+            ),
+            (
+                "torus:48x24, minor-radius = 0.5",
+                MeshSpec::Torus {
+                    major_segments: 48,
+                    minor_segments: 24,
+                    major_radius: 1.0,
+                    minor_radius: 0.5,
+                },
+            ),
+            ("cube", MeshSpec::Cube),
+            ("plane", MeshSpec::Plane { subdivisions: 1 }),
+            ("plane:subdivisions=4", MeshSpec::Plane { subdivisions: 4 }),
+            ("snowman", MeshSpec::Snowman),
+            ("triangle", MeshSpec::Triangle),
+        ];
+        for (text, expected) in cases {
+            assert_eq!(&text.parse::<MeshSpec>().unwrap(), expected, "{text}");
+        }
+        assert_eq!(MeshSpec::DEFAULT_PLANE, "plane".parse().unwrap());
+        assert_eq!(MeshSpec::DEFAULT_ICOSPHERE, "icosphere".parse().unwrap());
+    }
+
+    #[test]
+    fn display_round_trips_through_parse() {
+        let mut specs = crate::scene::primitives::tests::specs();
+        specs.push(MeshSpec::Torus {
+            major_segments: 7,
+            minor_segments: 9,
+            major_radius: 1.234_567_9,
+            minor_radius: 0.1,
+        });
+        for spec in specs {
+            let text = spec.to_string();
+            assert_eq!(text.parse::<MeshSpec>(), Ok(spec.clone()), "{text}");
+            assert!(text.starts_with(spec.name()));
+        }
+        assert_eq!(MeshSpec::Cube.to_string(), "cube");
+        assert_eq!(
+            MeshSpec::DEFAULT_TORUS.to_string(),
+            "torus:major=64,minor=32,major-radius=1,minor-radius=0.35"
+        );
+    }
+
+    #[test]
+    fn parse_errors_name_the_problem() {
+        let err = |text: &str| text.parse::<MeshSpec>().unwrap_err();
+
+        let e = err("teapot");
+        assert_eq!(
+            e,
+            MeshError::UnknownMesh {
+                name: "teapot".into()
+            }
+        );
+        let message = e.to_string();
+        for name in MeshSpec::NAMES {
+            assert!(message.contains(name), "{message}");
+        }
+
+        let e = err("uv-sphere:slices=8,radius=2");
+        assert!(
+            matches!(&e, MeshError::UnknownKey { mesh: "uv-sphere", key, .. } if key == "radius")
+        );
+        assert!(e.to_string().contains("slices, stacks"), "{e}");
+
+        let e = err("uv-sphere:slices=eight");
+        assert!(
+            matches!(&e, MeshError::BadValue { key: "slices", value, .. } if value == "eight"),
+            "{e}"
+        );
+        assert!(matches!(
+            err("uv-sphere:slices=-3"),
+            MeshError::BadValue { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:slices=99999999999"),
+            MeshError::BadValue { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:8x"),
+            MeshError::BadValue { key: "stacks", .. }
+        ));
+        assert!(matches!(
+            err("torus:major-radius=big"),
+            MeshError::BadValue {
+                key: "major-radius",
+                ..
+            }
+        ));
+
+        assert_eq!(
+            err("uv-sphere:slices=8,slices=9"),
+            MeshError::DuplicateKey {
+                mesh: "uv-sphere",
+                key: "slices"
+            }
+        );
+        assert_eq!(
+            err("torus:48x24,minor-segments=3"),
+            MeshError::DuplicateKey {
+                mesh: "torus",
+                key: "minor"
+            }
+        );
+
+        assert!(matches!(
+            err("uv-sphere:slices=8,"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("uv-sphere:8"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("icosphere:3"),
+            MeshError::MalformedParameter { .. }
+        ));
+        assert!(matches!(
+            err("cube:size=2"),
+            MeshError::NoParameters { mesh: "cube", .. }
+        ));
+
+        let e = err("uv-sphere:slices=2");
+        assert_eq!(e.to_string(), "uv-sphere needs slices >= 3, got 2");
+        assert_eq!(
+            err("uv-sphere:8x1").to_string(),
+            "uv-sphere needs stacks >= 2, got 1"
+        );
+        assert!(matches!(
+            err("torus:2x8"),
+            MeshError::InvalidParameter {
+                requirement: "major >= 3",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err("torus:minor-radius=1"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("torus:major-radius=-1"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("torus:minor-radius=nan"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("torus:major-radius=inf"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("plane:subdivisions=0"),
+            MeshError::InvalidParameter { .. }
+        ));
+        assert!(matches!(
+            err("icosphere:subdivisions=11"),
+            MeshError::InvalidParameter { .. }
+        ));
+    }
+}
