@@ -7,6 +7,7 @@
 //! line and column where they occur, and problems found after parsing
 //! (an unknown mesh, a bad light) name the line of the table they are in.
 
+use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -282,11 +283,37 @@ pub struct SceneFile {
 
 /// The line and column (from 1; column in characters) of byte `at` of `text`.
 fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let at = at.min(text.len());
-    let before = text.get(..at).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
+    LineIndex::new(text).line_column(text, at)
+}
+
+/// Where each line of a text starts, so that a position's line is a binary
+/// search: messages about any of a large file's objects cost the same as
+/// about its first (counting newlines per object made loading quadratic).
+struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    fn new(text: &str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        LineIndex { starts }
+    }
+
+    /// The line (from 1) holding byte `at`.
+    fn line(&self, at: usize) -> usize {
+        self.starts.partition_point(|&start| start <= at).max(1)
+    }
+
+    /// The line and column (from 1; column in characters) of byte `at`.
+    fn line_column(&self, text: &str, at: usize) -> (usize, usize) {
+        let at = at.min(text.len());
+        let line = self.line(at);
+        let start = self.starts[line - 1];
+        let column = text.get(start..at).map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
 }
 
 /// Reads and interprets the scene file at `path`. Relative glTF paths are
@@ -339,6 +366,8 @@ pub fn parse(
     })?;
     Builder {
         text,
+        lines: LineIndex::new(text),
+        meshes: HashMap::new(),
         file,
         folder,
         framing,
@@ -349,6 +378,8 @@ pub fn parse(
 
 struct Builder<'a> {
     text: &'a str,
+    lines: LineIndex,
+    meshes: HashMap<String, Arc<Mesh>>,
     file: &'a Path,
     folder: Option<&'a Path>,
     framing: &'a FramingOptions,
@@ -359,7 +390,7 @@ impl Builder<'_> {
     fn invalid(&self, span: Range<usize>, message: String) -> SceneFileError {
         SceneFileError::Invalid {
             file: self.file.to_path_buf(),
-            line: line_column(self.text, span.start).0,
+            line: self.lines.line(span.start),
             message,
         }
     }
@@ -621,7 +652,7 @@ impl Builder<'_> {
         base: Material,
     ) -> Result<(Vec<Object>, Vec<Light>, bool), SceneFileError> {
         let span = table.span();
-        let line = line_column(self.text, span.start).0;
+        let line = self.lines.line(span.start);
         let t = table.get_ref();
         let fail =
             |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
@@ -650,10 +681,18 @@ impl Builder<'_> {
                 ))
             }
             (Some(spec), None) => {
-                let mesh: Mesh = spec
-                    .parse::<MeshSpec>()
-                    .and_then(|s| s.build())
-                    .map_err(|e| fail(e.to_string()))?;
+                let spec = spec.parse::<MeshSpec>().map_err(|e| fail(e.to_string()))?;
+                // Objects with the same mesh share it: built once, held
+                // once, uploaded once.
+                let key = spec.to_string();
+                let mesh = match self.meshes.get(&key) {
+                    Some(mesh) => Arc::clone(mesh),
+                    None => {
+                        let mesh = Arc::new(spec.build().map_err(|e| fail(e.to_string()))?);
+                        self.meshes.insert(key, Arc::clone(&mesh));
+                        mesh
+                    }
+                };
                 (vec![Object::new(mesh, base)], Vec::new(), false)
             }
             (None, Some(relative)) => {

@@ -237,6 +237,7 @@ impl Scene {
         if !self.background.is_finite() {
             return Err(SceneError::NotFinite("background colour"));
         }
+        let mut validated = std::collections::HashSet::new();
         for (i, object) in self.objects.iter().enumerate() {
             for material in [&object.material, &object.back_material] {
                 if let Some(problem) = material.problem() {
@@ -249,10 +250,13 @@ impl Scene {
             if !object.transform.is_finite() || object.transform.determinant() == 0.0 {
                 return Err(SceneError::NotFinite("object transform (and invertible)"));
             }
-            object.mesh.validate().map_err(|source| SceneError::Mesh {
-                index: i + 1,
-                source,
-            })?;
+            // A mesh shared by many objects is checked once.
+            if validated.insert(Arc::as_ptr(&object.mesh)) {
+                object.mesh.validate().map_err(|source| SceneError::Mesh {
+                    index: i + 1,
+                    source,
+                })?;
+            }
         }
         Ok(())
     }
