@@ -129,6 +129,89 @@ fn diff_exit_codes_follow_the_thresholds() {
     assert_eq!(j["metrics"]["max_at"], serde_json::json!([3, 3]));
 }
 
+#[test]
+fn diff_verdict_names_the_threshold_and_the_json_records_it() {
+    let dir = scratch("diff-verdict");
+    let a = grey(&dir, "a.png", &[]);
+    // Three pixels differ: by 3, 3 and 10 levels (3 % of 100 pixels).
+    let b = grey(&dir, "b.png", &[(1, 1, 3), (2, 2, 3), (3, 3, 10)]);
+    let run = |extra: &[&str]| {
+        let mut args = vec!["diff", a.as_str(), b.as_str()];
+        args.extend_from_slice(extra);
+        text(&shadelab(&dir, &args).stdout)
+    };
+    let out = run(&["--fail", "2", "--failpercent", "5", "--hardfail", "8"]);
+    assert!(
+        out.contains(
+            "FAIL: --hardfail: the largest difference, 10 levels, is 2 over the 8 allowed"
+        ),
+        "{out}"
+    );
+    let out = run(&["--fail", "2", "--failpercent", "1"]);
+    assert!(
+        out.contains("FAIL: --failpercent: 3.000 % of pixels differ by more than 2 levels, 2.000 points over the 1 % allowed"),
+        "{out}"
+    );
+    let out = run(&["--fail", "10", "--warn", "2", "--warnpercent", "0.5"]);
+    assert!(out.contains("WARN: --warnpercent: 3.000 %"), "{out}");
+
+    shadelab(
+        &dir,
+        &[
+            "diff",
+            &a,
+            &b,
+            "--fail",
+            "2",
+            "--failpercent",
+            "1",
+            "--json",
+            "v.json",
+            "--flip",
+            "off",
+        ],
+    );
+    let j = json(&dir.join("v.json"));
+    assert_eq!(j["verdict"], "FAIL");
+    assert!(j["reason"].as_str().unwrap().starts_with("--failpercent"));
+    assert_eq!(j["thresholds"]["fail"], 2.0);
+    assert_eq!(j["thresholds"]["fail_percent"], 1.0);
+    assert_eq!(j["thresholds"]["hard_fail"], serde_json::Value::Null);
+    assert_eq!(j["percent_over_fail"], 3.0);
+    // --flip off: no FLIP, and the JSON says so with null.
+    assert_eq!(j["flip"], serde_json::Value::Null);
+}
+
+#[test]
+fn diff_refuses_what_it_would_silently_change() {
+    let dir = scratch("diff-refused");
+    let a = grey(&dir, "a.png", &[]);
+    let refused = |b: &str, why: &str| {
+        let out = shadelab(&dir, &["diff", &a, b]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(4), "{b}: {stderr}");
+        assert!(stderr.contains(b) && stderr.contains(why), "{b}: {stderr}");
+    };
+    // 16 bits: two images differing by 1/65535 would compare equal at 8.
+    image::ImageBuffer::<image::Rgba<u16>, _>::from_pixel(
+        10,
+        10,
+        image::Rgba([25_700, 25_700, 25_700, 65_535]),
+    )
+    .save(dir.join("deep.png"))
+    .unwrap();
+    refused("deep.png", "16-bit");
+    // An animated PNG: only its first frame would be compared.
+    let frames = vec![
+        RgbaImage::from_pixel(10, 10, Rgba([100, 100, 100, 255])),
+        RgbaImage::from_pixel(10, 10, Rgba([0, 0, 0, 255])),
+    ];
+    shadelab::animation::encode::write_animation(&dir.join("moving.png"), &frames, 10).unwrap();
+    refused("moving.png", "animated PNG (2 frames)");
+    fs::create_dir_all(dir.join("folder.png")).unwrap();
+    refused("folder.png", "is a folder");
+}
+
 /// Measured on lavapipe, default scene with a 12x8 sphere at 256x256:
 /// gouraud vs phong max 191 levels, RMSE 26.8, 81 % of object pixels over
 /// 1 level, FLIP mean 0.17 (at 512x512: 191, 26.8, 81 %, 0.16).

@@ -6,12 +6,12 @@ use std::process::ExitCode;
 use anyhow::{Context as _, Result};
 use serde::Serialize;
 
-use super::DiffArgs;
+use super::{DiffArgs, FlipPolicy};
 use shadelab::compare::composite::with_colour_bar;
 use shadelab::compare::difference::difference_map;
-use shadelab::compare::flip::{flip, FlipMap, FlipStats};
+use shadelab::compare::flip::{flip_tiled, FlipMap, FlipStats, TILE as FLIP_TILE};
 use shadelab::compare::metrics::{measure, Mask, Metrics};
-use shadelab::compare::verdict::{judge, Verdict};
+use shadelab::compare::verdict::{judge_explained, Thresholds, Verdict};
 use shadelab::compare::{load_image, same_size, save_rgb, CompareError};
 use shadelab::output::write_bytes;
 
@@ -42,16 +42,32 @@ levels is strictly above it. Fail when more than --failpercent of the pixels
 exceed --fail, or any pixel exceeds --hardfail; otherwise warn when more than
 --warnpercent exceed --warn. --warn and --warnpercent default to --fail and
 --failpercent (no warnings unless asked for); --fail and --failpercent
-default to 0, so without flags any difference fails, as with idiff.";
+default to 0, so without flags any difference fails, as with idiff. The
+verdict line names the threshold that decided it and by how much.
+
+FLIP is computed up to 16 megapixels by default (--flip auto) and skipped above,
+saying so; --flip on computes it at any size. 16-bit and animated PNGs and
+folders are refused (exit status 4) rather than reduced to 8 bits or to a
+first frame.";
 
 #[derive(Serialize)]
 struct DiffJson<'a> {
     a: String,
     b: String,
     verdict: &'static str,
+    /// Which threshold decided the verdict and by how much.
+    reason: &'a str,
+    thresholds: &'a Thresholds,
+    percent_over_fail: f64,
+    percent_over_warn: f64,
     metrics: &'a Metrics,
-    flip: &'a FlipStats,
+    /// `null` when FLIP was not computed (`--flip off`, or above the size
+    /// `--flip auto` computes).
+    flip: Option<&'a FlipStats>,
 }
+
+/// `--flip auto` computes FLIP up to this many pixels (4096 x 4096).
+const AUTO_FLIP_PIXELS: u64 = 4096 * 4096;
 
 pub fn run(args: DiffArgs) -> Result<ExitCode> {
     match compare(&args) {
@@ -98,9 +114,27 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
         }
     };
     let metrics = measure(&a, &b, &mask);
-    let flip_map = flip(&a, &b);
-    let flip_stats = flip_map.stats(&mask);
-    let verdict = judge(&a, &b, &mask, &metrics, &args.thresholds());
+    let pixels = u64::from(a.width()) * u64::from(a.height());
+    let with_flip = match args.flip {
+        FlipPolicy::On => true,
+        FlipPolicy::Off => false,
+        FlipPolicy::Auto => pixels <= AUTO_FLIP_PIXELS,
+    };
+    let flip_map = if with_flip {
+        let bar = super::progress::bar(0);
+        bar.set_message("FLIP");
+        let map = flip_tiled(&a, &b, FLIP_TILE, &|done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        });
+        bar.finish_and_clear();
+        Some(map)
+    } else {
+        None
+    };
+    let flip_stats = flip_map.as_ref().map(|m| m.stats(&mask));
+    let judgement = judge_explained(&a, &b, &mask, &metrics, &args.thresholds());
+    let verdict = judgement.verdict;
     let word = match verdict {
         Verdict::Pass => "PASS",
         Verdict::Warn => "WARN",
@@ -129,11 +163,20 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
             o.levels, o.percent, o.pixels
         );
     }
-    println!(
-        "  FLIP             mean {:.4}, median {:.4}, p95 {:.4}, p99 {:.4}, max {:.4}",
-        flip_stats.mean, flip_stats.median, flip_stats.p95, flip_stats.p99, flip_stats.max
-    );
-    println!("{word}");
+    match &flip_stats {
+        Some(f) => println!(
+            "  FLIP             mean {:.4}, median {:.4}, p95 {:.4}, p99 {:.4}, max {:.4}",
+            f.mean, f.median, f.p95, f.p99, f.max
+        ),
+        None if args.flip == FlipPolicy::Off => {
+            println!("  FLIP             not computed (--flip off)")
+        }
+        None => println!(
+            "  FLIP             not computed above {} megapixels (--flip on computes it)",
+            AUTO_FLIP_PIXELS / 1_000_000
+        ),
+    }
+    println!("{word}: {}", judgement.reason);
     if let Some(dir) = &args.out_dir {
         super::out_dir::prepare(dir)?;
         let map = difference_map(&a, &b, &mask, args.diff_scale);
@@ -141,18 +184,24 @@ fn compare(args: &DiffArgs) -> Result<Verdict> {
             &dir.join("diff.png"),
             &with_colour_bar(&map, &args.diff_scale.colour_bar())?,
         )?;
-        save_rgb(
-            &dir.join("flip.png"),
-            &with_colour_bar(&flip_map.to_image(&mask), &FlipMap::colour_bar())?,
-        )?;
+        if let Some(flip_map) = &flip_map {
+            save_rgb(
+                &dir.join("flip.png"),
+                &with_colour_bar(&flip_map.to_image(&mask), &FlipMap::colour_bar())?,
+            )?;
+        }
     }
     if let Some(path) = &args.json {
         let json = DiffJson {
             a: args.a.display().to_string(),
             b: args.b.display().to_string(),
             verdict: word,
+            reason: &judgement.reason,
+            thresholds: &judgement.thresholds,
+            percent_over_fail: judgement.percent_over_fail,
+            percent_over_warn: judgement.percent_over_warn,
             metrics: &metrics,
-            flip: &flip_stats,
+            flip: flip_stats.as_ref(),
         };
         let text = serde_json::to_string_pretty(&json).context("cannot encode JSON")?;
         write_bytes(path, text.as_bytes())?;

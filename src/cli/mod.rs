@@ -282,6 +282,27 @@ struct DiffArgs {
     /// Scale of the difference map: `log` or N (linear, saturating at N levels).
     #[arg(long, value_name = "log|N", default_value = "log")]
     diff_scale: DiffScale,
+    /// FLIP perceptual error: `auto` computes it up to 16 megapixels (4096x4096) and
+    /// skips it above, saying so; `on` always; `off` never. The thresholds never use it.
+    #[arg(long, value_name = "auto|on|off", default_value = "auto", value_parser = parse_flip)]
+    flip: FlipPolicy,
+}
+
+/// When `diff` computes FLIP.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FlipPolicy {
+    Auto,
+    On,
+    Off,
+}
+
+fn parse_flip(s: &str) -> Result<FlipPolicy, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "auto" => Ok(FlipPolicy::Auto),
+        "on" => Ok(FlipPolicy::On),
+        "off" => Ok(FlipPolicy::Off),
+        _ => Err(format!("expected auto, on or off, got '{s}'")),
+    }
 }
 
 impl DiffArgs {

@@ -61,6 +61,14 @@ pub enum CompareError {
         /// The cause.
         source: image::ImageError,
     },
+    /// An input image is readable but not something to compare as it is.
+    #[error("cannot compare {path}: {reason}")]
+    Refused {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// A crop rectangle does not lie inside the image.
     #[error("crop {rect} does not fit inside the {width}x{height} image")]
     CropOutside {
@@ -101,10 +109,40 @@ pub enum CompareError {
     },
 }
 
-/// Opens a PNG (or any format the `image` crate was built with) as RGBA8.
+/// Opens an 8-bit PNG as RGBA8. Refused, with the reason, rather than
+/// changed on the way: a folder, a 16-bit image (reducing it to 8 bits
+/// would hide differences below 1/255), and an animated PNG (only its
+/// first frame would be compared).
 pub fn load_image(path: &Path) -> Result<RgbaImage, CompareError> {
+    let refuse = |reason: String| CompareError::Refused {
+        path: path.to_path_buf(),
+        reason,
+    };
+    if path.is_dir() {
+        return Err(refuse("it is a folder, not an image".into()));
+    }
+    if let Ok(file) = std::fs::File::open(path) {
+        let decoder = png::Decoder::new(std::io::BufReader::new(file));
+        if let Ok(reader) = decoder.read_info() {
+            let info = reader.info();
+            if let Some(animation) = info.animation_control {
+                return Err(refuse(format!(
+                    "it is an animated PNG ({} frames); diff compares single images \
+                     (compare its frames one by one)",
+                    animation.num_frames
+                )));
+            }
+            if info.bit_depth == png::BitDepth::Sixteen {
+                return Err(refuse(
+                    "it is a 16-bit PNG; diff measures 8-bit levels and will not reduce \
+                     it silently (convert both images to 8 bits first)"
+                        .into(),
+                ));
+            }
+        }
+    }
     image::open(path)
-        .map(|i| i.to_rgba8())
+        .map(image::DynamicImage::into_rgba8)
         .map_err(|source| CompareError::Unreadable {
             path: path.to_path_buf(),
             source,

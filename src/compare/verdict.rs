@@ -2,11 +2,13 @@
 //! CI. A pixel "exceeds" a threshold when its largest channel difference is
 //! strictly above it (in 8-bit levels).
 
+use serde::Serialize;
+
 use super::metrics::{Mask, Metrics};
 use super::RgbaImage;
 
 /// The thresholds, as `idiff` names them.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Thresholds {
     /// A pixel differing by more than this counts toward failure.
     pub fail: f64,
@@ -34,7 +36,8 @@ impl Default for Thresholds {
 }
 
 /// The outcome of a thresholded comparison.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "UPPERCASE")]
 pub enum Verdict {
     /// Within every threshold.
     Pass,
@@ -52,17 +55,86 @@ pub fn judge(
     metrics: &Metrics,
     t: &Thresholds,
 ) -> Verdict {
+    judge_explained(a, b, mask, metrics, t).verdict
+}
+
+/// A verdict with the measurements behind it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Judgement {
+    /// The outcome.
+    pub verdict: Verdict,
+    /// Which threshold decided it and by how much, in words.
+    pub reason: String,
+    /// Percentage of counted pixels over `fail` levels.
+    pub percent_over_fail: f64,
+    /// Percentage of counted pixels over `warn` levels.
+    pub percent_over_warn: f64,
+    /// The thresholds applied.
+    pub thresholds: Thresholds,
+}
+
+/// [`judge`], saying which threshold failed (or warned) and by how much.
+pub fn judge_explained(
+    a: &RgbaImage,
+    b: &RgbaImage,
+    mask: &Mask,
+    metrics: &Metrics,
+    t: &Thresholds,
+) -> Judgement {
     let max = f64::from(metrics.max_difference);
-    if t.hard_fail.is_some_and(|h| max > h) {
-        return Verdict::Fail;
+    let over_fail = Metrics::percent_over(a, b, mask, t.fail);
+    let over_warn = if t.warn == t.fail {
+        over_fail
+    } else {
+        Metrics::percent_over(a, b, mask, t.warn)
+    };
+    let judgement = |verdict, reason| Judgement {
+        verdict,
+        reason,
+        percent_over_fail: over_fail,
+        percent_over_warn: over_warn,
+        thresholds: *t,
+    };
+    if let Some(h) = t.hard_fail.filter(|&h| max > h) {
+        return judgement(
+            Verdict::Fail,
+            format!(
+                "--hardfail: the largest difference, {max} levels, is {} over the {h} allowed",
+                max - h
+            ),
+        );
     }
-    if Metrics::percent_over(a, b, mask, t.fail) > t.fail_percent {
-        return Verdict::Fail;
+    if over_fail > t.fail_percent {
+        return judgement(
+            Verdict::Fail,
+            format!(
+                "--failpercent: {over_fail:.3} % of pixels differ by more than {} levels, \
+                 {:.3} points over the {} % allowed",
+                t.fail,
+                over_fail - t.fail_percent,
+                t.fail_percent
+            ),
+        );
     }
-    if Metrics::percent_over(a, b, mask, t.warn) > t.warn_percent {
-        return Verdict::Warn;
+    if over_warn > t.warn_percent {
+        return judgement(
+            Verdict::Warn,
+            format!(
+                "--warnpercent: {over_warn:.3} % of pixels differ by more than {} levels, \
+                 {:.3} points over the {} % allowed",
+                t.warn,
+                over_warn - t.warn_percent,
+                t.warn_percent
+            ),
+        );
     }
-    Verdict::Pass
+    judgement(
+        Verdict::Pass,
+        format!(
+            "{over_fail:.3} % of pixels differ by more than {} levels ({} % allowed)",
+            t.fail, t.fail_percent
+        ),
+    )
 }
 
 #[cfg(test)]
