@@ -69,6 +69,14 @@ pub enum CompareError {
         /// The cause.
         source: crate::input::ReadError,
     },
+    /// An input image is readable but not something to compare as it is.
+    #[error("cannot compare {path}: {reason}")]
+    Refused {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// A crop rectangle does not lie inside the image.
     #[error("crop {rect} does not fit inside the {width}x{height} image")]
     CropOutside {
@@ -109,7 +117,10 @@ pub enum CompareError {
     },
 }
 
-/// Opens a PNG (or any format the `image` crate was built with) as RGBA8.
+/// Opens an 8-bit PNG as RGBA8. Refused, with the reason, rather than
+/// changed on the way: a folder, a 16-bit image (reducing it to 8 bits
+/// would hide differences below 1/255), and an animated PNG (only its
+/// first frame would be compared).
 pub fn load_image(path: &Path) -> Result<RgbaImage, CompareError> {
     load_image_within(path, &crate::input::FileAccess::default())
 }
@@ -121,10 +132,34 @@ pub fn load_image_within(
     path: &Path,
     access: &crate::input::FileAccess,
 ) -> Result<RgbaImage, CompareError> {
+    let refuse = |reason: String| CompareError::Refused {
+        path: path.to_path_buf(),
+        reason,
+    };
+    if path.is_dir() {
+        return Err(refuse("it is a folder, not an image".into()));
+    }
     let bytes = crate::input::read_file(path, access).map_err(|source| CompareError::Input {
         path: path.to_path_buf(),
         source,
     })?;
+    if let Ok(reader) = png::Decoder::new(std::io::Cursor::new(&bytes)).read_info() {
+        let info = reader.info();
+        if let Some(animation) = info.animation_control {
+            return Err(refuse(format!(
+                "it is an animated PNG ({} frames); diff compares single images \
+                 (compare its frames one by one)",
+                animation.num_frames
+            )));
+        }
+        if info.bit_depth == png::BitDepth::Sixteen {
+            return Err(refuse(
+                "it is a 16-bit PNG; diff measures 8-bit levels and will not reduce \
+                 it silently (convert both images to 8 bits first)"
+                    .into(),
+            ));
+        }
+    }
     let unreadable = |source| CompareError::Unreadable {
         path: path.to_path_buf(),
         source,

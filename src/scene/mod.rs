@@ -2,6 +2,7 @@
 //! options. Pure data on the CPU; nothing here knows about Vulkan.
 
 mod camera;
+pub mod fields;
 pub mod file;
 pub mod framing;
 pub mod gltf;
@@ -305,6 +306,7 @@ impl Scene {
             let c = self.background.to_array().map(|v| v.to_string());
             return Err(SceneError::Background(c.join(",")));
         }
+        let mut validated = std::collections::HashSet::new();
         for (i, object) in self.objects.iter().enumerate() {
             for material in [&object.material, &object.back_material] {
                 if let Some(problem) = material.problem() {
@@ -317,10 +319,13 @@ impl Scene {
             if !object.transform.is_finite() || object.transform.determinant() == 0.0 {
                 return Err(SceneError::NotFinite("object transform (and invertible)"));
             }
-            object.mesh.validate().map_err(|source| SceneError::Mesh {
-                index: i + 1,
-                source,
-            })?;
+            // A mesh shared by many objects is checked once.
+            if validated.insert(Arc::as_ptr(&object.mesh)) {
+                object.mesh.validate().map_err(|source| SceneError::Mesh {
+                    index: i + 1,
+                    source,
+                })?;
+            }
         }
         Ok(())
     }
