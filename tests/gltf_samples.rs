@@ -282,6 +282,55 @@ fn quantized_duck_matches_the_binary_duck() {
     );
 }
 
+/// Cameras.gltf's orthographic camera (xmag = ymag = 1, at (0.5, 0.5, 3)
+/// looking down -Z) shows exactly the square [-0.5, 1.5] x [-0.5, 1.5] of
+/// the plane the unit quad lies near: parallel edges stay parallel, so
+/// the quad's top and bottom edges have the same width in the image.
+#[test]
+fn the_orthographic_camera_of_cameras_gltf_renders() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let loaded = model_scene(
+        &folder.join("Cameras/glTF-Embedded/Cameras.gltf"),
+        &LoadOptions {
+            camera_index: Some(1),
+            ..options()
+        },
+    )
+    .expect("camera 1 loads");
+    let size = 64;
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        samples: 1,
+        srgb: false,
+        shading: ShadingModel::Gouraud,
+    };
+    let image = common::with_renderer(|r| r.render(&loaded.scene, &settings).expect("render").0);
+    common::save(
+        "orthographic_camera",
+        "cameras_gltf_1.png",
+        size,
+        size,
+        &image.pixels,
+    );
+    let background = (loaded.scene.background * 255.0).round().as_uvec4();
+    let background = [background.x, background.y, background.z].map(|v| v as u8);
+    let row_width = |y: u32| {
+        (0..size)
+            .filter(|&x| image.pixel(x, y)[..3] != background)
+            .count()
+    };
+    let rows: Vec<usize> = (0..size).map(row_width).filter(|&w| w > 0).collect();
+    assert!(rows.len() > 8, "the quad is drawn: {rows:?}");
+    // The unit-wide quad spans half of the 2-unit-wide view: 32 pixels on
+    // every row it covers (a perspective view would narrow the far edge).
+    for &w in &rows[1..rows.len() - 1] {
+        assert!((31..=33).contains(&w), "row widths {rows:?}");
+    }
+}
+
 #[test]
 fn non_triangle_primitives_are_skipped_with_one_warning_naming_them() {
     let Some(folder) = samples_folder() else {
@@ -353,10 +402,11 @@ fn sample_features_arrive_in_the_scene() {
             .len(),
         5
     );
-    // The file's perspective camera is used; an orthographic one is refused by index.
+    // The file's first camera (perspective) is used; camera 1 is orthographic.
     let cameras = folder.join("Cameras/glTF-Embedded/Cameras.gltf");
     let with_camera = model_scene(&cameras, &options()).unwrap();
     assert_ne!(with_camera.scene.camera.eye, Vec3::ZERO);
+    assert!(!with_camera.scene.camera.is_orthographic());
     let ortho = model_scene(
         &cameras,
         &LoadOptions {
@@ -364,8 +414,11 @@ fn sample_features_arrive_in_the_scene() {
             ..options()
         },
     )
-    .unwrap_err();
-    assert!(ortho.to_string().contains("orthographic"), "{ortho}");
+    .unwrap();
+    assert_eq!(
+        ortho.scene.camera.projection,
+        shadelab::scene::Projection::Orthographic { ymag: 1.0 }
+    );
     let missing = model_scene(
         &cameras,
         &LoadOptions {

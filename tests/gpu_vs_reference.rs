@@ -16,7 +16,7 @@ use common::{compare_with_reference, render, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::reference;
 use shadelab::scene::{
-    Components, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
+    Components, Light, LightKind, Material, MeshSpec, Object, Projection, Scene, SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -283,6 +283,38 @@ fn transformed_object_and_moved_camera() {
         140,
         ShadingModel::Gouraud,
     );
+}
+
+/// Orthographic cameras, both forms (glTF's ymag with the image's aspect,
+/// and glOrtho's box, off-centre and stretched onto a wider image), with a
+/// local viewer so that the eye position enters the lighting too.
+#[test]
+fn orthographic_cameras_match_the_reference() {
+    let mut scene = scene_with(
+        MeshSpec::Torus {
+            major_segments: 32,
+            minor_segments: 16,
+            major_radius: 1.0,
+            minor_radius: 0.35,
+        },
+        Material::plastic(Vec3::new(0.3, 0.5, 0.8), 40.0),
+        three_lights(),
+    );
+    scene.objects[0].transform = Mat4::from_rotation_x(0.9);
+    scene.camera.eye = Vec3::new(0.5, 1.0, 3.0);
+    scene.camera.make_orthographic(None, Some(1.5));
+    check("ortho_ymag_phong", &scene, 160, 120, ShadingModel::Phong);
+    scene.options.local_viewer = true;
+    scene.camera.projection = Projection::OrthographicBox {
+        left: -1.2,
+        right: 1.75,
+        bottom: -1.3,
+        top: 1.2,
+    };
+    scene.camera.near = -1.0;
+    scene.camera.far = 8.0;
+    check("ortho_box_gouraud", &scene, 170, 110, ShadingModel::Gouraud);
+    check("ortho_box_phong", &scene, 170, 110, ShadingModel::Phong);
 }
 
 #[test]

@@ -275,3 +275,104 @@ fn separate_specular_is_read_from_the_lighting_table() {
     let wrong = parse_gl_error(&format!("[lighting]\nseparate_specular = 1\n{ONE_SPHERE}"));
     assert!(wrong.starts_with("gl.toml:2:"), "{wrong}");
 }
+
+#[test]
+fn orthographic_cameras_in_scene_files_and_on_the_command_line() {
+    use shadelab::scene::Projection;
+    let mag = parse_gl(&format!(
+        "[camera]\neye = [0, 0, 5]\nprojection = \"orthographic\"\nxmag = 3\nymag = 2\n{ONE_SPHERE}"
+    ));
+    assert_eq!(
+        mag.camera.projection,
+        Projection::Orthographic { ymag: 2.0 }
+    );
+    assert_eq!(mag.camera.aspect_ratio, Some(1.5));
+    let gl = parse_gl(&format!(
+        "[camera]\nprojection = \"orthographic\"\nleft = -2\nright = 2\nbottom = -1\ntop = 1\nnear = -1\nfar = 10\n{ONE_SPHERE}"
+    ));
+    assert_eq!(
+        gl.camera.projection,
+        Projection::OrthographicBox {
+            left: -2.0,
+            right: 2.0,
+            bottom: -1.0,
+            top: 1.0
+        }
+    );
+    assert_eq!((gl.camera.near, gl.camera.far), (-1.0, 10.0));
+    // Framed: the orthographic view is as large as the framed perspective one.
+    let framed = parse_gl(&format!(
+        "[camera]\nprojection = \"orthographic\"\n{ONE_SPHERE}"
+    ));
+    let perspective = parse_gl(ONE_SPHERE);
+    assert_eq!(
+        framed.camera.projection,
+        Projection::Orthographic {
+            ymag: perspective.camera.matching_ymag()
+        }
+    );
+    for (text, expected) in [
+        ("projection = \"fisheye\"", "unknown projection"),
+        ("ymag = 2", "need projection = \"orthographic\""),
+        (
+            "projection = \"orthographic\"\nleft = 1",
+            "needs all of left",
+        ),
+        (
+            "projection = \"orthographic\"\nymag = -1",
+            "ymag must be positive",
+        ),
+        (
+            "projection = \"orthographic\"\nleft = 1\nright = 1\nbottom = 0\ntop = 1",
+            "left != right",
+        ),
+    ] {
+        let error = parse_gl_error(&format!("[camera]\n{text}\n{ONE_SPHERE}"));
+        assert!(
+            error.contains(expected) && error.starts_with("gl.toml:1:"),
+            "{error}"
+        );
+    }
+
+    // The command line: --ortho YMAG and glOrtho's six numbers; a parallel
+    // view of the default sphere is a circle as wide as it is tall.
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scene-ortho");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let output = dir.join("ortho.png");
+    for args in [
+        &["--ortho", "1.25"][..],
+        &["--ortho-box", "-1.25,1.25,-1.25,1.25,0.1,10"][..],
+    ] {
+        let run = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .arg("render")
+            .args(["-s", "64x64", "-o"])
+            .arg(&output)
+            .args(args)
+            .env("SHADELAB_VALIDATION", "1")
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let image = image::open(&output).unwrap().to_rgba8();
+        let background = image.get_pixel(0, 0).0;
+        let covered = |x: u32, y: u32| image.get_pixel(x, y).0 != background;
+        // The unit sphere spans 1 / 1.25 of the half-height: 25.6 pixels.
+        let across = (0..64).filter(|&x| covered(x, 32)).count();
+        let down = (0..64).filter(|&y| covered(32, y)).count();
+        assert!(
+            (50..=53).contains(&across) && (50..=53).contains(&down),
+            "{args:?}: {across} x {down}"
+        );
+    }
+    let bad = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["render", "-s", "8x8", "--ortho-box", "1,2,3", "-o"])
+        .arg(&output)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("six numbers"));
+}

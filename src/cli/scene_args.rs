@@ -15,7 +15,7 @@ use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
-use shadelab::scene::{Components, Light, MeshSpec, Scene, SpecularModel};
+use shadelab::scene::{Components, Light, MeshSpec, Projection, Scene, SpecularModel};
 use shadelab::shading::ShadingModel;
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -151,6 +151,15 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees.
     #[arg(long, value_name = "DEG")]
     pub fov: Option<f32>,
+    /// Orthographic projection showing YMAG above and below the view axis
+    /// (glTF's ymag; the width follows the image); without a value, the size
+    /// the perspective view has at the target.
+    #[arg(long, value_name = "YMAG", num_args = 0..=1, default_missing_value = "0", value_parser = ortho_mag)]
+    pub ortho: Option<f32>,
+    /// Orthographic projection as glOrtho(LEFT, RIGHT, BOTTOM, TOP, NEAR, FAR)
+    /// in eye space, mapped onto the image as GL maps it onto the viewport.
+    #[arg(long, value_name = "L,R,B,T,N,F", value_parser = spec::ortho_box, allow_hyphen_values = true, conflicts_with = "ortho")]
+    pub ortho_box: Option<[f32; 6]>,
     /// A light (repeatable; replaces the scene's lights; `none` for no light):
     /// KIND:key=value:... with KIND directional|point|spot and keys pos, dir, colour,
     /// ambient, diffuse, specular, att=kc,kl,kq, cutoff, exponent.
@@ -186,6 +195,15 @@ pub struct SceneArgs {
     pub load: LoadArgs,
 }
 
+/// `--ortho`'s value; 0 stands for "not given" (framed).
+fn ortho_mag(s: &str) -> Result<f32, String> {
+    if s == "0" {
+        Ok(0.0)
+    } else {
+        spec::positive(s)
+    }
+}
+
 fn parse_mesh(s: &str) -> Result<MeshSpec, String> {
     s.parse()
         .map_err(|e: shadelab::scene::MeshError| e.to_string())
@@ -211,6 +229,19 @@ impl SceneArgs {
         camera.target = self.target.unwrap_or(camera.target);
         camera.up = self.up.unwrap_or(camera.up);
         camera.fov_y_degrees = self.fov.unwrap_or(camera.fov_y_degrees);
+        if let Some(ymag) = self.ortho {
+            camera.make_orthographic(None, (ymag > 0.0).then_some(ymag));
+        }
+        if let Some([left, right, bottom, top, near, far]) = self.ortho_box {
+            camera.projection = Projection::OrthographicBox {
+                left,
+                right,
+                bottom,
+                top,
+            };
+            camera.near = near;
+            camera.far = far;
+        }
         if !self.light.is_empty() {
             scene.lights = self.light.iter().flatten().copied().collect();
         }

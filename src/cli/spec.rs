@@ -32,6 +32,26 @@ pub fn vec3(s: &str) -> Result<Vec3, String> {
     }
 }
 
+/// glOrtho's `LEFT,RIGHT,BOTTOM,TOP,NEAR,FAR`.
+pub fn ortho_box(s: &str) -> Result<[f32; 6], String> {
+    match numbers(s, "glOrtho")?[..] {
+        [l, r, b, t, n, f] => Ok([l, r, b, t, n, f]),
+        _ => Err(format!(
+            "expected glOrtho's six numbers LEFT,RIGHT,BOTTOM,TOP,NEAR,FAR, got '{s}'"
+        )),
+    }
+}
+
+/// A positive number.
+pub fn positive(s: &str) -> Result<f32, String> {
+    let v = number(s, "value")?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be positive, got {v}"))
+    }
+}
+
 /// `R,G,B` or one grey level `V`; components must not be negative.
 pub fn colour(s: &str) -> Result<Vec3, String> {
     let c = match numbers(s, "colour")?[..] {

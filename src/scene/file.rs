@@ -19,8 +19,8 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, Scene,
-    SpecularModel,
+    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object,
+    Projection, Scene, SpecularModel,
 };
 use crate::shading::ShadingModel;
 
@@ -147,6 +147,13 @@ struct CameraTable {
     near: Option<f32>,
     far: Option<f32>,
     view: Option<String>,
+    projection: Option<String>,
+    xmag: Option<f32>,
+    ymag: Option<f32>,
+    left: Option<f32>,
+    right: Option<f32>,
+    bottom: Option<f32>,
+    top: Option<f32>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -560,6 +567,54 @@ impl Builder<'_> {
         camera.fov_y_degrees = t.fov.unwrap_or(camera.fov_y_degrees);
         camera.near = t.near.unwrap_or(camera.near);
         camera.far = t.far.unwrap_or(camera.far);
+        let orthographic = match t
+            .projection
+            .as_deref()
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            None | Some("perspective") => false,
+            Some("orthographic") => true,
+            Some(other) => {
+                return Err(self.invalid(
+                    span,
+                    format!("unknown projection {other:?} (expected perspective or orthographic)"),
+                ))
+            }
+        };
+        let ortho_keys = [t.xmag, t.ymag, t.left, t.right, t.bottom, t.top];
+        if !orthographic && ortho_keys.iter().any(Option::is_some) {
+            return Err(self.invalid(
+                span,
+                "xmag, ymag, left, right, bottom and top need projection = \"orthographic\"".into(),
+            ));
+        }
+        if orthographic {
+            match (t.left, t.right, t.bottom, t.top) {
+                (None, None, None, None) => camera.make_orthographic(t.xmag, t.ymag),
+                (Some(left), Some(right), Some(bottom), Some(top)) => {
+                    if t.xmag.is_some() || t.ymag.is_some() {
+                        return Err(self.invalid(
+                            span,
+                            "give either xmag/ymag or left/right/bottom/top, not both".into(),
+                        ));
+                    }
+                    camera.projection = Projection::OrthographicBox {
+                        left,
+                        right,
+                        bottom,
+                        top,
+                    };
+                    camera.aspect_ratio = Some(((right - left) / (top - bottom)).abs());
+                }
+                _ => {
+                    return Err(self.invalid(
+                        span,
+                        "an orthographic box needs all of left, right, bottom and top".into(),
+                    ))
+                }
+            }
+        }
         if let Some(problem) = camera.problem() {
             return Err(self.invalid(span, problem));
         }

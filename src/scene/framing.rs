@@ -105,6 +105,7 @@ pub fn frame(centre: Vec3, radius: f32, view: View, aspect: f32) -> Camera {
         fov_y_degrees: FRAMING_FOV_DEGREES,
         near: (distance - radius * 1.5).max(distance * 1e-3),
         far: distance + radius * 1.5,
+        ..Camera::default()
     }
 }
 

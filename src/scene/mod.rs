@@ -12,7 +12,7 @@ pub mod mesh;
 pub mod normals;
 pub mod primitives;
 
-pub use camera::Camera;
+pub use camera::{Camera, Projection};
 pub use light::{Light, LightKind};
 pub use material::Material;
 pub use mesh::{Mesh, MeshError};

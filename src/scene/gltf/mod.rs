@@ -30,7 +30,7 @@ pub use error::{GltfError, GltfProblem};
 
 use super::mesh::MAX_TRIANGLES;
 use super::normals::{self, NormalOptions};
-use super::{Camera, Light, Material, Mesh, Object};
+use super::{Camera, Light, Material, Mesh, Object, Projection};
 use material::{PbrFactors, PunctualKind, PunctualLight};
 
 /// Extensions a file may list in `extensionsRequired`. Lights, emissive
@@ -69,7 +69,7 @@ pub struct GltfCamera {
     pub index: usize,
     /// The camera's name, if it has one.
     pub name: Option<String>,
-    /// The camera, or why it cannot be used (orthographic, bad values).
+    /// The camera, or why it cannot be used (bad values).
     pub camera: Result<Camera, String>,
 }
 
@@ -93,7 +93,7 @@ pub struct GltfModel {
 
 impl GltfModel {
     /// The first usable camera, or camera `index` of the file, which must be
-    /// placed by a node of the drawn scene and be a perspective camera.
+    /// placed by a node of the drawn scene and have usable values.
     pub fn camera(&self, index: Option<usize>) -> Result<Option<Camera>, GltfProblem> {
         let Some(index) = index else {
             return Ok(self.cameras.iter().find_map(|c| c.camera.clone().ok()));
@@ -482,9 +482,8 @@ impl<'d> Loader<'d> {
         let eye = world.transform_point3(Vec3::ZERO);
         let forward = world.transform_vector3(Vec3::NEG_Z);
         let up = world.transform_vector3(Vec3::Y);
-        let camera = match &json.perspective {
-            None => Err("only perspective cameras are supported (this one is orthographic)".into()),
-            Some(p) => {
+        let camera = match (&json.perspective, &json.orthographic) {
+            (Some(p), _) => {
                 let fov = p.yfov.to_degrees();
                 let far = p.zfar.unwrap_or(f32::INFINITY);
                 if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
@@ -502,6 +501,8 @@ impl<'d> Loader<'d> {
                         fov_y_degrees: fov,
                         near: p.znear,
                         far,
+                        projection: Projection::Perspective,
+                        aspect_ratio: p.aspect_ratio,
                     };
                     // The far plane may still be infinite (set later from
                     // the model's size); check the rest with a stand-in.
@@ -513,6 +514,26 @@ impl<'d> Loader<'d> {
                     }
                 }
             }
+            (None, Some(o)) => {
+                // glTF 2.0 section 3.10.3: the box spans -xmag..xmag and
+                // -ymag..ymag; ymag sets the scale and xmag / ymag the
+                // aspect an image takes when its size is not given.
+                let camera = Camera {
+                    eye,
+                    target: eye + forward,
+                    up,
+                    near: o.znear,
+                    far: o.zfar,
+                    projection: Projection::Orthographic { ymag: o.ymag.abs() },
+                    aspect_ratio: (o.xmag != 0.0 && o.ymag != 0.0).then(|| (o.xmag / o.ymag).abs()),
+                    ..Camera::default()
+                };
+                match camera.problem() {
+                    Some(problem) => Err(problem),
+                    None => Ok(camera),
+                }
+            }
+            (None, None) => Err("has neither a perspective nor an orthographic object".into()),
         };
         self.model.cameras.push(GltfCamera {
             index,
