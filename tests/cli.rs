@@ -8,7 +8,7 @@ use std::process::Command;
 
 mod common;
 
-use common::command::{shadelab, text};
+use common::command::{shadelab, shadelab_ok, text};
 
 fn scratch(name: &str) -> PathBuf {
     common::command::scratch("cli", name)
@@ -286,4 +286,48 @@ fn the_device_can_be_chosen_by_environment_variable() {
     // Device 0 always exists on a machine that runs these tests.
     let out = run("0");
     assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+/// A glTF camera's aspectRatio: with no size given the image takes it
+/// (1.5 -> 768x512). With a size given the vertical field of view is kept
+/// and the horizontal one follows the image (documented in docs/gltf.md):
+/// a square image is the wide one with its sides cropped, not stretched
+/// and not letterboxed.
+#[test]
+fn a_gltf_cameras_aspect_ratio_sets_the_default_size_and_a_given_size_crops() {
+    let dir = scratch("aspect_ratio");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/quad.gltf");
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(source).expect("quad.gltf")).expect("JSON");
+    doc["cameras"] = serde_json::json!([{
+        "type": "perspective",
+        "perspective": {"aspectRatio": 1.5, "yfov": 0.6, "znear": 0.1, "zfar": 20.0}
+    }]);
+    doc["nodes"] = serde_json::json!([{"mesh": 0}, {"camera": 0, "translation": [0.3, 0.2, 4.0]}]);
+    doc["scenes"] = serde_json::json!([{"nodes": [0, 1]}]);
+    fs::write(dir.join("wide.gltf"), doc.to_string()).expect("write");
+    shadelab_ok(&dir, &["render", "wide.gltf", "-o", "default.png"]);
+    let wide = image::open(dir.join("default.png"))
+        .expect("PNG")
+        .to_rgba8();
+    assert_eq!(wide.dimensions(), (768, 512));
+    shadelab_ok(
+        &dir,
+        &["render", "wide.gltf", "-s", "512x512", "-o", "square.png"],
+    );
+    let square = image::open(dir.join("square.png")).expect("PNG").to_rgba8();
+    let mut worst = 0;
+    for y in 0..512 {
+        for x in 0..512 {
+            let (a, b) = (square.get_pixel(x, y).0, wide.get_pixel(x + 128, y).0);
+            worst = worst.max((0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0));
+        }
+    }
+    assert!(
+        worst <= 2,
+        "the square image is the wide one's centre: {worst} levels off"
+    );
+    // The quad is not centred, so the comparison sees its edges.
+    let background = square.get_pixel(0, 0).0;
+    assert!(square.pixels().any(|p| p.0 != background));
 }

@@ -112,7 +112,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     args.scene.apply(&mut scene)?;
     let settings: Vec<RenderSettings> = models
         .iter()
-        .map(|&m| args.image.settings_over(&loaded.image, m))
+        .map(|&m| {
+            args.image
+                .settings_over(&loaded.image, m, scene.camera.aspect_ratio)
+        })
         .collect();
     let animation = match (args.motion.motion(), &args.animate.animate) {
         (Some((motion, count)), Some(path)) => {
@@ -290,7 +293,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             .as_deref()
             .map_or("the built-in scene".to_string(), |p| p.display().to_string()),
         models.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
-        args.image.settings_over(&loaded.image, reference).samples,
+        args.image.settings_over(&loaded.image, reference, None).samples,
     );
     println!("{description}");
     println!("{}", table(&pairs, reference));

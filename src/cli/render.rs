@@ -82,7 +82,9 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         .model
         .or(loaded.image.model)
         .unwrap_or(ShadingModel::Phong);
-    let settings = args.image.settings_over(&loaded.image, model);
+    let settings = args
+        .image
+        .settings_over(&loaded.image, model, scene.camera.aspect_ratio);
     if let Some((motion, count)) = batch {
         let frames = motion.frames(&scene, count)?;
         if args.animate.animate.is_some() {

@@ -29,11 +29,28 @@ pub enum SpecularArg {
 /// Image size without a flag or a scene file saying otherwise.
 pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
 
+/// The size of an image whose size nobody gave: [`DEFAULT_SIZE`], widened
+/// or heightened to `aspect` (768x512 for 1.5, 512x1024 for 0.5); the
+/// aspect is clamped to [1/16, 16] so that no side passes 8192.
+pub fn default_size(aspect: Option<f32>) -> (u32, u32) {
+    let Some(aspect) = aspect.filter(|a| a.is_finite() && *a > 0.0) else {
+        return DEFAULT_SIZE;
+    };
+    let aspect = aspect.clamp(1.0 / 16.0, 16.0);
+    let side = DEFAULT_SIZE.1 as f32;
+    if aspect >= 1.0 {
+        ((side * aspect).round() as u32, DEFAULT_SIZE.1)
+    } else {
+        (DEFAULT_SIZE.0, (side / aspect).round() as u32)
+    }
+}
+
 /// Image size, multisampling and encoding. Each is optional so that a
 /// scene file's value stands unless the flag is given.
 #[derive(Args, Debug, Clone)]
 pub struct ImageArgs {
-    /// Image size, WxH or N for NxN [default: 512x512, or the scene file's].
+    /// Image size, WxH or N for NxN [default: the scene file's, else 512 high with the camera's
+    /// aspect ratio (a glTF camera's aspectRatio), else 512x512].
     #[arg(short, long, value_name = "WxH", value_parser = spec::size)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist)
@@ -48,12 +65,22 @@ pub struct ImageArgs {
 impl ImageArgs {
     /// The render settings for one shading model, from the flags alone.
     pub fn settings(&self, shading: ShadingModel) -> RenderSettings {
-        self.settings_over(&FileImage::default(), shading)
+        self.settings_over(&FileImage::default(), shading, None)
     }
 
-    /// The render settings: flags over the scene file's values over the defaults.
-    pub fn settings_over(&self, file: &FileImage, shading: ShadingModel) -> RenderSettings {
-        let (width, height) = self.size.or(file.size).unwrap_or(DEFAULT_SIZE);
+    /// The render settings: flags over the scene file's values over the
+    /// defaults, where the default size takes `camera_aspect` (the camera's
+    /// [`aspect_ratio`](shadelab::scene::Camera::aspect_ratio)).
+    pub fn settings_over(
+        &self,
+        file: &FileImage,
+        shading: ShadingModel,
+        camera_aspect: Option<f32>,
+    ) -> RenderSettings {
+        let (width, height) = self
+            .size
+            .or(file.size)
+            .unwrap_or_else(|| default_size(camera_aspect));
         RenderSettings {
             width,
             height,
