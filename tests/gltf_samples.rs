@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use glam::{Vec3, Vec4Swizzles};
 use shadelab::gpu::RenderSettings;
 use shadelab::scene::file::FramingOptions;
+use shadelab::scene::framing::View;
 use shadelab::scene::gltf::{self, GltfOptions, GltfProblem};
 use shadelab::scene::load::{model_scene, LoadOptions};
 use shadelab::scene::Scene;
@@ -522,4 +523,43 @@ fn strips_fans_colours_sparse_cameras_and_lights_of_a_small_file() {
     )
     .unwrap();
     assert!(framed.scene.camera.eye.y > 1.0 && framed.scene.camera.eye.z.abs() < 1.0);
+}
+
+/// A file without a camera is seen from three-quarters, as model viewers
+/// open it: the Box shows three faces, each one flat colour under the
+/// directional default light (so three colours); `--view front` keeps
+/// GL's straight-on picture, one face and one colour.
+#[test]
+fn models_without_a_camera_are_seen_from_three_quarters() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let path = folder.join("Box/glTF/Box.gltf");
+    let colours = |view: Option<View>| {
+        let mut options = options();
+        options.framing.view = view;
+        let scene = model_scene(&path, &options).expect("Box loads").scene;
+        let settings = RenderSettings {
+            width: 64,
+            height: 64,
+            samples: 1,
+            srgb: false,
+            shading: ShadingModel::Phong,
+        };
+        let image = common::with_renderer(|r| r.render(&scene, &settings).expect("render").0);
+        let background = image.pixel(0, 0);
+        let mut counts: std::collections::HashMap<[u8; 4], usize> = Default::default();
+        for y in 0..64 {
+            for x in 0..64 {
+                let p = image.pixel(x, y);
+                if p != background {
+                    *counts.entry(p).or_default() += 1;
+                }
+            }
+        }
+        // Faces, not the odd edge pixel: colours covering 2% of the image.
+        counts.values().filter(|&&n| n > 64 * 64 / 50).count()
+    };
+    assert_eq!(colours(None), 3, "three faces from three-quarters");
+    assert_eq!(colours(Some(View::Front)), 1, "one face from the front");
 }

@@ -102,12 +102,14 @@ pub struct LoadArgs {
     /// glTF: which of the file's scenes to draw [default: its default scene].
     #[arg(long, value_name = "N")]
     pub gltf_scene: Option<usize>,
-    /// glTF: use camera N of the file (a perspective camera that a node of the scene places)
+    /// glTF: use camera N of the file (a camera that a node of the scene places)
     /// [default: the first such camera; without one the model is framed].
     #[arg(long, value_name = "N")]
     pub camera_index: Option<usize>,
     /// Frame the whole model from this side, instead of a camera in the file: front (from +Z),
-    /// side (from +X), top (from +Y) or iso.
+    /// side (from +X), top (from +Y), iso (from (1,1,1)) or three-quarter (30 degrees right of
+    /// and 20 above the front) [default for glTF models without a camera: three-quarter; for
+    /// scene files: front].
     #[arg(long, value_name = "VIEW", value_parser = parse_view)]
     pub view: Option<View>,
     /// Generated normals (for glTF primitives without them): how face normals are averaged,

@@ -17,11 +17,16 @@ pub enum View {
     Top,
     /// From (1, 1, 1) toward the centre, +Y up.
     Iso,
+    /// From the front, 30 degrees to the right and 20 degrees above, +Y up:
+    /// the three-quarter view model viewers open with, which shows the
+    /// front, a side and the top of a box at once. The default for glTF
+    /// models without a camera.
+    ThreeQuarter,
 }
 
 impl View {
     /// The names accepted by [`str::parse`].
-    pub const NAMES: [&'static str; 4] = ["front", "side", "top", "iso"];
+    pub const NAMES: [&'static str; 5] = ["front", "side", "top", "iso", "three-quarter"];
 
     /// Unit direction from the centre toward the eye, and the up vector.
     fn axes(self) -> (Vec3, Vec3) {
@@ -30,6 +35,15 @@ impl View {
             View::Side => (Vec3::X, Vec3::Y),
             View::Top => (Vec3::Y, Vec3::NEG_Z),
             View::Iso => (Vec3::ONE.normalize(), Vec3::Y),
+            View::ThreeQuarter => {
+                let (azimuth, elevation) = (30f32.to_radians(), 20f32.to_radians());
+                let toward_eye = Vec3::new(
+                    azimuth.sin() * elevation.cos(),
+                    elevation.sin(),
+                    azimuth.cos() * elevation.cos(),
+                );
+                (toward_eye, Vec3::Y)
+            }
         }
     }
 }
@@ -42,6 +56,7 @@ impl std::str::FromStr for View {
             "side" => Ok(View::Side),
             "top" => Ok(View::Top),
             "iso" => Ok(View::Iso),
+            "three-quarter" | "threequarter" | "3/4" => Ok(View::ThreeQuarter),
             _ => Err(format!(
                 "unknown view {s:?} (expected {})",
                 View::NAMES.join(", ")

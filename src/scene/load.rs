@@ -99,7 +99,9 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
             framing::frame(
                 centre,
                 radius,
-                options.framing.view.unwrap_or(View::Front),
+                // Model viewers open a model from three-quarters, where a box
+                // shows three faces; `--view front` gives GL's default view.
+                options.framing.view.unwrap_or(View::ThreeQuarter),
                 aspect,
             )
         }
