@@ -223,6 +223,7 @@ fn quantized_duck_matches_the_binary_duck() {
         samples: 1,
         srgb: false,
         shading: ShadingModel::Phong,
+        overlay: Default::default(),
     };
     let (a, b) = common::with_renderer(|renderer| {
         let a = renderer
@@ -308,6 +309,7 @@ fn the_orthographic_camera_of_cameras_gltf_renders() {
         samples: 1,
         srgb: false,
         shading: ShadingModel::Gouraud,
+        overlay: Default::default(),
     };
     let image = common::with_renderer(|r| r.render(&loaded.scene, &settings).expect("render").0);
     common::save(
@@ -546,6 +548,7 @@ fn models_without_a_camera_are_seen_from_three_quarters() {
             samples: 1,
             srgb: false,
             shading: ShadingModel::Phong,
+            overlay: Default::default(),
         };
         let image = common::with_renderer(|r| r.render(&scene, &settings).expect("render").0);
         let background = image.pixel(0, 0);
@@ -563,4 +566,56 @@ fn models_without_a_camera_are_seen_from_three_quarters() {
     };
     assert_eq!(colours(None), 3, "three faces from three-quarters");
     assert_eq!(colours(Some(View::Front)), 1, "one face from the front");
+}
+
+/// A white model (base colour 1, roughness 0.5) without lights gets the
+/// model light: the shading stays below white (at most 0.9 of diffuse and
+/// ambient) and the highlight shows above it, in a small spot.
+#[test]
+fn a_white_model_without_lights_shows_shading_and_a_highlight() {
+    let dir = common::output_dir("white_model");
+    let sphere = shadelab::scene::MeshSpec::UvSphere {
+        slices: 64,
+        stacks: 32,
+    }
+    .build()
+    .expect("sphere");
+    let path = dir.join("white-sphere.glb");
+    std::fs::write(
+        &path,
+        gltf::write::glb(&sphere, &gltf::write::WrittenMaterial::default()),
+    )
+    .expect("write glb");
+    let scene = model_scene(&path, &options()).expect("loads").scene;
+    let settings = RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        samples: 1,
+        srgb: false,
+        shading: ShadingModel::Phong,
+        overlay: Default::default(),
+    };
+    let image = common::with_renderer(|r| r.render(&scene, &settings).expect("render").0);
+    common::save("white_model", "phong.png", SIZE, SIZE, &image.pixels);
+    let background = image.pixel(0, 0);
+    let covered: Vec<[u8; 4]> = (0..SIZE * SIZE)
+        .map(|i| image.pixel(i % SIZE, i / SIZE))
+        .filter(|p| *p != background)
+        .collect();
+    let white = covered.iter().filter(|p| p[0] >= 250).count();
+    let near_peak = covered
+        .iter()
+        .filter(|p| (220..=235).contains(&p[0]))
+        .count();
+    assert!(covered.len() > 1000, "the sphere is drawn");
+    assert!(white > 0, "a highlight reaches white");
+    assert!(
+        white * 100 < covered.len() * 8,
+        "{white} of {} pixels saturate",
+        covered.len()
+    );
+    assert!(
+        near_peak > 0,
+        "the diffuse peak (0.9) is drawn below the highlight"
+    );
 }

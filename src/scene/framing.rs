@@ -137,6 +137,21 @@ pub fn default_light(camera: &Camera) -> Light {
     })
 }
 
+/// Diffuse intensity of [`model_light`]: with GL's global ambient of 0.2
+/// and a base colour of 1 (Ka = Kd = 1) the lit colour peaks at 0.9, so a
+/// white or textured model keeps its shading and its highlight shows
+/// above it instead of everything saturating to white.
+pub const MODEL_LIGHT_DIFFUSE: f32 = 0.7;
+
+/// The light of glTF models that bring none: [`default_light`]'s direction,
+/// diffuse [`MODEL_LIGHT_DIFFUSE`], specular 1. glTF's base colours are
+/// reflectances up to 1, which GL's full-intensity light saturates.
+pub fn model_light(camera: &Camera) -> Light {
+    let mut light = default_light(camera);
+    light.diffuse = Vec3::splat(MODEL_LIGHT_DIFFUSE);
+    light
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

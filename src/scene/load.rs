@@ -107,7 +107,7 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
         }
     };
     let lights = if model.lights.is_empty() {
-        vec![framing::default_light(&camera)]
+        vec![framing::model_light(&camera)]
     } else {
         model.lights.clone()
     };

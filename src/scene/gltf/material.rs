@@ -10,6 +10,12 @@ use crate::scene::{Light, LightKind, Material};
 /// index of refraction of 1.5), glTF's value for non-metals.
 const DIELECTRIC_F0: f32 = 0.04;
 
+/// The roughness taken when a `metallicRoughnessTexture` (not read) holds
+/// the real values: the factor only scales the texture, and its default of 1
+/// would leave no highlight at all. 0.5 gives shininess 30, a highlight
+/// that shows on the textured models of the sample corpus.
+pub const TEXTURED_ROUGHNESS: f32 = 0.5;
+
 /// The shininess used for a perfectly smooth surface (roughness 0), whose
 /// Blinn-Phong equivalent would be infinite.
 pub const MAX_SHININESS: f32 = 1024.0;
@@ -78,10 +84,11 @@ fn sane(value: f32) -> f32 {
 
 /// The fixed-function material for a glTF material:
 ///
-/// * m = metallic, r = roughness; m is taken as 0 when a
-///   metallicRoughnessTexture is present, since that texture (not read)
-///   holds the real values and the factor alone (default 1) would make the
-///   surface an unlit metal.
+/// * m = metallic, r = roughness; m is taken as 0 and r as
+///   [`TEXTURED_ROUGHNESS`] when a metallicRoughnessTexture is present,
+///   since that texture (not read) holds the real values and the factors
+///   alone (default 1) would make the surface an unlit metal without a
+///   highlight.
 /// * Kd = base colour x (1 - m); alpha = base alpha.
 /// * Ka = base colour: GL's ambient term stands in for light from the
 ///   surroundings, which metals reflect in their own colour too (with
@@ -102,7 +109,9 @@ pub fn fixed_function(f: &PbrFactors) -> Material {
     } else {
         sane(f.metallic).min(1.0)
     };
-    let roughness = if f.roughness.is_finite() {
+    let roughness = if f.metallic_roughness_textured {
+        TEXTURED_ROUGHNESS
+    } else if f.roughness.is_finite() {
         f.roughness.clamp(0.0, 1.0)
     } else {
         1.0

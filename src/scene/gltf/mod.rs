@@ -17,6 +17,7 @@ mod accessor;
 pub mod container;
 mod error;
 pub mod material;
+pub mod write;
 
 use std::collections::HashMap;
 use std::path::Path;
