@@ -73,6 +73,7 @@ fn scene(lights: Vec<Light>, m: Material) -> Scene {
             fov_y_degrees: 90.0,
             near: 0.1,
             far: 10.0,
+            ..Camera::default()
         },
         lights,
         options: LightingOptions {

@@ -149,10 +149,15 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let settings: Vec<RenderSettings> = models
         .iter()
         .map(|&m| match m {
-            Compared::Model(m) => args.image.settings_over(&loaded.image, m),
-            Compared::OpenGl(_) => args
-                .image
-                .settings_over(&loaded.image, ShadingModel::Gouraud),
+            Compared::Model(m) => {
+                args.image
+                    .settings_over(&loaded.image, m, scene.camera.aspect_ratio)
+            }
+            Compared::OpenGl(_) => args.image.settings_over(
+                &loaded.image,
+                ShadingModel::Gouraud,
+                scene.camera.aspect_ratio,
+            ),
         })
         .collect();
     let uses_opengl = models.iter().any(|m| matches!(m, Compared::OpenGl(_)));

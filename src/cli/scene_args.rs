@@ -17,7 +17,9 @@ use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
-use shadelab::scene::{Components, CullFace, FrontFace, Light, MeshSpec, Scene, SpecularModel};
+use shadelab::scene::{
+    Components, CullFace, FrontFace, Light, MeshSpec, Projection, Scene, SpecularModel,
+};
 use shadelab::shading::ShadingModel;
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,11 +33,28 @@ pub enum SpecularArg {
 /// Image size without a flag or a scene file saying otherwise.
 pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
 
+/// The size of an image whose size nobody gave: [`DEFAULT_SIZE`], widened
+/// or heightened to `aspect` (768x512 for 1.5, 512x1024 for 0.5); the
+/// aspect is clamped to [1/16, 16] so that no side passes 8192.
+pub fn default_size(aspect: Option<f32>) -> (u32, u32) {
+    let Some(aspect) = aspect.filter(|a| a.is_finite() && *a > 0.0) else {
+        return DEFAULT_SIZE;
+    };
+    let aspect = aspect.clamp(1.0 / 16.0, 16.0);
+    let side = DEFAULT_SIZE.1 as f32;
+    if aspect >= 1.0 {
+        ((side * aspect).round() as u32, DEFAULT_SIZE.1)
+    } else {
+        (DEFAULT_SIZE.0, (side / aspect).round() as u32)
+    }
+}
+
 /// Image size, multisampling and encoding. Each is optional so that a
 /// scene file's value stands unless the flag is given.
 #[derive(Args, Debug, Clone)]
 pub struct ImageArgs {
-    /// Image size, WxH or N for NxN [default: 512x512, or the scene file's].
+    /// Image size, WxH or N for NxN [default: the scene file's, else 512 high with the camera's
+    /// aspect ratio (a glTF camera's aspectRatio), else 512x512].
     #[arg(short, long, value_name = "WxH", value_parser = spec::size, allow_hyphen_values = true)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist)
@@ -54,12 +73,22 @@ pub struct ImageArgs {
 impl ImageArgs {
     /// The render settings for one shading model, from the flags alone.
     pub fn settings(&self, shading: ShadingModel) -> RenderSettings {
-        self.settings_over(&FileImage::default(), shading)
+        self.settings_over(&FileImage::default(), shading, None)
     }
 
-    /// The render settings: flags over the scene file's values over the defaults.
-    pub fn settings_over(&self, file: &FileImage, shading: ShadingModel) -> RenderSettings {
-        let (width, height) = self.size.or(file.size).unwrap_or(DEFAULT_SIZE);
+    /// The render settings: flags over the scene file's values over the
+    /// defaults, where the default size takes `camera_aspect` (the camera's
+    /// [`aspect_ratio`](shadelab::scene::Camera::aspect_ratio)).
+    pub fn settings_over(
+        &self,
+        file: &FileImage,
+        shading: ShadingModel,
+        camera_aspect: Option<f32>,
+    ) -> RenderSettings {
+        let (width, height) = self
+            .size
+            .or(file.size)
+            .unwrap_or_else(|| default_size(camera_aspect));
         RenderSettings {
             width,
             height,
@@ -82,12 +111,14 @@ pub struct LoadArgs {
     /// glTF: which of the file's scenes to draw [default: its default scene].
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub gltf_scene: Option<usize>,
-    /// glTF: use camera N of the file (a perspective camera that a node of the scene places)
+    /// glTF: use camera N of the file (a camera that a node of the scene places)
     /// [default: the first such camera; without one the model is framed].
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub camera_index: Option<usize>,
     /// Frame the whole model from this side, instead of a camera in the file: front (from +Z),
-    /// side (from +X), top (from +Y) or iso.
+    /// side (from +X), top (from +Y), iso (from (1,1,1)) or three-quarter (30 degrees right of
+    /// and 20 above the front) [default for glTF models without a camera: three-quarter; for
+    /// scene files: front].
     #[arg(long, value_name = "VIEW", value_parser = parse_view)]
     pub view: Option<View>,
     /// Generated normals (for glTF primitives without them): how face normals are averaged,
@@ -183,6 +214,15 @@ pub struct SceneArgs {
     /// an input 40].
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub fov: Option<f32>,
+    /// Orthographic projection showing YMAG above and below the view axis
+    /// (glTF's ymag; the width follows the image); without a value, the size
+    /// the perspective view has at the target.
+    #[arg(long, value_name = "YMAG", num_args = 0..=1, default_missing_value = "0", value_parser = ortho_mag)]
+    pub ortho: Option<f32>,
+    /// Orthographic projection as glOrtho(LEFT, RIGHT, BOTTOM, TOP, NEAR, FAR)
+    /// in eye space, mapped onto the image as GL maps it onto the viewport.
+    #[arg(long, value_name = "L,R,B,T,N,F", value_parser = spec::ortho_box, allow_hyphen_values = true, conflicts_with = "ortho")]
+    pub ortho_box: Option<[f32; 6]>,
     /// A light (repeatable; replaces the scene's lights; `none` for no light):
     /// KIND:key=value:... with KIND directional|point|spot and keys pos, dir, colour,
     /// ambient, diffuse, specular, att=kc,kl,kq, cutoff, exponent.
@@ -234,6 +274,15 @@ fn parse_front(s: &str) -> Result<FrontFace, String> {
     s.parse()
 }
 
+/// `--ortho`'s value; 0 stands for "not given" (framed).
+fn ortho_mag(s: &str) -> Result<f32, String> {
+    if s == "0" {
+        Ok(0.0)
+    } else {
+        spec::positive(s)
+    }
+}
+
 fn parse_mesh(s: &str) -> Result<MeshSpec, String> {
     s.parse()
         .map_err(|e: shadelab::scene::MeshError| e.to_string())
@@ -259,6 +308,19 @@ impl SceneArgs {
         camera.target = self.target.unwrap_or(camera.target);
         camera.up = self.up.unwrap_or(camera.up);
         camera.fov_y_degrees = self.fov.unwrap_or(camera.fov_y_degrees);
+        if let Some(ymag) = self.ortho {
+            camera.make_orthographic(None, (ymag > 0.0).then_some(ymag));
+        }
+        if let Some([left, right, bottom, top, near, far]) = self.ortho_box {
+            camera.projection = Projection::OrthographicBox {
+                left,
+                right,
+                bottom,
+                top,
+            };
+            camera.near = near;
+            camera.far = far;
+        }
         if !self.light.is_empty() {
             scene.lights = self.light.iter().flatten().copied().collect();
         }

@@ -110,13 +110,15 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
             framing::frame(
                 centre,
                 radius,
-                options.framing.view.unwrap_or(View::Front),
+                // Model viewers open a model from three-quarters, where a box
+                // shows three faces; `--view front` gives GL's default view.
+                options.framing.view.unwrap_or(View::ThreeQuarter),
                 aspect,
             )
         }
     };
     let lights = if model.lights.is_empty() {
-        vec![framing::default_light(&camera)]
+        vec![framing::model_light(&camera)]
     } else {
         model.lights.clone()
     };
