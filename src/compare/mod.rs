@@ -24,6 +24,7 @@ pub mod figures;
 pub mod flip;
 pub mod html;
 pub mod metrics;
+pub mod profile;
 pub mod sweep;
 pub mod text;
 pub mod truth;
@@ -39,6 +40,9 @@ use crate::output::{write_png, OutputError};
 /// What can go wrong while comparing images and writing the results.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
+    /// A scanline profile's line does not fit the image.
+    #[error("profile: {0}")]
+    Profile(String),
     /// The two images differ in size, so no pixel-by-pixel comparison exists.
     #[error("image sizes differ: {a_name} is {}x{}, {b_name} is {}x{}", a.0, a.1, b.0, b.1)]
     SizeMismatch {

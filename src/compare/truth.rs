@@ -73,45 +73,84 @@ pub fn render_sphere(
     width: u32,
     height: u32,
 ) -> TruthImage {
-    let lighting = EyeLighting::from_scene(scene);
-    let material = EyeMaterial::from(material);
-    let view = scene.camera.view().as_dmat4();
-    let unproject = scene
-        .camera
-        .projection(width as f32 / height as f32)
-        .as_dmat4()
-        .inverse();
-    let centre = view.transform_point3(sphere.centre);
-    let r2 = sphere.radius * sphere.radius;
+    let caster = Caster::new(scene, sphere, material, width, height);
     let mut colour = Vec::with_capacity(width as usize * height as usize);
     for y in 0..height {
         for x in 0..width {
-            let pixel = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
-            let ndc = DVec2::new(
-                2.0 * pixel.x / f64::from(width) - 1.0,
-                2.0 * pixel.y / f64::from(height) - 1.0,
-            );
-            // Any point on the pixel's ray; the eye is the origin of eye space.
-            let on_ray = unproject * DVec4::new(ndc.x, ndc.y, 0.5, 1.0);
-            let direction = (on_ray.truncate() / on_ray.w).normalize();
-            // |t d - c|^2 = r^2 with |d| = 1: t = d.c -+ sqrt((d.c)^2 - |c|^2 + r^2).
-            let dc = direction.dot(centre);
-            let discriminant = dc * dc - centre.length_squared() + r2;
-            let hit = (discriminant >= 0.0)
-                .then(|| dc - discriminant.sqrt())
-                .filter(|&t| t > 0.0)
-                .map(|t| {
-                    let p = direction * t;
-                    let n = (p - centre) / sphere.radius;
-                    lighting.shade(p, n, &material)
-                });
-            colour.push(hit);
+            colour.push(caster.shade(x, y));
         }
     }
     TruthImage {
         width,
         height,
         colour,
+    }
+}
+
+/// The truth at some pixels only (say, along a profile line) of an image
+/// of `width` x `height`: the same values [`render_sphere`] gives there.
+pub fn sphere_at_pixels(
+    scene: &Scene,
+    sphere: Sphere,
+    material: &Material,
+    (width, height): (u32, u32),
+    pixels: &[(u32, u32)],
+) -> Vec<Option<DVec4>> {
+    let caster = Caster::new(scene, sphere, material, width, height);
+    pixels.iter().map(|&(x, y)| caster.shade(x, y)).collect()
+}
+
+/// Everything a pixel's ray cast needs, computed once per image.
+struct Caster {
+    lighting: EyeLighting,
+    material: EyeMaterial,
+    unproject: glam::DMat4,
+    centre: DVec3,
+    radius: f64,
+    width: u32,
+    height: u32,
+}
+
+impl Caster {
+    fn new(scene: &Scene, sphere: Sphere, material: &Material, width: u32, height: u32) -> Self {
+        let view = scene.camera.view().as_dmat4();
+        let unproject = scene
+            .camera
+            .projection(width as f32 / height as f32)
+            .as_dmat4()
+            .inverse();
+        Caster {
+            lighting: EyeLighting::from_scene(scene),
+            material: EyeMaterial::from(material),
+            unproject,
+            centre: view.transform_point3(sphere.centre),
+            radius: sphere.radius,
+            width,
+            height,
+        }
+    }
+
+    fn shade(&self, x: u32, y: u32) -> Option<DVec4> {
+        let pixel = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+        let ndc = DVec2::new(
+            2.0 * pixel.x / f64::from(self.width) - 1.0,
+            2.0 * pixel.y / f64::from(self.height) - 1.0,
+        );
+        // Any point on the pixel's ray; the eye is the origin of eye space.
+        let on_ray = self.unproject * DVec4::new(ndc.x, ndc.y, 0.5, 1.0);
+        let direction = (on_ray.truncate() / on_ray.w).normalize();
+        // |t d - c|^2 = r^2 with |d| = 1: t = d.c -+ sqrt((d.c)^2 - |c|^2 + r^2).
+        let centre = self.centre;
+        let dc = direction.dot(centre);
+        let discriminant = dc * dc - centre.length_squared() + self.radius * self.radius;
+        (discriminant >= 0.0)
+            .then(|| dc - discriminant.sqrt())
+            .filter(|&t| t > 0.0)
+            .map(|t| {
+                let p = direction * t;
+                let n = (p - centre) / self.radius;
+                self.lighting.shade(p, n, &self.material)
+            })
     }
 }
 
