@@ -189,6 +189,11 @@ struct CompareArgs {
     /// (linear, saturating at N levels).
     #[arg(long, value_name = "log|N", default_value = "log")]
     diff_scale: DiffScale,
+    /// Also plot the intensity along a scanline for every model (and the analytic sphere when
+    /// the scene is a unit sphere): row:Y or X0,Y0,X1,Y1 in pixels; writes profile.png,
+    /// profile.svg and profile.csv.
+    #[arg(long, value_name = "LINE")]
+    profile: Option<shadelab::compare::profile::ProfileLine>,
     #[command(flatten)]
     motion: MotionArgs,
     #[command(flatten)]
@@ -345,6 +350,10 @@ struct FiguresArgs {
     /// Samples per pixel (multisampling smooths the silhouettes; 1 or 4 on lavapipe).
     #[arg(long, value_name = "N", default_value_t = 4)]
     samples: u32,
+    /// Teaching overlays over every rendered panel: wireframe, vertices (comma-separated) or
+    /// none; the figures that need one have it already.
+    #[arg(long, value_name = "LIST", default_value = "none")]
+    overlay: shadelab::gpu::Overlay,
     #[command(flatten)]
     device: DeviceArgs,
 }

@@ -38,11 +38,17 @@ impl FromStr for ProfileLine {
     fn from_str(s: &str) -> Result<Self, String> {
         let s = s.trim();
         let number = |t: &str| {
-            t.trim()
-                .parse::<u32>()
-                .map_err(|_| format!("'{}' is not a pixel coordinate (a whole number >= 0)", t.trim()))
+            t.trim().parse::<u32>().map_err(|_| {
+                format!(
+                    "'{}' is not a pixel coordinate (a whole number >= 0)",
+                    t.trim()
+                )
+            })
         };
-        if let Some(y) = s.strip_prefix("row:").or_else(|| (!s.contains(',')).then_some(s)) {
+        if let Some(y) = s
+            .strip_prefix("row:")
+            .or_else(|| (!s.contains(',')).then_some(s))
+        {
             return Ok(ProfileLine::Row(number(y)?));
         }
         let parts: Vec<&str> = s.split(',').collect();
@@ -51,9 +57,7 @@ impl FromStr for ProfileLine {
                 from: (number(x0)?, number(y0)?),
                 to: (number(x1)?, number(y1)?),
             }),
-            _ => Err(format!(
-                "expected row:Y or X0,Y0,X1,Y1 (pixels), got '{s}'"
-            )),
+            _ => Err(format!("expected row:Y or X0,Y0,X1,Y1 (pixels), got '{s}'")),
         }
     }
 }
@@ -181,15 +185,22 @@ impl Profile {
                     .collect(),
             })
             .collect();
-        if let Some((scene, material)) =
-            scene.and_then(|s| unit_sphere_material(s).map(|m| (s, m)))
+        if let Some((scene, material)) = scene.and_then(|s| unit_sphere_material(s).map(|m| (s, m)))
         {
             let truth = sphere_at_pixels(scene, Sphere::UNIT, &material, (width, height), &pixels);
             series.push(Series {
                 label: "analytic sphere".into(),
                 values: truth
                     .iter()
-                    .map(|c| c.map(|c| luma(c.x.clamp(0.0, 1.0), c.y.clamp(0.0, 1.0), c.z.clamp(0.0, 1.0))))
+                    .map(|c| {
+                        c.map(|c| {
+                            luma(
+                                c.x.clamp(0.0, 1.0),
+                                c.y.clamp(0.0, 1.0),
+                                c.z.clamp(0.0, 1.0),
+                            )
+                        })
+                    })
                     .collect(),
             });
         }
@@ -271,6 +282,7 @@ impl Profile {
         chart
             .configure_mesh()
             .x_desc("pixel along the line")
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc("luma, 0 to 1")
             .label_style(text(14))
             .axis_desc_style(text(15))
@@ -290,7 +302,10 @@ impl Profile {
             let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
             for (i, v) in series.values.iter().enumerate() {
                 match v {
-                    Some(v) => runs.last_mut().expect("one run at least").push((i as f64, *v)),
+                    Some(v) => runs
+                        .last_mut()
+                        .expect("one run at least")
+                        .push((i as f64, *v)),
                     None if runs.last().is_some_and(|r| !r.is_empty()) => runs.push(Vec::new()),
                     None => {}
                 }
@@ -368,14 +383,16 @@ mod tests {
         let mut image = RgbaImage::from_pixel(4, 1, Rgba(background));
         image.put_pixel(1, 0, Rgba([255, 255, 255, 255]));
         image.put_pixel(2, 0, Rgba([51, 51, 51, 255]));
-        let profile = Profile::measure(ProfileLine::Row(0), &[("flat", &image)], background, None)
-            .unwrap();
+        let profile =
+            Profile::measure(ProfileLine::Row(0), &[("flat", &image)], background, None).unwrap();
         let v = &profile.series[0].values;
         assert_eq!(v[0], None);
         assert!((v[1].unwrap() - 1.0).abs() < 1e-9);
         assert!((v[2].unwrap() - 0.2).abs() < 1e-9);
         assert_eq!(v[3], None);
-        assert!(profile.to_csv().starts_with("i,x,y,flat\n0,0,0,\n1,1,0,1.00000"));
+        assert!(profile
+            .to_csv()
+            .starts_with("i,x,y,flat\n0,0,0,\n1,1,0,1.00000"));
         let png = profile.plot_png(320, 200).unwrap();
         let c = SERIES[0];
         assert!(png.pixels().any(|p| p.0 == [c.0, c.1, c.2]));
