@@ -20,5 +20,6 @@ pub mod opengl;
 pub mod output;
 pub mod reference;
 pub mod scene;
+pub mod serve;
 pub mod shading;
 pub mod shared_constants;

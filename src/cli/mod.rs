@@ -12,6 +12,7 @@ mod out_dir;
 mod progress;
 mod render;
 mod scene_args;
+mod serve;
 mod spec;
 mod sweep;
 
@@ -61,6 +62,8 @@ enum Command {
     /// Measure each stage of a render on this machine: a matrix of meshes, sizes, models
     /// and samples, or (--targets) whole render processes.
     Bench(Box<BenchArgs>),
+    /// The interactive explorer: a local web page with live panels, difference map and metrics.
+    Serve(Box<ServeArgs>),
     /// Print the Vulkan instance version and every device with its limits.
     Info(DeviceArgs),
 }
@@ -395,6 +398,28 @@ struct BenchArgs {
     device: DeviceArgs,
 }
 
+#[derive(Args, Debug)]
+#[command(after_long_help = serve::EXAMPLES)]
+struct ServeArgs {
+    /// Scene file or glTF model to explore [default: the built-in sphere].
+    #[arg(value_name = "SCENE")]
+    scene: Option<PathBuf>,
+    /// TCP port (0: any free port, printed at start).
+    #[arg(long, default_value_t = 8470)]
+    port: u16,
+    /// Listen on this address instead of 127.0.0.1 (for example 0.0.0.0): the explorer is then
+    /// reachable from other machines.
+    #[arg(long, value_name = "IP")]
+    listen: Option<std::net::IpAddr>,
+    /// Requests handled at once; four times as many wait, the rest get 503.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=64))]
+    workers: u32,
+    #[command(flatten)]
+    load: scene_args::LoadArgs,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
     s.parse()
         .map_err(|e: shadelab::shading::UnknownShadingModel| e.to_string())
@@ -410,6 +435,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(*args),
         Command::Figures(args) => figures::run(*args),
         Command::Bench(args) => bench::run(*args),
+        Command::Serve(args) => serve::run(*args),
         Command::Info(args) => info::run(&args),
     };
     shadelab::output::flush_stdout();

@@ -1,0 +1,728 @@
+//! `shadelab serve`: the interactive explorer. A small HTTP/1.1 server on
+//! `std::net` (GET only, one request per connection) hands the embedded
+//! page out and renders on request with one [`Renderer`] shared by every
+//! client.
+//!
+//! Threads: one accepts connections and passes them to a fixed pool of
+//! workers through a bounded queue (a full queue gets 503 at once); the
+//! workers parse and validate requests; one render thread owns the
+//! renderer and takes jobs from a short list in which a newer frame of the
+//! same page replaces the older one still waiting (the older request gets
+//! 409), so a drag never builds a backlog. Nothing but the scene given at
+//! start-up and the embedded assets is ever read.
+
+pub mod view;
+
+use std::collections::VecDeque;
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::sync::mpsc::{self, Receiver, SyncSender, TrySendError};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread;
+use std::time::{Duration, Instant};
+
+use base64::Engine as _;
+use serde::Serialize;
+
+use crate::compare::composite::with_colour_bar;
+use crate::compare::difference::{difference_map, DiffScale};
+use crate::compare::flip::FlipStats;
+use crate::compare::metrics::{measure, Mask, Metrics};
+use crate::compare::run::{
+    background_rgba8, compare, render_contenders, Closeup, CompareOptions, Contender,
+};
+use crate::compare::{RgbImage, RgbaImage};
+use crate::gpu::{Context, ContextOptions, Overlay, Renderer};
+use crate::scene::{Mesh, Scene};
+use view::{MeshChoice, View};
+
+/// Most triangles a scene given to `serve` may have (each panel draws them
+/// all, twice with an overlay).
+pub const MAX_SCENE_TRIANGLES: usize = 1_000_000;
+/// Longest request head (request line and headers) accepted, in bytes.
+pub const MAX_HEAD: usize = 8192;
+
+const INDEX_HTML: &str = include_str!("../../assets/serve/index.html");
+const APP_JS: &str = include_str!("../../assets/serve/app.js");
+const STYLE_CSS: &str = include_str!("../../assets/serve/style.css");
+
+/// How the server runs.
+pub struct ServeOptions {
+    /// Where to listen.
+    pub address: SocketAddr,
+    /// Worker threads parsing requests (and waiting for renders).
+    pub workers: usize,
+    /// Connections waiting for a worker before new ones get 503.
+    pub queue: usize,
+    /// The scene every view starts from.
+    pub scene: Scene,
+    /// Its file, as given on the command line (for the compare command).
+    pub scene_file: Option<String>,
+    /// The Vulkan context's options.
+    pub context: ContextOptions,
+}
+
+/// What can stop the server from starting.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// The address cannot be listened on.
+    #[error("cannot listen on {address}: {source}")]
+    Bind {
+        /// The address.
+        address: SocketAddr,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The scene is too big to explore interactively.
+    #[error("the scene has {0} triangles; serve accepts at most {MAX_SCENE_TRIANGLES}")]
+    TooManyTriangles(usize),
+    /// The renderer could not start.
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    /// A thread could not be started.
+    #[error("cannot start a thread: {0}")]
+    Thread(std::io::Error),
+}
+
+/// A started server: listening, its renderer ready.
+pub struct Server {
+    listener: TcpListener,
+    shared: Arc<Shared>,
+    workers: usize,
+    queue: usize,
+    /// The device's name.
+    pub device: String,
+}
+
+struct Shared {
+    jobs: Mutex<VecDeque<Job>>,
+    ready: Condvar,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum JobKind {
+    Frame,
+    Save,
+}
+
+struct Job {
+    kind: JobKind,
+    client: Option<String>,
+    view: View,
+    reply: mpsc::Sender<Result<String, JobError>>,
+}
+
+enum JobError {
+    Superseded,
+    Failed(String),
+}
+
+impl Server {
+    /// Binds, starts the render thread and waits until its renderer exists.
+    pub fn start(options: ServeOptions) -> Result<Server, ServeError> {
+        let triangles: usize = options
+            .scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.triangle_count())
+            .sum();
+        if triangles > MAX_SCENE_TRIANGLES {
+            return Err(ServeError::TooManyTriangles(triangles));
+        }
+        let listener = TcpListener::bind(options.address).map_err(|source| ServeError::Bind {
+            address: options.address,
+            source,
+        })?;
+        let shared = Arc::new(Shared {
+            jobs: Mutex::new(VecDeque::new()),
+            ready: Condvar::new(),
+        });
+        let (started, ready) = mpsc::channel();
+        let context = options.context.clone();
+        let base = options.scene;
+        let scene_file = options.scene_file;
+        let render_shared = shared.clone();
+        thread::Builder::new()
+            .name("render".into())
+            .spawn(move || {
+                let renderer = Context::new(&context).and_then(Renderer::new);
+                match renderer {
+                    Ok(renderer) => {
+                        let _ = started.send(Ok(renderer.context().device_name().to_string()));
+                        render_loop(renderer, &render_shared, &base, scene_file.as_deref());
+                    }
+                    Err(e) => {
+                        let _ = started.send(Err(e));
+                    }
+                }
+            })
+            .map_err(ServeError::Thread)?;
+        let device = ready.recv().map_err(|_| {
+            ServeError::Thread(std::io::Error::other("the render thread stopped"))
+        })??;
+        Ok(Server {
+            listener,
+            shared,
+            workers: options.workers.max(1),
+            queue: options.queue.max(1),
+            device,
+        })
+    }
+
+    /// The address listened on (with the port the system chose for port 0).
+    pub fn local_address(&self) -> std::io::Result<SocketAddr> {
+        self.listener.local_addr()
+    }
+
+    /// Serves until the process ends.
+    pub fn run(self) -> Result<(), ServeError> {
+        let (send, receive) = mpsc::sync_channel::<TcpStream>(self.queue);
+        let receive = Arc::new(Mutex::new(receive));
+        for i in 0..self.workers {
+            let receive = receive.clone();
+            let shared = self.shared.clone();
+            thread::Builder::new()
+                .name(format!("http-{i}"))
+                .spawn(move || worker(&receive, &shared))
+                .map_err(ServeError::Thread)?;
+        }
+        accept_loop(&self.listener, &send);
+        Ok(())
+    }
+}
+
+fn accept_loop(listener: &TcpListener, send: &SyncSender<TcpStream>) {
+    for stream in listener.incoming() {
+        let Ok(stream) = stream else { continue };
+        match send.try_send(stream) {
+            Ok(()) => {}
+            Err(TrySendError::Full(mut stream)) => {
+                let _ = stream.set_write_timeout(Some(Duration::from_secs(1)));
+                let _ = respond(
+                    &mut stream,
+                    503,
+                    "text/plain; charset=utf-8",
+                    b"busy: too many requests at once; try again\n",
+                    false,
+                );
+            }
+            Err(TrySendError::Disconnected(_)) => return,
+        }
+    }
+}
+
+fn worker(receive: &Mutex<Receiver<TcpStream>>, shared: &Shared) {
+    loop {
+        let stream = match receive.lock() {
+            Ok(r) => r.recv(),
+            Err(_) => return,
+        };
+        let Ok(mut stream) = stream else { return };
+        let _ = stream.set_read_timeout(Some(Duration::from_secs(10)));
+        let _ = stream.set_write_timeout(Some(Duration::from_secs(30)));
+        let _ = handle(&mut stream, shared);
+    }
+}
+
+/// A parsed request: method, path and query.
+#[derive(Debug, PartialEq)]
+pub struct Request {
+    /// GET or HEAD.
+    pub head_only: bool,
+    /// The path, not decoded.
+    pub path: String,
+    /// The query string after `?`, not decoded.
+    pub query: String,
+}
+
+/// Why a request is refused: status and reason.
+#[derive(Debug, PartialEq)]
+pub struct Refusal(pub u16, pub String);
+
+/// Parses a request head (everything up to the blank line).
+pub fn parse_head(head: &[u8]) -> Result<Request, Refusal> {
+    let bad = |why: &str| Refusal(400, why.to_string());
+    let text = std::str::from_utf8(head).map_err(|_| bad("the request head is not UTF-8"))?;
+    let mut lines = text.split("\r\n");
+    let request_line = lines.next().unwrap_or("");
+    let parts: Vec<&str> = request_line.split(' ').collect();
+    let [method, target, version] = parts.as_slice() else {
+        return Err(bad("malformed request line"));
+    };
+    if !version.starts_with("HTTP/1.") {
+        return Err(Refusal(
+            505,
+            format!("unsupported protocol version '{version}'"),
+        ));
+    }
+    let head_only = match *method {
+        "GET" => false,
+        "HEAD" => true,
+        _ => {
+            return Err(Refusal(
+                405,
+                format!("method {method} is not allowed; only GET and HEAD"),
+            ))
+        }
+    };
+    for line in lines.filter(|l| !l.is_empty()) {
+        let Some((name, value)) = line.split_once(':') else {
+            return Err(bad("malformed header line"));
+        };
+        let name = name.trim().to_ascii_lowercase();
+        let value = value.trim();
+        if name == "transfer-encoding" || (name == "content-length" && value != "0") {
+            return Err(bad("a GET request carries no body"));
+        }
+    }
+    if !target.starts_with('/') {
+        return Err(bad("the request target must be a path starting with /"));
+    }
+    let (path, query) = target.split_once('?').unwrap_or((target, ""));
+    Ok(Request {
+        head_only,
+        path: path.to_string(),
+        query: query.to_string(),
+    })
+}
+
+/// Reads the head of a request: up to the blank line, at most [`MAX_HEAD`].
+fn read_head(stream: &mut TcpStream) -> Result<Vec<u8>, Refusal> {
+    let mut head = Vec::with_capacity(1024);
+    let mut buf = [0u8; 2048];
+    loop {
+        if let Some(end) = head.windows(4).position(|w| w == b"\r\n\r\n") {
+            if head.len() > end + 4 {
+                return Err(Refusal(400, "a GET request carries no body".into()));
+            }
+            head.truncate(end);
+            return Ok(head);
+        }
+        if head.len() > MAX_HEAD {
+            return Err(Refusal(
+                431,
+                format!("the request head exceeds {MAX_HEAD} bytes"),
+            ));
+        }
+        match stream.read(&mut buf) {
+            Ok(0) => return Err(Refusal(400, "the connection closed mid-request".into())),
+            Ok(n) => head.extend_from_slice(&buf[..n]),
+            Err(_) => return Err(Refusal(408, "the request did not arrive in time".into())),
+        }
+    }
+}
+
+fn reason(status: u16) -> &'static str {
+    match status {
+        200 => "OK",
+        400 => "Bad Request",
+        404 => "Not Found",
+        405 => "Method Not Allowed",
+        408 => "Request Timeout",
+        409 => "Conflict",
+        431 => "Request Header Fields Too Large",
+        500 => "Internal Server Error",
+        503 => "Service Unavailable",
+        505 => "HTTP Version Not Supported",
+        _ => "Error",
+    }
+}
+
+fn respond(
+    stream: &mut TcpStream,
+    status: u16,
+    content_type: &str,
+    body: &[u8],
+    head_only: bool,
+) -> std::io::Result<()> {
+    let allow = if status == 405 {
+        "Allow: GET, HEAD\r\n"
+    } else {
+        ""
+    };
+    let head = format!(
+        "HTTP/1.1 {status} {}\r\nContent-Type: {content_type}\r\nContent-Length: {}\r\n\
+         Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n{allow}Connection: close\r\n\r\n",
+        reason(status),
+        body.len()
+    );
+    stream.write_all(head.as_bytes())?;
+    if !head_only {
+        stream.write_all(body)?;
+    }
+    stream.flush()
+}
+
+fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
+    let request = match read_head(stream).and_then(|h| parse_head(&h)) {
+        Ok(r) => r,
+        Err(Refusal(status, why)) => {
+            return respond(
+                stream,
+                status,
+                "text/plain; charset=utf-8",
+                format!("{why}\n").as_bytes(),
+                false,
+            );
+        }
+    };
+    let text = "text/plain; charset=utf-8";
+    let head_only = request.head_only;
+    match request.path.as_str() {
+        "/" | "/index.html" => respond(
+            stream,
+            200,
+            "text/html; charset=utf-8",
+            INDEX_HTML.as_bytes(),
+            head_only,
+        ),
+        "/app.js" => respond(
+            stream,
+            200,
+            "text/javascript; charset=utf-8",
+            APP_JS.as_bytes(),
+            head_only,
+        ),
+        "/style.css" => respond(
+            stream,
+            200,
+            "text/css; charset=utf-8",
+            STYLE_CSS.as_bytes(),
+            head_only,
+        ),
+        "/frame" | "/save" => {
+            let kind = if request.path == "/frame" {
+                JobKind::Frame
+            } else {
+                JobKind::Save
+            };
+            let (view, client) = match View::from_query(&request.query) {
+                Ok(v) => v,
+                Err(why) => {
+                    return respond(stream, 400, text, format!("{why}\n").as_bytes(), head_only)
+                }
+            };
+            match submit(shared, kind, client, view) {
+                Ok(json) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
+                Err(JobError::Superseded) => respond(
+                    stream,
+                    409,
+                    text,
+                    b"superseded by a newer request from the same page\n",
+                    head_only,
+                ),
+                Err(JobError::Failed(why)) => {
+                    respond(stream, 400, text, format!("{why}\n").as_bytes(), head_only)
+                }
+            }
+        }
+        _ => respond(stream, 404, text, b"not found\n", head_only),
+    }
+}
+
+fn submit(
+    shared: &Shared,
+    kind: JobKind,
+    client: Option<String>,
+    view: View,
+) -> Result<String, JobError> {
+    let (reply, answer) = mpsc::channel();
+    let job = Job {
+        kind,
+        client,
+        view,
+        reply,
+    };
+    {
+        let mut jobs = shared
+            .jobs
+            .lock()
+            .map_err(|_| JobError::Failed("the renderer stopped".into()))?;
+        let same_page = jobs.iter_mut().find(|j| {
+            j.kind == JobKind::Frame
+                && kind == JobKind::Frame
+                && j.client.is_some()
+                && j.client == job.client
+        });
+        match same_page {
+            Some(waiting) => {
+                let old = std::mem::replace(waiting, job);
+                let _ = old.reply.send(Err(JobError::Superseded));
+            }
+            None => jobs.push_back(job),
+        }
+    }
+    shared.ready.notify_one();
+    answer
+        .recv()
+        .unwrap_or_else(|_| Err(JobError::Failed("the renderer stopped".into())))
+}
+
+/// Meshes built for recent views, newest last: a mesh the renderer has
+/// seen keeps its upload as long as this `Arc` lives.
+struct MeshCache(Vec<(MeshChoice, Arc<Mesh>)>);
+
+impl MeshCache {
+    fn get(&mut self, choice: MeshChoice, view: &View) -> Result<Option<Arc<Mesh>>, String> {
+        let Some(spec) = view.mesh_spec() else {
+            return Ok(None);
+        };
+        if let Some(i) = self.0.iter().position(|(c, _)| *c == choice) {
+            let entry = self.0.remove(i);
+            let mesh = entry.1.clone();
+            self.0.push(entry);
+            return Ok(Some(mesh));
+        }
+        let mesh = Arc::new(
+            spec.build()
+                .map_err(|e| format!("cannot build mesh {spec}: {e}"))?,
+        );
+        if self.0.len() >= 4 {
+            self.0.remove(0);
+        }
+        self.0.push((choice, mesh.clone()));
+        Ok(Some(mesh))
+    }
+}
+
+fn render_loop(mut renderer: Renderer, shared: &Shared, base: &Scene, scene_file: Option<&str>) {
+    let mut meshes = MeshCache(Vec::new());
+    loop {
+        let job = {
+            let Ok(mut jobs) = shared.jobs.lock() else {
+                return;
+            };
+            loop {
+                if let Some(job) = jobs.pop_front() {
+                    break job;
+                }
+                jobs = match shared.ready.wait(jobs) {
+                    Ok(j) => j,
+                    Err(_) => return,
+                };
+            }
+        };
+        let result = run_job(&mut renderer, &mut meshes, base, scene_file, &job);
+        let _ = job.reply.send(result.map_err(JobError::Failed));
+    }
+}
+
+fn png_rgba(image: &RgbaImage) -> Result<String, String> {
+    encode(
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgba8,
+    )
+}
+
+fn png_rgb(image: &RgbImage) -> Result<String, String> {
+    encode(
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgb8,
+    )
+}
+
+/// A PNG as base64: fast compression, since it travels over loopback and
+/// every millisecond counts while dragging; the pixels are the same.
+fn encode(
+    raw: &[u8],
+    width: u32,
+    height: u32,
+    colour: image::ExtendedColorType,
+) -> Result<String, String> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder as _;
+    let mut bytes = Vec::new();
+    PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Sub)
+        .write_image(raw, width, height, colour)
+        .map_err(|e| format!("cannot encode a PNG: {e}"))?;
+    Ok(base64::engine::general_purpose::STANDARD.encode(bytes))
+}
+
+#[derive(Serialize)]
+struct PanelJson {
+    model: &'static str,
+    png: String,
+}
+
+#[derive(Serialize)]
+struct FrameJson {
+    panels: Vec<PanelJson>,
+    test: &'static str,
+    reference: &'static str,
+    difference_png: String,
+    metrics: Metrics,
+    triangles: usize,
+    render_ms: f64,
+    total_ms: f64,
+    command: String,
+}
+
+#[derive(Serialize)]
+struct SavedPair {
+    test: String,
+    reference: String,
+    metrics: Metrics,
+    flip: FlipStats,
+    difference_png: String,
+    flip_png: String,
+}
+
+#[derive(Serialize)]
+struct SaveJson {
+    command: String,
+    renders: Vec<PanelJson>,
+    side_by_side_png: String,
+    pairs: Vec<SavedPair>,
+}
+
+fn run_job(
+    renderer: &mut Renderer,
+    meshes: &mut MeshCache,
+    base: &Scene,
+    scene_file: Option<&str>,
+    job: &Job,
+) -> Result<String, String> {
+    let start = Instant::now();
+    let view = &job.view;
+    let mesh = meshes.get(view.mesh, view)?;
+    let scene = view.scene(base, mesh);
+    scene.validate().map_err(|e| e.to_string())?;
+    let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
+    let background = background_rgba8(scene.background, false);
+    let command = view.command(scene_file);
+    let contenders = |overlay: Overlay| -> Vec<Contender> {
+        view.models
+            .iter()
+            .map(|&m| Contender::model(view.settings(m, overlay)))
+            .collect()
+    };
+    let reference = view
+        .models
+        .iter()
+        .position(|&m| m == view.pair.1)
+        .ok_or("the pair's reference is not among the models")?;
+    match job.kind {
+        JobKind::Save => {
+            // Exactly what `shadelab compare` computes, with its defaults.
+            let options = CompareOptions {
+                reference,
+                mask_background: true,
+                background,
+                diff_scale: DiffScale::Log,
+                closeup: Closeup::None,
+                zoom: 4,
+            };
+            let result = compare(renderer, &scene, contenders(view.overlay), &options)
+                .map_err(|e| e.to_string())?;
+            let renders = (0..result.renders.len())
+                .map(|i| {
+                    Ok(PanelJson {
+                        model: view.models[i].name(),
+                        png: png_rgba(result.shown(i))?,
+                    })
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            let pairs = result
+                .pairs
+                .iter()
+                .map(|p| {
+                    Ok(SavedPair {
+                        test: result.test_name(p).to_string(),
+                        reference: result.reference_name().to_string(),
+                        metrics: p.metrics.clone(),
+                        flip: p.flip_stats,
+                        difference_png: png_rgb(&p.difference_map)?,
+                        flip_png: png_rgb(&p.flip_map)?,
+                    })
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            let json = SaveJson {
+                command,
+                renders,
+                side_by_side_png: png_rgb(&result.side_by_side)?,
+                pairs,
+            };
+            serde_json::to_string(&json).map_err(|e| e.to_string())
+        }
+        JobKind::Frame => {
+            let mut jobs = contenders(Overlay::NONE);
+            let count = jobs.len();
+            if !view.overlay.is_none() {
+                jobs.extend(contenders(view.overlay));
+            }
+            let rendered = render_contenders(renderer, &scene, jobs).map_err(|e| e.to_string())?;
+            let render_ms = start.elapsed().as_secs_f64() * 1e3;
+            let test = view
+                .models
+                .iter()
+                .position(|&m| m == view.pair.0)
+                .ok_or("the pair's test is not among the models")?;
+            let (a, b) = (&rendered[test].image, &rendered[reference].image);
+            // As compare measures: background left out, log-scale map.
+            let mask = Mask::without_background(a, b, background);
+            let metrics = measure(a, b, &mask);
+            let map = difference_map(a, b, &mask, DiffScale::Log);
+            let map =
+                with_colour_bar(&map, &DiffScale::Log.colour_bar()).map_err(|e| e.to_string())?;
+            let shown = if rendered.len() > count {
+                &rendered[count..]
+            } else {
+                &rendered[..]
+            };
+            let panels = shown
+                .iter()
+                .zip(&view.models)
+                .map(|(r, m)| {
+                    Ok(PanelJson {
+                        model: m.name(),
+                        png: png_rgba(&r.image)?,
+                    })
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            let json = FrameJson {
+                panels,
+                test: view.pair.0.name(),
+                reference: view.pair.1.name(),
+                difference_png: png_rgb(&map)?,
+                metrics,
+                triangles,
+                render_ms,
+                total_ms: start.elapsed().as_secs_f64() * 1e3,
+                command,
+            };
+            serde_json::to_string(&json).map_err(|e| e.to_string())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn request_heads_are_parsed_strictly() {
+        let ok = parse_head(b"GET /frame?az=1 HTTP/1.1\r\nHost: x").unwrap();
+        assert_eq!((ok.path.as_str(), ok.query.as_str()), ("/frame", "az=1"));
+        for (head, status) in [
+            (&b"POST / HTTP/1.1"[..], 405),
+            (b"GET / HTTP/2.0", 505),
+            (b"GET / HTTP/1.1\r\nContent-Length: 5", 400),
+            (b"GET / HTTP/1.1\r\nTransfer-Encoding: chunked", 400),
+            (b"GET  / HTTP/1.1", 400),
+            (b"GET http://x/ HTTP/1.1", 400),
+            (b"GET / HTTP/1.1\r\nbroken", 400),
+            (b"\xff\xfe", 400),
+        ] {
+            assert_eq!(
+                parse_head(head).unwrap_err().0,
+                status,
+                "{:?}",
+                String::from_utf8_lossy(head)
+            );
+        }
+    }
+}
