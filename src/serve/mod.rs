@@ -287,16 +287,22 @@ pub fn parse_head(head: &[u8]) -> Result<Request, Refusal> {
 }
 
 /// Reads the head of a request: up to the blank line, at most [`MAX_HEAD`].
-fn read_head(stream: &mut TcpStream) -> Result<Vec<u8>, Refusal> {
+/// Also says whether bytes followed it (a body, or a second request).
+fn read_head(stream: &mut TcpStream) -> Result<(Vec<u8>, bool), Refusal> {
     let mut head = Vec::with_capacity(1024);
     let mut buf = [0u8; 2048];
     loop {
-        if let Some(end) = head.windows(4).position(|w| w == b"\r\n\r\n") {
-            if head.len() > end + 4 {
-                return Err(Refusal(400, "a GET request carries no body".into()));
-            }
+        let end = head.windows(4).position(|w| w == b"\r\n\r\n");
+        if end.unwrap_or(head.len()) > MAX_HEAD {
+            return Err(Refusal(
+                431,
+                format!("the request head exceeds {MAX_HEAD} bytes"),
+            ));
+        }
+        if let Some(end) = end {
+            let extra = head.len() > end + 4;
             head.truncate(end);
-            return Ok(head);
+            return Ok((head, extra));
         }
         if head.len() > MAX_HEAD {
             return Err(Refusal(
@@ -354,7 +360,14 @@ fn respond(
 }
 
 fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
-    let request = match read_head(stream).and_then(|h| parse_head(&h)) {
+    let parsed = read_head(stream).and_then(|(head, extra)| {
+        let request = parse_head(&head)?;
+        if extra {
+            return Err(Refusal(400, "a GET request carries no body".into()));
+        }
+        Ok(request)
+    });
+    let request = match parsed {
         Ok(r) => r,
         Err(Refusal(status, why)) => {
             return respond(

@@ -1,0 +1,357 @@
+//! `shadelab serve` at the HTTP level: hostile requests get a clear 4xx
+//! (never a crash, never a file), the concurrency bound answers 503, a
+//! newer frame from the same page replaces a waiting one, and a bounded
+//! load test of several dragging clients runs without errors with flat
+//! memory (its throughput and latency percentiles are printed).
+
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+mod common;
+use common::serve::{raw, Served};
+
+fn text(body: &[u8]) -> String {
+    String::from_utf8_lossy(body).to_string()
+}
+
+#[test]
+fn hostile_requests_get_a_clear_refusal_and_the_server_keeps_serving() {
+    let mut server = Served::start(&[]);
+    let huge = "9".repeat(400);
+    let long_query = format!("az={}", "1".repeat(3000));
+    let cases: Vec<(String, u16, &str)> = vec![
+        (
+            "/frame?size=10".into(),
+            400,
+            "size must be between 64 and 1024",
+        ),
+        (
+            format!("/frame?size={huge}"),
+            400,
+            "size must be a whole number",
+        ),
+        (
+            "/frame?size=-512".into(),
+            400,
+            "size must be a whole number",
+        ),
+        ("/frame?size=512&size=512".into(), 400, "more than once"),
+        ("/frame?az=1e999".into(), 400, "az must be between"),
+        ("/frame?el=NaN".into(), 400, "el must be between"),
+        ("/frame?dist=0".into(), 400, "dist must be between"),
+        ("/frame?cutoff=91".into(), 400, "cutoff must be between"),
+        (
+            "/frame?exponent=abc".into(),
+            400,
+            "exponent must be a number",
+        ),
+        (
+            "/frame?shininess=0.1".into(),
+            400,
+            "shininess must be between 0.5 and 256",
+        ),
+        (
+            "/frame?shininess=300".into(),
+            400,
+            "shininess must be between 0.5 and 256",
+        ),
+        (
+            "/frame?specular=cook".into(),
+            400,
+            "specular must be blinn or phong",
+        ),
+        ("/frame?light=area".into(), 400, "light must be"),
+        (
+            "/frame?components=".into(),
+            400,
+            "components needs at least one",
+        ),
+        ("/frame?components=glow".into(), 400, "unknown term 'glow'"),
+        ("/frame?models=phong".into(), 400, "2 to 4"),
+        ("/frame?models=flat,flat".into(), 400, "twice"),
+        ("/frame?models=a,b".into(), 400, "unknown shading model"),
+        (
+            "/frame?models=flat,gouraud,phong,interpolation,phong".into(),
+            400,
+            "2 to 4",
+        ),
+        (
+            "/frame?pair=flat,phong".into(),
+            400,
+            "not one of the models",
+        ),
+        ("/frame?pair=phong".into(), 400, "pair needs TEST,REFERENCE"),
+        ("/frame?mesh=/etc/passwd".into(), 400, "mesh must be"),
+        ("/frame?mesh=file:../scene.toml".into(), 400, "mesh must be"),
+        (
+            "/frame?slices=2".into(),
+            400,
+            "slices must be between 3 and 256",
+        ),
+        (
+            "/frame?stacks=100000".into(),
+            400,
+            "stacks must be between 2 and 128",
+        ),
+        (
+            "/frame?subdivisions=9".into(),
+            400,
+            "subdivisions must be between 0 and 6",
+        ),
+        ("/frame?local=2".into(), 400, "local must be 0 or 1"),
+        (
+            "/frame?twosided=maybe".into(),
+            400,
+            "twosided must be 0 or 1",
+        ),
+        ("/frame?overlay=normals".into(), 400, "unknown overlay"),
+        ("/frame?client=../../x".into(), 400, "client must be"),
+        (
+            "/frame?path=/etc/passwd".into(),
+            400,
+            "unknown parameter 'path'",
+        ),
+        ("/frame?az=%G0".into(), 400, "malformed %-escape"),
+        ("/frame?az=%C0%AF".into(), 400, "not UTF-8"),
+        (format!("/frame?{long_query}"), 400, "at most 2048"),
+        ("/save?size=2000".into(), 400, "size must be between"),
+        ("/etc/passwd".into(), 404, "not found"),
+        ("/../../../../etc/passwd".into(), 404, "not found"),
+        ("/%2e%2e/%2e%2e/etc/passwd".into(), 404, "not found"),
+        ("/app.js/../../Cargo.toml".into(), 404, "not found"),
+        ("//etc/passwd".into(), 404, "not found"),
+        ("/assets/serve/app.js".into(), 404, "not found"),
+        ("/index.html%00".into(), 404, "not found"),
+    ];
+    for (target, status, reason) in &cases {
+        let (got, body) = server.get(target);
+        let body = text(&body);
+        assert_eq!(got, *status, "{target}: {body}");
+        assert!(
+            body.contains(reason),
+            "{target}: expected '{reason}' in {body:?}"
+        );
+        assert!(!body.contains("root:"), "{target} leaked a file");
+    }
+    let raw_cases: Vec<(Vec<u8>, u16, &str)> = vec![
+        (
+            b"POST /frame HTTP/1.1\r\nContent-Length: 2\r\n\r\nhi".to_vec(),
+            405,
+            "only GET and HEAD",
+        ),
+        (b"DELETE / HTTP/1.1\r\n\r\n".to_vec(), 405, "only GET"),
+        (
+            b"GET /frame HTTP/1.1\r\nContent-Length: 5\r\n\r\nhello".to_vec(),
+            400,
+            "carries no body",
+        ),
+        (
+            b"GET / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n".to_vec(),
+            400,
+            "carries no body",
+        ),
+        (
+            b"GET / HTTP/2.0\r\n\r\n".to_vec(),
+            505,
+            "unsupported protocol",
+        ),
+        (b"GET /\r\n\r\n".to_vec(), 400, "malformed request line"),
+        (
+            b"\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\r\n\r\n".to_vec(),
+            400,
+            "",
+        ),
+        (
+            b"GET http://evil/ HTTP/1.1\r\n\r\n".to_vec(),
+            400,
+            "must be a path",
+        ),
+        (
+            format!("GET / HTTP/1.1\r\nX-Big: {}\r\n\r\n", "a".repeat(10_000)).into_bytes(),
+            431,
+            "exceeds 8192 bytes",
+        ),
+        (b"GET / HTTP/1.1".to_vec(), 400, "closed mid-request"),
+    ];
+    for (request, status, reason) in &raw_cases {
+        let (got, body) = server.raw(request);
+        assert_eq!(got, *status, "{:?}: {}", text(request), text(&body));
+        if !reason.is_empty() {
+            assert!(
+                text(&body).contains(reason),
+                "{:?}: {}",
+                text(request),
+                text(&body)
+            );
+        }
+    }
+    // HEAD gives the head only; the page and a frame still work.
+    let (status, body) = server.raw(b"HEAD / HTTP/1.1\r\n\r\n");
+    assert_eq!((status, body.len()), (200, 0));
+    let (status, body) = server.get("/");
+    assert_eq!(status, 200);
+    assert!(text(&body).contains("shadelab explorer"));
+    let (status, body) = server.get("/frame?size=64&slices=6&stacks=3");
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(json["panels"].as_array().unwrap().len(), 2);
+    server.assert_healthy();
+}
+
+#[test]
+fn a_bounded_number_is_served_at_once_and_the_rest_get_503() {
+    // Two workers and eight waiting places (and the channel's hand-over
+    // to a waiting worker): sixteen silent connections fill them all (a
+    // worker waits up to 10 s for a request head).
+    let mut server = Served::start(&["--workers", "2"]);
+    let idle: Vec<TcpStream> = (0..16)
+        .map(|_| TcpStream::connect(server.address).unwrap())
+        .collect();
+    // The acceptor may lag behind on a loaded machine: ask until it has
+    // taken every silent connection (they hold their places for 10 s).
+    let deadline = Instant::now() + Duration::from_secs(5);
+    let (status, body) = loop {
+        let start = Instant::now();
+        let (status, body) = server.get("/");
+        if status == 503 {
+            assert!(
+                start.elapsed() < Duration::from_secs(2),
+                "503 took {:?}",
+                start.elapsed()
+            );
+            break (status, body);
+        }
+        assert!(Instant::now() < deadline, "never refused: {status}");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert_eq!(status, 503);
+    assert!(text(&body).contains("busy"));
+    drop(idle);
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let (status, _) = server.get("/");
+        if status == 200 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the server did not recover");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    server.assert_healthy();
+}
+
+#[test]
+fn a_newer_frame_from_the_same_page_replaces_the_waiting_one() {
+    let mut server = Served::start(&[]);
+    let address = server.address;
+    // A slow frame keeps the renderer busy while the page's two arrive.
+    let slow = std::thread::spawn(move || {
+        raw(address, b"GET /frame?size=1024&subdivisions=6&mesh=icosphere&models=flat,interpolation,gouraud,phong HTTP/1.1\r\n\r\n")
+    });
+    std::thread::sleep(Duration::from_millis(100));
+    let first = std::thread::spawn(move || {
+        raw(
+            address,
+            b"GET /frame?size=64&az=1&client=page1 HTTP/1.1\r\n\r\n",
+        )
+    });
+    std::thread::sleep(Duration::from_millis(50));
+    let (second, _) = raw(
+        address,
+        b"GET /frame?size=64&az=2&client=page1 HTTP/1.1\r\n\r\n",
+    );
+    let (first, body) = first.join().unwrap();
+    assert_eq!(slow.join().unwrap().0, 200);
+    assert_eq!(second, 200);
+    assert_eq!(first, 409, "{}", text(&body));
+    assert!(text(&body).contains("superseded"));
+    server.assert_healthy();
+}
+
+fn rss_kib(pid: u32) -> u64 {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+#[test]
+fn load_several_clients_dragging_for_a_fixed_time() {
+    const CLIENTS: usize = 4;
+    const SECONDS: u64 = 4;
+    let mut server = Served::start(&[]);
+    let address = server.address;
+    let run = |seconds: u64| {
+        let threads: Vec<_> = (0..CLIENTS)
+            .map(|c| {
+                std::thread::spawn(move || {
+                    let end = Instant::now() + Duration::from_secs(seconds);
+                    let mut latencies = Vec::new();
+                    let mut errors = Vec::new();
+                    let mut step = 0;
+                    while Instant::now() < end {
+                        step += 1;
+                        let az = (step * 7 + c * 40) % 360;
+                        let target = format!(
+                            "/frame?az={}&el=30&slices=64&stacks=32&size=256&client=load{c}",
+                            az as i64 - 180
+                        );
+                        let start = Instant::now();
+                        let (status, body) =
+                            raw(address, format!("GET {target} HTTP/1.1\r\n\r\n").as_bytes());
+                        latencies.push(start.elapsed().as_secs_f64() * 1e3);
+                        if status != 200 {
+                            errors.push(format!("{status}: {}", text(&body)));
+                        }
+                    }
+                    (latencies, errors)
+                })
+            })
+            .collect();
+        let mut latencies = Vec::new();
+        let mut errors = Vec::new();
+        for t in threads {
+            let (l, e) = t.join().unwrap();
+            latencies.extend(l);
+            errors.extend(e);
+        }
+        (latencies, errors)
+    };
+    // Warm up (pipelines, mesh, frame slots), then measure.
+    let _ = run(1);
+    let warm = rss_kib(server.pid());
+    let (mut latencies, errors) = run(SECONDS);
+    let after = rss_kib(server.pid());
+    assert!(
+        errors.is_empty(),
+        "errors under load: {:?}",
+        &errors[..errors.len().min(5)]
+    );
+    latencies.sort_by(f64::total_cmp);
+    println!(
+        "load: {CLIENTS} clients for {SECONDS} s at 256x256, 3968 triangles, gouraud+phong: {} frames, \
+         {:.1} frames/s, latency p50 {:.1} ms, p95 {:.1} ms, max {:.1} ms; RSS {} -> {} MiB",
+        latencies.len(),
+        latencies.len() as f64 / SECONDS as f64,
+        percentile(&latencies, 0.5),
+        percentile(&latencies, 0.95),
+        latencies[latencies.len() - 1],
+        warm / 1024,
+        after / 1024
+    );
+    assert!(latencies.len() >= CLIENTS, "hardly any frame was served");
+    // Flat: no growth beyond noise once warm (a leak of one frame's images
+    // per request would add hundreds of MiB here).
+    assert!(
+        after <= warm + warm / 5 + 16 * 1024,
+        "memory grew under load: {warm} KiB -> {after} KiB"
+    );
+    server.assert_healthy();
+}
