@@ -513,3 +513,162 @@ mesh = "uv-sphere:48x24"
         }
     });
 }
+
+/// Eye-space lights (glLightfv before the view transform) against the
+/// reference, in both pipelines, with the camera away from every axis.
+#[test]
+fn eye_space_lights_match_the_reference() {
+    use shadelab::scene::LightSpace;
+    let mut scene = three_light_sphere();
+    scene.camera.eye = Vec3::new(2.0, 1.5, 2.5);
+    for light in &mut scene.lights {
+        light.space = LightSpace::Eye;
+    }
+    // In eye space the spot sits above the eye and looks down the view axis.
+    scene.lights[2].kind = LightKind::Spot {
+        position: Vec3::new(0.0, 1.0, 0.0),
+        direction: Vec3::new(0.0, -0.3, -1.0),
+        cutoff_degrees: 20.0,
+        exponent: 2.0,
+    };
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            check_with(r, &format!("eye_space_{model}"), &scene, (120, 100), model);
+        }
+    });
+}
+
+/// A headlight is the light at the eye: an eye-space light at the eye-space
+/// origin, shining along -z, renders as the world-space light placed at
+/// the camera and aimed at its target (written without any view matrix),
+/// and unlike the world-space light with the eye-space coordinates.
+#[test]
+fn an_eye_space_light_is_the_world_space_light_at_the_camera() {
+    use shadelab::scene::LightSpace;
+    let mut scene = three_light_sphere();
+    scene.camera.eye = Vec3::new(-2.0, 1.0, 3.0);
+    scene.camera.target = Vec3::new(0.2, 0.0, 0.0);
+    let (eye, target) = (scene.camera.eye, scene.camera.target);
+    let eye_lights = vec![
+        Light {
+            space: LightSpace::Eye,
+            ..Light::white(LightKind::Spot {
+                position: Vec3::ZERO,
+                direction: -Vec3::Z,
+                cutoff_degrees: 12.0,
+                exponent: 1.0,
+            })
+        },
+        Light {
+            space: LightSpace::Eye,
+            diffuse: Vec3::new(0.2, 0.3, 0.6),
+            ..Light::white(LightKind::Directional { direction: Vec3::Z })
+        },
+    ];
+    let world_lights = vec![
+        Light::white(LightKind::Spot {
+            position: eye,
+            direction: target - eye,
+            cutoff_degrees: 12.0,
+            exponent: 1.0,
+        }),
+        Light {
+            diffuse: Vec3::new(0.2, 0.3, 0.6),
+            ..Light::white(LightKind::Directional {
+                direction: eye - target,
+            })
+        },
+    ];
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            scene.lights = eye_lights.clone();
+            let headlight = render(r, &scene, 100, 100, model);
+            scene.lights = world_lights.clone();
+            let at_camera = render(r, &scene, 100, 100, model);
+            let (count, max) = differing(&headlight, &at_camera, 1);
+            if count > 0 {
+                save_pair(&format!("headlight_{model}"), &headlight, &at_camera);
+            }
+            assert_eq!(
+                count, 0,
+                "{model}: headlight vs light at the camera: max {max}"
+            );
+            scene.lights = eye_lights.clone();
+            for light in &mut scene.lights {
+                light.space = LightSpace::World;
+            }
+            let world = render(r, &scene, 100, 100, model);
+            let (count, _) = differing(&headlight, &world, 4);
+            assert!(
+                count > 500,
+                "{model}: the space changes nothing ({count} pixels)"
+            );
+        }
+    });
+}
+
+/// Homogeneous light positions as glLightfv(GL_POSITION) takes them: w = 0
+/// is a direction, any other w the point (x, y, z) / w (negative w too).
+#[test]
+fn homogeneous_light_positions_are_divided_by_w() {
+    use shadelab::scene::LightSpace;
+    let scene = parse_scene(
+        r#"
+[[light]]
+position = [2, 4, 6, 2]
+[[light]]
+position = [1, 2, 3, -0.5]
+attenuation = [1, 0.5, 0]
+[[light]]
+position = [1, 2, 3, 0]
+[[light]]
+type = "spot"
+position = [0, 0, 8, 4]
+direction = [0, 0, -1]
+space = "eye"
+[[object]]
+mesh = "cube"
+"#,
+    );
+    let kinds: Vec<LightKind> = scene.lights.iter().map(|l| l.kind).collect();
+    assert_eq!(
+        kinds,
+        vec![
+            LightKind::Point {
+                position: Vec3::new(1.0, 2.0, 3.0)
+            },
+            LightKind::Point {
+                position: Vec3::new(-2.0, -4.0, -6.0)
+            },
+            LightKind::Directional {
+                direction: Vec3::new(1.0, 2.0, 3.0)
+            },
+            LightKind::Spot {
+                position: Vec3::new(0.0, 0.0, 2.0),
+                direction: -Vec3::Z,
+                cutoff_degrees: 30.0,
+                exponent: 0.0
+            },
+        ]
+    );
+    assert_eq!(scene.lights[3].space, LightSpace::Eye);
+    assert_eq!(scene.lights[1].attenuation, [1.0, 0.5, 0.0]);
+    for bad in [
+        "[[light]]\ntype = \"point\"\nposition = [1, 2, 3, 0]\n[[object]]\nmesh = \"cube\"\n",
+        "[[light]]\ntype = \"directional\"\nposition = [1, 2, 3, 1]\n[[object]]\nmesh = \"cube\"\n",
+        "[[light]]\nposition = [1, 2, 3, 1]\nspace = \"camera\"\n[[object]]\nmesh = \"cube\"\n",
+    ] {
+        let e = shadelab::scene::file::parse(
+            bad,
+            std::path::Path::new("bad.toml"),
+            None,
+            &Default::default(),
+        )
+        .err()
+        .map(|e| e.to_string());
+        assert!(
+            e.as_deref().is_some_and(|e| e.starts_with("bad.toml:1: ")),
+            "{bad}: {e:?}"
+        );
+    }
+}

@@ -157,7 +157,8 @@ pub struct SceneArgs {
     #[arg(long, value_name = "DEG")]
     pub fov: Option<f32>,
     /// A light (repeatable; replaces the scene's lights; `none` for no light):
-    /// KIND:key=value:... with KIND directional|point|spot and keys pos, dir, colour,
+    /// KIND:key=value:... with KIND directional|point|spot and keys pos (X,Y,Z or X,Y,Z,W), dir,
+    /// space (world or eye), colour,
     /// ambient, diffuse, specular, att=kc,kl,kq, cutoff, exponent.
     #[arg(long, value_name = "SPEC", value_parser = spec::light, allow_hyphen_values = true)]
     pub light: Vec<Option<Light>>,

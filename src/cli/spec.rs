@@ -4,7 +4,7 @@
 
 use glam::{Vec3, Vec4};
 
-use shadelab::scene::{Components, Light, LightKind, Material};
+use shadelab::scene::{Components, Light, LightKind, LightSpace, Material};
 
 fn number(s: &str, what: &str) -> Result<f32, String> {
     let v: f32 = s
@@ -130,7 +130,14 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
     });
     for (key, value) in fields(rest)? {
         match key.as_str() {
-            "pos" | "position" => position = Some(vec3(value)?),
+            "pos" | "position" => {
+                position = Some(match numbers(value, "pos")?[..] {
+                    [x, y, z] => Vec4::new(x, y, z, 1.0),
+                    [x, y, z, w] => Vec4::new(x, y, z, w),
+                    _ => return Err(format!("pos: expected three comma-separated numbers X,Y,Z (or four, X,Y,Z,W), got '{value}'")),
+                })
+            }
+            "space" => light.space = value.parse::<LightSpace>()?,
             "dir" | "direction" => direction = Some(vec3(value)?),
             "colour" | "color" => {
                 light.diffuse = colour(value)?;
@@ -147,20 +154,42 @@ pub fn light(s: &str) -> Result<Option<Light>, String> {
             "exponent" => exponent = number(value, "exponent")?,
             other => {
                 return Err(format!(
-                    "unknown light key '{other}' (expected pos, dir, colour, ambient, diffuse, specular, att, cutoff, exponent)"
+                    "unknown light key '{other}' (expected pos, dir, space, colour, ambient, diffuse, specular, att, cutoff, exponent)"
                 ))
             }
         }
     }
+    // A homogeneous pos=X,Y,Z,W as glLightfv(GL_POSITION) takes it.
+    let placed = position.and_then(LightKind::from_gl_position);
+    let point = || match placed {
+        Some(LightKind::Point { position }) => Ok(position),
+        Some(_) => Err(format!(
+            "a {kind} light needs pos with W != 0 (W = 0 is a directional light)"
+        )),
+        None => Err(format!("a {kind} light needs pos=X,Y,Z")),
+    };
     light.kind = match kind.as_str() {
-        "directional" | "dir" => LightKind::Directional {
-            direction: direction.ok_or("a directional light needs dir=X,Y,Z (toward the light)")?,
+        "directional" | "dir" => match (direction, placed) {
+            (Some(_), Some(_)) => {
+                return Err("give a directional light dir=X,Y,Z or pos=X,Y,Z,0, not both".into())
+            }
+            (Some(direction), None) => LightKind::Directional { direction },
+            (None, Some(LightKind::Directional { direction })) => {
+                LightKind::Directional { direction }
+            }
+            (None, Some(_)) => {
+                return Err("a directional light's pos needs W = 0 (or give dir=X,Y,Z)".into())
+            }
+            (None, None) => {
+                return Err("a directional light needs dir=X,Y,Z (toward the light)".into())
+            }
         },
-        "point" => LightKind::Point {
-            position: position.ok_or("a point light needs pos=X,Y,Z")?,
-        },
+        // GL_SPOT_CUTOFF 180 means "not a spot".
+        "point" | "spot" if kind == "point" || cutoff == 180.0 => {
+            LightKind::Point { position: point()? }
+        }
         "spot" => {
-            let position = position.ok_or("a spot light needs pos=X,Y,Z")?;
+            let position = point()?;
             LightKind::Spot {
                 position,
                 // Aimed at the origin unless told otherwise.

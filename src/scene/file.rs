@@ -168,12 +168,30 @@ struct PolygonTable {
     front_face: Option<String>,
 }
 
+/// A light position: a point, or homogeneous as `glLightfv(GL_POSITION)`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a position: [x, y, z] or [x, y, z, w]")]
+enum LightPosition {
+    Point([f32; 3]),
+    Homogeneous([f32; 4]),
+}
+
+impl LightPosition {
+    fn homogeneous(self) -> Vec4 {
+        match self {
+            LightPosition::Point(p) => Vec3::from(p).extend(1.0),
+            LightPosition::Homogeneous(p) => Vec4::from(p),
+        }
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightTable {
     #[serde(rename = "type")]
     kind: Option<String>,
-    position: Option<[f32; 3]>,
+    position: Option<LightPosition>,
+    space: Option<String>,
     direction: Option<[f32; 3]>,
     colour: Option<Colour>,
     ambient: Option<Colour>,
@@ -714,47 +732,92 @@ impl Builder<'_> {
         let t = table.get_ref();
         let gl = self.defaults == Defaults::OpenGl;
         let invalid = |message: String| self.invalid(span.clone(), message);
+        let homogeneous = t.position.map(LightPosition::homogeneous);
+        // What the position alone makes, as glLightfv(GL_POSITION) does.
+        let placed = match homogeneous {
+            Some(p) => Some(
+                LightKind::from_gl_position(p)
+                    .ok_or_else(|| invalid("light position must be finite".into()))?,
+            ),
+            None => None,
+        };
+        let point = match placed {
+            Some(LightKind::Point { position }) => Some(position),
+            _ => None,
+        };
+        let at_infinity = match placed {
+            Some(LightKind::Directional { direction }) => Some(direction),
+            _ => None,
+        };
         let kind_name = match &t.kind {
             Some(k) => k.to_ascii_lowercase(),
-            // GL has no light types: a light is directional, positional or
-            // a spot by its position's w and its cutoff.
-            None if gl => match (t.position, t.cutoff) {
-                (None, _) => "directional".into(),
-                (Some(_), Some(c)) if c != 180.0 => "spot".into(),
-                (Some(_), _) => "point".into(),
-            },
+            // GL has no light types: a light is directional or positional
+            // by its position's w, and a spot by its cutoff.
+            None if gl || matches!(t.position, Some(LightPosition::Homogeneous(_))) => {
+                match placed {
+                    None | Some(LightKind::Directional { .. }) => "directional".into(),
+                    Some(_) if t.cutoff.is_some_and(|c| c != 180.0) => "spot".into(),
+                    Some(_) => "point".into(),
+                }
+            }
             None => {
                 return Err(invalid(
-                    "a light needs type = \"directional\", \"point\" or \"spot\"".into(),
+                    "a light needs type = \"directional\", \"point\" or \"spot\" (or a position [x, y, z, w])".into(),
                 ))
             }
         };
-        let mut space = LightSpace::World;
-        let need = |what: &str, value: Option<[f32; 3]>| {
-            value
-                .map(Vec3::from)
-                .ok_or_else(|| invalid(format!("a {kind_name} light needs {what}")))
+        let mut space = match &t.space {
+            Some(s) => s.parse::<LightSpace>().map_err(&invalid)?,
+            None => LightSpace::World,
+        };
+        let need_point = || {
+            if at_infinity.is_some() {
+                return Err(invalid(format!(
+                    "a {kind_name} light needs a position with w != 0 (w = 0 is a directional light)"
+                )));
+            }
+            point.ok_or_else(|| invalid(format!("a {kind_name} light needs position")))
         };
         // GL_SPOT_CUTOFF 180 means "not a spot"; it is GL's default.
         let cutoff = t.cutoff.or(if gl { Some(180.0) } else { None });
         let kind = match kind_name.as_str() {
-            "directional" => match (t.direction, t.position) {
-                (None, None) if gl => {
+            "directional" => match (t.direction, at_infinity, point) {
+                (_, _, Some(_)) => {
+                    return Err(invalid(
+                        "a directional light's position needs w = 0 (or give direction)".into(),
+                    ))
+                }
+                (Some(_), Some(_), _) => {
+                    return Err(invalid(
+                        "give a directional light direction or position [x, y, z, 0], not both"
+                            .into(),
+                    ))
+                }
+                (Some(d), None, _) => LightKind::Directional {
+                    direction: Vec3::from(d),
+                },
+                (None, Some(d), _) => LightKind::Directional { direction: d },
+                (None, None, _) if gl => {
                     // GL's initial GL_POSITION, (0, 0, 1, 0), was never
                     // moved by a view matrix: it is in eye space.
-                    space = LightSpace::Eye;
+                    if t.space.is_none() {
+                        space = LightSpace::Eye;
+                    }
                     LightKind::Directional { direction: Vec3::Z }
                 }
-                (direction, _) => LightKind::Directional {
-                    direction: need("direction (toward the light)", direction)?,
-                },
+                (None, None, _) => {
+                    return Err(invalid(
+                        "a directional light needs direction (toward the light)".into(),
+                    ))
+                }
             },
             "spot" if cutoff != Some(180.0) => {
-                let position = need("position", t.position)?;
+                let position = need_point()?;
                 let direction = match t.direction {
                     Some(d) => Vec3::from(d),
                     // GL's initial GL_SPOT_DIRECTION, (0, 0, -1), is in eye
-                    // space; a world-space light cannot inherit it.
+                    // space, so only an eye-space light inherits it.
+                    None if gl && space == LightSpace::Eye => -Vec3::Z,
                     None if gl => return Err(invalid(
                         "a spot light needs direction (GL's default, [0, 0, -1], is in eye space)"
                             .into(),
@@ -769,7 +832,7 @@ impl Builder<'_> {
                 }
             }
             "point" | "spot" => LightKind::Point {
-                position: need("position", t.position)?,
+                position: need_point()?,
             },
             other => {
                 return Err(invalid(format!(

@@ -1,6 +1,6 @@
 //! Light sources of OpenGL's fixed-function model.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// What kind of light, and where it is. Positions and directions are in
 /// the light's [`LightSpace`]: world-space ones are moved to eye space by
@@ -33,6 +33,29 @@ pub enum LightKind {
 }
 
 impl LightKind {
+    /// The light `glLightfv(GL_POSITION, [x, y, z, w])` makes: w = 0 is a
+    /// directional light toward (x, y, z); any other w a point light at
+    /// (x, y, z) / w. GL keeps the position homogeneous, transforms it by
+    /// the model-view matrix and, for w != 0, lights with the vector from
+    /// the vertex to the dehomogenised point (GL 2.1 section 2.14.1); the
+    /// view matrix is affine (its last row is 0, 0, 0, 1), so dividing by w
+    /// first gives the same point, the same direction and the same
+    /// attenuation distance. `None` for a non-finite position.
+    pub fn from_gl_position(position: Vec4) -> Option<LightKind> {
+        if !position.is_finite() {
+            return None;
+        }
+        Some(if position.w == 0.0 {
+            LightKind::Directional {
+                direction: position.truncate(),
+            }
+        } else {
+            LightKind::Point {
+                position: position.truncate() / position.w,
+            }
+        })
+    }
+
     /// The same light moved: positions mapped by `point`, directions (a
     /// directional light's, a spot's axis) by `direction`. Cone and
     /// exponent stay. Used for node transforms and for orbiting lights.
