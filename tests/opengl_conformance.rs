@@ -724,6 +724,114 @@ transform = [
     }]
 }
 
+fn parse_scene(name: &str, text: &str) -> Scene {
+    shadelab::scene::file::parse(
+        text,
+        std::path::Path::new(name),
+        None,
+        &shadelab::scene::file::FramingOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"))
+    .scene
+}
+
+/// A GL program's scene ported with `defaults = "opengl"`: two lights
+/// written with nothing but their existence and a place, the rest GL's.
+const GL_DEFAULTS_SCENE: &str = "\
+defaults = \"opengl\"
+[lighting]
+global_ambient = 0.2
+[[light]]
+[[light]]
+type = \"point\"
+position = [2, 1, 2]
+diffuse = [0.3, 0.6, 0.2]
+[[object]]
+mesh = \"uv-sphere:24x12\"
+";
+
+/// Lights in eye space (headlights, GL's initial (0, 0, 1, 0) one among
+/// them) with a camera off the axis, so that eye and world space differ;
+/// and GL's defaults rendered.
+fn light_spaces() -> Vec<Case> {
+    let headlight = |light: Light| Light {
+        space: shadelab::scene::LightSpace::Eye,
+        ..light
+    };
+    let mut eye = torus(vec![
+        headlight(Light {
+            diffuse: Vec3::new(0.5, 0.3, 0.2),
+            ..directional(Vec3::Z)
+        }),
+        headlight(Light {
+            diffuse: Vec3::new(0.2, 0.4, 0.7),
+            ..spot(
+                Vec3::new(0.5, 0.5, 0.0),
+                Vec3::new(-0.2, -0.2, -1.0),
+                20.0,
+                5.0,
+            )
+        }),
+        Light {
+            diffuse: Vec3::splat(0.3),
+            ..point(Vec3::new(-2.0, 2.0, 1.0))
+        },
+    ]);
+    eye.camera.eye = Vec3::new(2.0, 1.5, 2.5);
+    let defaults = parse_scene("gl-defaults.toml", GL_DEFAULTS_SCENE);
+    vec![
+        case("eye_space_lights", eye, &ALL_GL_AND_FLAT),
+        case("gl_defaults", defaults, &ALL_GL_AND_FLAT),
+    ]
+}
+
+/// `defaults = "opengl"` gives what a fresh GL context holds, queried from
+/// GL itself: the material, `GL_LIGHT0` and a later light, the light model
+/// ambient and the clear colour.
+#[test]
+fn gl_defaults_are_the_state_of_a_fresh_gl_context() {
+    let gl = shadelab::opengl::initial_state().unwrap_or_else(|e| panic!("{e}"));
+    let scene = parse_scene(
+        "gl-defaults.toml",
+        "defaults = \"opengl\"\n[[light]]\n[[light]]\n[[object]]\nmesh = \"cube\"\n",
+    );
+    let rgb = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);
+    let m = &scene.objects[0].material;
+    assert_eq!(
+        [m.ambient, m.diffuse, m.specular, m.emission],
+        gl.material.map(rgb),
+        "material"
+    );
+    assert_eq!(m.alpha, gl.material[1][3], "alpha is the diffuse alpha");
+    assert_eq!(m.shininess, gl.shininess, "shininess");
+    assert_eq!(
+        scene.options.global_ambient,
+        rgb(gl.global_ambient),
+        "global ambient"
+    );
+    assert_eq!(scene.background.to_array(), gl.clear_colour, "background");
+    for (i, (light, gl_light)) in scene.lights.iter().zip(&gl.lights).enumerate() {
+        assert_eq!(light.ambient, rgb(gl_light.ambient), "light {i} ambient");
+        assert_eq!(light.diffuse, rgb(gl_light.diffuse), "light {i} diffuse");
+        assert_eq!(light.specular, rgb(gl_light.specular), "light {i} specular");
+        assert_eq!(
+            light.attenuation, gl_light.attenuation,
+            "light {i} attenuation"
+        );
+        assert_eq!(gl_light.spot_cutoff, 180.0, "GL: light {i} is not a spot");
+        // GL's (0, 0, 1, 0) in eye coordinates: a directional light toward +Z
+        // of the eye.
+        assert_eq!(gl_light.position, [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(light.space, shadelab::scene::LightSpace::Eye, "light {i}");
+        match light.kind {
+            LightKind::Directional { direction } => {
+                assert_eq!(direction.normalize(), Vec3::Z, "light {i}")
+            }
+            other => panic!("light {i}: {other:?}, GL's is directional"),
+        }
+    }
+}
+
 /// The whole suite in one run, so that its per-model totals (printed
 /// with `--nocapture`) are the numbers the README quotes.
 #[test]
@@ -732,6 +840,7 @@ fn shadelab_renders_what_opengl_renders() {
     cases.extend(geometry_state());
     cases.extend(flat_shading());
     cases.extend(culling());
+    cases.extend(light_spaces());
     let mut opengl = OpenGl::new().unwrap_or_else(|e| panic!("{e}"));
     cases.extend(transform_lists(&mut opengl));
     drop(opengl);

@@ -73,6 +73,7 @@ pub const GL_TRIANGLES: GLenum = 0x0004;
 pub const GL_MODELVIEW: GLenum = 0x1700;
 pub const GL_PROJECTION: GLenum = 0x1701;
 pub const GL_MODELVIEW_MATRIX: GLenum = 0x0BA6;
+pub const GL_COLOR_CLEAR_VALUE: GLenum = 0x0C22;
 pub const GL_VERTEX_ARRAY: GLenum = 0x8074;
 pub const GL_NORMAL_ARRAY: GLenum = 0x8075;
 pub const GL_COLOR_ARRAY: GLenum = 0x8076;
@@ -175,6 +176,8 @@ gl_table!(Gl {
     glTranslatef: fn(GLfloat, GLfloat, GLfloat);
     glRotatef: fn(GLfloat, GLfloat, GLfloat, GLfloat);
     glGetFloatv: fn(GLenum, *mut GLfloat);
+    glGetLightfv: fn(GLenum, GLenum, *mut GLfloat);
+    glGetMaterialfv: fn(GLenum, GLenum, *mut GLfloat);
     glScalef: fn(GLfloat, GLfloat, GLfloat);
     glFrustum: fn(GLdouble, GLdouble, GLdouble, GLdouble, GLdouble, GLdouble);
     glLightfv: fn(GLenum, GLenum, *const GLfloat);

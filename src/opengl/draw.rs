@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
-use crate::scene::{CullFace, FrontFace, LightKind, Material, Scene, SpecularModel};
+use crate::scene::{CullFace, FrontFace, LightKind, LightSpace, Material, Scene, SpecularModel};
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
 /// How OpenGL draws: which of shadelab's shading models each one is the
@@ -58,7 +58,6 @@ impl GlModel {
             ShadingModel::Interpolation => Some(GlModel::Faceted),
             ShadingModel::Gouraud => Some(GlModel::Smooth),
             ShadingModel::Phong => Some(GlModel::PerFragment),
-            ShadingModel::GlFlat => Some(GlModel::Flat),
         }
     }
 
@@ -208,8 +207,20 @@ fn lights(gl: &Gl, scene: &Scene) {
             (gl.glLightfv)(id, GL_AMBIENT, rgba(light.ambient, 1.0).as_ptr());
             (gl.glLightfv)(id, GL_DIFFUSE, rgba(light.diffuse, 1.0).as_ptr());
             (gl.glLightfv)(id, GL_SPECULAR, rgba(light.specular, 1.0).as_ptr());
+            // GL moves a position and a spot direction to eye space with the
+            // model-view matrix current at this call: the view matrix for a
+            // light placed in the world, the identity for one placed in eye
+            // space (a headlight), as a GL program sets it before the view.
+            let in_eye_space = light.space == LightSpace::Eye;
+            if in_eye_space {
+                (gl.glPushMatrix)();
+                (gl.glLoadIdentity)();
+            }
             (gl.glLightfv)(id, GL_POSITION, position.as_ptr());
             (gl.glLightfv)(id, GL_SPOT_DIRECTION, rgba(direction, 0.0).as_ptr());
+            if in_eye_space {
+                (gl.glPopMatrix)();
+            }
             (gl.glLightf)(id, GL_SPOT_CUTOFF, cutoff);
             (gl.glLightf)(id, GL_SPOT_EXPONENT, exponent);
             (gl.glLightf)(id, GL_CONSTANT_ATTENUATION, kc);

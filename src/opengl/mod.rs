@@ -96,6 +96,96 @@ pub enum GlTransform {
     Matrix([f32; 16]),
 }
 
+/// One light's initial state in a fresh GL context, as `glGetLightfv`
+/// reports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlInitialLight {
+    /// `GL_AMBIENT`.
+    pub ambient: [f32; 4],
+    /// `GL_DIFFUSE`.
+    pub diffuse: [f32; 4],
+    /// `GL_SPECULAR`.
+    pub specular: [f32; 4],
+    /// `GL_POSITION`, in eye coordinates.
+    pub position: [f32; 4],
+    /// `GL_SPOT_DIRECTION`, in eye coordinates.
+    pub spot_direction: [f32; 3],
+    /// `GL_SPOT_CUTOFF` in degrees (180: not a spot).
+    pub spot_cutoff: f32,
+    /// `GL_SPOT_EXPONENT`.
+    pub spot_exponent: f32,
+    /// Constant, linear and quadratic attenuation.
+    pub attenuation: [f32; 3],
+}
+
+/// The lighting state of a fresh GL context, queried from GL: what a GL
+/// program gets for everything it does not set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlInitialState {
+    /// `GL_LIGHT0` and `GL_LIGHT1` (lights 2 to 7 start as light 1 does).
+    pub lights: [GlInitialLight; 2],
+    /// The front material: ambient, diffuse, specular, emission (RGBA).
+    pub material: [[f32; 4]; 4],
+    /// The front material's shininess.
+    pub shininess: f32,
+    /// `GL_LIGHT_MODEL_AMBIENT`.
+    pub global_ambient: [f32; 4],
+    /// `GL_COLOR_CLEAR_VALUE`.
+    pub clear_colour: [f32; 4],
+}
+
+/// Queries [`GlInitialState`] from a context made for the purpose, so that
+/// nothing has been set in it yet.
+pub fn initial_state() -> Result<GlInitialState, GlError> {
+    let opengl = OpenGl::new()?;
+    let gl = opengl.gl;
+    let light = |id: GLenum| {
+        let get = |pname: GLenum| {
+            let mut v = [0f32; 4];
+            // SAFETY: a current context (OpenGl::new made it current);
+            // GL writes at most 4 floats for these names.
+            unsafe { (gl.glGetLightfv)(id, pname, v.as_mut_ptr()) };
+            v
+        };
+        let d = get(GL_SPOT_DIRECTION);
+        GlInitialLight {
+            ambient: get(GL_AMBIENT),
+            diffuse: get(GL_DIFFUSE),
+            specular: get(GL_SPECULAR),
+            position: get(GL_POSITION),
+            spot_direction: [d[0], d[1], d[2]],
+            spot_cutoff: get(GL_SPOT_CUTOFF)[0],
+            spot_exponent: get(GL_SPOT_EXPONENT)[0],
+            attenuation: [
+                get(GL_CONSTANT_ATTENUATION)[0],
+                get(GL_LINEAR_ATTENUATION)[0],
+                get(GL_QUADRATIC_ATTENUATION)[0],
+            ],
+        }
+    };
+    let material = |pname: GLenum| {
+        let mut v = [0f32; 4];
+        // SAFETY: as above; at most 4 floats.
+        unsafe { (gl.glGetMaterialfv)(GL_FRONT, pname, v.as_mut_ptr()) };
+        v
+    };
+    let float4 = |pname: GLenum| {
+        let mut v = [0f32; 4];
+        // SAFETY: as above; these names return 4 floats.
+        unsafe { (gl.glGetFloatv)(pname, v.as_mut_ptr()) };
+        v
+    };
+    let state = GlInitialState {
+        lights: [light(GL_LIGHT0), light(GL_LIGHT0 + 1)],
+        material: [GL_AMBIENT, GL_DIFFUSE, GL_SPECULAR, GL_EMISSION].map(material),
+        shininess: material(GL_SHININESS)[0],
+        global_ambient: float4(GL_LIGHT_MODEL_AMBIENT),
+        clear_colour: float4(GL_COLOR_CLEAR_VALUE),
+    };
+    opengl.check("querying the initial state")?;
+    Ok(state)
+}
+
 /// Whether OpenGL can be told everything `scene` says, for `model`: an
 /// error names what it cannot (more than 8 lights, Phong specular in the
 /// fixed function, exponents above 128, ...). [`OpenGl::render`] checks
