@@ -470,6 +470,28 @@ fn lighting_state() -> Vec<Case> {
     separate.options.separate_specular = true;
     cases.push(case("separate_specular", separate, &ALL_GL));
     cases.push(case("single_colour_torus", torus(three_lights()), &ALL_GL));
+    // Two white lights whose highlights overlap on a coarse sphere: the
+    // specular sum passes 1 at vertices, so GL's separate clamp of the
+    // secondary colour before interpolation shows inside the triangles.
+    let mut hot = Material {
+        specular: Vec3::ONE,
+        ..grey(6.0)
+    };
+    hot.diffuse = Vec3::new(0.5, 0.3, 0.2);
+    let mut saturated = scene_with(
+        uv_sphere(10, 6),
+        hot,
+        vec![
+            directional(Vec3::new(0.3, 0.3, 1.0)),
+            directional(Vec3::new(-0.2, 0.4, 1.0)),
+        ],
+    );
+    saturated.options.separate_specular = true;
+    cases.push(case(
+        "separate_specular_saturated_secondary",
+        saturated,
+        &ALL_GL_AND_FLAT,
+    ));
     cases
 }
 
