@@ -180,3 +180,230 @@ fn separate_specular_changes_nothing_per_pixel() {
         );
     });
 }
+
+fn three_light_sphere() -> Scene {
+    let mut scene = bright_torus();
+    scene.objects[0].mesh = std::sync::Arc::new(
+        MeshSpec::UvSphere {
+            slices: 14,
+            stacks: 9,
+        }
+        .build()
+        .expect("valid sphere"),
+    );
+    scene.objects[0].transform = Mat4::from_rotation_y(0.4);
+    scene
+}
+
+#[test]
+fn gl_flat_matches_the_reference_in_every_lighting_mode() {
+    let mut scene = three_light_sphere();
+    with_renderer(|r| {
+        check_with(r, "gl_flat", &scene, (150, 130), ShadingModel::GlFlat);
+        scene.options.separate_specular = true;
+        scene.options.two_sided = true;
+        check_with(
+            r,
+            "gl_flat_separate_two_sided",
+            &scene,
+            (150, 130),
+            ShadingModel::GlFlat,
+        );
+    });
+}
+
+/// Independent of mesh preparation: each pixel of a GL_FLAT triangle is the
+/// equation evaluated at the triangle's last vertex as the mesh lists it,
+/// with that vertex's normal, not at its first (Vulkan's provoking vertex)
+/// and not at the centroid with the face normal (the notes' flat).
+#[test]
+fn gl_flat_paints_each_triangle_with_its_last_vertex() {
+    use shadelab::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
+    let scene = three_light_sphere();
+    let (w, h) = (150, 130);
+    let gpu = with_renderer(|r| render(r, &scene, w, h, ShadingModel::GlFlat));
+    let coverage = reference::render(&scene, w, h, ShadingModel::GlFlat);
+    let object = &scene.objects[0];
+    let mesh = &object.mesh;
+    let lighting = EyeLighting::from_scene(&scene);
+    let transforms =
+        ObjectTransforms::new(scene.camera.view().as_dmat4(), object.transform.as_dmat4());
+    let material = EyeMaterial::from(&object.material);
+    let lit_at_corner = |corner: usize| {
+        let v = mesh.indices[corner] as usize;
+        let p = transforms
+            .model_view
+            .transform_point3(mesh.positions[v].as_dvec3());
+        let n = (transforms.normal_matrix * mesh.normals[v].as_dvec3()).normalize();
+        let c = lighting.shade(p, n, &material);
+        c.to_array()
+            .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+    };
+    let (mut checked, mut first_would_differ) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = coverage.index(x, y);
+            let Some((_, triangle)) = coverage.coverage[i] else {
+                continue;
+            };
+            if coverage.edge_distance[i] < 0.5 {
+                continue;
+            }
+            let expected = lit_at_corner(triangle * 3 + 2);
+            let first = lit_at_corner(triangle * 3);
+            let actual = gpu.pixel(x, y);
+            let d = (0..3).map(|c| actual[c].abs_diff(expected[c])).max();
+            assert!(
+                d <= Some(1),
+                "pixel ({x}, {y}) of triangle {triangle}: {actual:?}, the last vertex gives {expected:?}"
+            );
+            checked += 1;
+            first_would_differ += usize::from((0..3).any(|c| first[c].abs_diff(expected[c]) > 2));
+        }
+    }
+    assert!(checked > 2000, "only {checked} pixels checked");
+    assert!(
+        first_would_differ * 2 > checked,
+        "the first vertex would pass too often ({first_would_differ} of {checked})"
+    );
+}
+
+/// The spot cone is strict, as Mesa evaluates it (and unlike the letter of
+/// the GL 2.1 specification, which counts a point exactly on the cone as
+/// inside): a spot with a 0 degree cutoff lights nothing, not even the
+/// vertex exactly on its axis. The plane's centre vertex lies exactly on the
+/// axis (cos = 1 = cos(0) in f32 and f64), so with `>=` the triangles
+/// around it would be lit.
+#[test]
+fn a_point_exactly_on_the_spot_cone_is_outside() {
+    let spot = Light::white(LightKind::Spot {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        direction: -Vec3::Z,
+        cutoff_degrees: 0.0,
+        exponent: 0.0,
+    });
+    let mut scene = scene_with(
+        MeshSpec::Plane { subdivisions: 2 },
+        Material::plastic(Vec3::ONE, 10.0),
+        vec![spot],
+    );
+    scene.objects[0].material.ambient = Vec3::ZERO;
+    scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+        let cpu = reference::render(&scene, 64, 64, model).to_rgba8();
+        let gpu = with_renderer(|r| render(r, &scene, 64, 64, model));
+        for (name, pixels) in [("reference", &cpu), ("gpu", &gpu.pixels)] {
+            let lit = pixels
+                .chunks_exact(4)
+                .filter(|p| p[0] > 0 || p[1] > 0 || p[2] > 0)
+                .count();
+            assert_eq!(
+                lit, 0,
+                "{model} {name}: {lit} pixels lit by a 0 degree spot"
+            );
+        }
+    }
+}
+
+/// Two planes side by side, the left facing the camera (counter-clockwise
+/// on screen), the right turned away (its back seen), with distinct front
+/// and back materials and two-sided lighting.
+fn facing_and_turned_planes() -> Scene {
+    use shadelab::scene::Object;
+    let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
+    let back = Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0);
+    let light = Light::white(LightKind::Point {
+        position: Vec3::new(0.0, 0.5, 2.0),
+    });
+    let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
+    scene.objects[0].back_material = back;
+    let plane = scene.objects[0].mesh.clone();
+    scene.objects[0].transform =
+        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    let mut turned = Object::new(plane, front);
+    turned.back_material = back;
+    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
+        * Mat4::from_rotation_y(150f32.to_radians())
+        * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects.push(turned);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    scene.options.two_sided = true;
+    scene
+}
+
+/// Covered pixels (alpha > 0 on the test's transparent background) in the
+/// left and right halves.
+fn covered_halves(image: &RenderedImage) -> (usize, usize) {
+    let (mut left, mut right) = (0, 0);
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if image.pixel(x, y)[3] > 0 {
+                if x < image.width / 2 {
+                    left += 1;
+                } else {
+                    right += 1;
+                }
+            }
+        }
+    }
+    (left, right)
+}
+
+#[test]
+fn face_culling_and_winding_follow_gl() {
+    use shadelab::scene::{CullFace, FrontFace};
+    let mut scene = facing_and_turned_planes();
+    with_renderer(|r| {
+        for front_face in [FrontFace::CounterClockwise, FrontFace::Clockwise] {
+            for cull in [
+                CullFace::None,
+                CullFace::Back,
+                CullFace::Front,
+                CullFace::FrontAndBack,
+            ] {
+                scene.options.front_face = front_face;
+                scene.options.cull_face = cull;
+                let name = format!("faces_{front_face:?}_{cull:?}");
+                for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                    let image = render(r, &scene, 200, 100, model);
+                    // Which plane is drawn, from GL's rules alone: with ccw
+                    // the left plane is a front face, the right a back face.
+                    let left_is_front = front_face == FrontFace::CounterClockwise;
+                    let drawn = |front: bool| match cull {
+                        CullFace::None => true,
+                        CullFace::Back => front,
+                        CullFace::Front => !front,
+                        CullFace::FrontAndBack => false,
+                    };
+                    let (left, right) = covered_halves(&image);
+                    assert_eq!(
+                        left > 1000,
+                        drawn(left_is_front),
+                        "{name} {model}: left {left}"
+                    );
+                    assert_eq!(
+                        right > 1000,
+                        drawn(!left_is_front),
+                        "{name} {model}: right {right}"
+                    );
+                    assert!(left.min(right) == 0 || left.min(right) > 1000, "{name}");
+                    if left + right > 0 {
+                        check_with(r, &format!("{name}_{model}"), &scene, (200, 100), model);
+                    }
+                }
+            }
+        }
+        // Two-sided lighting asks the same question: with cw fronts, the
+        // left plane shows its back (green) material, lit from behind its
+        // flipped normal, so by the global ambient only.
+        scene.options.global_ambient = Vec3::splat(0.5);
+        scene.options.cull_face = CullFace::None;
+        scene.options.front_face = FrontFace::Clockwise;
+        let image = render(r, &scene, 200, 100, ShadingModel::Phong);
+        let [red, green, _, _] = image.pixel(50, 50);
+        assert!(
+            green > red,
+            "cw: the facing plane should use the back material: {red} {green}"
+        );
+    });
+}
