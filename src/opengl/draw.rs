@@ -54,6 +54,7 @@ impl GlModel {
     pub fn counterpart(model: ShadingModel) -> Option<GlModel> {
         match model {
             ShadingModel::Flat => None,
+            ShadingModel::GlFlat => Some(GlModel::Flat),
             ShadingModel::Interpolation => Some(GlModel::Faceted),
             ShadingModel::Gouraud => Some(GlModel::Smooth),
             ShadingModel::Phong => Some(GlModel::PerFragment),
