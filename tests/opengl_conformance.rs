@@ -800,10 +800,22 @@ fn light_spaces() -> Vec<Case> {
         },
     ]);
     eye.camera.eye = Vec3::new(2.0, 1.5, 2.5);
+    let mut ortho = torus(three_lights());
+    ortho.camera.make_orthographic(None, None);
+    ortho.options.local_viewer = true;
+    let mut ortho_box = sphere(three_lights(), grey(20.0));
+    ortho_box.camera.projection = shadelab::scene::Projection::OrthographicBox {
+        left: -1.6,
+        right: 1.2,
+        bottom: -1.1,
+        top: 1.3,
+    };
     let defaults = parse_scene("gl-defaults.toml", GL_DEFAULTS_SCENE);
     vec![
         case("eye_space_lights", eye, &ALL_GL_AND_FLAT),
         case("gl_defaults", defaults, &ALL_GL_AND_FLAT),
+        case("orthographic_local_viewer", ortho, &ALL_GL_AND_FLAT),
+        case("glortho_box", ortho_box, &ALL_GL_AND_FLAT),
     ]
 }
 

@@ -180,6 +180,7 @@ gl_table!(Gl {
     glGetMaterialfv: fn(GLenum, GLenum, *mut GLfloat);
     glScalef: fn(GLfloat, GLfloat, GLfloat);
     glFrustum: fn(GLdouble, GLdouble, GLdouble, GLdouble, GLdouble, GLdouble);
+    glOrtho: fn(GLdouble, GLdouble, GLdouble, GLdouble, GLdouble, GLdouble);
     glLightfv: fn(GLenum, GLenum, *const GLfloat);
     glLightf: fn(GLenum, GLenum, GLfloat);
     glMaterialfv: fn(GLenum, GLenum, *const GLfloat);

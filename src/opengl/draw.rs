@@ -9,7 +9,9 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
-use crate::scene::{CullFace, FrontFace, LightKind, LightSpace, Material, Scene, SpecularModel};
+use crate::scene::{
+    CullFace, FrontFace, LightKind, LightSpace, Material, Projection, Scene, SpecularModel,
+};
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
 /// How OpenGL draws: which of shadelab's shading models each one is the
@@ -128,18 +130,42 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
     Ok(())
 }
 
-/// `glFrustum` of the camera's `gluPerspective` frustum: the same one
+/// The camera's projection as a GL program sets it: `glFrustum` of its
+/// `gluPerspective` frustum, or `glOrtho`'s box; the same view volumes
 /// shadelab's Vulkan projection has, with GL's [-1, 1] depth and y up.
 fn frustum(gl: &Gl, scene: &Scene, width: u32, height: u32) {
     let camera = &scene.camera;
-    let near = f64::from(camera.near);
-    let top = near * (f64::from(camera.fov_y_degrees).to_radians() / 2.0).tan();
-    let right = top * f64::from(width) / f64::from(height);
-    // SAFETY: a current context; plain values.
+    let (near, far) = (f64::from(camera.near), f64::from(camera.far));
+    let aspect = f64::from(width) / f64::from(height);
+    // SAFETY: a current context; plain values (a validated camera:
+    // 0 < near < far, a non-empty box).
     unsafe {
         (gl.glMatrixMode)(GL_PROJECTION);
         (gl.glLoadIdentity)();
-        (gl.glFrustum)(-right, right, -top, top, near, f64::from(camera.far));
+        match camera.projection {
+            Projection::Perspective => {
+                let top = near * (f64::from(camera.fov_y_degrees).to_radians() / 2.0).tan();
+                let right = top * aspect;
+                (gl.glFrustum)(-right, right, -top, top, near, far);
+            }
+            Projection::Orthographic { ymag } => {
+                let (y, x) = (f64::from(ymag), f64::from(ymag) * aspect);
+                (gl.glOrtho)(-x, x, -y, y, near, far);
+            }
+            Projection::OrthographicBox {
+                left,
+                right,
+                bottom,
+                top,
+            } => (gl.glOrtho)(
+                left.into(),
+                right.into(),
+                bottom.into(),
+                top.into(),
+                near,
+                far,
+            ),
+        }
         (gl.glMatrixMode)(GL_MODELVIEW);
         (gl.glLoadIdentity)();
     }

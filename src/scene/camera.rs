@@ -108,7 +108,10 @@ impl Camera {
                 top,
             } => Mat4::orthographic_rh(left, right, bottom, top, self.near, self.far),
         };
-        m.y_axis.y = -m.y_axis.y;
+        // Flip the whole clip-space y row, offset included: an off-centre
+        // glOrtho box has a y offset that must flip with the scale (only
+        // flipping the scale mirrors the box's vertical position).
+        m = Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0)) * m;
         m
     }
 
