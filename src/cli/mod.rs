@@ -6,7 +6,9 @@ mod animation;
 mod bench;
 mod compare;
 mod diff;
+pub(crate) mod exit;
 mod figures;
+mod guard;
 mod info;
 mod out_dir;
 mod progress;
@@ -26,6 +28,7 @@ use shadelab::compare::crop::{Rect, MAX_ZOOM};
 use shadelab::compare::difference::DiffScale;
 use shadelab::compare::verdict::Thresholds;
 use shadelab::gpu::{self, ContextOptions, DeviceSelector};
+use shadelab::opengl::GlModel;
 use shadelab::shading::ShadingModel;
 
 /// Exit status when the validation layer reported problems.
@@ -70,7 +73,7 @@ enum Command {
 struct DeviceArgs {
     /// Device to use: its index in `shadelab info` or part of its name
     /// (default: discrete > integrated > virtual > CPU).
-    #[arg(long, value_name = "N|NAME", env = gpu::DEVICE_ENV)]
+    #[arg(long, value_name = "N|NAME", env = gpu::DEVICE_ENV, value_parser = parse_device)]
     device: Option<DeviceSelector>,
     /// Enable the Khronos validation layer; exit with status 3 if it reports anything.
     #[arg(long, env = gpu::VALIDATION_ENV, value_parser = clap::builder::FalseyValueParser::new())]
@@ -133,35 +136,90 @@ fn parse_models(s: &str) -> Result<Models, String> {
     if s.trim().eq_ignore_ascii_case("all") {
         return Ok(Models(ShadingModel::ALL.to_vec()));
     }
-    s.split(',')
+    let models = s
+        .split(',')
         .map(|m| parse_model(m.trim()))
-        .collect::<Result<Vec<_>, _>>()
-        .map(Models)
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, model) in models.iter().enumerate() {
+        if models[..i].contains(model) {
+            return Err(format!("{model} is given twice in '{s}'"));
+        }
+    }
+    Ok(Models(models))
 }
 
-fn parse_compared_models(s: &str) -> Result<Models, String> {
-    let models = parse_models(s)?;
-    if models.0.len() < 2 {
+/// One entry of `compare --models`: a shading model rendered by shadelab,
+/// or OpenGL itself drawing the scene (`opengl`, `opengl-faceted`,
+/// `opengl-flat`, `opengl-glsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Compared {
+    Model(ShadingModel),
+    OpenGl(GlModel),
+}
+
+impl Compared {
+    fn name(self) -> &'static str {
+        match self {
+            Compared::Model(m) => m.name(),
+            Compared::OpenGl(m) => m.name(),
+        }
+    }
+}
+
+impl std::fmt::Display for Compared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The entries of `compare --models`.
+#[derive(Clone, Debug)]
+struct ComparedModels(Vec<Compared>);
+
+fn parse_compared(s: &str) -> Result<Compared, String> {
+    if let Some(m) = GlModel::ALL
+        .into_iter()
+        .find(|m| m.name().eq_ignore_ascii_case(s))
+    {
+        return Ok(Compared::OpenGl(m));
+    }
+    parse_model(s).map(Compared::Model).map_err(|e| {
+        format!("{e}; or OpenGL itself: opengl, opengl-faceted, opengl-flat, opengl-glsl")
+    })
+}
+
+fn parse_compared_models(s: &str) -> Result<ComparedModels, String> {
+    let models = if s.trim().eq_ignore_ascii_case("all") {
+        ShadingModel::ALL.map(Compared::Model).to_vec()
+    } else {
+        s.split(',')
+            .map(|m| parse_compared(m.trim()))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    if models.len() < 2 {
         return Err(format!(
             "give at least two models to compare (e.g. gouraud,phong or all), got '{s}'"
         ));
     }
-    Ok(models)
+    Ok(ComparedModels(models))
 }
 
 #[derive(Args, Debug)]
 #[command(after_long_help = compare::EXAMPLES)]
 struct CompareArgs {
-    /// Scene file to start from (default: the built-in scene); the flags below change it.
+    /// What to compare: a scene file (.toml) or a glTF 2.0 model (.gltf, .glb)
+    /// [default: the built-in scene]; the flags below change it.
     #[arg(value_name = "SCENE")]
     scene_file: Option<PathBuf>,
     /// Shading models to render, comma-separated, or `all` (flat, interpolation, gouraud, phong;
-    /// gl-flat, glShadeModel(GL_FLAT), when named).
+    /// gl-flat, glShadeModel(GL_FLAT), when named). OpenGL itself draws opengl (fixed function,
+    /// gouraud's counterpart), opengl-faceted (interpolation's), opengl-flat (gl-flat's) and
+    /// opengl-glsl (GL's equation per fragment, phong's).
     #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_compared_models)]
-    models: Models,
+    models: ComparedModels,
     /// The model every other is measured against [default: the last of --models].
-    #[arg(long, value_name = "MODEL", value_parser = parse_model)]
-    reference: Option<ShadingModel>,
+    #[arg(long, value_name = "MODEL", value_parser = parse_compared)]
+    reference: Option<Compared>,
     /// Folder for the images (and report.html); created if missing.
     #[arg(long, value_name = "DIR", default_value = "compare")]
     out_dir: PathBuf,
@@ -172,24 +230,34 @@ struct CompareArgs {
     #[arg(long)]
     html: bool,
     /// Close-ups of this rectangle of every image (X,Y,W,H in pixels).
-    #[arg(long, value_name = "X,Y,W,H", conflicts_with = "highlight")]
+    #[arg(
+        long,
+        value_name = "X,Y,W,H",
+        conflicts_with = "highlight",
+        allow_hyphen_values = true
+    )]
     crop: Option<Rect>,
     /// Close-ups of the region where the first pair differs most, found automatically.
     #[arg(long)]
     highlight: bool,
     /// Enlargement of the close-ups (nearest neighbour).
-    #[arg(long, value_name = "K", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=MAX_ZOOM as i64))]
+    #[arg(long, value_name = "K", default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=MAX_ZOOM as i64), allow_hyphen_values = true)]
     zoom: u32,
     /// Leave pixels that are the background colour in both images out of every average
     /// and percentage (the default).
-    #[arg(long, overrides_with = "no_mask_background")]
+    #[arg(long, conflicts_with = "no_mask_background")]
     mask_background: bool,
     /// Count every pixel, background included.
-    #[arg(long, overrides_with = "mask_background")]
+    #[arg(long)]
     no_mask_background: bool,
     /// Scale of the difference maps: `log` (1 level visible, nothing saturates) or N
     /// (linear, saturating at N levels).
-    #[arg(long, value_name = "log|N", default_value = "log")]
+    #[arg(
+        long,
+        value_name = "log|N",
+        default_value = "log",
+        allow_hyphen_values = true
+    )]
     diff_scale: DiffScale,
     #[command(flatten)]
     motion: MotionArgs,
@@ -256,24 +324,24 @@ struct DiffArgs {
     #[arg(value_name = "B.png")]
     b: PathBuf,
     /// A pixel differing by more than T levels counts toward failure.
-    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels)]
+    #[arg(long, value_name = "T", default_value = "0", value_parser = parse_levels, allow_hyphen_values = true)]
     fail: f64,
     /// Fail only when more than P percent of the pixels exceed --fail.
-    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent)]
+    #[arg(long, value_name = "P", default_value = "0", value_parser = parse_percent, allow_hyphen_values = true)]
     failpercent: f64,
     /// Fail when any pixel differs by more than H levels, whatever --failpercent allows.
-    #[arg(long, value_name = "H", value_parser = parse_levels)]
+    #[arg(long, value_name = "H", value_parser = parse_levels, allow_hyphen_values = true)]
     hardfail: Option<f64>,
     /// A pixel differing by more than T levels counts toward a warning [default: --fail's T,
     /// so that without --warn a comparison passes or fails].
-    #[arg(long, value_name = "T", value_parser = parse_levels)]
+    #[arg(long, value_name = "T", value_parser = parse_levels, allow_hyphen_values = true)]
     warn: Option<f64>,
     /// Warn only when more than P percent of the pixels exceed --warn [default: --failpercent's P].
-    #[arg(long, value_name = "P", value_parser = parse_percent)]
+    #[arg(long, value_name = "P", value_parser = parse_percent, allow_hyphen_values = true)]
     warnpercent: Option<f64>,
     /// Leave out pixels of this colour in both images: `auto` (the top-left pixel's) or
     /// R,G,B[,A] (default: count every pixel, as idiff does).
-    #[arg(long, value_name = "auto|R,G,B[,A]", value_parser = parse_background)]
+    #[arg(long, value_name = "auto|R,G,B[,A]", value_parser = parse_background, allow_hyphen_values = true)]
     mask_background: Option<BackgroundArg>,
     /// Write diff.png and flip.png into DIR (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -282,8 +350,38 @@ struct DiffArgs {
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     /// Scale of the difference map: `log` or N (linear, saturating at N levels).
-    #[arg(long, value_name = "log|N", default_value = "log")]
+    #[arg(
+        long,
+        value_name = "log|N",
+        default_value = "log",
+        allow_hyphen_values = true
+    )]
     diff_scale: DiffScale,
+    /// Refuse images larger than SIZE, as files or decoded (bytes, or with K, M, G: 512M,
+    /// 2G) [default: 1G].
+    #[arg(long, value_name = "SIZE", value_parser = scene_args::parse_max_size, allow_hyphen_values = true)]
+    max_input_size: Option<u64>,
+    /// FLIP perceptual error: `auto` computes it up to 16 megapixels (4096x4096) and
+    /// skips it above, saying so; `on` always; `off` never. The thresholds never use it.
+    #[arg(long, value_name = "auto|on|off", default_value = "auto", value_parser = parse_flip)]
+    flip: FlipPolicy,
+}
+
+/// When `diff` computes FLIP.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FlipPolicy {
+    Auto,
+    On,
+    Off,
+}
+
+fn parse_flip(s: &str) -> Result<FlipPolicy, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "auto" => Ok(FlipPolicy::Auto),
+        "on" => Ok(FlipPolicy::On),
+        "off" => Ok(FlipPolicy::Off),
+        _ => Err(format!("expected auto, on or off, got '{s}'")),
+    }
 }
 
 impl DiffArgs {
@@ -316,13 +414,25 @@ fn parse_slices(s: &str) -> Result<Slices, String> {
 }
 
 #[derive(Args, Debug)]
-#[command(after_long_help = sweep::EXAMPLES)]
+#[command(
+    after_long_help = sweep::EXAMPLES,
+    mut_arg("size", |a| a.help("Image size, WxH or N for NxN [default: 512x512]")),
+    mut_arg("samples", |a| a.help(
+        "Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist) \
+         [default: 1]"
+    )),
+    mut_arg("background", |a| a.help("Background colour, components from 0 to 1 \
+        [default: 0.1,0.1,0.12,1]")),
+    // Sweep reads no input file: the flags about reading one do not apply
+    // (and are refused, see sweep::run).
+    mut_args(|a| if sweep::INPUT_FLAGS.contains(&a.get_id().as_str()) { a.hide(true) } else { a }),
+)]
 struct SweepArgs {
     /// Folder for sweep.csv, sweep.png and sweep.svg; created if missing.
     #[arg(long, value_name = "DIR", default_value = "sweep")]
     out_dir: PathBuf,
     /// Slice counts of the UV spheres (stacks are half of each).
-    #[arg(long, value_name = "LIST", default_value = "6,8,12,16,24,32,48,64,128,192,256,512", value_parser = parse_slices)]
+    #[arg(long, value_name = "LIST", default_value = "6,8,12,16,24,32,48,64,128,192,256,512", value_parser = parse_slices, allow_hyphen_values = true)]
     slices: Slices,
     /// Shading models to measure, comma-separated, or `all`.
     #[arg(long, value_name = "LIST", default_value = "gouraud,phong", value_parser = parse_models)]
@@ -342,10 +452,15 @@ struct FiguresArgs {
     #[arg(long, value_name = "DIR", default_value = "figures")]
     out_dir: PathBuf,
     /// Size of each rendered panel, WxH or N for NxN.
-    #[arg(short, long, value_name = "WxH", default_value = "320x320", value_parser = spec::size)]
+    #[arg(short, long, value_name = "WxH", default_value = "320x320", value_parser = spec::size, allow_hyphen_values = true)]
     size: (u32, u32),
     /// Samples per pixel (multisampling smooths the silhouettes; 1 or 4 on lavapipe).
-    #[arg(long, value_name = "N", default_value_t = 4)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 4,
+        allow_hyphen_values = true
+    )]
     samples: u32,
     #[command(flatten)]
     device: DeviceArgs,
@@ -363,29 +478,44 @@ struct BenchArgs {
     #[arg(long, conflicts_with_all = ["quick", "frames", "meshes", "sizes", "models", "samples"])]
     targets: bool,
     /// With --targets: runs of each target (the median is reported).
-    #[arg(long, value_name = "N", default_value_t = 3, requires = "targets", value_parser = clap::value_parser!(u32).range(1..=100))]
+    #[arg(long, value_name = "N", default_value_t = 3, requires = "targets", value_parser = clap::value_parser!(u32).range(1..=100), allow_hyphen_values = true)]
     runs: u32,
     /// Frames measured per configuration after its first frame [default: 5, --quick: 3].
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000), allow_hyphen_values = true)]
     frames: Option<u32>,
     /// Meshes, comma-separated: 2k, 100k, 1m (UV spheres of 2,048, 100,352 and 1,000,000
     /// triangles) or any --mesh spec such as uv-sphere:8x6 or cube [default: 2k,100k,1m].
     #[arg(long, value_name = "LIST", value_parser = bench::parse_meshes)]
     meshes: Option<bench::Meshes>,
     /// Image sizes, comma-separated: WxH, or N for NxN [default: 256,1024,2048].
-    #[arg(long, value_name = "LIST", value_parser = bench::parse_sizes)]
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_sizes, allow_hyphen_values = true)]
     sizes: Option<bench::Sizes>,
     /// Shading models, comma-separated, or `all` [default: flat,gouraud,phong].
     #[arg(long, value_name = "LIST", value_parser = parse_models)]
     models: Option<Models>,
     /// Samples per pixel, comma-separated [default: 1,4].
-    #[arg(long, value_name = "LIST", value_parser = bench::parse_samples)]
+    #[arg(long, value_name = "LIST", value_parser = bench::parse_samples, allow_hyphen_values = true)]
     samples: Option<bench::SampleCounts>,
     /// Also write the results as JSON to FILE (written atomically).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     #[command(flatten)]
     device: DeviceArgs,
+}
+
+/// A device index or part of a name; an empty name, which every device's
+/// name contains, is refused.
+fn parse_device(s: &str) -> Result<DeviceSelector, String> {
+    if s.trim().is_empty() {
+        return Err(
+            "expected a device index or part of a device name (see shadelab info), got an \
+             empty name"
+                .into(),
+        );
+    }
+    s.trim()
+        .parse()
+        .map_err(|e: std::convert::Infallible| match e {})
 }
 
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
@@ -395,7 +525,20 @@ fn parse_model(s: &str) -> Result<ShadingModel, String> {
 
 /// Runs the command line and turns errors into a message and exit status 1.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    exit::handle_signals();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version go to stdout, where clap ignores a write
+        // error; they get the handling of every other output.
+        Err(e) if !e.use_stderr() => {
+            if let Err(error) = e.print() {
+                exit::stdout_failed(&error);
+            }
+            exit::flush_stdout();
+            return ExitCode::from(e.exit_code() as u8);
+        }
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         Command::Render(args) => render::run(*args),
         Command::Compare(args) => compare::run(*args),
@@ -405,14 +548,33 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(*args),
         Command::Info(args) => info::run(&args),
     };
-    shadelab::output::flush_stdout();
+    exit::flush_stdout();
     match result {
         Ok(status) => status,
         Err(error) => {
-            eprintln!("shadelab: error: {error:#}");
+            exit::errln!("shadelab: error: {}", error_chain(&error));
             ExitCode::FAILURE
         }
     }
+}
+
+/// An error and its causes on one line, `a: b: c`, each said once: many
+/// errors already include their cause's message in their own, and `{:#}`
+/// would print it twice ("cannot write x: Read-only file system (os error
+/// 30): Read-only file system (os error 30)").
+pub fn error_chain(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if text.is_empty() || line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
 }
 
 /// Reports validation messages counted during a command; a non-zero count
@@ -421,7 +583,7 @@ fn validation_status(counts: &gpu::ValidationCounts) -> ExitCode {
     if counts.total() == 0 {
         return ExitCode::SUCCESS;
     }
-    eprintln!(
+    exit::errln!(
         "shadelab: the validation layer reported {} error(s) and {} warning(s)",
         counts.errors(),
         counts.warnings()

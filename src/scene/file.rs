@@ -7,6 +7,7 @@
 //! line and column where they occur, and problems found after parsing
 //! (an unknown mesh, a bad light) name the line of the table they are in.
 
+use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -22,6 +23,7 @@ use super::{
     Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
     Object, Scene, SpecularModel,
 };
+use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
 
 /// Why a scene file cannot be used.
@@ -407,21 +409,60 @@ pub struct SceneFile {
     pub image: FileImage,
     /// One line per thing skipped or approximated.
     pub warnings: Vec<String>,
+    /// The files read besides the scene file: glTF models and their buffers.
+    pub files: Vec<PathBuf>,
 }
 
 /// The line and column (from 1; column in characters) of byte `at` of `text`.
 fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let at = at.min(text.len());
-    let before = text.get(..at).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
+    LineIndex::new(text).line_column(text, at)
+}
+
+/// Where each line of a text starts, so that a position's line is a binary
+/// search: messages about any of a large file's objects cost the same as
+/// about its first (counting newlines per object made loading quadratic).
+struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    fn new(text: &str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        LineIndex { starts }
+    }
+
+    /// The line (from 1) holding byte `at`.
+    fn line(&self, at: usize) -> usize {
+        self.starts.partition_point(|&start| start <= at).max(1)
+    }
+
+    /// The line and column (from 1; column in characters) of byte `at`.
+    fn line_column(&self, text: &str, at: usize) -> (usize, usize) {
+        let at = at.min(text.len());
+        let line = self.line(at);
+        let start = self.starts[line - 1];
+        let column = text.get(start..at).map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
 }
 
 /// Reads and interprets the scene file at `path`. Relative glTF paths are
-/// resolved against the scene file's folder.
+/// resolved against the scene file's folder, with the default
+/// [`FileAccess`].
 pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFileError> {
-    let text = std::fs::read(path).map_err(|e| SceneFileError::Io {
+    load_with(path, framing, &FileAccess::default())
+}
+
+/// [`load`] with explicit limits: the largest file read, and the folders
+/// besides the scene file's own that its glTF models may come from.
+pub fn load_with(
+    path: &Path,
+    framing: &FramingOptions,
+    access: &FileAccess,
+) -> Result<SceneFile, SceneFileError> {
+    let text = read_file(path, access).map_err(|e| SceneFileError::Io {
         file: path.to_path_buf(),
         reason: e.to_string(),
     })?;
@@ -441,7 +482,7 @@ pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFil
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    parse(&text, path, Some(folder), framing)
+    parse_with(&text, path, Some(folder), framing, access)
 }
 
 /// Interprets scene-file text. `file` names it in messages; `folder`
@@ -451,6 +492,18 @@ pub fn parse(
     file: &Path,
     folder: Option<&Path>,
     framing: &FramingOptions,
+) -> Result<SceneFile, SceneFileError> {
+    parse_with(text, file, folder, framing, &FileAccess::default())
+}
+
+/// [`parse`] with explicit limits for the glTF models the file names (see
+/// [`load_with`]).
+pub fn parse_with(
+    text: &str,
+    file: &Path,
+    folder: Option<&Path>,
+    framing: &FramingOptions,
+    access: &FileAccess,
 ) -> Result<SceneFile, SceneFileError> {
     if text.trim().is_empty() {
         return Err(SceneFileError::Empty {
@@ -468,11 +521,15 @@ pub fn parse(
     })?;
     let mut builder = Builder {
         text,
+        lines: LineIndex::new(text),
+        meshes: HashMap::new(),
         file,
         folder,
         framing,
         defaults: Defaults::Shadelab,
+        access,
         warnings: Vec::new(),
+        files: Vec::new(),
     };
     if let Some(d) = &tables.defaults {
         builder.defaults = d
@@ -485,18 +542,22 @@ pub fn parse(
 
 struct Builder<'a> {
     text: &'a str,
+    lines: LineIndex,
+    meshes: HashMap<String, Arc<Mesh>>,
     file: &'a Path,
     folder: Option<&'a Path>,
     framing: &'a FramingOptions,
     defaults: Defaults,
+    access: &'a FileAccess,
     warnings: Vec<String>,
+    files: Vec<PathBuf>,
 }
 
 impl Builder<'_> {
     fn invalid(&self, span: Range<usize>, message: String) -> SceneFileError {
         SceneFileError::Invalid {
             file: self.file.to_path_buf(),
-            line: line_column(self.text, span.start).0,
+            line: self.lines.line(span.start),
             message,
         }
     }
@@ -594,6 +655,7 @@ impl Builder<'_> {
             scene,
             image,
             warnings: self.warnings,
+            files: self.files,
         })
     }
 
@@ -870,7 +932,7 @@ impl Builder<'_> {
         base: Material,
     ) -> Result<(Vec<Object>, Vec<Light>, bool), SceneFileError> {
         let span = table.span();
-        let line = line_column(self.text, span.start).0;
+        let line = self.lines.line(span.start);
         let t = table.get_ref();
         let fail =
             |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
@@ -909,24 +971,41 @@ impl Builder<'_> {
                 ))
             }
             (Some(spec), None) => {
-                let mesh: Mesh = spec
-                    .parse::<MeshSpec>()
-                    .and_then(|s| s.build())
-                    .map_err(|e| fail(e.to_string()))?;
+                let spec = spec.parse::<MeshSpec>().map_err(|e| fail(e.to_string()))?;
+                // Objects with the same mesh share it: built once, held
+                // once, uploaded once.
+                let key = spec.to_string();
+                let mesh = match self.meshes.get(&key) {
+                    Some(mesh) => Arc::clone(mesh),
+                    None => {
+                        let mesh = Arc::new(spec.build().map_err(|e| fail(e.to_string()))?);
+                        self.meshes.insert(key, Arc::clone(&mesh));
+                        mesh
+                    }
+                };
                 (vec![Object::new(mesh, base)], Vec::new(), false)
             }
             (None, Some(relative)) => {
                 let Some(folder) = self.folder else {
                     return Err(fail("glTF objects are not allowed here".into()));
                 };
-                let path = folder.join(relative);
+                // The same rule as for a model's buffers: a scene file
+                // from elsewhere must not make shadelab read files outside
+                // its folder.
+                let path = resolve_inside(folder, relative, self.access).map_err(|e| {
+                    fail(format!(
+                        "cannot read gltf = {:?}: {e}",
+                        relative.display().to_string()
+                    ))
+                })?;
                 let normals = self.normals(t.normals.as_ref()).map_err(&fail)?;
-                let model = gltf_loader::load(
+                let model = gltf_loader::load_with(
                     &path,
                     &GltfOptions {
                         scene: t.gltf_scene,
                         normals,
                     },
+                    self.access,
                 )
                 .map_err(|source| SceneFileError::Gltf {
                     file: self.file.to_path_buf(),
@@ -934,6 +1013,8 @@ impl Builder<'_> {
                     index,
                     source,
                 })?;
+                self.files.push(path.clone());
+                self.files.extend(model.files.iter().cloned());
                 self.warnings.extend(
                     model
                         .warnings
