@@ -67,6 +67,13 @@ float power_as_gl(float base, float exponent) {
     return base > 0.0 ? pow(base, exponent) : 0.0;
 }
 
+// A transformed normal as the equation receives it: unit length under
+// GL_NORMALIZE, else as it is (GL_RESCALE_NORMAL's factor is already in the
+// normal matrix). Used per vertex and, per pixel, after interpolation.
+vec3 as_gl_normal(vec3 n) {
+    return (FLAGS & FLAG_UNNORMALISED_NORMALS) != 0u ? n : normalize(n);
+}
+
 // glTF's COLOR_0: a per-vertex factor on Kd and Ka (white for meshes
 // without vertex colours), applied before the equation as the CPU
 // reference does (EyeMaterial::tinted).

@@ -18,7 +18,7 @@ void main() {
 #else
     vec3 colour = vec3(1.0);
 #endif
-    vec3 n = normalize(in_eye_normal);
+    vec3 n = as_gl_normal(in_eye_normal);
     if ((FLAGS & FLAG_TWO_SIDED) != 0u && !gl_FrontFacing) {
         out_colour = shade(in_eye_position, -n, tinted(object.back, colour));
     } else {

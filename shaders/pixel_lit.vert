@@ -20,8 +20,9 @@ void main() {
     vec4 eye = object.model_view * vec4(in_position, 1.0);
     gl_Position = scene.projection * eye;
     out_eye_position = eye.xyz;
-    // Normalised per vertex as GL does, then again per fragment.
-    out_eye_normal = normalize(mat3(object.normal_matrix) * in_normal);
+    // Under GL_NORMALIZE normalised per vertex as GL does, then again per
+    // fragment; otherwise handed on as GL's vertex stage would use it.
+    out_eye_normal = as_gl_normal(mat3(object.normal_matrix) * in_normal);
 #ifdef VERTEX_COLOUR
     out_colour = in_colour;
 #endif

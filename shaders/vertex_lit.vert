@@ -45,7 +45,7 @@ layout(location = 3) VARYING out vec3 out_back_secondary;
 void main() {
     gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));
     vec3 p = (object.model_view * vec4(in_lit_at, 1.0)).xyz;
-    vec3 n = normalize(mat3(object.normal_matrix) * in_normal);
+    vec3 n = as_gl_normal(mat3(object.normal_matrix) * in_normal);
     Lit front = shade_split(p, n, tinted(object.front, in_colour));
     out_front = front.primary;
 #ifdef SEPARATE_SPECULAR

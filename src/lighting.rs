@@ -12,7 +12,7 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
-use crate::scene::{Components, LightKind, LightSpace, Material, Scene, SpecularModel};
+use crate::scene::{Components, LightKind, LightSpace, Material, NormalMode, Scene, SpecularModel};
 
 pub use crate::shared_constants::MAX_LIGHTS;
 
@@ -106,6 +106,10 @@ pub struct EyeLighting {
     /// (secondary) colour, clamped and interpolated on its own and added
     /// after interpolation (see [`LitColour`]).
     pub separate_specular: bool,
+    /// What happens to transformed normals (see [`ObjectTransforms::new`]
+    /// for the rescale factor): under anything but
+    /// [`NormalMode::Normalize`] they reach the equation as they are.
+    pub normals: NormalMode,
 }
 
 /// The result of the equation at one point, split as GL splits it into a
@@ -201,6 +205,17 @@ impl EyeLighting {
             specular: scene.options.specular,
             components: scene.options.components,
             separate_specular: scene.options.separate_specular,
+            normals: scene.options.normals,
+        }
+    }
+
+    /// A transformed normal as the equation receives it: made unit length
+    /// under `GL_NORMALIZE`, else as it is (per vertex, and per pixel after
+    /// interpolation).
+    pub fn normal(&self, n: DVec3) -> DVec3 {
+        match self.normals {
+            NormalMode::Normalize => n.normalize(),
+            NormalMode::Rescale | NormalMode::None => n,
         }
     }
 
@@ -316,18 +331,32 @@ pub fn power_as_gl(base: f64, exponent: f64) -> f64 {
 pub struct ObjectTransforms {
     /// Object to eye space.
     pub model_view: DMat4,
-    /// Normal matrix: inverse-transpose of the model-view's upper 3x3.
+    /// Normal matrix: inverse-transpose of the model-view's upper 3x3,
+    /// times the rescale factor under `GL_RESCALE_NORMAL`.
     pub normal_matrix: DMat3,
 }
 
 impl ObjectTransforms {
     /// The transforms of an object with model matrix `model` seen by a
-    /// camera with view matrix `view`.
-    pub fn new(view: DMat4, model: DMat4) -> Self {
+    /// camera with view matrix `view`, for normals treated by `normals`.
+    ///
+    /// Under [`NormalMode::Rescale`] the normal matrix carries GL's factor
+    /// f = 1 / sqrt(m31^2 + m32^2 + m33^2), the m3j being the third row of
+    /// the inverse of the model-view's upper 3x3 (GL 2.1 section 2.11.3;
+    /// Mesa computes the same from its inverse model-view). That row is the
+    /// normal matrix's third column.
+    pub fn new(view: DMat4, model: DMat4, normals: NormalMode) -> Self {
         let model_view = view * model;
+        let mut normal_matrix = DMat3::from_mat4(model_view).inverse().transpose();
+        if normals == NormalMode::Rescale {
+            let length = normal_matrix.z_axis.length();
+            if length > 0.0 {
+                normal_matrix *= 1.0 / length;
+            }
+        }
         ObjectTransforms {
             model_view,
-            normal_matrix: DMat3::from_mat4(model_view).inverse().transpose(),
+            normal_matrix,
         }
     }
 }

@@ -89,7 +89,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
     let recipe = model.recipe();
 
     for (object_index, object) in scene.objects.iter().enumerate() {
-        let transforms = ObjectTransforms::new(view, object.transform.as_dmat4());
+        let transforms = ObjectTransforms::new(view, object.transform.as_dmat4(), lighting.normals);
         let front_material = EyeMaterial::from(&object.material);
         let back_material = EyeMaterial::from(&object.back_material);
         let prepared = prepare(&object.mesh, recipe);
@@ -101,7 +101,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                 let eye_position = transforms
                     .model_view
                     .transform_point3(v.position().as_dvec3());
-                let eye_normal = (transforms.normal_matrix * v.normal().as_dvec3()).normalize();
+                let eye_normal = lighting.normal(transforms.normal_matrix * v.normal().as_dvec3());
                 let lit_at = transforms
                     .model_view
                     .transform_point3(prepared.lit_at(i).as_dvec3());
@@ -217,10 +217,9 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                             let position = pw[0] * a.eye_position
                                 + pw[1] * b.eye_position
                                 + pw[2] * c.eye_position;
-                            let normal = (pw[0] * a.eye_normal
-                                + pw[1] * b.eye_normal
-                                + pw[2] * c.eye_normal)
-                                .normalize();
+                            let normal = lighting.normal(
+                                pw[0] * a.eye_normal + pw[1] * b.eye_normal + pw[2] * c.eye_normal,
+                            );
                             let colour = pw[0] * a.colour + pw[1] * b.colour + pw[2] * c.colour;
                             if lighting.two_sided && !front_facing {
                                 lighting.shade(position, -normal, &back_material.tinted(colour))

@@ -21,6 +21,9 @@ pub const FLAG_TWO_SIDED: u32 = 2;
 pub const FLAG_PHONG_SPECULAR: u32 = 4;
 /// `FLAGS` bit: `GL_SEPARATE_SPECULAR_COLOR`.
 pub const FLAG_SEPARATE_SPECULAR: u32 = 8;
+/// `FLAGS` bit: transformed normals are not normalised (`GL_RESCALE_NORMAL`,
+/// whose factor is in the normal matrix, or neither switch).
+pub const FLAG_UNNORMALISED_NORMALS: u32 = 16;
 
 /// `COMPONENTS` bit: ambient terms.
 pub const COMPONENT_AMBIENT: u32 = 1;

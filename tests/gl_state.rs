@@ -226,8 +226,11 @@ fn gl_flat_paints_each_triangle_with_its_last_vertex() {
     let object = &scene.objects[0];
     let mesh = &object.mesh;
     let lighting = EyeLighting::from_scene(&scene);
-    let transforms =
-        ObjectTransforms::new(scene.camera.view().as_dmat4(), object.transform.as_dmat4());
+    let transforms = ObjectTransforms::new(
+        scene.camera.view().as_dmat4(),
+        object.transform.as_dmat4(),
+        scene.options.normals,
+    );
     let material = EyeMaterial::from(&object.material);
     let lit_at_corner = |corner: usize| {
         let v = mesh.indices[corner] as usize;
@@ -670,5 +673,125 @@ mesh = "cube"
             e.as_deref().is_some_and(|e| e.starts_with("bad.toml:1: ")),
             "{bad}: {e:?}"
         );
+    }
+}
+
+/// A sphere shrunk to half its size, lit head-on by a headlight, with only
+/// diffuse: the equation's colour at the centre is Kd * (n.l) times the
+/// length the normal reaches it with.
+fn shrunk_sphere(scale: Vec3) -> Scene {
+    use shadelab::scene::LightSpace;
+    let headlight = Light {
+        space: LightSpace::Eye,
+        ..Light::white(LightKind::Directional { direction: Vec3::Z })
+    };
+    let mut material = Material::plastic(Vec3::splat(0.4), 10.0);
+    material.ambient = Vec3::ZERO;
+    material.specular = Vec3::ZERO;
+    let mut scene = scene_with(
+        MeshSpec::UvSphere {
+            slices: 32,
+            stacks: 16,
+        },
+        material,
+        vec![headlight],
+    );
+    scene.objects[0].transform = Mat4::from_scale(scale);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 1.8);
+    scene
+}
+
+#[test]
+fn normal_modes_match_the_reference() {
+    use shadelab::scene::NormalMode;
+    with_renderer(|r| {
+        for scale in [Vec3::splat(0.5), Vec3::new(0.8, 0.5, 0.35)] {
+            let mut scene = shrunk_sphere(scale);
+            scene.objects[0].transform = Mat4::from_rotation_y(0.5) * scene.objects[0].transform;
+            scene.lights[0].kind = LightKind::Point {
+                position: Vec3::new(0.5, 1.0, 1.0),
+            };
+            scene.objects[0].material.specular = Vec3::splat(0.3);
+            for mode in [NormalMode::Rescale, NormalMode::None] {
+                scene.options.normals = mode;
+                for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                    check_with(
+                        r,
+                        &format!("normals_{mode:?}_{}_{model}", scale.z),
+                        &scene,
+                        (100, 100),
+                        model,
+                    );
+                }
+            }
+        }
+    });
+}
+
+/// GL's three rules on a uniformly shrunk sphere (scale 0.5, so the normal
+/// matrix doubles every normal): GL_NORMALIZE and GL_RESCALE_NORMAL light it
+/// as unscaled (centre 0.4 * 255 = 102), neither lights it twice as brightly
+/// (0.8 * 255 = 204). Under a non-uniform scale rescaling is not enough.
+#[test]
+fn unnormalised_normals_light_a_scaled_object_too_brightly() {
+    use shadelab::scene::NormalMode;
+    with_renderer(|r| {
+        let mut scene = shrunk_sphere(Vec3::splat(0.5));
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            let mut images = Vec::new();
+            for (mode, expected) in [
+                (NormalMode::Normalize, 102),
+                (NormalMode::Rescale, 102),
+                (NormalMode::None, 204),
+            ] {
+                scene.options.normals = mode;
+                let image = render(r, &scene, 64, 64, model);
+                let centre = image.pixel(32, 32)[0];
+                assert!(
+                    centre.abs_diff(expected) <= 1,
+                    "{model} {mode:?}: centre {centre}, GL gives {expected}"
+                );
+                images.push(image);
+            }
+            let (count, max) = differing(&images[0], &images[1], 1);
+            assert_eq!(count, 0, "{model}: rescale differs from normalize by {max}");
+        }
+        // Squashed along the object's z only: GL's factor is 1 / |third row
+        // of the inverse|, which restores the normals facing z and leaves the
+        // ones facing x too long; normalize is right everywhere.
+        let mut scene = shrunk_sphere(Vec3::new(0.5, 0.5, 1.0));
+        scene.camera.eye = Vec3::new(0.0, 0.0, 2.5);
+        scene.options.normals = NormalMode::Rescale;
+        let rescaled = render(r, &scene, 64, 64, ShadingModel::Phong);
+        scene.options.normals = NormalMode::Normalize;
+        let normalised = render(r, &scene, 64, 64, ShadingModel::Phong);
+        let (count, max) = differing(&rescaled, &normalised, 4);
+        assert!(
+            count > 100 && max > 10,
+            "rescale should differ from normalize under a non-uniform scale: {count}, {max}"
+        );
+    });
+}
+
+#[test]
+fn normals_in_the_scene_file_and_gl_defaults() {
+    use shadelab::scene::NormalMode;
+    let mesh = "[[object]]\nmesh = \"cube\"\n";
+    for (text, expected) in [
+        (String::new(), NormalMode::Normalize),
+        (
+            "[lighting]\nnormals = \"rescale\"\n".into(),
+            NormalMode::Rescale,
+        ),
+        ("[lighting]\nnormals = \"none\"\n".into(), NormalMode::None),
+        // GL_NORMALIZE and GL_RESCALE_NORMAL start disabled.
+        ("defaults = \"opengl\"\n".into(), NormalMode::None),
+        (
+            "defaults = \"opengl\"\n[lighting]\nnormals = \"normalize\"\n".into(),
+            NormalMode::Normalize,
+        ),
+    ] {
+        let scene = parse_scene(&format!("{text}{mesh}"));
+        assert_eq!(scene.options.normals, expected, "{text}");
     }
 }

@@ -17,7 +17,9 @@ use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
-use shadelab::scene::{Components, CullFace, FrontFace, Light, MeshSpec, Scene, SpecularModel};
+use shadelab::scene::{
+    Components, CullFace, FrontFace, Light, MeshSpec, NormalMode, Scene, SpecularModel,
+};
 use shadelab::shading::ShadingModel;
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -212,6 +214,10 @@ pub struct SceneArgs {
     /// per vertex, specular is clamped and interpolated apart from the rest and added per pixel.
     #[arg(long)]
     pub separate_specular: bool,
+    /// Transformed normals: normalize (GL_NORMALIZE), rescale (GL_RESCALE_NORMAL) or none
+    /// (used as transformed: a scaled object is lit too brightly or darkly) [default: normalize].
+    #[arg(long, value_name = "MODE", value_parser = parse_normals)]
+    pub normals: Option<NormalMode>,
     /// Face culling, glCullFace: none, back, front or front_and_back [default: none].
     #[arg(long, value_name = "FACES", value_parser = parse_cull)]
     pub cull_face: Option<CullFace>,
@@ -225,6 +231,10 @@ pub struct SceneArgs {
     pub background: Option<Vec4>,
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+fn parse_normals(s: &str) -> Result<NormalMode, String> {
+    s.parse()
 }
 
 fn parse_cull(s: &str) -> Result<CullFace, String> {
@@ -282,6 +292,7 @@ impl SceneArgs {
         options.local_viewer |= self.local_viewer;
         options.two_sided |= self.two_sided;
         options.separate_specular |= self.separate_specular;
+        options.normals = self.normals.unwrap_or(options.normals);
         options.cull_face = self.cull_face.unwrap_or(options.cull_face);
         options.front_face = self.front_face.unwrap_or(options.front_face);
         options.specular = match self.specular {

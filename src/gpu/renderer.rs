@@ -637,7 +637,8 @@ impl Renderer {
         bytes[..layout.scene_size as usize].copy_from_slice(bytemuck::bytes_of(&scene_block));
         let mut offsets = Vec::with_capacity(scene.objects.len());
         for (i, object) in scene.objects.iter().enumerate() {
-            let transforms = ObjectTransforms::new(view, object.transform.as_dmat4());
+            let transforms =
+                ObjectTransforms::new(view, object.transform.as_dmat4(), lighting.normals);
             let block = ObjectBlock::new(
                 &transforms,
                 &EyeMaterial::from(&object.material),

@@ -8,12 +8,13 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DMat3, DVec3, Mat4};
 
 use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms};
-use crate::scene::SpecularModel;
+use crate::scene::{NormalMode, SpecularModel};
 use crate::shared_constants::MAX_LIGHTS;
 
 pub use crate::shared_constants::{
     COMPONENT_AMBIENT, COMPONENT_DIFFUSE, COMPONENT_EMISSION, COMPONENT_SPECULAR,
     FLAG_LOCAL_VIEWER, FLAG_PHONG_SPECULAR, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED,
+    FLAG_UNNORMALISED_NORMALS,
 };
 use crate::shared_constants::{
     CONSTANT_ID_COMPONENTS, CONSTANT_ID_FLAGS, CONSTANT_ID_LIGHT_COUNT,
@@ -79,6 +80,9 @@ impl LightingVariant {
         }
         if lighting.separate_specular {
             flags |= FLAG_SEPARATE_SPECULAR;
+        }
+        if lighting.normals != NormalMode::Normalize {
+            flags |= FLAG_UNNORMALISED_NORMALS;
         }
         let c = lighting.components;
         let components = [

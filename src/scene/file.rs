@@ -21,7 +21,7 @@ use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
     Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
-    Object, Scene, SpecularModel,
+    NormalMode, Object, Scene, SpecularModel,
 };
 use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
@@ -160,6 +160,7 @@ struct LightingTable {
     specular: Option<String>,
     components: Option<ComponentList>,
     separate_specular: Option<bool>,
+    normals: Option<String>,
 }
 
 /// `[polygon]`: GL's face state.
@@ -566,6 +567,10 @@ impl Builder<'_> {
         let background = tables.image.as_ref().and_then(|i| i.background);
         let image = self.image(tables.image.unwrap_or_default())?;
         let mut options = LightingOptions::default();
+        if self.defaults == Defaults::OpenGl {
+            // GL_NORMALIZE and GL_RESCALE_NORMAL both start disabled.
+            options.normals = NormalMode::None;
+        }
         if let Some(lighting) = &tables.lighting {
             self.lighting(lighting, &mut options)?;
         }
@@ -710,6 +715,9 @@ impl Builder<'_> {
         options.local_viewer = t.local_viewer.unwrap_or(options.local_viewer);
         options.two_sided = t.two_sided.unwrap_or(options.two_sided);
         options.separate_specular = t.separate_specular.unwrap_or(options.separate_specular);
+        if let Some(n) = &t.normals {
+            options.normals = n.parse().map_err(|e| self.invalid(span.clone(), e))?;
+        }
         if let Some(s) = &t.specular {
             options.specular = match s.to_ascii_lowercase().as_str() {
                 "blinn" => SpecularModel::Blinn,

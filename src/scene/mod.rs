@@ -126,6 +126,41 @@ impl std::str::FromStr for FrontFace {
     }
 }
 
+/// What happens to a normal after the normal matrix (the inverse-transpose
+/// of the model-view's upper 3x3) has transformed it: GL's `GL_NORMALIZE`
+/// and `GL_RESCALE_NORMAL` switches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum NormalMode {
+    /// `GL_NORMALIZE`: made unit length per vertex (and, per pixel, again
+    /// after interpolation). Correct for any transform; shadelab's default.
+    #[default]
+    Normalize,
+    /// `GL_RESCALE_NORMAL`: multiplied by 1 / |third row of the inverse of
+    /// the model-view's upper 3x3| (GL 2.1 section 2.11.3), which makes
+    /// unit normals unit length again under a uniform scale, but not under
+    /// a non-uniform one.
+    Rescale,
+    /// Neither enabled (GL's default): the transformed normal is used as it
+    /// is, so an object scaled by s is lit as if its normals were 1/s long
+    /// (too bright when shrunk, too dark when enlarged).
+    None,
+}
+
+impl std::str::FromStr for NormalMode {
+    type Err = String;
+    /// `normalize` (or `normalise`), `rescale` or `none`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "normalize" | "normalise" => Ok(NormalMode::Normalize),
+            "rescale" => Ok(NormalMode::Rescale),
+            "none" => Ok(NormalMode::None),
+            _ => Err(format!(
+                "unknown normals {s:?} (expected normalize, rescale or none)"
+            )),
+        }
+    }
+}
+
 /// The global switches of GL's light model (`glLightModel`), and the GL
 /// state that decides how triangles are lit and drawn around it
 /// (face culling and winding).
@@ -152,6 +187,8 @@ pub struct LightingOptions {
     pub cull_face: CullFace,
     /// `glFrontFace`.
     pub front_face: FrontFace,
+    /// `GL_NORMALIZE`, `GL_RESCALE_NORMAL` or neither.
+    pub normals: NormalMode,
 }
 
 impl Default for LightingOptions {
@@ -165,6 +202,7 @@ impl Default for LightingOptions {
             separate_specular: false,
             cull_face: CullFace::None,
             front_face: FrontFace::CounterClockwise,
+            normals: NormalMode::Normalize,
         }
     }
 }
