@@ -15,11 +15,12 @@ use shadelab::compare::crop::Rect;
 use shadelab::compare::flip::FlipStats;
 use shadelab::compare::html::{compare_report, CompareReport, PairReport};
 use shadelab::compare::metrics::Metrics;
+use shadelab::compare::profile::Profile;
 use shadelab::compare::run::{
     animate, background_rgba8, compare, measure_renders, Closeup, CompareOptions, Comparison,
     Contender,
 };
-use shadelab::compare::{from_render, save_rgb, save_rgba};
+use shadelab::compare::{from_render, save_rgb, save_rgba, RgbaImage};
 use shadelab::gpu::{Context, RenderSettings, Renderer};
 use shadelab::opengl::OpenGl;
 use shadelab::output::write_bytes;
@@ -149,10 +150,15 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let settings: Vec<RenderSettings> = models
         .iter()
         .map(|&m| match m {
-            Compared::Model(m) => args.image.settings_over(&loaded.image, m),
-            Compared::OpenGl(_) => args
-                .image
-                .settings_over(&loaded.image, ShadingModel::Gouraud),
+            Compared::Model(m) => {
+                args.image
+                    .settings_over(&loaded.image, m, scene.camera.aspect_ratio)
+            }
+            Compared::OpenGl(_) => args.image.settings_over(
+                &loaded.image,
+                ShadingModel::Gouraud,
+                scene.camera.aspect_ratio,
+            ),
         })
         .collect();
     let uses_opengl = models.iter().any(|m| matches!(m, Compared::OpenGl(_)));
@@ -265,8 +271,27 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     drop(renderer);
 
     super::out_dir::start_run(&args.out_dir, &written)?;
-    for render in &result.renders {
-        save_rgba(&out(&format!("{}.png", render.name)), &render.image)?;
+    for (i, render) in result.renders.iter().enumerate() {
+        save_rgba(&out(&format!("{}.png", render.name)), result.shown(i))?;
+    }
+    if let Some(line) = args.profile {
+        let renders: Vec<(&str, &RgbaImage)> = result
+            .renders
+            .iter()
+            .map(|r| (r.name.as_str(), &r.image))
+            .collect();
+        let profile = Profile::measure(line, &renders, options.background, Some(&scene))?;
+        let (width, height) = result.size();
+        let (plot_w, plot_h) = (
+            width.clamp(640, 1600),
+            (width.clamp(640, 1600) * 9 / 16).max(height / 2),
+        );
+        save_rgb(&out("profile.png"), &profile.plot_png(plot_w, plot_h)?)?;
+        write_bytes(
+            &out("profile.svg"),
+            profile.plot_svg(plot_w, plot_h)?.as_bytes(),
+        )?;
+        write_bytes(&out("profile.csv"), profile.to_csv().as_bytes())?;
     }
     save_rgb(&out("side-by-side.png"), &result.side_by_side)?;
     let reference_name = result.reference_name();

@@ -14,6 +14,7 @@ mod out_dir;
 mod progress;
 mod render;
 mod scene_args;
+mod serve;
 mod spec;
 mod sweep;
 
@@ -64,6 +65,8 @@ enum Command {
     /// Measure each stage of a render on this machine: a matrix of meshes, sizes, models
     /// and samples, or (--targets) whole render processes.
     Bench(Box<BenchArgs>),
+    /// The interactive explorer: a local web page with live panels, difference map and metrics.
+    Serve(Box<ServeArgs>),
     /// Print the Vulkan instance version and every device with its limits.
     Info(DeviceArgs),
 }
@@ -259,6 +262,11 @@ struct CompareArgs {
         allow_hyphen_values = true
     )]
     diff_scale: DiffScale,
+    /// Also plot the intensity along a scanline for every model (and the analytic sphere when
+    /// the scene is a unit sphere): row:Y or X0,Y0,X1,Y1 in pixels; writes profile.png,
+    /// profile.svg and profile.csv.
+    #[arg(long, value_name = "LINE")]
+    profile: Option<shadelab::compare::profile::ProfileLine>,
     #[command(flatten)]
     motion: MotionArgs,
     #[command(flatten)]
@@ -462,6 +470,10 @@ struct FiguresArgs {
         allow_hyphen_values = true
     )]
     samples: u32,
+    /// Teaching overlays over every rendered panel: wireframe, vertices (comma-separated) or
+    /// none; the figures that need one have it already.
+    #[arg(long, value_name = "LIST", default_value = "none")]
+    overlay: shadelab::gpu::Overlay,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -518,6 +530,28 @@ fn parse_device(s: &str) -> Result<DeviceSelector, String> {
         .map_err(|e: std::convert::Infallible| match e {})
 }
 
+#[derive(Args, Debug)]
+#[command(after_long_help = serve::EXAMPLES)]
+struct ServeArgs {
+    /// Scene file or glTF model to explore [default: the built-in sphere].
+    #[arg(value_name = "SCENE")]
+    scene: Option<PathBuf>,
+    /// TCP port (0: any free port, printed at start).
+    #[arg(long, default_value_t = 8470)]
+    port: u16,
+    /// Listen on this address instead of 127.0.0.1 (for example 0.0.0.0): the explorer is then
+    /// reachable from other machines.
+    #[arg(long, value_name = "IP")]
+    listen: Option<std::net::IpAddr>,
+    /// Requests handled at once; four times as many wait, the rest get 503.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=64))]
+    workers: u32,
+    #[command(flatten)]
+    load: scene_args::LoadArgs,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
 fn parse_model(s: &str) -> Result<ShadingModel, String> {
     s.parse()
         .map_err(|e: shadelab::shading::UnknownShadingModel| e.to_string())
@@ -546,6 +580,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(*args),
         Command::Figures(args) => figures::run(*args),
         Command::Bench(args) => bench::run(*args),
+        Command::Serve(args) => serve::run(*args),
         Command::Info(args) => info::run(&args),
     };
     exit::flush_stdout();

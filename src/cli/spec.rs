@@ -33,6 +33,26 @@ pub fn vec3(s: &str) -> Result<Vec3, String> {
     }
 }
 
+/// glOrtho's `LEFT,RIGHT,BOTTOM,TOP,NEAR,FAR`.
+pub fn ortho_box(s: &str) -> Result<[f32; 6], String> {
+    match numbers(s, "glOrtho")?[..] {
+        [l, r, b, t, n, f] => Ok([l, r, b, t, n, f]),
+        _ => Err(format!(
+            "expected glOrtho's six numbers LEFT,RIGHT,BOTTOM,TOP,NEAR,FAR, got '{s}'"
+        )),
+    }
+}
+
+/// A positive number.
+pub fn positive(s: &str) -> Result<f32, String> {
+    let v = number(s, "value")?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be positive, got {v}"))
+    }
+}
+
 /// `R,G,B` or one grey level `V`; components must not be negative.
 pub fn colour(s: &str) -> Result<Vec3, String> {
     let c = match numbers(s, "colour")?[..] {
@@ -159,9 +179,9 @@ fn material_key(key: &str) -> Option<&'static str> {
 /// A light, or `None` for `--light none` (no lights at all).
 ///
 /// Syntax: `KIND:key=value:key=value...` with KIND `directional`, `point`
-/// or `spot` and keys `pos`, `dir`, `colour` (diffuse and specular),
-/// `ambient`, `diffuse`, `specular`, `att` (kc,kl,kq), `cutoff` (degrees),
-/// `exponent`.
+/// or `spot` and keys `pos` (X,Y,Z or homogeneous X,Y,Z,W), `dir`, `space`
+/// (`world` or `eye`), `colour` (diffuse and specular), `ambient`,
+/// `diffuse`, `specular`, `att` (kc,kl,kq), `cutoff` (degrees), `exponent`.
 pub fn light(s: &str) -> Result<Option<Light>, String> {
     let (kind, rest) = split_name(s);
     let kind = kind.to_ascii_lowercase();

@@ -9,7 +9,10 @@ use image::Rgba;
 use super::composite::{arrange, Layout, Panel};
 use super::crop::{crop_zoom, largest_difference};
 use super::metrics::Mask;
+use super::profile::{Profile, ProfileLine};
+use super::run::background_rgba8;
 use super::{CompareError, RgbImage, RgbaImage};
+use crate::gpu::Overlay;
 use crate::scene::{
     Camera, Components, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
 };
@@ -27,6 +30,26 @@ pub enum Source {
     },
     /// An image made on the CPU (the Mach-band strips).
     Image(RgbaImage),
+    /// A render with a teaching overlay drawn over it.
+    Overlaid {
+        /// The scene.
+        scene: Box<Scene>,
+        /// The shading model.
+        model: ShadingModel,
+        /// What is drawn over it.
+        overlay: Overlay,
+    },
+    /// The scanline profile of earlier panels of the same figure (plain
+    /// renders), with the analytic sphere where `scene` is a unit sphere;
+    /// plotted at the panel size.
+    Profile {
+        /// Indices of the panels whose images are profiled, in order.
+        of: Vec<usize>,
+        /// The line.
+        line: ProfileLine,
+        /// The scene rendered, for the analytic sphere and the background.
+        scene: Box<Scene>,
+    },
 }
 
 /// One panel of a figure.
@@ -114,6 +137,49 @@ fn render(label: &str, scene: Scene, model: ShadingModel) -> PanelSpec {
             model,
         },
     }
+}
+
+fn overlaid(label: &str, scene: Scene, model: ShadingModel, overlay: Overlay) -> PanelSpec {
+    PanelSpec {
+        label: label.to_string(),
+        source: Source::Overlaid {
+            scene: Box::new(scene),
+            model,
+            overlay,
+        },
+    }
+}
+
+/// The pixel row through the Blinn highlight of a unit sphere under a
+/// directional light seen by an infinite viewer (where n = h), in an image
+/// of `height` rows with the scene's camera.
+fn highlight_row(scene: &Scene, direction: Vec3, height: u32) -> u32 {
+    let view = scene.camera.view();
+    let light_eye = view.transform_vector3(direction).normalize();
+    let normal_eye = (light_eye + Vec3::Z).normalize();
+    let point = view.inverse().transform_vector3(normal_eye);
+    let clip = scene.camera.projection(1.0) * view * point.extend(1.0);
+    let ndc_y = clip.y / clip.w;
+    (((ndc_y + 1.0) * 0.5 * height as f32) as u32).min(height.saturating_sub(1))
+}
+
+/// Puts a profile panel's plot together from the figure's images so far.
+pub fn profile_panel(
+    of: &[usize],
+    line: ProfileLine,
+    scene: &Scene,
+    labels: &[&str],
+    images: &[RgbaImage],
+    (width, height): (u32, u32),
+) -> Result<RgbaImage, CompareError> {
+    let renders: Vec<(&str, &RgbaImage)> = of
+        .iter()
+        .filter_map(|&i| Some((*labels.get(i)?, images.get(i)?)))
+        .collect();
+    let background = background_rgba8(scene.background, false);
+    let profile = Profile::measure(line, &renders, background, Some(scene))?;
+    let plot = profile.plot_png(width, height)?;
+    Ok(image::DynamicImage::ImageRgb8(plot).into_rgba8())
 }
 
 const UPPER_LEFT: LightKind = LightKind::Point {
@@ -319,8 +385,9 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
     });
 
     let glossy = Material::plastic(Vec3::new(0.6, 0.2, 0.2), 80.0);
+    let head_on_direction = Vec3::new(0.4, 0.5, 1.0);
     let head_on = LightKind::Directional {
-        direction: Vec3::new(0.4, 0.5, 1.0),
+        direction: head_on_direction,
     };
     let coarse = scene(sphere(12, 8), glossy, head_on);
     figures.push(Figure {
@@ -338,6 +405,54 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         ],
         layout: Layout::Row,
         comparison: true,
+        closeup: None,
+    });
+    let both = Overlay {
+        wireframe: true,
+        vertices: true,
+    };
+    figures.push(Figure {
+        name: "gouraud-vs-phong-wireframe",
+        notes_figure: "Figure 4.9",
+        title: "Gouraud versus Phong, with the mesh",
+        caption: "The previous figure with the triangles' edges and the vertices drawn \
+                  over it, from the very vertex stream each render drew. The highlight \
+                  falls between vertices: Gouraud lights only the vertices (the dots) and \
+                  interpolates, so the spot becomes a dim patch spanning the triangles \
+                  around it; Phong lights every pixel.",
+        panels: vec![
+            overlaid("gouraud", coarse.clone(), ShadingModel::Gouraud, both),
+            overlaid("phong", coarse.clone(), ShadingModel::Phong, both),
+        ],
+        layout: Layout::Row,
+        comparison: true,
+        closeup: None,
+    });
+    let row = highlight_row(&coarse, head_on_direction, height);
+    figures.push(Figure {
+        name: "scanline-profile",
+        notes_figure: "Figures 4.3 and 4.9",
+        title: "Intensity along the row through the highlight",
+        caption: "The same 12x8 sphere, one pixel row through the highlight, plotted for \
+                  flat, Gouraud and Phong shading and for the analytic sphere. Flat shading \
+                  is a staircase (the steps the eye turns into Mach bands); Gouraud is \
+                  straight between the edges it crosses and misses the peak; Phong follows \
+                  the analytic curve closely.",
+        panels: vec![
+            render("flat", coarse.clone(), ShadingModel::Flat),
+            render("gouraud", coarse.clone(), ShadingModel::Gouraud),
+            render("phong", coarse.clone(), ShadingModel::Phong),
+            PanelSpec {
+                label: format!("profile of row {row}"),
+                source: Source::Profile {
+                    of: vec![0, 1, 2],
+                    line: ProfileLine::Row(row),
+                    scene: Box::new(coarse.clone()),
+                },
+            },
+        ],
+        layout: Layout::Row,
+        comparison: false,
         closeup: None,
     });
     figures.push(Figure {
@@ -486,11 +601,11 @@ mod tests {
     #[test]
     fn every_figure_is_valid_and_named_uniquely() {
         let figures = catalogue(64, 64);
-        assert_eq!(figures.len(), 11);
+        assert_eq!(figures.len(), 13);
         let mut names: Vec<_> = figures.iter().map(|f| f.name).collect();
         names.sort();
         names.dedup();
-        assert_eq!(names.len(), 11);
+        assert_eq!(names.len(), 13);
         for f in &figures {
             assert!(!f.panels.is_empty());
             assert!(!f.comparison || f.panels.len() >= 2, "{}", f.name);
