@@ -35,7 +35,8 @@ use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
 use shadelab::opengl::{GlModel, GlTransform, OpenGl};
 use shadelab::scene::{
-    CullFace, FrontFace, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
+    CullFace, FrontFace, Light, LightKind, Material, MeshSpec, NormalMode, Object, Scene,
+    SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -595,12 +596,47 @@ fn geometry_state() -> Vec<Case> {
     torus.camera.up = Vec3::new(0.1, 1.0, 0.0);
     let mut snowman = scene_with(MeshSpec::Snowman, grey(10.0), three_lights());
     snowman.camera.eye = Vec3::new(0.0, 0.0, 5.0);
-    vec![
+    let mut normal_cases = Vec::new();
+    for (name, normals, scale) in [
+        (
+            "normalize_nonuniform_scale",
+            NormalMode::Normalize,
+            Vec3::new(1.4, 0.6, 1.0),
+        ),
+        (
+            "rescale_nonuniform_scale",
+            NormalMode::Rescale,
+            Vec3::new(1.4, 0.6, 1.0),
+        ),
+        (
+            "no_normalize_nonuniform_scale",
+            NormalMode::None,
+            Vec3::new(1.4, 0.6, 1.0),
+        ),
+        (
+            "rescale_uniform_scale",
+            NormalMode::Rescale,
+            Vec3::splat(0.6),
+        ),
+        (
+            "no_normalize_uniform_scale",
+            NormalMode::None,
+            Vec3::splat(0.6),
+        ),
+    ] {
+        let mut scene = sphere(three_lights(), grey(20.0));
+        scene.objects[0].transform = Mat4::from_rotation_z(0.5) * Mat4::from_scale(scale);
+        scene.options.normals = normals;
+        normal_cases.push(case(name, scene, &ALL_GL_AND_FLAT));
+    }
+    let mut cases = vec![
         case("faceted_cube", cube, &ALL_GL),
         case("faceted_icosphere", ico, &ALL_GL),
         case("snowman_coarse_spheres", snowman, &ALL_GL),
         case("nonuniform_scale_moved_camera", torus, &ALL_GL),
-    ]
+    ];
+    cases.extend(normal_cases);
+    cases
 }
 
 /// `glShadeModel(GL_FLAT)`: each triangle the colour of its last vertex.

@@ -10,7 +10,8 @@ use glam::Vec3;
 use super::api::*;
 use super::GlError;
 use crate::scene::{
-    CullFace, FrontFace, LightKind, LightSpace, Material, Projection, Scene, SpecularModel,
+    CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Projection, Scene,
+    SpecularModel,
 };
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
@@ -328,8 +329,18 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             FrontFace::Clockwise => GL_CW,
         });
         (gl.glEnable)(GL_LIGHTING);
-        // shadelab normalises transformed normals, GL only when asked.
-        (gl.glEnable)(GL_NORMALIZE);
+        let (normalize, rescale) = match options.normals {
+            NormalMode::Normalize => (true, false),
+            NormalMode::Rescale => (false, true),
+            NormalMode::None => (false, false),
+        };
+        for (cap, on) in [(GL_NORMALIZE, normalize), (GL_RESCALE_NORMAL, rescale)] {
+            if on {
+                (gl.glEnable)(cap);
+            } else {
+                (gl.glDisable)(cap);
+            }
+        }
         (gl.glDisable)(GL_COLOR_MATERIAL);
         (gl.glShadeModel)(if model == GlModel::Flat {
             GL_FLAT
@@ -405,6 +416,14 @@ pub fn set_program_uniforms(gl: &Gl, program: GLuint, scene: &Scene) {
     set(c"light_count", scene.lights.len() as i32);
     set(c"local_viewer", i32::from(scene.options.local_viewer));
     set(c"two_sided", i32::from(scene.options.two_sided));
+    set(
+        c"normal_mode",
+        match scene.options.normals {
+            NormalMode::Normalize => 0,
+            NormalMode::Rescale => 1,
+            NormalMode::None => 2,
+        },
+    );
     set(
         c"separate_specular",
         i32::from(scene.options.separate_specular),

@@ -19,6 +19,9 @@ uniform bool phong_specular; // (r.v)^s instead of GL's (n.h)^s
 // terms form the secondary colour, clamped on its own and added to the
 // clamped primary (section 2.14.1 and the colour sum of 3.9).
 uniform bool separate_specular;
+// GL_NORMALIZE (0): the interpolated normal is made unit length again;
+// otherwise it is used as interpolated, as the vertex stage left it.
+uniform int normal_mode;
 
 varying vec3 eye_position;
 varying vec3 eye_normal;
@@ -89,7 +92,7 @@ vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
 }
 
 void main() {
-    vec3 n = normalize(eye_normal);
+    vec3 n = normal_mode == 0 ? normalize(eye_normal) : eye_normal;
     vec3 c;
     float alpha;
     if (two_sided && !gl_FrontFacing) {
