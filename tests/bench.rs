@@ -323,3 +323,33 @@ fn png_settings() {
         }
     }
 }
+
+/// `bench --gltf FILES`: one row per input with load, upload, texture
+/// upload and draw apart; a file that fails to load is an error naming it.
+#[test]
+fn gltf_rows_time_each_input_by_stage() {
+    let dir = scratch("bench", "gltf");
+    let quad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/quad.glb");
+    let quad = quad.to_str().expect("UTF-8 path");
+    let out = shadelab_ok(&dir, &["bench", "--gltf", quad, "--runs", "1"]);
+    let stdout = text(&out.stdout);
+    let header = stdout.lines().next().unwrap_or_default();
+    for column in [
+        "read ms",
+        "load ms",
+        "upload ms",
+        "texture up ms",
+        "draw ms",
+    ] {
+        assert!(header.contains(column), "{stdout}");
+    }
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("quad.glb") && l.contains(" 2 ")),
+        "a row for the two-triangle quad: {stdout}"
+    );
+    let missing = shadelab(&dir, &["bench", "--gltf", "nowhere.glb"]);
+    assert_eq!(missing.status.code(), Some(1));
+    assert!(text(&missing.stderr).contains("nowhere.glb"));
+}

@@ -10,7 +10,9 @@
 # peak RSS of each and shadelab's ratios to the peer.
 #
 # Environment: SHADELAB (default target/release/shadelab), SIZE (1024x1024),
-# SPHERE (slices x stacks, 1000x501). Needs gcc, pkg-config, GNU time and the
+# SPHERE (slices x stacks, 1000x501), GLB (a .glb to render with gouraud as a
+# fourth program, e.g. target/bench-inputs/uv-sphere-1m.glb, which
+# `shadelab bench --gltf` writes: the same sphere, loaded from glTF). Needs gcc, pkg-config, GNU time and the
 # apt packages libosmesa6-dev and libpng-dev; see README.md.
 set -euo pipefail
 
@@ -45,12 +47,18 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/shadelab-peers.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 
 names=(peer gouraud phong)
+glb=${GLB:-}
+if [[ -n $glb ]]; then
+    [[ -f $glb ]] || { echo "run.sh: GLB=$glb is not a file" >&2; exit 1; }
+    names+=(glb)
+fi
 # Runs program number $1 once, appending "seconds kib" to $tmp/$name.
 run_one() {
     local name=${names[$1]} out=$tmp/${names[$1]}.png
     local cmd
     case $name in
         peer) cmd=("$peer" -s "$size" -g "$sphere" -o "$out") ;;
+        glb) cmd=("$shadelab" render "$glb" -s "$size" -m gouraud -o "$out") ;;
         *) cmd=("$shadelab" render --mesh "uv-sphere:$sphere" -s "$size" -m "$name" -o "$out") ;;
     esac
     if ! /usr/bin/time -f '%e %M' -o "$tmp/last" "${cmd[@]}" >"$tmp/log" 2>&1; then
@@ -64,9 +72,9 @@ run_one() {
 echo "uv-sphere:$sphere at $size, $k runs each after one warm-up; $(nproc) CPUs" \
     "(LP_NUM_THREADS=${LP_NUM_THREADS:-unset})"
 echo "shadelab: $shadelab"
-for i in 0 1 2; do run_one "$i" warmup; done
+for i in "${!names[@]}"; do run_one "$i" warmup; done
 for ((r = 0; r < k; r++)); do
-    for i in 0 1 2; do run_one "$i"; done
+    for i in "${!names[@]}"; do run_one "$i"; done
 done
 
 # Median of column $2 of file $1.
@@ -83,6 +91,7 @@ for name in "${names[@]}"; do
     kib=$(median "$tmp/$name" 2)
     label=$name
     [[ $name != peer ]] && label="shadelab $name"
+    [[ $name == glb ]] && label="shadelab glb gouraud"
     awk -v l="$label" -v s="$s" -v kib="$kib" -v ps="$peer_s" -v pk="$peer_kib" 'BEGIN {
         printf "%-18s %9.2f %8.0f MiB %10.2f %10.2f\n", l, s, kib / 1024, s / ps, kib / pk }'
 done

@@ -11,6 +11,7 @@
 //! Everything here is plain Rust over [`crate::gpu`]'s public API; the
 //! statistics, table and JSON live in [`stats`] and [`report`].
 
+pub mod gltf;
 pub mod report;
 pub mod stats;
 pub mod targets;

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context as _, Result};
 
 use super::{BenchArgs, EXIT_VALIDATION};
+use shadelab::bench::gltf as gltf_bench;
 use shadelab::bench::report::{matrix_table, targets_table, to_json};
 use shadelab::bench::targets::{default_targets, run_targets};
 use shadelab::bench::{run_matrix, whole_frame, BenchMesh, Outcome, Plan, Progress};
@@ -130,6 +131,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
     if args.targets {
         return run_target_processes(&args);
     }
+    if let Some(files) = &args.gltf {
+        return run_gltf(&args, files);
+    }
     let plan = args.plan();
     let total = plan.configurations().len() as u64;
     let bar = super::progress::bar(total);
@@ -192,6 +196,41 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
         );
         return Ok(ExitCode::from(EXIT_VALIDATION));
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--gltf`: real models, timed by stage.
+fn run_gltf(args: &BenchArgs, files: &[std::path::PathBuf]) -> Result<ExitCode> {
+    let mut inputs = files.to_vec();
+    if inputs.is_empty() {
+        let dir = Path::new("target").join("bench-inputs");
+        eprintln!(
+            "shadelab bench: the 1M-triangle sphere is {}/uv-sphere-1m.glb",
+            dir.display()
+        );
+        inputs.push(
+            gltf_bench::sphere_glb(&dir)
+                .with_context(|| format!("cannot write the sphere .glb in {}", dir.display()))?,
+        );
+        let samples = Path::new("../shared/gltf-samples");
+        for model in [
+            "DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+            "BoxTextured/glTF-Binary/BoxTextured.glb",
+        ] {
+            if samples.join(model).is_file() {
+                inputs.push(samples.join(model));
+            }
+        }
+    }
+    let settings = gltf_bench::settings(shadelab::shading::ShadingModel::Gouraud);
+    let mut rows = Vec::new();
+    for path in &inputs {
+        eprintln!("shadelab bench: {} x{}", path.display(), args.runs);
+        let row = gltf_bench::measure(path, args.runs, &settings, &args.device.options())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        rows.push(row);
+    }
+    print!("{}", gltf_bench::table(&rows));
     Ok(ExitCode::SUCCESS)
 }
 

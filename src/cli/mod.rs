@@ -361,8 +361,14 @@ struct BenchArgs {
     #[arg(long, conflicts_with_all = ["quick", "frames", "meshes", "sizes", "models", "samples"])]
     targets: bool,
     /// With --targets: runs of each target (the median is reported).
-    #[arg(long, value_name = "N", default_value_t = 3, requires = "targets", value_parser = clap::value_parser!(u32).range(1..=100))]
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
     runs: u32,
+    /// Instead of the matrix, time glTF inputs by stage (read, load, upload, texture upload,
+    /// draw) at 1024x1024 gouraud: the listed files, or by default the 1,000,000-triangle
+    /// UV sphere .glb (written to target/bench-inputs/ on first use) and the sample models
+    /// DamagedHelmet and BoxTextured when ../shared/gltf-samples is there.
+    #[arg(long, value_name = "FILES", num_args = 0.., value_delimiter = ',', conflicts_with_all = ["quick", "targets", "frames", "meshes", "sizes", "models", "samples"])]
+    gltf: Option<Vec<PathBuf>>,
     /// Frames measured per configuration after its first frame [default: 5, --quick: 3].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
     frames: Option<u32>,

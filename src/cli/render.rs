@@ -69,22 +69,40 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
             }
         }
     }
+    // Start-up overlap: the instance and device are made on another thread
+    // while this one reads the input and builds the mesh, so a render costs
+    // the longer of the two, not their sum. (Batches make their own.)
+    let device = batch.is_none().then(|| {
+        let options = args.device.options();
+        std::thread::spawn(move || Context::new(&options))
+    });
     let load_start = Instant::now();
-    let loaded = super::scene_args::base_input(
-        args.input.as_deref(),
-        &args.scene.load,
-        args.image.aspect(),
-    )?;
-    let load_time = load_start.elapsed();
-    let mut scene = loaded.scene;
-    let mesh_time = args.scene.apply(&mut scene)?;
+    let input =
+        super::scene_args::base_input(args.input.as_deref(), &args.scene.load, args.image.aspect())
+            .and_then(|loaded| {
+                let load_time = load_start.elapsed();
+                let mut scene = loaded.scene;
+                let mesh_time = args.scene.apply(&mut scene)?;
+                Ok((loaded.image, scene, load_time, mesh_time))
+            });
+    let (image_settings, scene, load_time, mesh_time) = match input {
+        Ok(input) => input,
+        Err(error) => {
+            // Let the device thread finish (and its context drop) before
+            // the process exits with the error.
+            if let Some(thread) = device {
+                let _ = thread.join();
+            }
+            return Err(error);
+        }
+    };
     let model = args
         .model
-        .or(loaded.image.model)
+        .or(image_settings.model)
         .unwrap_or(ShadingModel::Phong);
     let settings = args
         .image
-        .settings_over(&loaded.image, model, scene.camera.aspect_ratio);
+        .settings_over(&image_settings, model, scene.camera.aspect_ratio);
     if let Some((motion, count)) = batch {
         let frames = motion.frames(&scene, count)?;
         if args.animate.animate.is_some() {
@@ -98,7 +116,12 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
         return run_batch(&args, &scene, frames, settings, setup);
     }
 
-    let context = Context::new(&args.device.options())?;
+    let context = match device {
+        Some(thread) => thread
+            .join()
+            .map_err(|_| anyhow::anyhow!("the thread creating the Vulkan device panicked"))??,
+        None => Context::new(&args.device.options())?,
+    };
     let (instance_time, device_time) = (context.instance_time, context.device_time);
     let counts = context.validation_counts();
     let mut renderer = Renderer::new(context)?;

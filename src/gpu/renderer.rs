@@ -93,6 +93,9 @@ pub struct Timings {
     /// Allocation of the geometry buffer and, on devices without unified
     /// memory, the staging copy; zero when the frame reuses an upload.
     pub upload: Duration,
+    /// Decoding and uploading textures (with their mipmaps); zero when the
+    /// scene has none or they were uploaded already.
+    pub texture_upload: Duration,
     /// From recording the frame's commands (and, for its first use, making
     /// its target) to seeing them complete: the draw and the device-side copy
     /// of the image. On lavapipe this includes the shaders' JIT compilation

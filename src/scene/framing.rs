@@ -69,23 +69,29 @@ impl std::str::FromStr for View {
 /// vertices: the centre of their box, the radius to its farthest vertex.
 /// `None` when nothing has a vertex.
 pub fn bounding_sphere(objects: &[Object]) -> Option<(Vec3, f32)> {
-    let world = |o: &Object| {
+    // Two passes over the vertices, without collecting them: a
+    // million-vertex model would otherwise copy its positions once more.
+    fn world(o: &Object) -> impl Iterator<Item = Vec3> + '_ {
+        let transform = o.transform;
         o.mesh
             .positions
             .iter()
-            .map(|&p| o.transform.transform_point3(p))
-            .collect::<Vec<_>>()
-    };
-    let points: Vec<Vec3> = objects.iter().flat_map(world).collect();
-    let first = *points.first()?;
-    let (lo, hi) = points
-        .iter()
-        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+            .map(move |&p| transform.transform_point3(p))
+    }
+    let (lo, hi) = objects.iter().flat_map(world).fold(
+        None,
+        |bounds: Option<(Vec3, Vec3)>, p| match bounds {
+            None => Some((p, p)),
+            Some((lo, hi)) => Some((lo.min(p), hi.max(p))),
+        },
+    )?;
     let centre = 0.5 * (lo + hi);
-    let radius = points
+    let radius = objects
         .iter()
-        .map(|p| p.distance(centre))
-        .fold(0.0f32, f32::max);
+        .flat_map(world)
+        .map(|p| p.distance_squared(centre))
+        .fold(0.0f32, f32::max)
+        .sqrt();
     Some((centre, radius))
 }
 

@@ -56,7 +56,7 @@ impl Window<'_> {
 /// apart, or packed) fit in buffer view `view`, and that the view fits in
 /// its buffer.
 fn window<'b>(
-    buffers: &'b [Vec<u8>],
+    buffers: &'b [&'b [u8]],
     view: &gltf::buffer::View<'_>,
     offset: u64,
     count: u64,
@@ -145,7 +145,7 @@ pub const MAX_ZERO_ELEMENTS: u64 = 1 << 20;
 /// substitution included, after checking every range.
 fn read_with<T: Clone>(
     accessor: &Accessor<'_>,
-    buffers: &[Vec<u8>],
+    buffers: &[&[u8]],
     decode: impl Fn(&mut dyn Iterator<Item = f64>) -> T,
 ) -> Result<Vec<T>, GltfProblem> {
     let index = accessor.index();
@@ -239,11 +239,82 @@ fn read_with<T: Clone>(
     Ok(values)
 }
 
+/// The elements of `accessor` as `T`, straight from the bytes, when it
+/// stores exactly `T` (`data_type` x `components`, not normalized), has a
+/// buffer view and no sparse part; `None` otherwise, for the general path.
+/// This is the common case of real files and a copy at memory speed.
+fn read_exact<T: bytemuck::Pod>(
+    accessor: &Accessor<'_>,
+    buffers: &[&[u8]],
+    data_type: DataType,
+    dimensions: Dimensions,
+) -> Result<Option<Vec<T>>, GltfProblem> {
+    let Some(view) = accessor.view() else {
+        return Ok(None);
+    };
+    if accessor.data_type() != data_type
+        || accessor.dimensions() != dimensions
+        || accessor.normalized()
+        || accessor.sparse().is_some()
+    {
+        return Ok(None);
+    }
+    let index = accessor.index();
+    let problem = |problem: String| GltfProblem::Accessor { index, problem };
+    let count = accessor.count() as u64;
+    if count > MAX_ELEMENTS {
+        return Err(problem(format!(
+            "claims {count} elements, more than the limit of {MAX_ELEMENTS}"
+        )));
+    }
+    let size = std::mem::size_of::<T>();
+    debug_assert_eq!(
+        size as u64,
+        component_size(data_type) * component_count(dimensions)
+    );
+    let window = window(
+        buffers,
+        &view,
+        accessor.offset() as u64,
+        count,
+        size as u64,
+        false,
+    )
+    .map_err(problem)?;
+    let count = count as usize;
+    if window.stride == size {
+        let bytes = &window.bytes[window.start..window.start + count * size];
+        return Ok(Some(bytemuck::pod_collect_to_vec(bytes)));
+    }
+    Ok(Some(
+        (0..count)
+            .map(|i| bytemuck::pod_read_unaligned(&window.element(i)[..size]))
+            .collect(),
+    ))
+}
+
+/// Reads a VEC3 accessor of any allowed component type as vectors.
+pub fn read_vec3(
+    accessor: &Accessor<'_>,
+    buffers: &[&[u8]],
+) -> Result<Vec<glam::Vec3>, GltfProblem> {
+    if let Some(v) = read_exact(accessor, buffers, DataType::F32, Dimensions::Vec3)? {
+        return Ok(v);
+    }
+    read_with(accessor, buffers, |values| {
+        let mut out = [0.0f32; 3];
+        for (slot, value) in out.iter_mut().zip(values) {
+            *slot = value as f32;
+        }
+        glam::Vec3::from(out)
+    })
+}
+
 /// Reads a float (or normalised integer) accessor of up to four
 /// components; missing components are 0, except a fourth, which is 1.
 pub fn read_vectors(
     accessor: &Accessor<'_>,
-    buffers: &[Vec<u8>],
+    buffers: &[&[u8]],
 ) -> Result<Vec<[f32; 4]>, GltfProblem> {
     read_with(accessor, buffers, |values| {
         let mut out = [0.0, 0.0, 0.0, 1.0];
@@ -255,7 +326,7 @@ pub fn read_vectors(
 }
 
 /// Reads an index accessor (scalar u8, u16 or u32).
-pub fn read_indices(accessor: &Accessor<'_>, buffers: &[Vec<u8>]) -> Result<Vec<u32>, GltfProblem> {
+pub fn read_indices(accessor: &Accessor<'_>, buffers: &[&[u8]]) -> Result<Vec<u32>, GltfProblem> {
     expect(
         accessor,
         "indices",
@@ -266,6 +337,12 @@ pub fn read_indices(accessor: &Accessor<'_>, buffers: &[Vec<u8>]) -> Result<Vec<
             (DataType::U32, false),
         ],
     )?;
+    if let Some(v) = read_exact::<u32>(accessor, buffers, DataType::U32, Dimensions::Scalar)? {
+        return Ok(v);
+    }
+    if let Some(v) = read_exact::<u16>(accessor, buffers, DataType::U16, Dimensions::Scalar)? {
+        return Ok(v.into_iter().map(u32::from).collect());
+    }
     read_with(accessor, buffers, |values| {
         values.next().unwrap_or(0.0) as u32
     })

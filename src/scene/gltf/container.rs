@@ -6,6 +6,7 @@
 //! that every length is checked against the bytes actually present before
 //! anything is sliced: a hostile header must give an error, not a panic.
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use base64::Engine as _;
@@ -145,19 +146,20 @@ pub enum ExternalFiles<'a> {
 /// `uri` is the buffer's URI, `None` for the `.glb`'s BIN chunk. A buffer
 /// shorter than it claims is an error; a longer one is cut (the spec allows
 /// padding).
-pub fn buffer_data(
+/// The BIN chunk is borrowed, not copied: a 24 MB `.glb` is then read once.
+pub fn buffer_data<'b>(
     index: usize,
     uri: Option<&str>,
     byte_length: usize,
-    bin: Option<&[u8]>,
+    bin: Option<&'b [u8]>,
     files: ExternalFiles<'_>,
-) -> Result<Vec<u8>, GltfProblem> {
+) -> Result<Cow<'b, [u8]>, GltfProblem> {
     let problem = |problem: String| GltfProblem::Buffer { index, problem };
-    let mut data = match uri {
-        None => bin
-            .ok_or_else(|| problem("has no uri and the file has no BIN chunk".into()))?
-            .to_vec(),
-        Some(uri) if uri.starts_with("data:") => decode_data_uri(uri).map_err(problem)?,
+    let data: Cow<'b, [u8]> = match uri {
+        None => Cow::Borrowed(
+            bin.ok_or_else(|| problem("has no uri and the file has no BIN chunk".into()))?,
+        ),
+        Some(uri) if uri.starts_with("data:") => Cow::Owned(decode_data_uri(uri).map_err(problem)?),
         Some(uri) => {
             let ExternalFiles::In(folder) = files else {
                 return Err(problem(format!(
@@ -174,10 +176,12 @@ pub fn buffer_data(
             let path = folder.join(&name);
             // Read no more than the buffer claims plus a little: a huge
             // file behind a small buffer is not loaded in full.
-            read_prefix(&path, byte_length).map_err(|e| GltfProblem::Io {
-                what: format!("buffer {index} file {}", path.display()),
-                reason: e.to_string(),
-            })?
+            Cow::Owned(
+                read_prefix(&path, byte_length).map_err(|e| GltfProblem::Io {
+                    what: format!("buffer {index} file {}", path.display()),
+                    reason: e.to_string(),
+                })?,
+            )
         }
     };
     if data.len() < byte_length {
@@ -186,8 +190,13 @@ pub fn buffer_data(
             data.len()
         )));
     }
-    data.truncate(byte_length);
-    Ok(data)
+    Ok(match data {
+        Cow::Borrowed(bytes) => Cow::Borrowed(&bytes[..byte_length]),
+        Cow::Owned(mut bytes) => {
+            bytes.truncate(byte_length);
+            Cow::Owned(bytes)
+        }
+    })
 }
 
 /// The first `limit` bytes of a file (all of it when shorter).
@@ -292,7 +301,7 @@ mod tests {
             ExternalFiles::Refused,
         )
         .unwrap();
-        assert_eq!(data, [0, 1, 2, 3]);
+        assert_eq!(&*data, [0, 1, 2, 3]);
         let short = buffer_data(
             2,
             Some("data:application/octet-stream;base64,AAECAw=="),

@@ -200,6 +200,7 @@ pub fn load_bytes(
             container::buffer_data(buffer.index(), uri, buffer.length(), bin, files)
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let buffers: Vec<&[u8]> = buffers.iter().map(|b| &**b).collect();
 
     Loader {
         document: &document,
@@ -251,7 +252,9 @@ fn check_before_validation(root: &gltf::json::Root) -> Result<(), GltfProblem> {
 
 /// A primitive converted once, drawn by every node that instances its mesh.
 struct Primitive {
-    mesh: Mesh,
+    /// Shared by the objects of every instance placed with an identity
+    /// transform (the common case of a single mesh), which so cost no copy.
+    mesh: std::sync::Arc<Mesh>,
     material: Material,
     double_sided: bool,
 }
@@ -259,7 +262,7 @@ struct Primitive {
 /// The state of one load: the document, its buffers and what is collected.
 struct Loader<'d> {
     document: &'d gltf::Document,
-    buffers: &'d [Vec<u8>],
+    buffers: &'d [&'d [u8]],
     options: &'d GltfOptions,
     /// Converted primitives of each mesh index.
     meshes: HashMap<usize, std::rc::Rc<Vec<Primitive>>>,
@@ -309,10 +312,13 @@ fn local_matrix(node: &gltf::Node<'_>) -> Mat4 {
 }
 
 /// Triangles (three indices each) from a primitive's vertex order.
-fn triangles(mode: Mode, order: &[u32]) -> Vec<u32> {
+fn triangles(mode: Mode, mut order: Vec<u32>) -> Vec<u32> {
     let n = order.len();
     match mode {
-        Mode::Triangles => order[..n - n % 3].to_vec(),
+        Mode::Triangles => {
+            order.truncate(n - n % 3);
+            order
+        }
         // glTF 2.0 section 3.7.2.1: triangle i of a strip is
         // (v_i, v_{i+1+i%2}, v_{i+2-i%2}), which keeps every triangle's
         // winding; of a fan it is (v_{i+1}, v_{i+2}, v_0).
@@ -466,8 +472,13 @@ impl<'d> Loader<'d> {
                 limit: MAX_TRIANGLES,
             });
         }
-        let mut mesh = Mesh::default();
-        mesh.append_transformed(&primitive.mesh, world);
+        let mesh = if world == Mat4::IDENTITY {
+            primitive.mesh.clone()
+        } else {
+            let mut mesh = Mesh::default();
+            mesh.append_transformed(&primitive.mesh, world);
+            std::sync::Arc::new(mesh)
+        };
         self.model.two_sided |= primitive.double_sided;
         self.model
             .objects
@@ -653,10 +664,7 @@ impl<'d> Loader<'d> {
             &[Dimensions::Vec3],
             accessor::types::POSITION,
         )?;
-        let positions: Vec<Vec3> = accessor::read_vectors(&position_accessor, self.buffers)?
-            .into_iter()
-            .map(|v| Vec3::new(v[0], v[1], v[2]))
-            .collect();
+        let positions = accessor::read_vec3(&position_accessor, self.buffers)?;
         if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
             return Err(fail(format!(
                 "position {i} is not finite: {}",
@@ -705,7 +713,7 @@ impl<'d> Loader<'d> {
                 limit: MAX_TRIANGLES,
             });
         }
-        let indices = triangles(mode, &order);
+        let indices = triangles(mode, order);
 
         let colours: Vec<Vec3> = match primitive.get(&gltf::Semantic::Colors(0)) {
             None => Vec::new(),
@@ -748,17 +756,22 @@ impl<'d> Loader<'d> {
                     &[Dimensions::Vec3],
                     accessor::types::NORMAL,
                 )?;
-                let values = accessor::read_vectors(&normals, self.buffers)?;
+                let mut values = accessor::read_vec3(&normals, self.buffers)?;
                 if values.len() != vertex_count {
                     return Err(fail(format!(
                         "NORMAL has {} elements for {vertex_count} positions",
                         values.len()
                     )));
                 }
-                let unit: Option<Vec<Vec3>> = values
-                    .iter()
-                    .map(|v| Vec3::new(v[0], v[1], v[2]).try_normalize())
-                    .collect();
+                // In place: no second vector of normals.
+                let mut all_unit = true;
+                for v in &mut values {
+                    match v.try_normalize() {
+                        Some(unit) => *v = unit,
+                        None => all_unit = false,
+                    }
+                }
+                let unit = all_unit.then_some(values);
                 if unit.is_none() {
                     self.model.warnings.push(format!(
                         "mesh {} primitive {}: some normals are zero or not finite; normals were generated instead",
@@ -781,7 +794,7 @@ impl<'d> Loader<'d> {
 
         let (material, double_sided) = self.material(primitive.material());
         Ok(Some(Primitive {
-            mesh: mesh_data,
+            mesh: std::sync::Arc::new(mesh_data),
             material,
             double_sided,
         }))
@@ -827,15 +840,15 @@ mod tests {
     fn strips_and_fans_become_counter_clockwise_triangles() {
         // A strip 0 1 2 3 over a quad: (0,1,2), then (1,3,2) keeps the winding.
         assert_eq!(
-            triangles(Mode::TriangleStrip, &[0, 1, 2, 3]),
+            triangles(Mode::TriangleStrip, vec![0, 1, 2, 3]),
             [0, 1, 2, 1, 3, 2]
         );
         assert_eq!(
-            triangles(Mode::TriangleFan, &[0, 1, 2, 3]),
+            triangles(Mode::TriangleFan, vec![0, 1, 2, 3]),
             [1, 2, 0, 2, 3, 0]
         );
-        assert_eq!(triangles(Mode::Triangles, &[0, 1, 2, 3]), [0, 1, 2]);
-        assert!(triangles(Mode::TriangleStrip, &[0, 1]).is_empty());
-        assert!(triangles(Mode::TriangleFan, &[]).is_empty());
+        assert_eq!(triangles(Mode::Triangles, vec![0, 1, 2, 3]), [0, 1, 2]);
+        assert!(triangles(Mode::TriangleStrip, vec![0, 1]).is_empty());
+        assert!(triangles(Mode::TriangleFan, vec![]).is_empty());
     }
 }
