@@ -204,6 +204,11 @@ fn parse_compared_models(s: &str) -> Result<ComparedModels, String> {
             "give at least two models to compare (e.g. gouraud,phong or all), got '{s}'"
         ));
     }
+    for (i, model) in models.iter().enumerate() {
+        if models[..i].contains(model) {
+            return Err(format!("{model} is given twice in '{s}'"));
+        }
+    }
     Ok(ComparedModels(models))
 }
 
