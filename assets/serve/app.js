@@ -110,7 +110,10 @@ async function request() {
     const body = response.ok ? await response.json() : await response.text();
     if (response.ok) {
       await show(body);
+      // Updated means painted: wait for the frame that shows the new images.
+      await new Promise((resolve) => requestAnimationFrame(() => resolve()));
       frames += 1;
+      window.shadelabMetrics = body.metrics;
       const ms = performance.now() - started;
       window.shadelabLatencies.push(ms);
       $('status').textContent = 'updated in ' + ms.toFixed(0) + ' ms (render ' + body.render_ms.toFixed(0) +

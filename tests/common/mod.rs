@@ -5,6 +5,7 @@
 #![allow(dead_code)] // each test binary uses a different subset
 
 pub mod command;
+pub mod devtools;
 pub mod serve;
 
 use std::path::PathBuf;
