@@ -12,7 +12,7 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
-use crate::scene::{Components, LightKind, Material, Scene, SpecularModel};
+use crate::scene::{Components, LightKind, LightSpace, Material, Scene, SpecularModel};
 
 pub use crate::shared_constants::MAX_LIGHTS;
 
@@ -146,16 +146,21 @@ impl LitColour {
 }
 
 impl EyeLighting {
-    /// Moves the scene's lights to eye space with the camera's view matrix:
-    /// positions by the full matrix, directions by its upper 3x3, as
-    /// `glLightfv` does.
+    /// Moves the scene's world-space lights to eye space with the camera's
+    /// view matrix: positions by the full matrix, directions by its upper
+    /// 3x3, as `glLightfv` does. Eye-space lights are taken as given (GL
+    /// moves them by the identity).
     pub fn from_scene(scene: &Scene) -> Self {
-        let view = scene.camera.view().as_dmat4();
-        let rotate = DMat3::from_mat4(view);
+        let camera_view = scene.camera.view().as_dmat4();
         let lights = scene
             .lights
             .iter()
             .map(|light| {
+                let view = match light.space {
+                    LightSpace::World => camera_view,
+                    LightSpace::Eye => DMat4::IDENTITY,
+                };
+                let rotate = DMat3::from_mat4(view);
                 let point = |p: Vec3| view.transform_point3(p.as_dvec3());
                 let (position, spot) = match light.kind {
                     LightKind::Directional { direction } => (
@@ -442,5 +447,31 @@ mod tests {
         assert!((c.x - cos30 * cos30 * cos30).abs() < 1e-9, "{c}");
         let outside = lighting.shade(DVec3::new(1.01, 0.0, -1.0), DVec3::Z, &m);
         assert_eq!(outside.x, 0.0);
+    }
+
+    #[test]
+    fn a_point_exactly_on_the_cone_is_outside_as_in_mesa() {
+        // A 0 degree cone: cos(cutoff) = 1 exactly, and the point straight
+        // below the light has cos(angle) = 1 exactly. GL 2.1's text would
+        // light it (>=); Mesa does not (>), and neither do we.
+        let kind = LightKind::Spot {
+            position: Vec3::ZERO,
+            direction: -Vec3::Z,
+            cutoff_degrees: 0.0,
+            exponent: 0.0,
+        };
+        let options = LightingOptions {
+            global_ambient: DVec3::ZERO.as_vec3(),
+            ..Default::default()
+        };
+        let lighting = one_light(kind, options);
+        let cone = lighting.lights[0].spot.expect("a spot");
+        assert_eq!(cone.cos_cutoff, 1.0);
+        let m = EyeMaterial {
+            diffuse: DVec3::ONE,
+            ..white_material(1.0)
+        };
+        let c = lighting.shade(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, &m);
+        assert_eq!(c.truncate(), DVec3::ZERO, "{c}");
     }
 }

@@ -180,3 +180,495 @@ fn separate_specular_changes_nothing_per_pixel() {
         );
     });
 }
+
+fn three_light_sphere() -> Scene {
+    let mut scene = bright_torus();
+    scene.objects[0].mesh = std::sync::Arc::new(
+        MeshSpec::UvSphere {
+            slices: 14,
+            stacks: 9,
+        }
+        .build()
+        .expect("valid sphere"),
+    );
+    scene.objects[0].transform = Mat4::from_rotation_y(0.4);
+    scene
+}
+
+#[test]
+fn gl_flat_matches_the_reference_in_every_lighting_mode() {
+    let mut scene = three_light_sphere();
+    with_renderer(|r| {
+        check_with(r, "gl_flat", &scene, (150, 130), ShadingModel::GlFlat);
+        scene.options.separate_specular = true;
+        scene.options.two_sided = true;
+        check_with(
+            r,
+            "gl_flat_separate_two_sided",
+            &scene,
+            (150, 130),
+            ShadingModel::GlFlat,
+        );
+    });
+}
+
+/// Independent of mesh preparation: each pixel of a GL_FLAT triangle is the
+/// equation evaluated at the triangle's last vertex as the mesh lists it,
+/// with that vertex's normal, not at its first (Vulkan's provoking vertex)
+/// and not at the centroid with the face normal (the notes' flat).
+#[test]
+fn gl_flat_paints_each_triangle_with_its_last_vertex() {
+    use shadelab::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
+    let scene = three_light_sphere();
+    let (w, h) = (150, 130);
+    let gpu = with_renderer(|r| render(r, &scene, w, h, ShadingModel::GlFlat));
+    let coverage = reference::render(&scene, w, h, ShadingModel::GlFlat);
+    let object = &scene.objects[0];
+    let mesh = &object.mesh;
+    let lighting = EyeLighting::from_scene(&scene);
+    let transforms =
+        ObjectTransforms::new(scene.camera.view().as_dmat4(), object.transform.as_dmat4());
+    let material = EyeMaterial::from(&object.material);
+    let lit_at_corner = |corner: usize| {
+        let v = mesh.indices[corner] as usize;
+        let p = transforms
+            .model_view
+            .transform_point3(mesh.positions[v].as_dvec3());
+        let n = (transforms.normal_matrix * mesh.normals[v].as_dvec3()).normalize();
+        let c = lighting.shade(p, n, &material);
+        c.to_array()
+            .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+    };
+    let (mut checked, mut first_would_differ) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = coverage.index(x, y);
+            let Some((_, triangle)) = coverage.coverage[i] else {
+                continue;
+            };
+            if coverage.edge_distance[i] < 0.5 {
+                continue;
+            }
+            let expected = lit_at_corner(triangle * 3 + 2);
+            let first = lit_at_corner(triangle * 3);
+            let actual = gpu.pixel(x, y);
+            let d = (0..3).map(|c| actual[c].abs_diff(expected[c])).max();
+            assert!(
+                d <= Some(1),
+                "pixel ({x}, {y}) of triangle {triangle}: {actual:?}, the last vertex gives {expected:?}"
+            );
+            checked += 1;
+            first_would_differ += usize::from((0..3).any(|c| first[c].abs_diff(expected[c]) > 2));
+        }
+    }
+    assert!(checked > 2000, "only {checked} pixels checked");
+    assert!(
+        first_would_differ * 2 > checked,
+        "the first vertex would pass too often ({first_would_differ} of {checked})"
+    );
+}
+
+/// The spot cone is strict, as Mesa evaluates it (and unlike the letter of
+/// the GL 2.1 specification, which counts a point exactly on the cone as
+/// inside): a spot with a 0 degree cutoff lights nothing, not even the
+/// vertex exactly on its axis. The plane's centre vertex lies exactly on the
+/// axis (cos = 1 = cos(0) in f32 and f64), so with `>=` the triangles
+/// around it would be lit.
+#[test]
+fn a_point_exactly_on_the_spot_cone_is_outside() {
+    let spot = Light::white(LightKind::Spot {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        direction: -Vec3::Z,
+        cutoff_degrees: 0.0,
+        exponent: 0.0,
+    });
+    let mut scene = scene_with(
+        MeshSpec::Plane { subdivisions: 2 },
+        Material::plastic(Vec3::ONE, 10.0),
+        vec![spot],
+    );
+    scene.objects[0].material.ambient = Vec3::ZERO;
+    scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+        let cpu = reference::render(&scene, 64, 64, model).to_rgba8();
+        let gpu = with_renderer(|r| render(r, &scene, 64, 64, model));
+        for (name, pixels) in [("reference", &cpu), ("gpu", &gpu.pixels)] {
+            let lit = pixels
+                .chunks_exact(4)
+                .filter(|p| p[0] > 0 || p[1] > 0 || p[2] > 0)
+                .count();
+            assert_eq!(
+                lit, 0,
+                "{model} {name}: {lit} pixels lit by a 0 degree spot"
+            );
+        }
+    }
+}
+
+/// Two planes side by side, the left facing the camera (counter-clockwise
+/// on screen), the right turned away (its back seen), with distinct front
+/// and back materials and two-sided lighting.
+fn facing_and_turned_planes() -> Scene {
+    use shadelab::scene::Object;
+    let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
+    let back = Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0);
+    let light = Light::white(LightKind::Point {
+        position: Vec3::new(0.0, 0.5, 2.0),
+    });
+    let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
+    scene.objects[0].back_material = back;
+    let plane = scene.objects[0].mesh.clone();
+    scene.objects[0].transform =
+        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    let mut turned = Object::new(plane, front);
+    turned.back_material = back;
+    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
+        * Mat4::from_rotation_y(150f32.to_radians())
+        * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects.push(turned);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    scene.options.two_sided = true;
+    scene
+}
+
+/// Covered pixels (alpha > 0 on the test's transparent background) in the
+/// left and right halves.
+fn covered_halves(image: &RenderedImage) -> (usize, usize) {
+    let (mut left, mut right) = (0, 0);
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if image.pixel(x, y)[3] > 0 {
+                if x < image.width / 2 {
+                    left += 1;
+                } else {
+                    right += 1;
+                }
+            }
+        }
+    }
+    (left, right)
+}
+
+#[test]
+fn face_culling_and_winding_follow_gl() {
+    use shadelab::scene::{CullFace, FrontFace};
+    let mut scene = facing_and_turned_planes();
+    with_renderer(|r| {
+        for front_face in [FrontFace::CounterClockwise, FrontFace::Clockwise] {
+            for cull in [
+                CullFace::None,
+                CullFace::Back,
+                CullFace::Front,
+                CullFace::FrontAndBack,
+            ] {
+                scene.options.front_face = front_face;
+                scene.options.cull_face = cull;
+                let name = format!("faces_{front_face:?}_{cull:?}");
+                for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                    let image = render(r, &scene, 200, 100, model);
+                    // Which plane is drawn, from GL's rules alone: with ccw
+                    // the left plane is a front face, the right a back face.
+                    let left_is_front = front_face == FrontFace::CounterClockwise;
+                    let drawn = |front: bool| match cull {
+                        CullFace::None => true,
+                        CullFace::Back => front,
+                        CullFace::Front => !front,
+                        CullFace::FrontAndBack => false,
+                    };
+                    let (left, right) = covered_halves(&image);
+                    assert_eq!(
+                        left > 1000,
+                        drawn(left_is_front),
+                        "{name} {model}: left {left}"
+                    );
+                    assert_eq!(
+                        right > 1000,
+                        drawn(!left_is_front),
+                        "{name} {model}: right {right}"
+                    );
+                    assert!(left.min(right) == 0 || left.min(right) > 1000, "{name}");
+                    if left + right > 0 {
+                        check_with(r, &format!("{name}_{model}"), &scene, (200, 100), model);
+                    }
+                }
+            }
+        }
+        // Two-sided lighting asks the same question: with cw fronts, the
+        // left plane shows its back (green) material, lit from behind its
+        // flipped normal, so by the global ambient only.
+        scene.options.global_ambient = Vec3::splat(0.5);
+        scene.options.cull_face = CullFace::None;
+        scene.options.front_face = FrontFace::Clockwise;
+        let image = render(r, &scene, 200, 100, ShadingModel::Phong);
+        let [red, green, _, _] = image.pixel(50, 50);
+        assert!(
+            green > red,
+            "cw: the facing plane should use the back material: {red} {green}"
+        );
+    });
+}
+
+fn parse_scene(text: &str) -> Scene {
+    use shadelab::scene::file::{parse, FramingOptions};
+    match parse(
+        text,
+        std::path::Path::new("test.toml"),
+        None,
+        &FramingOptions::default(),
+    ) {
+        Ok(file) => file.scene,
+        Err(e) => panic!("the test's scene does not parse: {e}"),
+    }
+}
+
+/// `defaults = "opengl"`: every value not written is GL's initial state,
+/// written here from the GL 2.1 specification's state tables, not read
+/// from the code.
+#[test]
+fn opengl_defaults_are_gls_initial_state() {
+    use shadelab::scene::LightSpace;
+    let scene = parse_scene(
+        r#"
+defaults = "opengl"
+[[light]]
+[[light]]
+position = [0, 3, 0]
+[[light]]
+position = [0, 3, 0]
+type = "spot"
+[[object]]
+mesh = "uv-sphere"
+"#,
+    );
+    let m = &scene.objects[0].material;
+    assert_eq!(
+        (m.ambient, m.diffuse, m.specular, m.emission, m.shininess),
+        (
+            Vec3::splat(0.2),
+            Vec3::splat(0.8),
+            Vec3::ZERO,
+            Vec3::ZERO,
+            0.0
+        )
+    );
+    assert_eq!(scene.objects[0].back_material, *m);
+    assert_eq!(scene.options.global_ambient, Vec3::splat(0.2));
+    assert_eq!(scene.background, glam::Vec4::ZERO);
+    let [l0, l1, l2] = &scene.lights[..] else {
+        panic!("three lights expected: {:?}", scene.lights)
+    };
+    // GL_LIGHT0: (0, 0, 1, 0) in eye coordinates, white diffuse and specular.
+    assert_eq!(l0.kind, LightKind::Directional { direction: Vec3::Z });
+    assert_eq!(l0.space, LightSpace::Eye);
+    assert_eq!((l0.diffuse, l0.specular), (Vec3::ONE, Vec3::ONE));
+    // GL_LIGHT1 and up: black; a positional light; cutoff 180: no spot.
+    for l in [l1, l2] {
+        assert_eq!(
+            l.kind,
+            LightKind::Point {
+                position: Vec3::new(0.0, 3.0, 0.0)
+            }
+        );
+        assert_eq!(l.space, LightSpace::World);
+        assert_eq!((l.diffuse, l.specular), (Vec3::ZERO, Vec3::ZERO));
+    }
+    for l in &scene.lights {
+        assert_eq!((l.ambient, l.attenuation), (Vec3::ZERO, [1.0, 0.0, 0.0]));
+    }
+    // Without [[light]], GL lights nothing; shadelab adds its own light.
+    let none = parse_scene("defaults = \"opengl\"\n[[object]]\nmesh = \"cube\"\n");
+    assert!(none.lights.is_empty(), "{:?}", none.lights);
+    let friendly = parse_scene("[[object]]\nmesh = \"cube\"\n");
+    assert_eq!(friendly.lights.len(), 1);
+    assert_ne!(friendly.objects[0].material, Material::default());
+}
+
+/// A GL-defaults scene renders as GL would: the headlight GL_LIGHT0 on the
+/// default material gives 0.2 * 0.2 + 0.8 * (n.l) where the sphere faces
+/// the camera, the black GL_LIGHT1 adds nothing, the background is clear
+/// black; and the GPU agrees with the reference everywhere.
+#[test]
+fn an_opengl_defaults_scene_renders_as_gl() {
+    let text = r#"
+defaults = "opengl"
+[camera]
+eye = [2, 1, 3]
+[[light]]
+[[light]]
+position = [-3, 0, 1]
+[[object]]
+mesh = "uv-sphere:48x24"
+"#;
+    let scene = parse_scene(text);
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            let image = check_with(r, &format!("gl_defaults_{model}"), &scene, (96, 96), model);
+            let centre = image.pixel(48, 48);
+            // 0.04 + 0.8 * n.l with n.l within 0.3% of 1: 213 or 214.
+            assert!(
+                (213..=214).contains(&centre[0]) && centre[0] == centre[2],
+                "{model}: centre {centre:?}"
+            );
+            assert_eq!(image.pixel(0, 0), [0, 0, 0, 0], "{model}: background");
+        }
+    });
+}
+
+/// Eye-space lights (glLightfv before the view transform) against the
+/// reference, in both pipelines, with the camera away from every axis.
+#[test]
+fn eye_space_lights_match_the_reference() {
+    use shadelab::scene::LightSpace;
+    let mut scene = three_light_sphere();
+    scene.camera.eye = Vec3::new(2.0, 1.5, 2.5);
+    for light in &mut scene.lights {
+        light.space = LightSpace::Eye;
+    }
+    // In eye space the spot sits above the eye and looks down the view axis.
+    scene.lights[2].kind = LightKind::Spot {
+        position: Vec3::new(0.0, 1.0, 0.0),
+        direction: Vec3::new(0.0, -0.3, -1.0),
+        cutoff_degrees: 20.0,
+        exponent: 2.0,
+    };
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            check_with(r, &format!("eye_space_{model}"), &scene, (120, 100), model);
+        }
+    });
+}
+
+/// A headlight is the light at the eye: an eye-space light at the eye-space
+/// origin, shining along -z, renders as the world-space light placed at
+/// the camera and aimed at its target (written without any view matrix),
+/// and unlike the world-space light with the eye-space coordinates.
+#[test]
+fn an_eye_space_light_is_the_world_space_light_at_the_camera() {
+    use shadelab::scene::LightSpace;
+    let mut scene = three_light_sphere();
+    scene.camera.eye = Vec3::new(-2.0, 1.0, 3.0);
+    scene.camera.target = Vec3::new(0.2, 0.0, 0.0);
+    let (eye, target) = (scene.camera.eye, scene.camera.target);
+    let eye_lights = vec![
+        Light {
+            space: LightSpace::Eye,
+            ..Light::white(LightKind::Spot {
+                position: Vec3::ZERO,
+                direction: -Vec3::Z,
+                cutoff_degrees: 12.0,
+                exponent: 1.0,
+            })
+        },
+        Light {
+            space: LightSpace::Eye,
+            diffuse: Vec3::new(0.2, 0.3, 0.6),
+            ..Light::white(LightKind::Directional { direction: Vec3::Z })
+        },
+    ];
+    let world_lights = vec![
+        Light::white(LightKind::Spot {
+            position: eye,
+            direction: target - eye,
+            cutoff_degrees: 12.0,
+            exponent: 1.0,
+        }),
+        Light {
+            diffuse: Vec3::new(0.2, 0.3, 0.6),
+            ..Light::white(LightKind::Directional {
+                direction: eye - target,
+            })
+        },
+    ];
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            scene.lights = eye_lights.clone();
+            let headlight = render(r, &scene, 100, 100, model);
+            scene.lights = world_lights.clone();
+            let at_camera = render(r, &scene, 100, 100, model);
+            let (count, max) = differing(&headlight, &at_camera, 1);
+            if count > 0 {
+                save_pair(&format!("headlight_{model}"), &headlight, &at_camera);
+            }
+            assert_eq!(
+                count, 0,
+                "{model}: headlight vs light at the camera: max {max}"
+            );
+            scene.lights = eye_lights.clone();
+            for light in &mut scene.lights {
+                light.space = LightSpace::World;
+            }
+            let world = render(r, &scene, 100, 100, model);
+            let (count, _) = differing(&headlight, &world, 4);
+            assert!(
+                count > 500,
+                "{model}: the space changes nothing ({count} pixels)"
+            );
+        }
+    });
+}
+
+/// Homogeneous light positions as glLightfv(GL_POSITION) takes them: w = 0
+/// is a direction, any other w the point (x, y, z) / w (negative w too).
+#[test]
+fn homogeneous_light_positions_are_divided_by_w() {
+    use shadelab::scene::LightSpace;
+    let scene = parse_scene(
+        r#"
+[[light]]
+position = [2, 4, 6, 2]
+[[light]]
+position = [1, 2, 3, -0.5]
+attenuation = [1, 0.5, 0]
+[[light]]
+position = [1, 2, 3, 0]
+[[light]]
+type = "spot"
+position = [0, 0, 8, 4]
+direction = [0, 0, -1]
+space = "eye"
+[[object]]
+mesh = "cube"
+"#,
+    );
+    let kinds: Vec<LightKind> = scene.lights.iter().map(|l| l.kind).collect();
+    assert_eq!(
+        kinds,
+        vec![
+            LightKind::Point {
+                position: Vec3::new(1.0, 2.0, 3.0)
+            },
+            LightKind::Point {
+                position: Vec3::new(-2.0, -4.0, -6.0)
+            },
+            LightKind::Directional {
+                direction: Vec3::new(1.0, 2.0, 3.0)
+            },
+            LightKind::Spot {
+                position: Vec3::new(0.0, 0.0, 2.0),
+                direction: -Vec3::Z,
+                cutoff_degrees: 30.0,
+                exponent: 0.0
+            },
+        ]
+    );
+    assert_eq!(scene.lights[3].space, LightSpace::Eye);
+    assert_eq!(scene.lights[1].attenuation, [1.0, 0.5, 0.0]);
+    for bad in [
+        "[[light]]\ntype = \"point\"\nposition = [1, 2, 3, 0]\n[[object]]\nmesh = \"cube\"\n",
+        "[[light]]\ntype = \"directional\"\nposition = [1, 2, 3, 1]\n[[object]]\nmesh = \"cube\"\n",
+        "[[light]]\nposition = [1, 2, 3, 1]\nspace = \"camera\"\n[[object]]\nmesh = \"cube\"\n",
+    ] {
+        let e = shadelab::scene::file::parse(
+            bad,
+            std::path::Path::new("bad.toml"),
+            None,
+            &Default::default(),
+        )
+        .err()
+        .map(|e| e.to_string());
+        assert!(
+            e.as_deref().is_some_and(|e| e.starts_with("bad.toml:1: ")),
+            "{bad}: {e:?}"
+        );
+    }
+}

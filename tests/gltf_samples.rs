@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use glam::{Vec3, Vec4Swizzles};
 use shadelab::gpu::RenderSettings;
 use shadelab::scene::file::FramingOptions;
+use shadelab::scene::framing::View;
 use shadelab::scene::gltf::{self, GltfOptions, GltfProblem};
 use shadelab::scene::load::{model_scene, LoadOptions};
 use shadelab::scene::Scene;
@@ -222,7 +223,7 @@ fn quantized_duck_matches_the_binary_duck() {
         samples: 1,
         srgb: false,
         shading: ShadingModel::Phong,
-        overlay: Default::default(),
+        ..RenderSettings::default()
     };
     let (a, b) = common::with_renderer(|renderer| {
         let a = renderer
@@ -282,6 +283,56 @@ fn quantized_duck_matches_the_binary_duck() {
         coverage_differs <= pixels / 200,
         "{coverage_differs} pixels covered by one Duck only"
     );
+}
+
+/// Cameras.gltf's orthographic camera (xmag = ymag = 1, at (0.5, 0.5, 3)
+/// looking down -Z) shows exactly the square [-0.5, 1.5] x [-0.5, 1.5] of
+/// the plane the unit quad lies near: parallel edges stay parallel, so
+/// the quad's top and bottom edges have the same width in the image.
+#[test]
+fn the_orthographic_camera_of_cameras_gltf_renders() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let loaded = model_scene(
+        &folder.join("Cameras/glTF-Embedded/Cameras.gltf"),
+        &LoadOptions {
+            camera_index: Some(1),
+            ..options()
+        },
+    )
+    .expect("camera 1 loads");
+    let size = 64;
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        samples: 1,
+        srgb: false,
+        shading: ShadingModel::Gouraud,
+        overlay: Default::default(),
+    };
+    let image = common::with_renderer(|r| r.render(&loaded.scene, &settings).expect("render").0);
+    common::save(
+        "orthographic_camera",
+        "cameras_gltf_1.png",
+        size,
+        size,
+        &image.pixels,
+    );
+    let background = (loaded.scene.background * 255.0).round().as_uvec4();
+    let background = [background.x, background.y, background.z].map(|v| v as u8);
+    let row_width = |y: u32| {
+        (0..size)
+            .filter(|&x| image.pixel(x, y)[..3] != background)
+            .count()
+    };
+    let rows: Vec<usize> = (0..size).map(row_width).filter(|&w| w > 0).collect();
+    assert!(rows.len() > 8, "the quad is drawn: {rows:?}");
+    // The unit-wide quad spans half of the 2-unit-wide view: 32 pixels on
+    // every row it covers (a perspective view would narrow the far edge).
+    for &w in &rows[1..rows.len() - 1] {
+        assert!((31..=33).contains(&w), "row widths {rows:?}");
+    }
 }
 
 #[test]
@@ -355,10 +406,11 @@ fn sample_features_arrive_in_the_scene() {
             .len(),
         5
     );
-    // The file's perspective camera is used; an orthographic one is refused by index.
+    // The file's first camera (perspective) is used; camera 1 is orthographic.
     let cameras = folder.join("Cameras/glTF-Embedded/Cameras.gltf");
     let with_camera = model_scene(&cameras, &options()).unwrap();
     assert_ne!(with_camera.scene.camera.eye, Vec3::ZERO);
+    assert!(!with_camera.scene.camera.is_orthographic());
     let ortho = model_scene(
         &cameras,
         &LoadOptions {
@@ -366,8 +418,11 @@ fn sample_features_arrive_in_the_scene() {
             ..options()
         },
     )
-    .unwrap_err();
-    assert!(ortho.to_string().contains("orthographic"), "{ortho}");
+    .unwrap();
+    assert_eq!(
+        ortho.scene.camera.projection,
+        shadelab::scene::Projection::Orthographic { ymag: 1.0 }
+    );
     let missing = model_scene(
         &cameras,
         &LoadOptions {
@@ -471,4 +526,96 @@ fn strips_fans_colours_sparse_cameras_and_lights_of_a_small_file() {
     )
     .unwrap();
     assert!(framed.scene.camera.eye.y > 1.0 && framed.scene.camera.eye.z.abs() < 1.0);
+}
+
+/// A file without a camera is seen from three-quarters, as model viewers
+/// open it: the Box shows three faces, each one flat colour under the
+/// directional default light (so three colours); `--view front` keeps
+/// GL's straight-on picture, one face and one colour.
+#[test]
+fn models_without_a_camera_are_seen_from_three_quarters() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let path = folder.join("Box/glTF/Box.gltf");
+    let colours = |view: Option<View>| {
+        let mut options = options();
+        options.framing.view = view;
+        let scene = model_scene(&path, &options).expect("Box loads").scene;
+        let settings = RenderSettings {
+            width: 64,
+            height: 64,
+            samples: 1,
+            srgb: false,
+            shading: ShadingModel::Phong,
+            overlay: Default::default(),
+        };
+        let image = common::with_renderer(|r| r.render(&scene, &settings).expect("render").0);
+        let background = image.pixel(0, 0);
+        let mut counts: std::collections::HashMap<[u8; 4], usize> = Default::default();
+        for y in 0..64 {
+            for x in 0..64 {
+                let p = image.pixel(x, y);
+                if p != background {
+                    *counts.entry(p).or_default() += 1;
+                }
+            }
+        }
+        // Faces, not the odd edge pixel: colours covering 2% of the image.
+        counts.values().filter(|&&n| n > 64 * 64 / 50).count()
+    };
+    assert_eq!(colours(None), 3, "three faces from three-quarters");
+    assert_eq!(colours(Some(View::Front)), 1, "one face from the front");
+}
+
+/// A white model (base colour 1, roughness 0.5) without lights gets the
+/// model light: the shading stays below white (at most 0.9 of diffuse and
+/// ambient) and the highlight shows above it, in a small spot.
+#[test]
+fn a_white_model_without_lights_shows_shading_and_a_highlight() {
+    let dir = common::output_dir("white_model");
+    let sphere = shadelab::scene::MeshSpec::UvSphere {
+        slices: 64,
+        stacks: 32,
+    }
+    .build()
+    .expect("sphere");
+    let path = dir.join("white-sphere.glb");
+    std::fs::write(
+        &path,
+        gltf::write::glb(&sphere, &gltf::write::WrittenMaterial::default()),
+    )
+    .expect("write glb");
+    let scene = model_scene(&path, &options()).expect("loads").scene;
+    let settings = RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        samples: 1,
+        srgb: false,
+        shading: ShadingModel::Phong,
+        overlay: Default::default(),
+    };
+    let image = common::with_renderer(|r| r.render(&scene, &settings).expect("render").0);
+    common::save("white_model", "phong.png", SIZE, SIZE, &image.pixels);
+    let background = image.pixel(0, 0);
+    let covered: Vec<[u8; 4]> = (0..SIZE * SIZE)
+        .map(|i| image.pixel(i % SIZE, i / SIZE))
+        .filter(|p| *p != background)
+        .collect();
+    let white = covered.iter().filter(|p| p[0] >= 250).count();
+    let near_peak = covered
+        .iter()
+        .filter(|p| (220..=235).contains(&p[0]))
+        .count();
+    assert!(covered.len() > 1000, "the sphere is drawn");
+    assert!(white > 0, "a highlight reaches white");
+    assert!(
+        white * 100 < covered.len() * 8,
+        "{white} of {} pixels saturate",
+        covered.len()
+    );
+    assert!(
+        near_peak > 0,
+        "the diffuse peak (0.9) is drawn below the highlight"
+    );
 }

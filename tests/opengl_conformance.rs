@@ -33,8 +33,10 @@ use std::collections::BTreeMap;
 use common::{diff_image, max_channel_diff, render, save, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
-use shadelab::opengl::{GlModel, OpenGl};
-use shadelab::scene::{Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel};
+use shadelab::opengl::{GlModel, GlTransform, OpenGl};
+use shadelab::scene::{
+    CullFace, FrontFace, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
+};
 use shadelab::shading::ShadingModel;
 
 /// Share of compared pixels that must be within 1 level.
@@ -46,6 +48,11 @@ const MAX_DIFF: u8 = 2;
 struct Case {
     name: &'static str,
     scene: Scene,
+    /// What OpenGL is given, when it differs from `scene` in how the same
+    /// state is said (a transform built by GL's own matrix calls).
+    gl_scene: Option<Scene>,
+    /// Nothing is drawn (every face culled): both images must be empty.
+    empty: bool,
     width: u32,
     height: u32,
     models: Vec<ShadingModel>,
@@ -55,11 +62,14 @@ struct Case {
 #[derive(Clone, Copy, Debug, Default)]
 struct Stats {
     compared: usize,
+    identical: usize,
     within_one: usize,
     over_two: usize,
     max_diff: u8,
     max_at: (u32, u32),
     coverage: usize,
+    /// Pixels covered in either image, edges included.
+    covered_any: usize,
 }
 
 impl Stats {
@@ -67,7 +77,10 @@ impl Stats {
         self.within_one as f64 / self.compared.max(1) as f64
     }
 
-    fn passes(&self) -> bool {
+    fn passes(&self, empty: bool) -> bool {
+        if empty {
+            return self.covered_any == 0;
+        }
         self.compared > 0
             && self.coverage == 0
             && self.max_diff <= MAX_DIFF
@@ -76,6 +89,7 @@ impl Stats {
 
     fn add(&mut self, o: &Stats) {
         self.compared += o.compared;
+        self.identical += o.identical;
         self.within_one += o.within_one;
         self.over_two += o.over_two;
         self.coverage += o.coverage;
@@ -95,6 +109,9 @@ fn compare(actual: &RenderedImage, expected: &RenderedImage) -> Stats {
     let mut s = Stats::default();
     for y in 0..i64::from(actual.height) {
         for x in 0..i64::from(actual.width) {
+            if covered(actual, x, y) || covered(expected, x, y) {
+                s.covered_any += 1;
+            }
             let near_silhouette = (-1..=1).any(|dy| {
                 (-1..=1).any(|dx| {
                     !covered(actual, x + dx, y + dy) || !covered(expected, x + dx, y + dy)
@@ -118,6 +135,9 @@ fn compare(actual: &RenderedImage, expected: &RenderedImage) -> Stats {
             let i = y as usize * actual.width as usize + x as usize;
             let d = max_channel_diff(&actual.pixels, &expected.pixels, i);
             s.compared += 1;
+            if d == 0 {
+                s.identical += 1;
+            }
             if d <= 1 {
                 s.within_one += 1;
             }
@@ -143,8 +163,9 @@ fn run(cases: Vec<Case>) {
             for &model in &case.models {
                 let gl_model = GlModel::counterpart(model)
                     .unwrap_or_else(|| panic!("{model} has no OpenGL counterpart"));
+                let gl_scene = case.gl_scene.as_ref().unwrap_or(&case.scene);
                 let expected = opengl
-                    .render(&case.scene, case.width, case.height, gl_model)
+                    .render(gl_scene, case.width, case.height, gl_model)
                     .unwrap_or_else(|e| panic!("{}: OpenGL: {e}", case.name));
                 let actual = render(renderer, &case.scene, case.width, case.height, model);
                 let s = compare(&actual, &expected);
@@ -160,7 +181,7 @@ fn run(cases: Vec<Case>) {
                     s.coverage
                 );
                 per_model.entry(label).or_default().add(&s);
-                if !s.passes() || std::env::var_os("CONFORMANCE_SAVE").is_some() {
+                if !s.passes(case.empty) || std::env::var_os("CONFORMANCE_SAVE").is_some() {
                     let dir = format!("opengl_conformance/{}-{model}", case.name);
                     let (w, h) = (case.width, case.height);
                     save(&dir, "actual.png", w, h, &actual.pixels);
@@ -181,12 +202,15 @@ fn run(cases: Vec<Case>) {
             }
         }
     });
+    let renders: usize = cases.iter().map(|c| c.models.len()).sum();
+    eprintln!("{} scenes, {renders} renders compared", cases.len());
     for (label, s) in &per_model {
         eprintln!(
-            "TOTAL {label:<30} pixels {:>7}  max difference {}  within 1 level {:.4} %",
+            "TOTAL {label:<30} pixels {:>7}  max difference {}  within 1 level {:.4} %  identical {:.2} %",
             s.compared,
             s.max_diff,
-            100.0 * s.share_within_one()
+            100.0 * s.share_within_one(),
+            100.0 * s.identical as f64 / s.compared.max(1) as f64
         );
     }
     assert!(
@@ -202,6 +226,13 @@ const ALL_GL: [ShadingModel; 3] = [
     ShadingModel::Phong,
 ];
 const PER_FRAGMENT: [ShadingModel; 1] = [ShadingModel::Phong];
+const GL_FLAT: [ShadingModel; 1] = [ShadingModel::GlFlat];
+const ALL_GL_AND_FLAT: [ShadingModel; 4] = [
+    ShadingModel::Gouraud,
+    ShadingModel::Interpolation,
+    ShadingModel::Phong,
+    ShadingModel::GlFlat,
+];
 
 fn uv_sphere(slices: u32, stacks: u32) -> MeshSpec {
     MeshSpec::UvSphere { slices, stacks }
@@ -228,6 +259,8 @@ fn case(name: &'static str, scene: Scene, models: &[ShadingModel]) -> Case {
     Case {
         name,
         scene,
+        gl_scene: None,
+        empty: false,
         width: 96,
         height: 80,
         models: models.to_vec(),
@@ -383,6 +416,7 @@ fn lighting_state() -> Vec<Case> {
         ),
         &ALL_GL,
     ));
+    cases.push(spot_boundary());
     let mut local = sphere(three_lights(), grey(30.0));
     local.options.local_viewer = true;
     cases.push(case("local_viewer", local, &ALL_GL));
@@ -436,7 +470,58 @@ fn lighting_state() -> Vec<Case> {
     separate.options.separate_specular = true;
     cases.push(case("separate_specular", separate, &ALL_GL));
     cases.push(case("single_colour_torus", torus(three_lights()), &ALL_GL));
+    // Two white lights whose highlights overlap on a coarse sphere: the
+    // specular sum passes 1 at vertices, so GL's separate clamp of the
+    // secondary colour before interpolation shows inside the triangles.
+    let mut hot = Material {
+        specular: Vec3::ONE,
+        ..grey(6.0)
+    };
+    hot.diffuse = Vec3::new(0.5, 0.3, 0.2);
+    let mut saturated = scene_with(
+        uv_sphere(10, 6),
+        hot,
+        vec![
+            directional(Vec3::new(0.3, 0.3, 1.0)),
+            directional(Vec3::new(-0.2, 0.4, 1.0)),
+        ],
+    );
+    saturated.options.separate_specular = true;
+    cases.push(case(
+        "separate_specular_saturated_secondary",
+        saturated,
+        &ALL_GL_AND_FLAT,
+    ));
     cases
+}
+
+/// A point exactly on a spot's cone: a 0-degree cone along the axis of a
+/// spot at the eye, seen by the centre pixel of an odd image (its centre
+/// lies exactly on the axis) and by the plane's middle vertex. GL 2.1's
+/// text lights that point; Mesa's fixed function does not. Whichever rule
+/// shadelab follows shows as the middle vertex's colour spread over its
+/// triangles (gouraud) or as the centre pixel (phong).
+fn spot_boundary() -> Case {
+    let mut scene = wall(
+        spot(
+            Vec3::new(0.0, 0.0, 2.6),
+            Vec3::new(0.0, 0.0, -1.0),
+            0.0,
+            0.0,
+        ),
+        4,
+    );
+    scene.objects[0].transform = Mat4::from_scale(Vec3::splat(3.0));
+    scene.camera.fov_y_degrees = 60.0;
+    Case {
+        name: "spot_boundary",
+        scene,
+        gl_scene: None,
+        empty: false,
+        width: 33,
+        height: 33,
+        models: ALL_GL.to_vec(),
+    }
 }
 
 /// Two planes, the right one turned so its back faces the camera; its
@@ -518,14 +603,270 @@ fn geometry_state() -> Vec<Case> {
     ]
 }
 
-#[test]
-fn lighting_state_agrees_with_opengl() {
-    run(lighting_state());
+/// `glShadeModel(GL_FLAT)`: each triangle the colour of its last vertex.
+fn flat_shading() -> Vec<Case> {
+    let mut local = torus(three_lights());
+    local.options.local_viewer = true;
+    let mut separate = torus(three_lights());
+    separate.options.separate_specular = true;
+    vec![
+        case(
+            "gl_flat_sphere",
+            sphere(three_lights(), grey(30.0)),
+            &GL_FLAT,
+        ),
+        case("gl_flat_torus_local_viewer", local, &GL_FLAT),
+        case("gl_flat_separate_specular", separate, &GL_FLAT),
+        case("gl_flat_two_sided", two_sided(true), &GL_FLAT),
+        case(
+            "gl_flat_spot_cone_edge",
+            wall(
+                spot(
+                    Vec3::new(0.3, 0.2, 2.0),
+                    Vec3::new(-0.1, 0.0, -1.0),
+                    18.0,
+                    0.0,
+                ),
+                6,
+            ),
+            &GL_FLAT,
+        ),
+    ]
 }
 
+/// `glCullFace` and `glFrontFace`, alone and with two-sided lighting.
+fn culling() -> Vec<Case> {
+    let mut cases = Vec::new();
+    for (name, cull, front, two_sided_on) in [
+        (
+            "cull_back",
+            CullFace::Back,
+            FrontFace::CounterClockwise,
+            false,
+        ),
+        (
+            "cull_front",
+            CullFace::Front,
+            FrontFace::CounterClockwise,
+            false,
+        ),
+        (
+            "cull_front_two_sided",
+            CullFace::Front,
+            FrontFace::CounterClockwise,
+            true,
+        ),
+        (
+            "front_face_cw_two_sided",
+            CullFace::None,
+            FrontFace::Clockwise,
+            true,
+        ),
+        (
+            "front_face_cw_cull_back",
+            CullFace::Back,
+            FrontFace::Clockwise,
+            false,
+        ),
+    ] {
+        let mut scene = two_sided(two_sided_on);
+        scene.options.cull_face = cull;
+        scene.options.front_face = front;
+        cases.push(case(name, scene, &ALL_GL_AND_FLAT));
+    }
+    // Front culled on a closed mesh: the inside of the torus shows.
+    let mut inside = torus(three_lights());
+    inside.options.cull_face = CullFace::Front;
+    inside.options.two_sided = true;
+    inside.objects[0].back_material = Material {
+        diffuse: Vec3::new(0.2, 0.7, 0.3),
+        ..grey(10.0)
+    };
+    cases.push(case("cull_front_torus_inside", inside, &ALL_GL_AND_FLAT));
+    let mut nothing = two_sided(true);
+    nothing.options.cull_face = CullFace::FrontAndBack;
+    cases.push(Case {
+        empty: true,
+        ..case("cull_front_and_back", nothing, &ALL_GL)
+    });
+    cases
+}
+
+/// An object placed by a list of GL calls in a scene file; OpenGL gets the
+/// matrix its own matrix stack makes from the same calls.
+fn transform_lists(opengl: &mut OpenGl) -> Vec<Case> {
+    let text = "\
+[camera]
+eye = [0.5, 1.0, 4.0]
+[lighting]
+global_ambient = 0.1
+[[light]]
+type = \"point\"
+position = [-2, 2, 3]
+[[object]]
+mesh = \"torus:32x16\"
+material = { colour = [0.3, 0.5, 0.8], shininess = 30 }
+transform = [
+  { translate = [0.2, -0.1, 0] },
+  { rotate = 50, axis = [1, 1, 0] },
+  { scale = [1.2, 0.5, 0.9] },
+  { rotate = -30, axis = [0, 0, 1] },
+  { matrix = [1,0,0,0, 0.3,1,0,0, 0,0,1,0, 0,0.1,0,1] },
+]
+";
+    let mut scene = shadelab::scene::file::parse(
+        text,
+        std::path::Path::new("transform-list.toml"),
+        None,
+        &shadelab::scene::file::FramingOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .scene;
+    scene.background = glam::Vec4::ZERO;
+    let steps = [
+        GlTransform::Translate(Vec3::new(0.2, -0.1, 0.0)),
+        GlTransform::Rotate {
+            degrees: 50.0,
+            axis: Vec3::new(1.0, 1.0, 0.0),
+        },
+        GlTransform::Scale(Vec3::new(1.2, 0.5, 0.9)),
+        GlTransform::Rotate {
+            degrees: -30.0,
+            axis: Vec3::Z,
+        },
+        GlTransform::Matrix([
+            1.0, 0.0, 0.0, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.1, 0.0, 1.0,
+        ]),
+    ];
+    let mut gl_scene = scene.clone();
+    gl_scene.objects[0].transform = opengl.compose(&steps).expect("GL composes the steps");
+    vec![Case {
+        gl_scene: Some(gl_scene),
+        ..case("transform_list", scene, &ALL_GL_AND_FLAT)
+    }]
+}
+
+fn parse_scene(name: &str, text: &str) -> Scene {
+    shadelab::scene::file::parse(
+        text,
+        std::path::Path::new(name),
+        None,
+        &shadelab::scene::file::FramingOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"))
+    .scene
+}
+
+/// A GL program's scene ported with `defaults = "opengl"`: two lights
+/// written with nothing but their existence and a place, the rest GL's.
+const GL_DEFAULTS_SCENE: &str = "\
+defaults = \"opengl\"
+[lighting]
+global_ambient = 0.2
+[[light]]
+[[light]]
+type = \"point\"
+position = [2, 1, 2]
+diffuse = [0.3, 0.6, 0.2]
+[[object]]
+mesh = \"uv-sphere:24x12\"
+";
+
+/// Lights in eye space (headlights, GL's initial (0, 0, 1, 0) one among
+/// them) with a camera off the axis, so that eye and world space differ;
+/// and GL's defaults rendered.
+fn light_spaces() -> Vec<Case> {
+    let headlight = |light: Light| Light {
+        space: shadelab::scene::LightSpace::Eye,
+        ..light
+    };
+    let mut eye = torus(vec![
+        headlight(Light {
+            diffuse: Vec3::new(0.5, 0.3, 0.2),
+            ..directional(Vec3::Z)
+        }),
+        headlight(Light {
+            diffuse: Vec3::new(0.2, 0.4, 0.7),
+            ..spot(
+                Vec3::new(0.5, 0.5, 0.0),
+                Vec3::new(-0.2, -0.2, -1.0),
+                20.0,
+                5.0,
+            )
+        }),
+        Light {
+            diffuse: Vec3::splat(0.3),
+            ..point(Vec3::new(-2.0, 2.0, 1.0))
+        },
+    ]);
+    eye.camera.eye = Vec3::new(2.0, 1.5, 2.5);
+    let defaults = parse_scene("gl-defaults.toml", GL_DEFAULTS_SCENE);
+    vec![
+        case("eye_space_lights", eye, &ALL_GL_AND_FLAT),
+        case("gl_defaults", defaults, &ALL_GL_AND_FLAT),
+    ]
+}
+
+/// `defaults = "opengl"` gives what a fresh GL context holds, queried from
+/// GL itself: the material, `GL_LIGHT0` and a later light, the light model
+/// ambient and the clear colour.
 #[test]
-fn geometry_and_transforms_agree_with_opengl() {
-    run(geometry_state());
+fn gl_defaults_are_the_state_of_a_fresh_gl_context() {
+    let gl = shadelab::opengl::initial_state().unwrap_or_else(|e| panic!("{e}"));
+    let scene = parse_scene(
+        "gl-defaults.toml",
+        "defaults = \"opengl\"\n[[light]]\n[[light]]\n[[object]]\nmesh = \"cube\"\n",
+    );
+    let rgb = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);
+    let m = &scene.objects[0].material;
+    assert_eq!(
+        [m.ambient, m.diffuse, m.specular, m.emission],
+        gl.material.map(rgb),
+        "material"
+    );
+    assert_eq!(m.alpha, gl.material[1][3], "alpha is the diffuse alpha");
+    assert_eq!(m.shininess, gl.shininess, "shininess");
+    assert_eq!(
+        scene.options.global_ambient,
+        rgb(gl.global_ambient),
+        "global ambient"
+    );
+    assert_eq!(scene.background.to_array(), gl.clear_colour, "background");
+    for (i, (light, gl_light)) in scene.lights.iter().zip(&gl.lights).enumerate() {
+        assert_eq!(light.ambient, rgb(gl_light.ambient), "light {i} ambient");
+        assert_eq!(light.diffuse, rgb(gl_light.diffuse), "light {i} diffuse");
+        assert_eq!(light.specular, rgb(gl_light.specular), "light {i} specular");
+        assert_eq!(
+            light.attenuation, gl_light.attenuation,
+            "light {i} attenuation"
+        );
+        assert_eq!(gl_light.spot_cutoff, 180.0, "GL: light {i} is not a spot");
+        // GL's (0, 0, 1, 0) in eye coordinates: a directional light toward +Z
+        // of the eye.
+        assert_eq!(gl_light.position, [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(light.space, shadelab::scene::LightSpace::Eye, "light {i}");
+        match light.kind {
+            LightKind::Directional { direction } => {
+                assert_eq!(direction.normalize(), Vec3::Z, "light {i}")
+            }
+            other => panic!("light {i}: {other:?}, GL's is directional"),
+        }
+    }
+}
+
+/// The whole suite in one run, so that its per-model totals (printed
+/// with `--nocapture`) are the numbers the README quotes.
+#[test]
+fn shadelab_renders_what_opengl_renders() {
+    let mut cases = lighting_state();
+    cases.extend(geometry_state());
+    cases.extend(flat_shading());
+    cases.extend(culling());
+    cases.extend(light_spaces());
+    let mut opengl = OpenGl::new().unwrap_or_else(|e| panic!("{e}"));
+    cases.extend(transform_lists(&mut opengl));
+    drop(opengl);
+    run(cases);
 }
 
 /// A known deviation of Mesa's fixed function from the GL specification,

@@ -2,20 +2,24 @@
 //! renders. They change a base scene (the built-in default, or later a
 //! scene file): a flag that is not given leaves the base as it is.
 
+use super::exit::errln;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context as _, Result};
+use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use glam::{Vec3, Vec4};
 
 use super::spec;
 use shadelab::gpu::{Overlay, RenderSettings};
+use shadelab::input::FileAccess;
 use shadelab::scene::file::{FileImage, FramingOptions};
 use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
-use shadelab::scene::{Components, Light, MeshSpec, Scene, SpecularModel};
+use shadelab::scene::{
+    Components, CullFace, FrontFace, Light, MeshSpec, Projection, Scene, SpecularModel,
+};
 use shadelab::shading::ShadingModel;
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,16 +33,33 @@ pub enum SpecularArg {
 /// Image size without a flag or a scene file saying otherwise.
 pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
 
+/// The size of an image whose size nobody gave: [`DEFAULT_SIZE`], widened
+/// or heightened to `aspect` (768x512 for 1.5, 512x1024 for 0.5); the
+/// aspect is clamped to [1/16, 16] so that no side passes 8192.
+pub fn default_size(aspect: Option<f32>) -> (u32, u32) {
+    let Some(aspect) = aspect.filter(|a| a.is_finite() && *a > 0.0) else {
+        return DEFAULT_SIZE;
+    };
+    let aspect = aspect.clamp(1.0 / 16.0, 16.0);
+    let side = DEFAULT_SIZE.1 as f32;
+    if aspect >= 1.0 {
+        ((side * aspect).round() as u32, DEFAULT_SIZE.1)
+    } else {
+        (DEFAULT_SIZE.0, (side / aspect).round() as u32)
+    }
+}
+
 /// Image size, multisampling and encoding. Each is optional so that a
 /// scene file's value stands unless the flag is given.
 #[derive(Args, Debug, Clone)]
 pub struct ImageArgs {
-    /// Image size, WxH or N for NxN [default: 512x512, or the scene file's].
-    #[arg(short, long, value_name = "WxH", value_parser = spec::size)]
+    /// Image size, WxH or N for NxN [default: the scene file's, else 512 high with the camera's
+    /// aspect ratio (a glTF camera's aspectRatio), else 512x512].
+    #[arg(short, long, value_name = "WxH", value_parser = spec::size, allow_hyphen_values = true)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel for multisampling (1, 2, 4 or 8; the device decides which exist)
     /// [default: 1, or the scene file's].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub samples: Option<u32>,
     /// Store sRGB-encoded colours (default: the equation's values, as GL's default framebuffer).
     #[arg(long)]
@@ -52,12 +73,22 @@ pub struct ImageArgs {
 impl ImageArgs {
     /// The render settings for one shading model, from the flags alone.
     pub fn settings(&self, shading: ShadingModel) -> RenderSettings {
-        self.settings_over(&FileImage::default(), shading)
+        self.settings_over(&FileImage::default(), shading, None)
     }
 
-    /// The render settings: flags over the scene file's values over the defaults.
-    pub fn settings_over(&self, file: &FileImage, shading: ShadingModel) -> RenderSettings {
-        let (width, height) = self.size.or(file.size).unwrap_or(DEFAULT_SIZE);
+    /// The render settings: flags over the scene file's values over the
+    /// defaults, where the default size takes `camera_aspect` (the camera's
+    /// [`aspect_ratio`](shadelab::scene::Camera::aspect_ratio)).
+    pub fn settings_over(
+        &self,
+        file: &FileImage,
+        shading: ShadingModel,
+        camera_aspect: Option<f32>,
+    ) -> RenderSettings {
+        let (width, height) = self
+            .size
+            .or(file.size)
+            .unwrap_or_else(|| default_size(camera_aspect));
         RenderSettings {
             width,
             height,
@@ -78,14 +109,16 @@ impl ImageArgs {
 #[derive(Args, Debug, Clone, Default)]
 pub struct LoadArgs {
     /// glTF: which of the file's scenes to draw [default: its default scene].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub gltf_scene: Option<usize>,
-    /// glTF: use camera N of the file (a perspective camera that a node of the scene places)
+    /// glTF: use camera N of the file (a camera that a node of the scene places)
     /// [default: the first such camera; without one the model is framed].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub camera_index: Option<usize>,
     /// Frame the whole model from this side, instead of a camera in the file: front (from +Z),
-    /// side (from +X), top (from +Y) or iso.
+    /// side (from +X), top (from +Y), iso (from (1,1,1)) or three-quarter (30 degrees right of
+    /// and 20 above the front) [default for glTF models without a camera: three-quarter; for
+    /// scene files: front].
     #[arg(long, value_name = "VIEW", value_parser = parse_view)]
     pub view: Option<View>,
     /// Generated normals (for glTF primitives without them): how face normals are averaged,
@@ -94,8 +127,20 @@ pub struct LoadArgs {
     pub normal_weighting: Option<NormalWeighting>,
     /// Generated normals: faces meeting at more than DEG degrees keep a hard edge
     /// [default: none, fully smooth].
-    #[arg(long, value_name = "DEG", value_parser = parse_crease)]
+    #[arg(long, value_name = "DEG", value_parser = parse_crease, allow_hyphen_values = true)]
     pub crease_angle: Option<f32>,
+    /// Also let a model or scene file read the files it names from inside DIR (repeatable);
+    /// by default they must lie inside the folder of the file that names them.
+    #[arg(long, value_name = "DIR")]
+    pub allow_files_under: Vec<std::path::PathBuf>,
+    /// Refuse input files larger than SIZE (bytes, or with K, M, G: 512M, 2G) [default: 1G].
+    #[arg(long, value_name = "SIZE", value_parser = parse_max_size, allow_hyphen_values = true)]
+    pub max_input_size: Option<u64>,
+}
+
+/// `--max-input-size`.
+pub fn parse_max_size(s: &str) -> Result<u64, String> {
+    shadelab::input::parse_size(s)
 }
 
 fn parse_view(s: &str) -> Result<View, String> {
@@ -110,7 +155,7 @@ fn parse_crease(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(angle) if (0.0..=180.0).contains(&angle) => Ok(angle),
         _ => Err(format!(
-            "expected an angle from 0 to 180 degrees, got {s:?}"
+            "expected an angle from 0 to 180 degrees, got '{s}'"
         )),
     }
 }
@@ -129,6 +174,17 @@ impl LoadArgs {
             },
             gltf_scene: self.gltf_scene,
             camera_index: self.camera_index,
+            files: self.file_access(),
+        }
+    }
+
+    /// The limits on what the input may read.
+    pub fn file_access(&self) -> FileAccess {
+        FileAccess {
+            max_bytes: self
+                .max_input_size
+                .unwrap_or(shadelab::input::DEFAULT_MAX_BYTES),
+            extra_roots: self.allow_files_under.clone(),
         }
     }
 }
@@ -144,20 +200,32 @@ pub struct SceneArgs {
     /// triangle).
     #[arg(long, value_name = "SPEC", value_parser = parse_mesh)]
     pub mesh: Option<MeshSpec>,
-    /// Eye position.
+    /// Eye position [default: the input's camera; without an input 0,0,3.5; a glTF model
+    /// without a camera is framed].
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
-    /// Point looked at.
+    /// Point looked at [default: the input's; without an input 0,0,0].
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub target: Option<Vec3>,
-    /// Up direction.
+    /// Up direction [default: the input's; without an input 0,1,0].
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub up: Option<Vec3>,
-    /// Vertical field of view in degrees.
-    #[arg(long, value_name = "DEG")]
+    /// Vertical field of view in degrees, above 0 and below 180 [default: the input's; without
+    /// an input 40].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub fov: Option<f32>,
+    /// Orthographic projection showing YMAG above and below the view axis
+    /// (glTF's ymag; the width follows the image); without a value, the size
+    /// the perspective view has at the target.
+    #[arg(long, value_name = "YMAG", num_args = 0..=1, default_missing_value = "0", value_parser = ortho_mag)]
+    pub ortho: Option<f32>,
+    /// Orthographic projection as glOrtho(LEFT, RIGHT, BOTTOM, TOP, NEAR, FAR)
+    /// in eye space, mapped onto the image as GL maps it onto the viewport.
+    #[arg(long, value_name = "L,R,B,T,N,F", value_parser = spec::ortho_box, allow_hyphen_values = true, conflicts_with = "ortho")]
+    pub ortho_box: Option<[f32; 6]>,
     /// A light (repeatable; replaces the scene's lights; `none` for no light):
-    /// KIND:key=value:... with KIND directional|point|spot and keys pos, dir, colour,
+    /// KIND:key=value:... with KIND directional|point|spot and keys pos (X,Y,Z or X,Y,Z,W), dir,
+    /// space (world or eye), colour,
     /// ambient, diffuse, specular, att=kc,kl,kq, cutoff, exponent.
     #[arg(long, value_name = "SPEC", value_parser = spec::light, allow_hyphen_values = true)]
     pub light: Vec<Option<Light>>,
@@ -172,7 +240,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "LIST", value_parser = spec::components)]
     pub components: Option<Components>,
     /// Global ambient intensity (GL_LIGHT_MODEL_AMBIENT) [default: 0.2].
-    #[arg(long, value_name = "R,G,B", value_parser = spec::colour)]
+    #[arg(long, value_name = "R,G,B", value_parser = spec::colour, allow_hyphen_values = true)]
     pub global_ambient: Option<Vec3>,
     /// Local viewer: view vector toward the eye instead of +Z.
     #[arg(long)]
@@ -184,11 +252,36 @@ pub struct SceneArgs {
     /// per vertex, specular is clamped and interpolated apart from the rest and added per pixel.
     #[arg(long)]
     pub separate_specular: bool,
-    /// Background colour.
-    #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba)]
+    /// Face culling, glCullFace: none, back, front or front_and_back [default: none].
+    #[arg(long, value_name = "FACES", value_parser = parse_cull)]
+    pub cull_face: Option<CullFace>,
+    /// Front faces, glFrontFace: ccw or cw (decides culling and two-sided lighting)
+    /// [default: ccw].
+    #[arg(long, value_name = "WINDING", value_parser = parse_front)]
+    pub front_face: Option<FrontFace>,
+    /// Background colour, components from 0 to 1 [default: the scene file's, else
+    /// 0.1,0.1,0.12,1].
+    #[arg(long, value_name = "R,G,B[,A]", value_parser = spec::rgba, allow_hyphen_values = true)]
     pub background: Option<Vec4>,
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+fn parse_cull(s: &str) -> Result<CullFace, String> {
+    s.parse()
+}
+
+fn parse_front(s: &str) -> Result<FrontFace, String> {
+    s.parse()
+}
+
+/// `--ortho`'s value; 0 stands for "not given" (framed).
+fn ortho_mag(s: &str) -> Result<f32, String> {
+    if s == "0" {
+        Ok(0.0)
+    } else {
+        spec::positive(s)
+    }
 }
 
 fn parse_mesh(s: &str) -> Result<MeshSpec, String> {
@@ -216,6 +309,19 @@ impl SceneArgs {
         camera.target = self.target.unwrap_or(camera.target);
         camera.up = self.up.unwrap_or(camera.up);
         camera.fov_y_degrees = self.fov.unwrap_or(camera.fov_y_degrees);
+        if let Some(ymag) = self.ortho {
+            camera.make_orthographic(None, (ymag > 0.0).then_some(ymag));
+        }
+        if let Some([left, right, bottom, top, near, far]) = self.ortho_box {
+            camera.projection = Projection::OrthographicBox {
+                left,
+                right,
+                bottom,
+                top,
+            };
+            camera.near = near;
+            camera.far = far;
+        }
         if !self.light.is_empty() {
             scene.lights = self.light.iter().flatten().copied().collect();
         }
@@ -238,6 +344,8 @@ impl SceneArgs {
         options.local_viewer |= self.local_viewer;
         options.two_sided |= self.two_sided;
         options.separate_specular |= self.separate_specular;
+        options.cull_face = self.cull_face.unwrap_or(options.cull_face);
+        options.front_face = self.front_face.unwrap_or(options.front_face);
         options.specular = match self.specular {
             Some(SpecularArg::Blinn) => SpecularModel::Blinn,
             Some(SpecularArg::Phong) => SpecularModel::Phong,
@@ -246,6 +354,36 @@ impl SceneArgs {
         scene.background = self.background.unwrap_or(scene.background);
         scene.validate()?;
         Ok(mesh_time)
+    }
+}
+
+/// Refuses load flags that the input cannot use: `--gltf-scene` and
+/// `--camera-index` choose within a glTF file, so they need one.
+pub fn check_load_flags(path: Option<&std::path::Path>, load_args: &LoadArgs) -> Result<()> {
+    let is_gltf = path
+        .and_then(|p| p.extension())
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+    for dir in &load_args.allow_files_under {
+        if !dir.is_dir() {
+            bail!("--allow-files-under {}: no such folder", dir.display());
+        }
+    }
+    if is_gltf {
+        return Ok(());
+    }
+    let flag = match (load_args.gltf_scene, load_args.camera_index) {
+        (Some(_), _) => "--gltf-scene",
+        (None, Some(_)) => "--camera-index",
+        (None, None) => return Ok(()),
+    };
+    match path {
+        None => bail!("{flag} chooses within a glTF file; give a .gltf or .glb model to use it"),
+        Some(p) => bail!(
+            "{flag} chooses within a glTF file, and {} is not one (a scene file gives \
+             gltf_scene per object)",
+            p.display()
+        ),
     }
 }
 
@@ -264,11 +402,12 @@ pub fn base_input(
             scene: Scene::default_scene(),
             image: FileImage::default(),
             warnings: Vec::new(),
+            files: Vec::new(),
         });
     };
     let loaded = load::load(path, &load_args.options(aspect))?;
     for warning in &loaded.warnings {
-        eprintln!("shadelab: warning: {warning}");
+        errln!("shadelab: warning: {warning}");
     }
     Ok(loaded)
 }

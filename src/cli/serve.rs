@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
+use super::exit::{errln, outln};
 use super::ServeArgs;
 use shadelab::serve::{ServeOptions, Server};
 
@@ -26,7 +27,7 @@ pub fn run(args: ServeArgs) -> Result<ExitCode> {
         None => IpAddr::V4(Ipv4Addr::LOCALHOST),
     };
     if !ip.is_loopback() {
-        eprintln!(
+        errln!(
             "shadelab: warning: listening on {ip}, not only on this machine: anyone who can reach \
              it can use the explorer (and this computer's CPU or GPU)"
         );
@@ -45,11 +46,11 @@ pub fn run(args: ServeArgs) -> Result<ExitCode> {
     } else {
         address
     };
-    println!(
+    outln!(
         "shadelab explorer on {} at http://{shown}/ (Ctrl-C stops it)",
         server.device
     );
-    shadelab::output::flush_stdout();
+    super::exit::flush_stdout();
     server.run()?;
     Ok(ExitCode::SUCCESS)
 }

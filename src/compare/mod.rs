@@ -66,6 +66,22 @@ pub enum CompareError {
         /// The cause.
         source: image::ImageError,
     },
+    /// An input image is not a regular file, is too large, or cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: crate::input::ReadError,
+    },
+    /// An input image is readable but not something to compare as it is.
+    #[error("cannot compare {path}: {reason}")]
+    Refused {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// A crop rectangle does not lie inside the image.
     #[error("crop {rect} does not fit inside the {width}x{height} image")]
     CropOutside {
@@ -106,14 +122,79 @@ pub enum CompareError {
     },
 }
 
-/// Opens a PNG (or any format the `image` crate was built with) as RGBA8.
+/// Opens an 8-bit PNG as RGBA8. Refused, with the reason, rather than
+/// changed on the way: a folder, a 16-bit image (reducing it to 8 bits
+/// would hide differences below 1/255), and an animated PNG (only its
+/// first frame would be compared).
 pub fn load_image(path: &Path) -> Result<RgbaImage, CompareError> {
-    image::open(path)
-        .map(|i| i.to_rgba8())
-        .map_err(|source| CompareError::Unreadable {
+    load_image_within(path, &crate::input::FileAccess::default())
+}
+
+/// [`load_image`] within limits: the file is read only if it is a regular
+/// file of at most `access.max_bytes`, and the decoder may allocate no more
+/// than that either (a small PNG can claim a huge image).
+pub fn load_image_within(
+    path: &Path,
+    access: &crate::input::FileAccess,
+) -> Result<RgbaImage, CompareError> {
+    let refuse = |reason: String| CompareError::Refused {
+        path: path.to_path_buf(),
+        reason,
+    };
+    if path.is_dir() {
+        return Err(refuse("it is a folder, not an image".into()));
+    }
+    let bytes = crate::input::read_file(path, access).map_err(|source| CompareError::Input {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if let Ok(reader) = png::Decoder::new(std::io::Cursor::new(&bytes)).read_info() {
+        let info = reader.info();
+        if let Some(animation) = info.animation_control {
+            return Err(refuse(format!(
+                "it is an animated PNG ({} frames); diff compares single images \
+                 (compare its frames one by one)",
+                animation.num_frames
+            )));
+        }
+        if info.bit_depth == png::BitDepth::Sixteen {
+            return Err(refuse(
+                "it is a 16-bit PNG; diff measures 8-bit levels and will not reduce \
+                 it silently (convert both images to 8 bits first)"
+                    .into(),
+            ));
+        }
+    }
+    let unreadable = |source| CompareError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| unreadable(image::ImageError::IoError(e)))?;
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(access.max_bytes);
+    reader.limits(limits);
+    let decoder = reader.into_decoder().map_err(unreadable)?;
+    // The header's size decides the allocations (the decoded pixels, then
+    // their RGBA8 copy): checked before either is made.
+    let (width, height) = image::ImageDecoder::dimensions(&decoder);
+    let rgba8 = u64::from(width) * u64::from(height) * 4;
+    let decoded = image::ImageDecoder::total_bytes(&decoder).max(rgba8);
+    if decoded > access.max_bytes {
+        return Err(CompareError::Input {
             path: path.to_path_buf(),
-            source,
-        })
+            source: crate::input::ReadError::DecodedTooLarge {
+                width,
+                height,
+                bytes: decoded,
+                limit: access.max_bytes,
+            },
+        });
+    }
+    image::DynamicImage::from_decoder(decoder)
+        .map(|i| i.to_rgba8())
+        .map_err(unreadable)
 }
 
 /// Converts a render into the image type used here (no copy).

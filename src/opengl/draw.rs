@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
-use crate::scene::{LightKind, Material, Scene, SpecularModel};
+use crate::scene::{CullFace, FrontFace, LightKind, LightSpace, Material, Scene, SpecularModel};
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
 /// How OpenGL draws: which of shadelab's shading models each one is the
@@ -54,6 +54,7 @@ impl GlModel {
     pub fn counterpart(model: ShadingModel) -> Option<GlModel> {
         match model {
             ShadingModel::Flat => None,
+            ShadingModel::GlFlat => Some(GlModel::Flat),
             ShadingModel::Interpolation => Some(GlModel::Faceted),
             ShadingModel::Gouraud => Some(GlModel::Smooth),
             ShadingModel::Phong => Some(GlModel::PerFragment),
@@ -206,8 +207,20 @@ fn lights(gl: &Gl, scene: &Scene) {
             (gl.glLightfv)(id, GL_AMBIENT, rgba(light.ambient, 1.0).as_ptr());
             (gl.glLightfv)(id, GL_DIFFUSE, rgba(light.diffuse, 1.0).as_ptr());
             (gl.glLightfv)(id, GL_SPECULAR, rgba(light.specular, 1.0).as_ptr());
+            // GL moves a position and a spot direction to eye space with the
+            // model-view matrix current at this call: the view matrix for a
+            // light placed in the world, the identity for one placed in eye
+            // space (a headlight), as a GL program sets it before the view.
+            let in_eye_space = light.space == LightSpace::Eye;
+            if in_eye_space {
+                (gl.glPushMatrix)();
+                (gl.glLoadIdentity)();
+            }
             (gl.glLightfv)(id, GL_POSITION, position.as_ptr());
             (gl.glLightfv)(id, GL_SPOT_DIRECTION, rgba(direction, 0.0).as_ptr());
+            if in_eye_space {
+                (gl.glPopMatrix)();
+            }
             (gl.glLightf)(id, GL_SPOT_CUTOFF, cutoff);
             (gl.glLightf)(id, GL_SPOT_EXPONENT, exponent);
             (gl.glLightf)(id, GL_CONSTANT_ATTENUATION, kc);
@@ -250,6 +263,18 @@ fn material(gl: &Gl, scene: &Scene, face: GLenum, m: &Material) {
     }
 }
 
+/// `glEnable(GL_CULL_FACE)` and `glCullFace(face)`.
+///
+/// # Safety
+/// A current context; `face` one of GL_FRONT, GL_BACK, GL_FRONT_AND_BACK.
+unsafe fn cull(gl: &Gl, face: GLenum) {
+    // SAFETY: as the caller promises.
+    unsafe {
+        (gl.glEnable)(GL_CULL_FACE);
+        (gl.glCullFace)(face);
+    }
+}
+
 /// Draws the whole scene with the current program (0: fixed function).
 pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlModel) {
     let bg = scene.background;
@@ -266,8 +291,16 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
         (gl.glClear)(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         (gl.glEnable)(GL_DEPTH_TEST);
         (gl.glDepthFunc)(GL_LESS);
-        (gl.glDisable)(GL_CULL_FACE);
-        (gl.glFrontFace)(GL_CCW);
+        match options.cull_face {
+            CullFace::None => (gl.glDisable)(GL_CULL_FACE),
+            CullFace::Back => cull(gl, GL_BACK),
+            CullFace::Front => cull(gl, GL_FRONT),
+            CullFace::FrontAndBack => cull(gl, GL_FRONT_AND_BACK),
+        }
+        (gl.glFrontFace)(match options.front_face {
+            FrontFace::CounterClockwise => GL_CCW,
+            FrontFace::Clockwise => GL_CW,
+        });
         (gl.glEnable)(GL_LIGHTING);
         // shadelab normalises transformed normals, GL only when asked.
         (gl.glEnable)(GL_NORMALIZE);

@@ -7,6 +7,7 @@
 //! line and column where they occur, and problems found after parsing
 //! (an unknown mesh, a bad light) name the line of the table they are in.
 
+use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -19,9 +20,10 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, Scene,
-    SpecularModel,
+    Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
+    Object, Projection, Scene, SpecularModel,
 };
+use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
 
 /// Why a scene file cannot be used.
@@ -147,6 +149,13 @@ struct CameraTable {
     near: Option<f32>,
     far: Option<f32>,
     view: Option<String>,
+    projection: Option<String>,
+    xmag: Option<f32>,
+    ymag: Option<f32>,
+    left: Option<f32>,
+    right: Option<f32>,
+    bottom: Option<f32>,
+    top: Option<f32>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -160,12 +169,38 @@ struct LightingTable {
     separate_specular: Option<bool>,
 }
 
+/// `[polygon]`: GL's face state.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolygonTable {
+    cull_face: Option<String>,
+    front_face: Option<String>,
+}
+
+/// A light position: a point, or homogeneous as `glLightfv(GL_POSITION)`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a position: [x, y, z] or [x, y, z, w]")]
+enum LightPosition {
+    Point([f32; 3]),
+    Homogeneous([f32; 4]),
+}
+
+impl LightPosition {
+    fn homogeneous(self) -> Vec4 {
+        match self {
+            LightPosition::Point(p) => Vec3::from(p).extend(1.0),
+            LightPosition::Homogeneous(p) => Vec4::from(p),
+        }
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightTable {
     #[serde(rename = "type")]
-    kind: String,
-    position: Option<[f32; 3]>,
+    kind: Option<String>,
+    position: Option<LightPosition>,
+    space: Option<String>,
     direction: Option<[f32; 3]>,
     colour: Option<Colour>,
     ambient: Option<Colour>,
@@ -226,16 +261,119 @@ struct ObjectTable {
     translate: Option<[f32; 3]>,
     rotate: Option<[f32; 3]>,
     scale: Option<Scale>,
+    transform: Option<Vec<TransformStep>>,
     material: Option<MaterialTable>,
     back_material: Option<MaterialTable>,
+}
+
+/// One step of an object's `transform` list: exactly one of `translate`,
+/// `rotate` (degrees, about `axis`), `scale` or `matrix` (16 numbers,
+/// column-major as `glLoadMatrixf` and glTF).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransformStep {
+    translate: Option<[f32; 3]>,
+    rotate: Option<f32>,
+    axis: Option<[f32; 3]>,
+    scale: Option<Scale>,
+    matrix: Option<[f32; 16]>,
+}
+
+impl TransformStep {
+    /// The step's matrix, as the GL call it stands for builds it.
+    fn matrix(&self) -> Result<Mat4, String> {
+        let given = [
+            self.translate.is_some(),
+            self.rotate.is_some(),
+            self.scale.is_some(),
+            self.matrix.is_some(),
+        ];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(
+                "each transform step needs exactly one of translate, rotate, scale or matrix"
+                    .into(),
+            );
+        }
+        if self.axis.is_some() && self.rotate.is_none() {
+            return Err("axis belongs to a rotate step".into());
+        }
+        if let Some(t) = self.translate {
+            return Ok(Mat4::from_translation(Vec3::from(t)));
+        }
+        if let Some(angle) = self.rotate {
+            let axis = Vec3::from(self.axis.unwrap_or([0.0, 0.0, 1.0]));
+            // glRotate normalises the axis; a zero axis has no rotation.
+            let Some(axis) = axis.try_normalize() else {
+                return Err("a rotate step needs a non-zero axis".into());
+            };
+            return Ok(Mat4::from_axis_angle(axis, angle.to_radians()));
+        }
+        if let Some(scale) = self.scale {
+            return Ok(Mat4::from_scale(match scale {
+                Scale::Uniform(s) => Vec3::splat(s),
+                Scale::Axes(a) => Vec3::from(a),
+            }));
+        }
+        Ok(Mat4::from_cols_array(&self.matrix.unwrap_or_default()))
+    }
+}
+
+/// The product of the steps in the order written: each step post-multiplies
+/// the matrix so far, as each `glTranslate`/`glRotate`/`glScale`/
+/// `glMultMatrix` call does, so the last step is applied to the vertices
+/// first.
+fn compose(steps: &[TransformStep]) -> Result<Mat4, String> {
+    steps
+        .iter()
+        .enumerate()
+        .try_fold(Mat4::IDENTITY, |m, (i, step)| {
+            step.matrix()
+                .map(|s| m * s)
+                .map_err(|e| format!("transform step {}: {e}", i + 1))
+        })
+}
+
+/// Where the values a scene file does not write come from (the top-level
+/// `defaults` key).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Defaults {
+    /// shadelab's own (`"shadelab"`, the default): a red plastic material,
+    /// white lights, a default light when none is given, a dark grey
+    /// background.
+    #[default]
+    Shadelab,
+    /// OpenGL's initial state (`"opengl"`), so that a GL program can be
+    /// ported call by call: material ambient 0.2, diffuse 0.8, no specular
+    /// or emission, shininess 0; `GL_LIGHT0` white, lights 1 and up black;
+    /// a light's position (0, 0, 1, 0) in eye space; spot cutoff 180 (not a
+    /// spot); no light unless one is written; black background; and, for
+    /// the later GL state, what GL does when it is not enabled. See
+    /// docs/scene-format.md, "OpenGL's defaults".
+    OpenGl,
+}
+
+impl std::str::FromStr for Defaults {
+    type Err = String;
+    /// `shadelab` or `opengl`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "shadelab" => Ok(Defaults::Shadelab),
+            "opengl" | "gl" => Ok(Defaults::OpenGl),
+            _ => Err(format!(
+                "unknown defaults {s:?} (expected \"shadelab\" or \"opengl\")"
+            )),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileTables {
+    defaults: Option<Spanned<String>>,
     image: Option<ImageTable>,
     camera: Option<Spanned<CameraTable>>,
     lighting: Option<Spanned<LightingTable>>,
+    polygon: Option<Spanned<PolygonTable>>,
     light: Option<Vec<Spanned<LightTable>>>,
     material: Option<MaterialTable>,
     object: Option<Vec<Spanned<ObjectTable>>>,
@@ -278,21 +416,60 @@ pub struct SceneFile {
     pub image: FileImage,
     /// One line per thing skipped or approximated.
     pub warnings: Vec<String>,
+    /// The files read besides the scene file: glTF models and their buffers.
+    pub files: Vec<PathBuf>,
 }
 
 /// The line and column (from 1; column in characters) of byte `at` of `text`.
 fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let at = at.min(text.len());
-    let before = text.get(..at).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
+    LineIndex::new(text).line_column(text, at)
+}
+
+/// Where each line of a text starts, so that a position's line is a binary
+/// search: messages about any of a large file's objects cost the same as
+/// about its first (counting newlines per object made loading quadratic).
+struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    fn new(text: &str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        LineIndex { starts }
+    }
+
+    /// The line (from 1) holding byte `at`.
+    fn line(&self, at: usize) -> usize {
+        self.starts.partition_point(|&start| start <= at).max(1)
+    }
+
+    /// The line and column (from 1; column in characters) of byte `at`.
+    fn line_column(&self, text: &str, at: usize) -> (usize, usize) {
+        let at = at.min(text.len());
+        let line = self.line(at);
+        let start = self.starts[line - 1];
+        let column = text.get(start..at).map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
 }
 
 /// Reads and interprets the scene file at `path`. Relative glTF paths are
-/// resolved against the scene file's folder.
+/// resolved against the scene file's folder, with the default
+/// [`FileAccess`].
 pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFileError> {
-    let text = std::fs::read(path).map_err(|e| SceneFileError::Io {
+    load_with(path, framing, &FileAccess::default())
+}
+
+/// [`load`] with explicit limits: the largest file read, and the folders
+/// besides the scene file's own that its glTF models may come from.
+pub fn load_with(
+    path: &Path,
+    framing: &FramingOptions,
+    access: &FileAccess,
+) -> Result<SceneFile, SceneFileError> {
+    let text = read_file(path, access).map_err(|e| SceneFileError::Io {
         file: path.to_path_buf(),
         reason: e.to_string(),
     })?;
@@ -312,7 +489,7 @@ pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFil
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    parse(&text, path, Some(folder), framing)
+    parse_with(&text, path, Some(folder), framing, access)
 }
 
 /// Interprets scene-file text. `file` names it in messages; `folder`
@@ -322,6 +499,18 @@ pub fn parse(
     file: &Path,
     folder: Option<&Path>,
     framing: &FramingOptions,
+) -> Result<SceneFile, SceneFileError> {
+    parse_with(text, file, folder, framing, &FileAccess::default())
+}
+
+/// [`parse`] with explicit limits for the glTF models the file names (see
+/// [`load_with`]).
+pub fn parse_with(
+    text: &str,
+    file: &Path,
+    folder: Option<&Path>,
+    framing: &FramingOptions,
+    access: &FileAccess,
 ) -> Result<SceneFile, SceneFileError> {
     if text.trim().is_empty() {
         return Err(SceneFileError::Empty {
@@ -337,29 +526,45 @@ pub fn parse(
             message: e.message().trim().replace('\n', "; "),
         }
     })?;
-    Builder {
+    let mut builder = Builder {
         text,
+        lines: LineIndex::new(text),
+        meshes: HashMap::new(),
         file,
         folder,
         framing,
+        defaults: Defaults::Shadelab,
+        access,
         warnings: Vec::new(),
+        files: Vec::new(),
+    };
+    if let Some(d) = &tables.defaults {
+        builder.defaults = d
+            .get_ref()
+            .parse()
+            .map_err(|e| builder.invalid(d.span(), e))?;
     }
-    .build(tables)
+    builder.build(tables)
 }
 
 struct Builder<'a> {
     text: &'a str,
+    lines: LineIndex,
+    meshes: HashMap<String, Arc<Mesh>>,
     file: &'a Path,
     folder: Option<&'a Path>,
     framing: &'a FramingOptions,
+    defaults: Defaults,
+    access: &'a FileAccess,
     warnings: Vec<String>,
+    files: Vec<PathBuf>,
 }
 
 impl Builder<'_> {
     fn invalid(&self, span: Range<usize>, message: String) -> SceneFileError {
         SceneFileError::Invalid {
             file: self.file.to_path_buf(),
-            line: line_column(self.text, span.start).0,
+            line: self.lines.line(span.start),
             message,
         }
     }
@@ -371,8 +576,23 @@ impl Builder<'_> {
         if let Some(lighting) = &tables.lighting {
             self.lighting(lighting, &mut options)?;
         }
+        if let Some(polygon) = &tables.polygon {
+            let t = polygon.get_ref();
+            let invalid = |m: String| self.invalid(polygon.span(), m);
+            if let Some(c) = &t.cull_face {
+                options.cull_face = c.parse().map_err(invalid)?;
+            }
+            if let Some(f) = &t.front_face {
+                options.front_face = f.parse().map_err(invalid)?;
+            }
+        }
 
-        let mut base = Scene::default_scene().objects[0].material;
+        let gl = self.defaults == Defaults::OpenGl;
+        let mut base = if gl {
+            Material::default()
+        } else {
+            Scene::default_scene().objects[0].material
+        };
         if let Some(m) = &tables.material {
             m.apply(&mut base);
         }
@@ -406,9 +626,12 @@ impl Builder<'_> {
         let lights = match &tables.light {
             Some(lights) => lights
                 .iter()
-                .map(|l| self.light(l))
+                .enumerate()
+                .map(|(i, l)| self.light(i, l))
                 .collect::<Result<Vec<_>, _>>()?,
             None if !file_lights.is_empty() => file_lights,
+            // GL enables no light until the program does.
+            None if gl => Vec::new(),
             None => vec![framing::default_light(&camera)],
         };
         let mut scene = Scene {
@@ -416,7 +639,12 @@ impl Builder<'_> {
             lights,
             options,
             objects,
-            background: Scene::default_scene().background,
+            // glClearColor's initial value.
+            background: if gl {
+                Vec4::ZERO
+            } else {
+                Scene::default_scene().background
+            },
         };
         if let Some(background) = background {
             scene.background = match background {
@@ -434,6 +662,7 @@ impl Builder<'_> {
             scene,
             image,
             warnings: self.warnings,
+            files: self.files,
         })
     }
 
@@ -560,44 +789,181 @@ impl Builder<'_> {
         camera.fov_y_degrees = t.fov.unwrap_or(camera.fov_y_degrees);
         camera.near = t.near.unwrap_or(camera.near);
         camera.far = t.far.unwrap_or(camera.far);
+        let orthographic = match t
+            .projection
+            .as_deref()
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            None | Some("perspective") => false,
+            Some("orthographic") => true,
+            Some(other) => {
+                return Err(self.invalid(
+                    span,
+                    format!("unknown projection {other:?} (expected perspective or orthographic)"),
+                ))
+            }
+        };
+        let ortho_keys = [t.xmag, t.ymag, t.left, t.right, t.bottom, t.top];
+        if !orthographic && ortho_keys.iter().any(Option::is_some) {
+            return Err(self.invalid(
+                span,
+                "xmag, ymag, left, right, bottom and top need projection = \"orthographic\"".into(),
+            ));
+        }
+        if orthographic {
+            match (t.left, t.right, t.bottom, t.top) {
+                (None, None, None, None) => camera.make_orthographic(t.xmag, t.ymag),
+                (Some(left), Some(right), Some(bottom), Some(top)) => {
+                    if t.xmag.is_some() || t.ymag.is_some() {
+                        return Err(self.invalid(
+                            span,
+                            "give either xmag/ymag or left/right/bottom/top, not both".into(),
+                        ));
+                    }
+                    camera.projection = Projection::OrthographicBox {
+                        left,
+                        right,
+                        bottom,
+                        top,
+                    };
+                    camera.aspect_ratio = Some(((right - left) / (top - bottom)).abs());
+                }
+                _ => {
+                    return Err(self.invalid(
+                        span,
+                        "an orthographic box needs all of left, right, bottom and top".into(),
+                    ))
+                }
+            }
+        }
         if let Some(problem) = camera.problem() {
             return Err(self.invalid(span, problem));
         }
         Ok(camera)
     }
 
-    fn light(&self, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
+    /// Light `index` (from 0, GL's `GL_LIGHTi`) of the file.
+    fn light(&self, index: usize, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
         let span = table.span();
         let t = table.get_ref();
-        let need = |what: &str, value: Option<[f32; 3]>| {
-            value.map(Vec3::from).ok_or_else(|| {
-                self.invalid(span.clone(), format!("a {} light needs {what}", t.kind))
-            })
+        let gl = self.defaults == Defaults::OpenGl;
+        let invalid = |message: String| self.invalid(span.clone(), message);
+        let homogeneous = t.position.map(LightPosition::homogeneous);
+        // What the position alone makes, as glLightfv(GL_POSITION) does.
+        let placed = match homogeneous {
+            Some(p) => Some(
+                LightKind::from_gl_position(p)
+                    .ok_or_else(|| invalid("light position must be finite".into()))?,
+            ),
+            None => None,
         };
-        let kind = match t.kind.to_ascii_lowercase().as_str() {
-            "directional" => LightKind::Directional {
-                direction: need("direction (toward the light)", t.direction)?,
-            },
-            "point" => LightKind::Point {
-                position: need("position", t.position)?,
-            },
-            "spot" => {
-                let position = need("position", t.position)?;
-                LightKind::Spot {
-                    position,
-                    direction: t.direction.map_or(-position, Vec3::from),
-                    cutoff_degrees: t.cutoff.unwrap_or(30.0),
-                    exponent: t.exponent.unwrap_or(0.0),
+        let point = match placed {
+            Some(LightKind::Point { position }) => Some(position),
+            _ => None,
+        };
+        let at_infinity = match placed {
+            Some(LightKind::Directional { direction }) => Some(direction),
+            _ => None,
+        };
+        let kind_name = match &t.kind {
+            Some(k) => k.to_ascii_lowercase(),
+            // GL has no light types: a light is directional or positional
+            // by its position's w, and a spot by its cutoff.
+            None if gl || matches!(t.position, Some(LightPosition::Homogeneous(_))) => {
+                match placed {
+                    None | Some(LightKind::Directional { .. }) => "directional".into(),
+                    Some(_) if t.cutoff.is_some_and(|c| c != 180.0) => "spot".into(),
+                    Some(_) => "point".into(),
                 }
             }
-            other => {
-                return Err(self.invalid(
-                    span,
-                    format!("unknown light type {other:?} (expected directional, point or spot)"),
+            None => {
+                return Err(invalid(
+                    "a light needs type = \"directional\", \"point\" or \"spot\" (or a position [x, y, z, w])".into(),
                 ))
             }
         };
+        let mut space = match &t.space {
+            Some(s) => s.parse::<LightSpace>().map_err(&invalid)?,
+            None => LightSpace::World,
+        };
+        let need_point = || {
+            if at_infinity.is_some() {
+                return Err(invalid(format!(
+                    "a {kind_name} light needs a position with w != 0 (w = 0 is a directional light)"
+                )));
+            }
+            point.ok_or_else(|| invalid(format!("a {kind_name} light needs position")))
+        };
+        // GL_SPOT_CUTOFF 180 means "not a spot"; it is GL's default.
+        let cutoff = t.cutoff.or(if gl { Some(180.0) } else { None });
+        let kind = match kind_name.as_str() {
+            "directional" => match (t.direction, at_infinity, point) {
+                (_, _, Some(_)) => {
+                    return Err(invalid(
+                        "a directional light's position needs w = 0 (or give direction)".into(),
+                    ))
+                }
+                (Some(_), Some(_), _) => {
+                    return Err(invalid(
+                        "give a directional light direction or position [x, y, z, 0], not both"
+                            .into(),
+                    ))
+                }
+                (Some(d), None, _) => LightKind::Directional {
+                    direction: Vec3::from(d),
+                },
+                (None, Some(d), _) => LightKind::Directional { direction: d },
+                (None, None, _) if gl => {
+                    // GL's initial GL_POSITION, (0, 0, 1, 0), was never
+                    // moved by a view matrix: it is in eye space.
+                    if t.space.is_none() {
+                        space = LightSpace::Eye;
+                    }
+                    LightKind::Directional { direction: Vec3::Z }
+                }
+                (None, None, _) => {
+                    return Err(invalid(
+                        "a directional light needs direction (toward the light)".into(),
+                    ))
+                }
+            },
+            "spot" if cutoff != Some(180.0) => {
+                let position = need_point()?;
+                let direction = match t.direction {
+                    Some(d) => Vec3::from(d),
+                    // GL's initial GL_SPOT_DIRECTION, (0, 0, -1), is in eye
+                    // space, so only an eye-space light inherits it.
+                    None if gl && space == LightSpace::Eye => -Vec3::Z,
+                    None if gl => return Err(invalid(
+                        "a spot light needs direction (GL's default, [0, 0, -1], is in eye space)"
+                            .into(),
+                    )),
+                    None => -position,
+                };
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cutoff_degrees: cutoff.unwrap_or(30.0),
+                    exponent: t.exponent.unwrap_or(0.0),
+                }
+            }
+            "point" | "spot" => LightKind::Point {
+                position: need_point()?,
+            },
+            other => {
+                return Err(invalid(format!(
+                    "unknown light type {other:?} (expected directional, point or spot)"
+                )))
+            }
+        };
         let mut light = Light::white(kind);
+        light.space = space;
+        if gl && index > 0 {
+            // GL_LIGHT1 and up start black; only GL_LIGHT0 is white.
+            light.diffuse = Vec3::ZERO;
+            light.specular = Vec3::ZERO;
+        }
         if let Some(c) = t.colour {
             light.diffuse = c.rgb();
             light.specular = c.rgb();
@@ -607,7 +973,7 @@ impl Builder<'_> {
         light.specular = t.specular.map_or(light.specular, Colour::rgb);
         light.attenuation = t.attenuation.unwrap_or(light.attenuation);
         if let Some(problem) = light.problem() {
-            return Err(self.invalid(span, problem));
+            return Err(invalid(problem));
         }
         Ok(light)
     }
@@ -621,23 +987,33 @@ impl Builder<'_> {
         base: Material,
     ) -> Result<(Vec<Object>, Vec<Light>, bool), SceneFileError> {
         let span = table.span();
-        let line = line_column(self.text, span.start).0;
+        let line = self.lines.line(span.start);
         let t = table.get_ref();
         let fail =
             |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
-        let transform = {
-            let scale = match t.scale {
-                None => Vec3::ONE,
-                Some(Scale::Uniform(s)) => Vec3::splat(s),
-                Some(Scale::Axes(a)) => Vec3::from(a),
-            };
-            let [rx, ry, rz] = t.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
-            let rotation = Quat::from_euler(EulerRot::ZYX, rz, ry, rx);
-            Mat4::from_scale_rotation_translation(
-                scale,
-                rotation,
-                Vec3::from(t.translate.unwrap_or([0.0; 3])),
-            )
+        let transform = match &t.transform {
+            Some(steps) => {
+                if t.translate.is_some() || t.rotate.is_some() || t.scale.is_some() {
+                    return Err(fail(
+                        "give transform = [...] or translate/rotate/scale, not both".into(),
+                    ));
+                }
+                compose(steps).map_err(&fail)?
+            }
+            None => {
+                let scale = match t.scale {
+                    None => Vec3::ONE,
+                    Some(Scale::Uniform(s)) => Vec3::splat(s),
+                    Some(Scale::Axes(a)) => Vec3::from(a),
+                };
+                let [rx, ry, rz] = t.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
+                let rotation = Quat::from_euler(EulerRot::ZYX, rz, ry, rx);
+                Mat4::from_scale_rotation_translation(
+                    scale,
+                    rotation,
+                    Vec3::from(t.translate.unwrap_or([0.0; 3])),
+                )
+            }
         };
         if !transform.is_finite() || transform.determinant() == 0.0 {
             return Err(fail("its transform must be finite and invertible".into()));
@@ -650,24 +1026,41 @@ impl Builder<'_> {
                 ))
             }
             (Some(spec), None) => {
-                let mesh: Mesh = spec
-                    .parse::<MeshSpec>()
-                    .and_then(|s| s.build())
-                    .map_err(|e| fail(e.to_string()))?;
+                let spec = spec.parse::<MeshSpec>().map_err(|e| fail(e.to_string()))?;
+                // Objects with the same mesh share it: built once, held
+                // once, uploaded once.
+                let key = spec.to_string();
+                let mesh = match self.meshes.get(&key) {
+                    Some(mesh) => Arc::clone(mesh),
+                    None => {
+                        let mesh = Arc::new(spec.build().map_err(|e| fail(e.to_string()))?);
+                        self.meshes.insert(key, Arc::clone(&mesh));
+                        mesh
+                    }
+                };
                 (vec![Object::new(mesh, base)], Vec::new(), false)
             }
             (None, Some(relative)) => {
                 let Some(folder) = self.folder else {
                     return Err(fail("glTF objects are not allowed here".into()));
                 };
-                let path = folder.join(relative);
+                // The same rule as for a model's buffers: a scene file
+                // from elsewhere must not make shadelab read files outside
+                // its folder.
+                let path = resolve_inside(folder, relative, self.access).map_err(|e| {
+                    fail(format!(
+                        "cannot read gltf = {:?}: {e}",
+                        relative.display().to_string()
+                    ))
+                })?;
                 let normals = self.normals(t.normals.as_ref()).map_err(&fail)?;
-                let model = gltf_loader::load(
+                let model = gltf_loader::load_with(
                     &path,
                     &GltfOptions {
                         scene: t.gltf_scene,
                         normals,
                     },
+                    self.access,
                 )
                 .map_err(|source| SceneFileError::Gltf {
                     file: self.file.to_path_buf(),
@@ -675,6 +1068,8 @@ impl Builder<'_> {
                     index,
                     source,
                 })?;
+                self.files.push(path.clone());
+                self.files.extend(model.files.iter().cloned());
                 self.warnings.extend(
                     model
                         .warnings

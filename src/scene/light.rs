@@ -1,11 +1,11 @@
 //! Light sources of OpenGL's fixed-function model.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// What kind of light, and where it is. Positions and directions are in
-/// world space; they are moved to eye space by the camera's view matrix, as
-/// `glLightfv(GL_POSITION)` does with the model-view matrix current at the
-/// time.
+/// the light's [`LightSpace`]: world-space ones are moved to eye space by
+/// the camera's view matrix, as `glLightfv(GL_POSITION)` does with the
+/// model-view matrix current at the time; eye-space ones are used as given.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
     /// A light at infinity (GL position with w = 0). `direction` points
@@ -33,6 +33,29 @@ pub enum LightKind {
 }
 
 impl LightKind {
+    /// The light `glLightfv(GL_POSITION, [x, y, z, w])` makes: w = 0 is a
+    /// directional light toward (x, y, z); any other w a point light at
+    /// (x, y, z) / w. GL keeps the position homogeneous, transforms it by
+    /// the model-view matrix and, for w != 0, lights with the vector from
+    /// the vertex to the dehomogenised point (GL 2.1 section 2.14.1); the
+    /// view matrix is affine (its last row is 0, 0, 0, 1), so dividing by w
+    /// first gives the same point, the same direction and the same
+    /// attenuation distance. `None` for a non-finite position.
+    pub fn from_gl_position(position: Vec4) -> Option<LightKind> {
+        if !position.is_finite() {
+            return None;
+        }
+        Some(if position.w == 0.0 {
+            LightKind::Directional {
+                direction: position.truncate(),
+            }
+        } else {
+            LightKind::Point {
+                position: position.truncate() / position.w,
+            }
+        })
+    }
+
     /// The same light moved: positions mapped by `point`, directions (a
     /// directional light's, a spot's axis) by `direction`. Cone and
     /// exponent stay. Used for node transforms and for orbiting lights.
@@ -59,11 +82,40 @@ impl LightKind {
     }
 }
 
+/// The coordinates a light's position and direction are given in: which
+/// model-view matrix was current when a GL program called
+/// `glLightfv(GL_POSITION)` and `glLightfv(GL_SPOT_DIRECTION)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightSpace {
+    /// World space (the default): set after the view transform, so the
+    /// light stays put in the scene when the camera moves.
+    #[default]
+    World,
+    /// Eye space: set while the model-view matrix is the identity, before
+    /// the view transform, so the light moves with the camera (a
+    /// headlight). GL's initial light position, (0, 0, 1, 0), is one.
+    Eye,
+}
+
+impl std::str::FromStr for LightSpace {
+    type Err = String;
+    /// `world` or `eye`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "world" => Ok(LightSpace::World),
+            "eye" => Ok(LightSpace::Eye),
+            _ => Err(format!("unknown light space {s:?} (expected world or eye)")),
+        }
+    }
+}
+
 /// One light with its three colours and distance attenuation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
     /// Kind and placement.
     pub kind: LightKind,
+    /// The coordinates of `kind`'s position and direction.
+    pub space: LightSpace,
     /// Ambient intensity Ia_i.
     pub ambient: Vec3,
     /// Diffuse intensity Id_i.
@@ -81,6 +133,7 @@ impl Light {
     pub fn white(kind: LightKind) -> Self {
         Light {
             kind,
+            space: LightSpace::World,
             ambient: Vec3::ZERO,
             diffuse: Vec3::ONE,
             specular: Vec3::ONE,

@@ -17,6 +17,7 @@ mod accessor;
 pub mod container;
 mod error;
 pub mod material;
+pub mod write;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -25,12 +26,13 @@ use glam::{Mat4, Quat, Vec3};
 use gltf::accessor::Dimensions;
 use gltf::mesh::Mode;
 
+use crate::input::FileAccess;
 pub use container::ExternalFiles;
 pub use error::{GltfError, GltfProblem};
 
 use super::mesh::MAX_TRIANGLES;
 use super::normals::{self, NormalOptions};
-use super::{Camera, Light, Material, Mesh, Object};
+use super::{Camera, Light, Material, Mesh, Object, Projection};
 use material::{PbrFactors, PunctualKind, PunctualLight};
 
 /// Extensions a file may list in `extensionsRequired`. Lights, emissive
@@ -69,7 +71,7 @@ pub struct GltfCamera {
     pub index: usize,
     /// The camera's name, if it has one.
     pub name: Option<String>,
-    /// The camera, or why it cannot be used (orthographic, bad values).
+    /// The camera, or why it cannot be used (bad values).
     pub camera: Result<Camera, String>,
 }
 
@@ -89,11 +91,13 @@ pub struct GltfModel {
     pub warnings: Vec<String>,
     /// The scene drawn.
     pub scene: usize,
+    /// The files read besides the model's own: its external buffers.
+    pub files: Vec<std::path::PathBuf>,
 }
 
 impl GltfModel {
     /// The first usable camera, or camera `index` of the file, which must be
-    /// placed by a node of the drawn scene and be a perspective camera.
+    /// placed by a node of the drawn scene and have usable values.
     pub fn camera(&self, index: Option<usize>) -> Result<Option<Camera>, GltfProblem> {
         let Some(index) = index else {
             return Ok(self.cameras.iter().find_map(|c| c.camera.clone().ok()));
@@ -122,13 +126,24 @@ impl GltfModel {
 }
 
 /// Loads the glTF file at `path` (`.gltf` or `.glb`; the content decides),
-/// resolving external buffers relative to its folder.
+/// resolving external buffers relative to its folder, with the default
+/// [`FileAccess`].
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel, GltfError> {
+    load_with(path, options, &FileAccess::default())
+}
+
+/// [`load`] with explicit limits: the largest file read and the folders
+/// external buffers may come from besides the model's own.
+pub fn load_with(
+    path: &Path,
+    options: &GltfOptions,
+    access: &FileAccess,
+) -> Result<GltfModel, GltfError> {
     let fail = |problem| GltfError {
         file: path.to_path_buf(),
         problem,
     };
-    let bytes = std::fs::read(path).map_err(|e| {
+    let bytes = crate::input::read_file(path, access).map_err(|e| {
         fail(GltfProblem::Io {
             what: "the file".into(),
             reason: e.to_string(),
@@ -138,7 +153,7 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel, GltfError> 
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    load_bytes(&bytes, ExternalFiles::In(folder), options).map_err(fail)
+    load_bytes(&bytes, ExternalFiles::In { folder, access }, options).map_err(fail)
 }
 
 /// Loads a glTF asset from memory; `files` says where external buffers are
@@ -189,6 +204,7 @@ pub fn load_bytes(
         other => GltfProblem::Invalid(other.to_string()),
     })?;
 
+    let mut files_read = Vec::new();
     let buffers = document
         .buffers()
         .map(|buffer| {
@@ -196,9 +212,12 @@ pub fn load_bytes(
                 gltf::buffer::Source::Bin => None,
                 gltf::buffer::Source::Uri(uri) => Some(uri),
             };
-            container::buffer_data(buffer.index(), uri, buffer.length(), bin, files)
+            let (data, file) =
+                container::buffer_data(buffer.index(), uri, buffer.length(), bin, files)?;
+            files_read.extend(file);
+            Ok(data)
         })
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, GltfProblem>>()?;
 
     Loader {
         document: &document,
@@ -212,6 +231,7 @@ pub fn load_bytes(
             two_sided: false,
             warnings: Vec::new(),
             scene: 0,
+            files: files_read,
         },
         skipped: Vec::new(),
         textured_materials: 0,
@@ -482,9 +502,8 @@ impl<'d> Loader<'d> {
         let eye = world.transform_point3(Vec3::ZERO);
         let forward = world.transform_vector3(Vec3::NEG_Z);
         let up = world.transform_vector3(Vec3::Y);
-        let camera = match &json.perspective {
-            None => Err("only perspective cameras are supported (this one is orthographic)".into()),
-            Some(p) => {
+        let camera = match (&json.perspective, &json.orthographic) {
+            (Some(p), _) => {
                 let fov = p.yfov.to_degrees();
                 let far = p.zfar.unwrap_or(f32::INFINITY);
                 if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
@@ -502,6 +521,8 @@ impl<'d> Loader<'d> {
                         fov_y_degrees: fov,
                         near: p.znear,
                         far,
+                        projection: Projection::Perspective,
+                        aspect_ratio: p.aspect_ratio,
                     };
                     // The far plane may still be infinite (set later from
                     // the model's size); check the rest with a stand-in.
@@ -513,6 +534,26 @@ impl<'d> Loader<'d> {
                     }
                 }
             }
+            (None, Some(o)) => {
+                // glTF 2.0 section 3.10.3: the box spans -xmag..xmag and
+                // -ymag..ymag; ymag sets the scale and xmag / ymag the
+                // aspect an image takes when its size is not given.
+                let camera = Camera {
+                    eye,
+                    target: eye + forward,
+                    up,
+                    near: o.znear,
+                    far: o.zfar,
+                    projection: Projection::Orthographic { ymag: o.ymag.abs() },
+                    aspect_ratio: (o.xmag != 0.0 && o.ymag != 0.0).then(|| (o.xmag / o.ymag).abs()),
+                    ..Camera::default()
+                };
+                match camera.problem() {
+                    Some(problem) => Err(problem),
+                    None => Ok(camera),
+                }
+            }
+            (None, None) => Err("has neither a perspective nor an orthographic object".into()),
         };
         self.model.cameras.push(GltfCamera {
             index,
