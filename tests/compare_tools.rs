@@ -421,3 +421,71 @@ fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_go
     assert_eq!(&gouraud[..3], &[0, 0, 0], "gouraud: black at the spot");
     assert!(phong[0] > 150, "phong: lit at the spot, got {phong:?}");
 }
+
+#[test]
+fn compare_overlays_show_the_mesh_but_measure_the_plain_renders_and_profiles_plot_a_row() {
+    let dir = scratch("compare-overlay-profile");
+    let common = [
+        "compare",
+        "--mesh",
+        "uv-sphere:12x8",
+        "--size",
+        "96",
+        "--models",
+        "flat,gouraud,phong",
+    ];
+    let run = |out: &str, extra: &[&str]| {
+        let mut args: Vec<&str> = common.to_vec();
+        args.extend(["--out-dir", out, "--json"]);
+        let json_file = format!("{out}.json");
+        args.push(&json_file);
+        args.extend(extra);
+        common::command::shadelab_ok(&dir, &args);
+        json(&dir.join(&json_file))
+    };
+    let plain = run("plain", &[]);
+    let overlaid = run(
+        "overlaid",
+        &["--overlay", "wireframe,vertices", "--profile", "row:40"],
+    );
+    assert_eq!(
+        plain["pairs"], overlaid["pairs"],
+        "the overlay changed the measurements"
+    );
+    let image = |sub: &str| {
+        image::open(dir.join(sub).join("gouraud.png"))
+            .unwrap()
+            .to_rgba8()
+    };
+    assert_ne!(image("plain"), image("overlaid"), "no overlay drawn");
+    let csv = std::fs::read_to_string(dir.join("overlaid/profile.csv")).unwrap();
+    assert!(
+        csv.starts_with("i,x,y,flat,gouraud,phong,analytic sphere\n"),
+        "{}",
+        &csv[..csv.len().min(80)]
+    );
+    assert_eq!(csv.lines().count(), 1 + 96);
+    assert!(csv.lines().nth(49).unwrap().starts_with("48,48,40,0."));
+    for file in ["profile.png", "profile.svg"] {
+        assert!(dir.join("overlaid").join(file).is_file(), "{file}");
+    }
+    let out = common::command::shadelab(
+        &dir,
+        &[
+            "compare",
+            "--size",
+            "64",
+            "--profile",
+            "row:64",
+            "--out-dir",
+            "bad",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = common::command::text(&out.stderr);
+    assert!(err.contains("row 64 is outside the 64x64 image"), "{err}");
+    assert!(
+        !dir.join("bad/phong.png").exists(),
+        "a refused run wrote images"
+    );
+}

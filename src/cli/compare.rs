@@ -171,6 +171,10 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     if uses_opengl && (settings[0].samples != 1 || settings[0].srgb) {
         bail!("OpenGL models render with one sample per pixel and no sRGB encoding; drop --samples and --srgb");
     }
+    if let Some(line) = args.profile {
+        // Refused before anything renders or is written.
+        line.pixels(settings[0].width, settings[0].height)?;
+    }
     let animation = match (args.motion.motion(), &args.animate.animate) {
         (Some(_), Some(_)) if uses_opengl => {
             bail!("--animate with OpenGL models is not supported; compare one frame")
