@@ -22,6 +22,8 @@ layout(constant_id = CONSTANT_ID_POSITIONAL_LIGHTS) const uint POSITIONAL_LIGHTS
 layout(constant_id = CONSTANT_ID_SPOT_LIGHTS) const uint SPOT_LIGHTS = 0u;
 layout(constant_id = CONSTANT_ID_FLAGS) const uint FLAGS = 0u;
 layout(constant_id = CONSTANT_ID_COMPONENTS) const uint COMPONENTS = 15u;
+// What a vertex colour does to the material: a COLOUR_MATERIAL_* value.
+layout(constant_id = CONSTANT_ID_COLOUR_MATERIAL) const uint COLOUR_MATERIAL = 0u;
 
 struct Light {
     vec4 position;          // eye space; w = 0: directional, xyz points toward the light
@@ -74,12 +76,27 @@ vec3 as_gl_normal(vec3 n) {
     return (FLAGS & FLAG_UNNORMALISED_NORMALS) != 0u ? n : normalize(n);
 }
 
-// glTF's COLOR_0: a per-vertex factor on Kd and Ka (white for meshes
-// without vertex colours), applied before the equation as the CPU
-// reference does (EyeMaterial::tinted).
-Material tinted(Material m, vec3 colour) {
-    m.ambient.rgb *= colour;
-    m.diffuse.rgb *= colour;
+// The vertex colour (white for meshes without one, GL's initial current
+// colour) applied to the material as the CPU reference does
+// (EyeMaterial::with_vertex_colour): glTF's COLOR_0 multiplies Kd and Ka;
+// glColorMaterial replaces the colour(s) it names, the diffuse alpha with
+// 1 (vertex colours carry none, as glColor3f); NONE leaves the material.
+Material with_vertex_colour(Material m, vec3 colour) {
+    if (COLOUR_MATERIAL == COLOUR_MATERIAL_MULTIPLY) {
+        m.ambient.rgb *= colour;
+        m.diffuse.rgb *= colour;
+    } else if (COLOUR_MATERIAL == COLOUR_MATERIAL_AMBIENT) {
+        m.ambient.rgb = colour;
+    } else if (COLOUR_MATERIAL == COLOUR_MATERIAL_DIFFUSE) {
+        m.diffuse = vec4(colour, 1.0);
+    } else if (COLOUR_MATERIAL == COLOUR_MATERIAL_AMBIENT_AND_DIFFUSE) {
+        m.ambient.rgb = colour;
+        m.diffuse = vec4(colour, 1.0);
+    } else if (COLOUR_MATERIAL == COLOUR_MATERIAL_SPECULAR) {
+        m.specular.rgb = colour;
+    } else if (COLOUR_MATERIAL == COLOUR_MATERIAL_EMISSION) {
+        m.emission.rgb = colour;
+    }
     return m;
 }
 

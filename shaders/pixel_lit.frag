@@ -20,8 +20,8 @@ void main() {
 #endif
     vec3 n = as_gl_normal(in_eye_normal);
     if ((FLAGS & FLAG_TWO_SIDED) != 0u && !gl_FrontFacing) {
-        out_colour = shade(in_eye_position, -n, tinted(object.back, colour));
+        out_colour = shade(in_eye_position, -n, with_vertex_colour(object.back, colour));
     } else {
-        out_colour = shade(in_eye_position, n, tinted(object.front, colour));
+        out_colour = shade(in_eye_position, n, with_vertex_colour(object.front, colour));
     }
 }

@@ -11,7 +11,7 @@ layout(location = LOCATION_NORMAL) in vec3 in_normal;
 layout(location = 0) out vec3 out_eye_position;
 layout(location = 1) out vec3 out_eye_normal;
 #ifdef VERTEX_COLOUR
-// A factor on Kd and Ka, interpolated for the fragment shader.
+// The vertex colour, interpolated for the fragment shader.
 layout(location = LOCATION_COLOUR) in vec3 in_colour;
 layout(location = 2) out vec3 out_colour;
 #endif

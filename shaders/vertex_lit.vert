@@ -26,7 +26,8 @@ layout(location = LOCATION_NORMAL) in vec3 in_normal;
 // Where the equation is evaluated: the vertex itself, or for flat shading
 // the centroid of its triangle (all three vertices then get one colour).
 layout(location = LOCATION_LIT_AT) in vec3 in_lit_at;
-// Vertex colour: a factor on Kd and Ka (the triangle's mean for flat shading).
+// Vertex colour, applied to the material by COLOUR_MATERIAL (the triangle's
+// mean for flat shading).
 layout(location = LOCATION_COLOUR) in vec3 in_colour;
 
 layout(location = 0) VARYING out vec4 out_front;
@@ -46,13 +47,13 @@ void main() {
     gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));
     vec3 p = (object.model_view * vec4(in_lit_at, 1.0)).xyz;
     vec3 n = as_gl_normal(mat3(object.normal_matrix) * in_normal);
-    Lit front = shade_split(p, n, tinted(object.front, in_colour));
+    Lit front = shade_split(p, n, with_vertex_colour(object.front, in_colour));
     out_front = front.primary;
 #ifdef SEPARATE_SPECULAR
     out_front_secondary = front.secondary;
 #endif
 #ifdef TWO_SIDED
-    Lit back = shade_split(p, -n, tinted(object.back, in_colour));
+    Lit back = shade_split(p, -n, with_vertex_colour(object.back, in_colour));
     out_back = back.primary;
 #ifdef SEPARATE_SPECULAR
     out_back_secondary = back.secondary;

@@ -12,7 +12,9 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
-use crate::scene::{Components, LightKind, LightSpace, Material, NormalMode, Scene, SpecularModel};
+use crate::scene::{
+    ColourMaterial, Components, LightKind, LightSpace, Material, NormalMode, Scene, SpecularModel,
+};
 
 pub use crate::shared_constants::MAX_LIGHTS;
 
@@ -63,14 +65,32 @@ pub struct EyeMaterial {
 }
 
 impl EyeMaterial {
-    /// This material with Kd and Ka multiplied by a vertex colour (glTF's
-    /// `COLOR_0`), as the shaders' `tinted()` does.
-    pub fn tinted(&self, colour: DVec3) -> EyeMaterial {
-        EyeMaterial {
-            ambient: self.ambient * colour,
-            diffuse: self.diffuse * colour,
-            ..*self
+    /// This material with a vertex colour applied by `mode`, as the
+    /// shaders' `with_vertex_colour()` does: multiplied into Kd and Ka
+    /// (glTF), ignored, or replacing the colour(s) `glColorMaterial` names
+    /// (the diffuse alpha then becomes 1: vertex colours carry none).
+    pub fn with_vertex_colour(&self, colour: DVec3, mode: ColourMaterial) -> EyeMaterial {
+        let mut m = *self;
+        match mode {
+            ColourMaterial::Multiply => {
+                m.ambient *= colour;
+                m.diffuse *= colour;
+            }
+            ColourMaterial::None => {}
+            ColourMaterial::Ambient => m.ambient = colour,
+            ColourMaterial::Diffuse => {
+                m.diffuse = colour;
+                m.alpha = 1.0;
+            }
+            ColourMaterial::AmbientAndDiffuse => {
+                m.ambient = colour;
+                m.diffuse = colour;
+                m.alpha = 1.0;
+            }
+            ColourMaterial::Specular => m.specular = colour,
+            ColourMaterial::Emission => m.emission = colour,
         }
+        m
     }
 }
 
@@ -110,6 +130,8 @@ pub struct EyeLighting {
     /// for the rescale factor): under anything but
     /// [`NormalMode::Normalize`] they reach the equation as they are.
     pub normals: NormalMode,
+    /// What vertex colours do to the material.
+    pub colour_material: ColourMaterial,
 }
 
 /// The result of the equation at one point, split as GL splits it into a
@@ -206,6 +228,7 @@ impl EyeLighting {
             components: scene.options.components,
             separate_specular: scene.options.separate_specular,
             normals: scene.options.normals,
+            colour_material: scene.options.colour_material,
         }
     }
 

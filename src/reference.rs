@@ -106,10 +106,17 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     .model_view
                     .transform_point3(prepared.lit_at(i).as_dvec3());
                 let colour = v.colour().as_dvec3();
-                let front =
-                    lighting.shade_split(lit_at, eye_normal, &front_material.tinted(colour));
+                let front = lighting.shade_split(
+                    lit_at,
+                    eye_normal,
+                    &front_material.with_vertex_colour(colour, lighting.colour_material),
+                );
                 let back = if lighting.two_sided {
-                    lighting.shade_split(lit_at, -eye_normal, &back_material.tinted(colour))
+                    lighting.shade_split(
+                        lit_at,
+                        -eye_normal,
+                        &back_material.with_vertex_colour(colour, lighting.colour_material),
+                    )
                 } else {
                     front
                 };
@@ -222,9 +229,19 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                             );
                             let colour = pw[0] * a.colour + pw[1] * b.colour + pw[2] * c.colour;
                             if lighting.two_sided && !front_facing {
-                                lighting.shade(position, -normal, &back_material.tinted(colour))
+                                lighting.shade(
+                                    position,
+                                    -normal,
+                                    &back_material
+                                        .with_vertex_colour(colour, lighting.colour_material),
+                                )
                             } else {
-                                lighting.shade(position, normal, &front_material.tinted(colour))
+                                lighting.shade(
+                                    position,
+                                    normal,
+                                    &front_material
+                                        .with_vertex_colour(colour, lighting.colour_material),
+                                )
                             }
                         }
                     };

@@ -34,6 +34,23 @@ pub const COMPONENT_SPECULAR: u32 = 4;
 /// `COMPONENTS` bit: emission.
 pub const COMPONENT_EMISSION: u32 = 8;
 
+/// `COLOUR_MATERIAL` value: the vertex colour multiplies Ka and Kd (glTF's
+/// `COLOR_0`; not a GL mode).
+pub const COLOUR_MATERIAL_MULTIPLY: u32 = 0;
+/// `COLOUR_MATERIAL` value: the vertex colour is ignored
+/// (`GL_COLOR_MATERIAL` disabled).
+pub const COLOUR_MATERIAL_NONE: u32 = 1;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_AMBIENT)`.
+pub const COLOUR_MATERIAL_AMBIENT: u32 = 2;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_DIFFUSE)`.
+pub const COLOUR_MATERIAL_DIFFUSE: u32 = 3;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_AMBIENT_AND_DIFFUSE)`.
+pub const COLOUR_MATERIAL_AMBIENT_AND_DIFFUSE: u32 = 4;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_SPECULAR)`.
+pub const COLOUR_MATERIAL_SPECULAR: u32 = 5;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_EMISSION)`.
+pub const COLOUR_MATERIAL_EMISSION: u32 = 6;
+
 /// Specialisation constant id of `LIGHT_COUNT`.
 pub const CONSTANT_ID_LIGHT_COUNT: u32 = 1;
 /// Specialisation constant id of `POSITIONAL_LIGHTS` (bit i: light i is
@@ -45,6 +62,9 @@ pub const CONSTANT_ID_SPOT_LIGHTS: u32 = 3;
 pub const CONSTANT_ID_FLAGS: u32 = 4;
 /// Specialisation constant id of `COMPONENTS` (`COMPONENT_*` bits).
 pub const CONSTANT_ID_COMPONENTS: u32 = 5;
+/// Specialisation constant id of `COLOUR_MATERIAL` (a `COLOUR_MATERIAL_*`
+/// value).
+pub const CONSTANT_ID_COLOUR_MATERIAL: u32 = 6;
 
 /// Vertex attribute location of the object-space position.
 pub const LOCATION_POSITION: u32 = 0;

@@ -795,3 +795,150 @@ fn normals_in_the_scene_file_and_gl_defaults() {
         assert_eq!(scene.options.normals, expected, "{text}");
     }
 }
+
+/// A sphere whose vertices all carry one colour, c = (0.8, 0.4, 0.2)
+/// (exact in 8 bits: 204, 102, 51 of 255), on a material with Ka 0.1,
+/// Kd 0.5, Ks 0, under global ambient 0.2 and a white headlight with
+/// specular 0.5: at the centre n.l = 1 (within 0.1%).
+fn one_colour_sphere() -> Scene {
+    use shadelab::scene::LightSpace;
+    let headlight = Light {
+        space: LightSpace::Eye,
+        specular: Vec3::splat(0.5),
+        ..Light::white(LightKind::Directional { direction: Vec3::Z })
+    };
+    let material = Material {
+        ambient: Vec3::splat(0.1),
+        diffuse: Vec3::splat(0.5),
+        specular: Vec3::ZERO,
+        emission: Vec3::ZERO,
+        shininess: 0.0,
+        alpha: 1.0,
+    };
+    let mut scene = scene_with(
+        MeshSpec::UvSphere {
+            slices: 32,
+            stacks: 16,
+        },
+        material,
+        vec![headlight],
+    );
+    let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+    mesh.colours = vec![Vec3::new(0.8, 0.4, 0.2); mesh.positions.len()];
+    scene.options.global_ambient = Vec3::splat(0.2);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    scene
+}
+
+/// Each glColorMaterial mode replaces the material colour it names, worked
+/// out by hand from the equation (emission + 0.2 Ka + Kd n.l + Ks Is S with
+/// S = 1 for shininess 0), against glTF's multiply and "ignored".
+#[test]
+fn colour_material_replaces_the_colour_gl_names() {
+    use shadelab::scene::ColourMaterial;
+    let mut scene = one_colour_sphere();
+    let cases: [(ColourMaterial, [f64; 3]); 7] = [
+        // (0.2 * 0.1 + 0.5) * c
+        (ColourMaterial::Multiply, [0.416, 0.208, 0.104]),
+        // 0.02 + 0.5
+        (ColourMaterial::None, [0.52, 0.52, 0.52]),
+        // 0.2 c + 0.5
+        (ColourMaterial::Ambient, [0.66, 0.58, 0.54]),
+        // 0.02 + c
+        (ColourMaterial::Diffuse, [0.82, 0.42, 0.22]),
+        // 0.2 c + c
+        (ColourMaterial::AmbientAndDiffuse, [0.96, 0.48, 0.24]),
+        // 0.52 + 0.5 c
+        (ColourMaterial::Specular, [0.92, 0.72, 0.62]),
+        // 0.52 + c
+        (ColourMaterial::Emission, [1.0, 0.92, 0.72]),
+    ];
+    with_renderer(|r| {
+        for (mode, expected) in cases {
+            scene.options.colour_material = mode;
+            let expected = expected.map(|v| (v * 255.0).round() as u8);
+            for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                let image = check_with(
+                    r,
+                    &format!("colour_material_{mode:?}_{model}"),
+                    &scene,
+                    (64, 64),
+                    model,
+                );
+                let centre = image.pixel(32, 32);
+                let d = (0..3).map(|c| centre[c].abs_diff(expected[c])).max();
+                assert!(
+                    d <= Some(1),
+                    "{mode:?} {model}: centre {centre:?}, by hand {expected:?}"
+                );
+            }
+        }
+    });
+}
+
+/// Varying vertex colours under every mode, both pipelines and two-sided
+/// lighting, against the reference.
+#[test]
+fn colour_material_matches_the_reference() {
+    use shadelab::scene::ColourMaterial;
+    let mut scene = three_light_sphere();
+    let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+    mesh.colours = mesh
+        .positions
+        .iter()
+        .map(|p| (*p * 0.5 + 0.5).clamp(Vec3::ZERO, Vec3::ONE))
+        .collect();
+    scene.objects[0].material.alpha = 0.4;
+    scene.options.two_sided = true;
+    with_renderer(|r| {
+        for mode in [
+            ColourMaterial::Ambient,
+            ColourMaterial::Diffuse,
+            ColourMaterial::AmbientAndDiffuse,
+            ColourMaterial::Specular,
+            ColourMaterial::Emission,
+            ColourMaterial::None,
+        ] {
+            scene.options.colour_material = mode;
+            for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                let image = check_with(
+                    r,
+                    &format!("colour_material_ref_{mode:?}_{model}"),
+                    &scene,
+                    (96, 80),
+                    model,
+                );
+                // Replacing the diffuse colour replaces its alpha with the
+                // vertex colour's, 1; the other modes keep the material's.
+                let alpha = image.pixel(48, 40)[3];
+                let replaced = matches!(
+                    mode,
+                    ColourMaterial::Diffuse | ColourMaterial::AmbientAndDiffuse
+                );
+                assert_eq!(alpha, if replaced { 255 } else { 102 }, "{mode:?} {model}");
+            }
+        }
+    });
+}
+
+#[test]
+fn colour_material_in_the_scene_file_and_gl_defaults() {
+    use shadelab::scene::ColourMaterial;
+    let mesh = "[[object]]\nmesh = \"cube\"\n";
+    for (text, expected) in [
+        (String::new(), ColourMaterial::Multiply),
+        (
+            "[lighting]\ncolour_material = \"ambient_and_diffuse\"\n".into(),
+            ColourMaterial::AmbientAndDiffuse,
+        ),
+        (
+            "[lighting]\ncolour_material = \"emission\"\n".into(),
+            ColourMaterial::Emission,
+        ),
+        // GL_COLOR_MATERIAL starts disabled.
+        ("defaults = \"opengl\"\n".into(), ColourMaterial::None),
+    ] {
+        let scene = parse_scene(&format!("{text}{mesh}"));
+        assert_eq!(scene.options.colour_material, expected, "{text}");
+    }
+}

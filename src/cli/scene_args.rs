@@ -18,7 +18,8 @@ use shadelab::scene::framing::View;
 use shadelab::scene::load::{self, LoadOptions, Loaded};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
 use shadelab::scene::{
-    Components, CullFace, FrontFace, Light, MeshSpec, NormalMode, Projection, Scene, SpecularModel,
+    ColourMaterial, Components, CullFace, FrontFace, Light, MeshSpec, NormalMode, Projection,
+    Scene, SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -256,6 +257,11 @@ pub struct SceneArgs {
     /// (used as transformed: a scaled object is lit too brightly or darkly) [default: normalize].
     #[arg(long, value_name = "MODE", value_parser = parse_normals)]
     pub normals: Option<NormalMode>,
+    /// Vertex colours: multiply (Ka and Kd, glTF's COLOR_0), none (ignored), or the material
+    /// colour glColorMaterial replaces: ambient, diffuse, ambient_and_diffuse, specular, emission
+    /// [default: multiply].
+    #[arg(long, value_name = "MODE", value_parser = parse_colour_material)]
+    pub colour_material: Option<ColourMaterial>,
     /// Face culling, glCullFace: none, back, front or front_and_back [default: none].
     #[arg(long, value_name = "FACES", value_parser = parse_cull)]
     pub cull_face: Option<CullFace>,
@@ -272,6 +278,10 @@ pub struct SceneArgs {
 }
 
 fn parse_normals(s: &str) -> Result<NormalMode, String> {
+    s.parse()
+}
+
+fn parse_colour_material(s: &str) -> Result<ColourMaterial, String> {
     s.parse()
 }
 
@@ -353,6 +363,7 @@ impl SceneArgs {
         options.two_sided |= self.two_sided;
         options.separate_specular |= self.separate_specular;
         options.normals = self.normals.unwrap_or(options.normals);
+        options.colour_material = self.colour_material.unwrap_or(options.colour_material);
         options.cull_face = self.cull_face.unwrap_or(options.cull_face);
         options.front_face = self.front_face.unwrap_or(options.front_face);
         options.specular = match self.specular {

@@ -8,17 +8,20 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DMat3, DVec3, Mat4};
 
 use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms};
-use crate::scene::{NormalMode, SpecularModel};
+use crate::scene::{ColourMaterial, NormalMode, SpecularModel};
 use crate::shared_constants::MAX_LIGHTS;
 
+use crate::shared_constants::{
+    COLOUR_MATERIAL_AMBIENT, COLOUR_MATERIAL_AMBIENT_AND_DIFFUSE, COLOUR_MATERIAL_DIFFUSE,
+    COLOUR_MATERIAL_EMISSION, COLOUR_MATERIAL_MULTIPLY, COLOUR_MATERIAL_NONE,
+    COLOUR_MATERIAL_SPECULAR, CONSTANT_ID_COLOUR_MATERIAL, CONSTANT_ID_COMPONENTS,
+    CONSTANT_ID_FLAGS, CONSTANT_ID_LIGHT_COUNT, CONSTANT_ID_POSITIONAL_LIGHTS,
+    CONSTANT_ID_SPOT_LIGHTS,
+};
 pub use crate::shared_constants::{
     COMPONENT_AMBIENT, COMPONENT_DIFFUSE, COMPONENT_EMISSION, COMPONENT_SPECULAR,
     FLAG_LOCAL_VIEWER, FLAG_PHONG_SPECULAR, FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED,
     FLAG_UNNORMALISED_NORMALS,
-};
-use crate::shared_constants::{
-    CONSTANT_ID_COMPONENTS, CONSTANT_ID_FLAGS, CONSTANT_ID_LIGHT_COUNT,
-    CONSTANT_ID_POSITIONAL_LIGHTS, CONSTANT_ID_SPOT_LIGHTS,
 };
 /// `spot_cos_cutoff` of a light that is not a spot. The shaders never read
 /// it (`SPOT_LIGHTS` says which lights are spots); a value no cosine takes
@@ -43,11 +46,13 @@ pub struct LightingVariant {
     pub flags: u32,
     /// `COMPONENTS` (constant 5): `COMPONENT_*` bits.
     pub components: u32,
+    /// `COLOUR_MATERIAL` (constant 6): a `COLOUR_MATERIAL_*` value.
+    pub colour_material: u32,
 }
 
 impl LightingVariant {
     /// The specialisation map: each field's constant id and byte offset.
-    pub fn constant_ids() -> [(u32, usize); 5] {
+    pub fn constant_ids() -> [(u32, usize); 6] {
         use std::mem::offset_of;
         [
             (CONSTANT_ID_LIGHT_COUNT, offset_of!(Self, light_count)),
@@ -55,6 +60,10 @@ impl LightingVariant {
             (CONSTANT_ID_SPOT_LIGHTS, offset_of!(Self, spot)),
             (CONSTANT_ID_FLAGS, offset_of!(Self, flags)),
             (CONSTANT_ID_COMPONENTS, offset_of!(Self, components)),
+            (
+                CONSTANT_ID_COLOUR_MATERIAL,
+                offset_of!(Self, colour_material),
+            ),
         ]
     }
 
@@ -100,6 +109,15 @@ impl LightingVariant {
             spot: mask(&|l| l.spot.is_some()),
             flags,
             components,
+            colour_material: match lighting.colour_material {
+                ColourMaterial::Multiply => COLOUR_MATERIAL_MULTIPLY,
+                ColourMaterial::None => COLOUR_MATERIAL_NONE,
+                ColourMaterial::Ambient => COLOUR_MATERIAL_AMBIENT,
+                ColourMaterial::Diffuse => COLOUR_MATERIAL_DIFFUSE,
+                ColourMaterial::AmbientAndDiffuse => COLOUR_MATERIAL_AMBIENT_AND_DIFFUSE,
+                ColourMaterial::Specular => COLOUR_MATERIAL_SPECULAR,
+                ColourMaterial::Emission => COLOUR_MATERIAL_EMISSION,
+            },
         }
     }
 }

@@ -20,8 +20,8 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
-    NormalMode, Object, Projection, Scene, SpecularModel,
+    Camera, ColourMaterial, Components, Light, LightKind, LightSpace, LightingOptions, Material,
+    Mesh, MeshSpec, NormalMode, Object, Projection, Scene, SpecularModel,
 };
 use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
@@ -168,6 +168,7 @@ struct LightingTable {
     components: Option<ComponentList>,
     separate_specular: Option<bool>,
     normals: Option<String>,
+    colour_material: Option<String>,
 }
 
 /// `[polygon]`: GL's face state.
@@ -577,6 +578,8 @@ impl Builder<'_> {
         if self.defaults == Defaults::OpenGl {
             // GL_NORMALIZE and GL_RESCALE_NORMAL both start disabled.
             options.normals = NormalMode::None;
+            // GL_COLOR_MATERIAL starts disabled: vertex colours are ignored.
+            options.colour_material = ColourMaterial::None;
         }
         if let Some(lighting) = &tables.lighting {
             self.lighting(lighting, &mut options)?;
@@ -724,6 +727,9 @@ impl Builder<'_> {
         options.separate_specular = t.separate_specular.unwrap_or(options.separate_specular);
         if let Some(n) = &t.normals {
             options.normals = n.parse().map_err(|e| self.invalid(span.clone(), e))?;
+        }
+        if let Some(c) = &t.colour_material {
+            options.colour_material = c.parse().map_err(|e| self.invalid(span.clone(), e))?;
         }
         if let Some(s) = &t.specular {
             options.specular = match s.to_ascii_lowercase().as_str() {

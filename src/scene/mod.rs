@@ -161,6 +161,54 @@ impl std::str::FromStr for NormalMode {
     }
 }
 
+/// What a vertex colour does to the material: `glColorMaterial` with
+/// `GL_COLOR_MATERIAL` enabled (the material colour it names is replaced by
+/// the vertex colour, on front and back faces), disabled, or glTF's rule.
+///
+/// Meshes without vertex colours have white ones, GL's initial current
+/// colour. Vertex colours carry no alpha: where the diffuse colour is
+/// replaced, its alpha becomes 1, as after `glColor3f`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ColourMaterial {
+    /// Not a GL mode: the vertex colour multiplies Ka and Kd (glTF's
+    /// `COLOR_0`). shadelab's default.
+    #[default]
+    Multiply,
+    /// `GL_COLOR_MATERIAL` disabled (GL's initial state): vertex colours
+    /// are ignored.
+    None,
+    /// `GL_AMBIENT`: replaces Ka.
+    Ambient,
+    /// `GL_DIFFUSE`: replaces Kd.
+    Diffuse,
+    /// `GL_AMBIENT_AND_DIFFUSE` (GL's mode when enabled): replaces Ka and Kd.
+    AmbientAndDiffuse,
+    /// `GL_SPECULAR`: replaces Ks.
+    Specular,
+    /// `GL_EMISSION`: replaces Ke.
+    Emission,
+}
+
+impl std::str::FromStr for ColourMaterial {
+    type Err = String;
+    /// `multiply`, `none`, `ambient`, `diffuse`, `ambient_and_diffuse`
+    /// (also `ambient-and-diffuse`), `specular` or `emission`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().replace('-', "_").as_str() {
+            "multiply" => Ok(ColourMaterial::Multiply),
+            "none" => Ok(ColourMaterial::None),
+            "ambient" => Ok(ColourMaterial::Ambient),
+            "diffuse" => Ok(ColourMaterial::Diffuse),
+            "ambient_and_diffuse" => Ok(ColourMaterial::AmbientAndDiffuse),
+            "specular" => Ok(ColourMaterial::Specular),
+            "emission" => Ok(ColourMaterial::Emission),
+            _ => Err(format!(
+                "unknown colour_material {s:?} (expected multiply, none, ambient, diffuse, ambient_and_diffuse, specular or emission)"
+            )),
+        }
+    }
+}
+
 /// The global switches of GL's light model (`glLightModel`), and the GL
 /// state that decides how triangles are lit and drawn around it
 /// (face culling and winding).
@@ -189,6 +237,8 @@ pub struct LightingOptions {
     pub front_face: FrontFace,
     /// `GL_NORMALIZE`, `GL_RESCALE_NORMAL` or neither.
     pub normals: NormalMode,
+    /// `glColorMaterial` / `GL_COLOR_MATERIAL`, or glTF's multiply.
+    pub colour_material: ColourMaterial,
 }
 
 impl Default for LightingOptions {
@@ -203,6 +253,7 @@ impl Default for LightingOptions {
             cull_face: CullFace::None,
             front_face: FrontFace::CounterClockwise,
             normals: NormalMode::Normalize,
+            colour_material: ColourMaterial::Multiply,
         }
     }
 }
