@@ -6,6 +6,7 @@
 //! that every length is checked against the bytes actually present before
 //! anything is sliced: a hostile header must give an error, not a panic.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
@@ -154,21 +155,22 @@ pub enum ExternalFiles<'a> {
 /// shorter than it claims is an error; a longer one is cut (the spec allows
 /// padding). A file URI must be relative and stay inside the asset's folder
 /// (see [`crate::input::resolve_inside`]), so that a downloaded model
-/// cannot make shadelab read `/etc/passwd` or `../../secret`.
-pub fn buffer_data(
+/// cannot make shadelab read `/etc/passwd` or `../../secret`. The BIN
+/// chunk is borrowed, not copied: a 24 MB `.glb` is then read once.
+pub fn buffer_data<'b>(
     index: usize,
     uri: Option<&str>,
     byte_length: usize,
-    bin: Option<&[u8]>,
+    bin: Option<&'b [u8]>,
     files: ExternalFiles<'_>,
-) -> Result<(Vec<u8>, Option<PathBuf>), GltfProblem> {
+) -> Result<(Cow<'b, [u8]>, Option<PathBuf>), GltfProblem> {
     let problem = |problem: String| GltfProblem::Buffer { index, problem };
     let mut file = None;
-    let mut data = match uri {
-        None => bin
-            .ok_or_else(|| problem("has no uri and the file has no BIN chunk".into()))?
-            .to_vec(),
-        Some(uri) if uri.starts_with("data:") => decode_data_uri(uri).map_err(problem)?,
+    let data: Cow<'b, [u8]> = match uri {
+        None => Cow::Borrowed(
+            bin.ok_or_else(|| problem("has no uri and the file has no BIN chunk".into()))?,
+        ),
+        Some(uri) if uri.starts_with("data:") => Cow::Owned(decode_data_uri(uri).map_err(problem)?),
         Some(uri) => {
             let ExternalFiles::In { folder, access } = files else {
                 return Err(problem(format!(
@@ -192,7 +194,7 @@ pub fn buffer_data(
             // small buffer is not loaded in full.
             let data = read_prefix(&path, byte_length as u64, access).map_err(|e| io(&path, e))?;
             file = Some(path);
-            data
+            Cow::Owned(data)
         }
     };
     if data.len() < byte_length {
@@ -201,7 +203,13 @@ pub fn buffer_data(
             data.len()
         )));
     }
-    data.truncate(byte_length);
+    let data = match data {
+        Cow::Borrowed(bytes) => Cow::Borrowed(&bytes[..byte_length]),
+        Cow::Owned(mut bytes) => {
+            bytes.truncate(byte_length);
+            Cow::Owned(bytes)
+        }
+    };
     Ok((data, file))
 }
 
@@ -299,7 +307,7 @@ mod tests {
         )
         .unwrap()
         .0;
-        assert_eq!(data, [0, 1, 2, 3]);
+        assert_eq!(&*data, [0, 1, 2, 3]);
         let short = buffer_data(
             2,
             Some("data:application/octet-stream;base64,AAECAw=="),
