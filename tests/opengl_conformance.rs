@@ -35,8 +35,8 @@ use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
 use shadelab::opengl::{GlModel, GlTransform, OpenGl};
 use shadelab::scene::{
-    CullFace, FrontFace, Light, LightKind, Material, MeshSpec, NormalMode, Object, Scene,
-    SpecularModel,
+    ColourMaterial, CullFace, FrontFace, Light, LightKind, Material, MeshSpec, NormalMode, Object,
+    Scene, SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -228,6 +228,12 @@ const ALL_GL: [ShadingModel; 3] = [
 ];
 const PER_FRAGMENT: [ShadingModel; 1] = [ShadingModel::Phong];
 const GL_FLAT: [ShadingModel; 1] = [ShadingModel::GlFlat];
+/// The fixed-function counterparts only.
+const VERTEX_LIT: [ShadingModel; 3] = [
+    ShadingModel::Gouraud,
+    ShadingModel::Interpolation,
+    ShadingModel::GlFlat,
+];
 const ALL_GL_AND_FLAT: [ShadingModel; 4] = [
     ShadingModel::Gouraud,
     ShadingModel::Interpolation,
@@ -636,6 +642,34 @@ fn geometry_state() -> Vec<Case> {
         case("nonuniform_scale_moved_camera", torus, &ALL_GL),
     ];
     cases.extend(normal_cases);
+    // glColorMaterial in each mode, vertex colours varying over the mesh.
+    for (name, mode) in [
+        ("colour_material_ambient", ColourMaterial::Ambient),
+        ("colour_material_diffuse", ColourMaterial::Diffuse),
+        (
+            "colour_material_ambient_and_diffuse",
+            ColourMaterial::AmbientAndDiffuse,
+        ),
+        ("colour_material_specular", ColourMaterial::Specular),
+        ("colour_material_emission", ColourMaterial::Emission),
+        ("colour_material_none", ColourMaterial::None),
+    ] {
+        let mut scene = sphere(three_lights(), grey(20.0));
+        scene.options.global_ambient = Vec3::splat(0.3);
+        let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+        mesh.colours = mesh
+            .positions
+            .iter()
+            .map(|p| (*p * 0.5 + Vec3::splat(0.5)).clamp(Vec3::ZERO, Vec3::ONE))
+            .collect();
+        scene.options.colour_material = mode;
+        let models: &[ShadingModel] = if mode == ColourMaterial::None {
+            &ALL_GL_AND_FLAT
+        } else {
+            &VERTEX_LIT
+        };
+        cases.push(case(name, scene, models));
+    }
     cases
 }
 

@@ -10,8 +10,8 @@ use glam::Vec3;
 use super::api::*;
 use super::GlError;
 use crate::scene::{
-    CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Projection, Scene,
-    SpecularModel,
+    ColourMaterial, CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Projection,
+    Scene, SpecularModel,
 };
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
@@ -103,6 +103,18 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
                 .into(),
         );
     }
+    if model == GlModel::PerFragment
+        && !matches!(
+            scene.options.colour_material,
+            ColourMaterial::None | ColourMaterial::Multiply
+        )
+    {
+        return unsupported(
+            "colour material in the per-fragment model (opengl-glsl): GL's built-in material \
+             state does not follow the vertex colour there; use the fixed function"
+                .into(),
+        );
+    }
     for light in &scene.lights {
         if let LightKind::Spot { exponent, .. } = light.kind {
             if exponent > GL_MAX_EXPONENT {
@@ -120,7 +132,9 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
                 ));
             }
         }
-        if !object.mesh.colours.is_empty() {
+        if !object.mesh.colours.is_empty()
+            && scene.options.colour_material == ColourMaterial::Multiply
+        {
             return unsupported(format!(
                 "object {}: vertex colours as a factor on Kd and Ka (GL's colour material \
                  replaces material colours instead)",
@@ -341,7 +355,22 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
                 (gl.glDisable)(cap);
             }
         }
-        (gl.glDisable)(GL_COLOR_MATERIAL);
+        let tracked = match options.colour_material {
+            ColourMaterial::Multiply | ColourMaterial::None => None,
+            ColourMaterial::Ambient => Some(GL_AMBIENT),
+            ColourMaterial::Diffuse => Some(GL_DIFFUSE),
+            ColourMaterial::AmbientAndDiffuse => Some(GL_AMBIENT_AND_DIFFUSE),
+            ColourMaterial::Specular => Some(GL_SPECULAR),
+            ColourMaterial::Emission => Some(GL_EMISSION),
+        };
+        match tracked {
+            // glColorMaterial before the enable, as GL programs are told to.
+            Some(mode) => {
+                (gl.glColorMaterial)(GL_FRONT_AND_BACK, mode);
+                (gl.glEnable)(GL_COLOR_MATERIAL);
+            }
+            None => (gl.glDisable)(GL_COLOR_MATERIAL),
+        }
         (gl.glShadeModel)(if model == GlModel::Flat {
             GL_FLAT
         } else {
@@ -377,6 +406,12 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             .map(|v| v.normal().to_array())
             .collect();
         let transform = object.transform.to_cols_array();
+        // The colours shadelab's vertex fetch reads (white without any).
+        let colours: Vec<[u8; 4]> = prepared.vertices.iter().map(|v| v.colour).collect();
+        let tracked_colours = !matches!(
+            options.colour_material,
+            ColourMaterial::Multiply | ColourMaterial::None
+        );
         material(gl, scene, GL_FRONT, &object.material);
         material(gl, scene, GL_BACK, &object.back_material);
         // SAFETY: as above; the arrays outlive the draw, which reads
@@ -387,7 +422,15 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             (gl.glMultMatrixf)(transform.as_ptr());
             (gl.glEnableClientState)(GL_VERTEX_ARRAY);
             (gl.glEnableClientState)(GL_NORMAL_ARRAY);
-            (gl.glDisableClientState)(GL_COLOR_ARRAY);
+            // Vertex colours always through a colour array: Mesa 22.3 lets a
+            // pending glMaterialfv override a constant glColor under colour
+            // material at the next draw; arrays are not affected.
+            if tracked_colours {
+                (gl.glEnableClientState)(GL_COLOR_ARRAY);
+                (gl.glColorPointer)(4, GL_UNSIGNED_BYTE, 0, colours.as_ptr().cast::<c_void>());
+            } else {
+                (gl.glDisableClientState)(GL_COLOR_ARRAY);
+            }
             (gl.glVertexPointer)(3, GL_FLOAT, 0, positions.as_ptr().cast::<c_void>());
             (gl.glNormalPointer)(GL_FLOAT, 0, normals.as_ptr().cast::<c_void>());
             (gl.glDrawElements)(
@@ -398,6 +441,7 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             );
             (gl.glDisableClientState)(GL_VERTEX_ARRAY);
             (gl.glDisableClientState)(GL_NORMAL_ARRAY);
+            (gl.glDisableClientState)(GL_COLOR_ARRAY);
             (gl.glPopMatrix)();
         }
     }
