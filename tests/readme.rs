@@ -86,3 +86,120 @@ fn relative_links_lead_to_files() {
         }
     }
 }
+
+mod common;
+
+/// Every `shadelab ...` (or `cargo run --release -- ...`) line of the
+/// README's indented code blocks, continuation lines joined, comments cut.
+fn readme_commands() -> Vec<Vec<String>> {
+    let readme = repo_file("README.md").replace("\\\n", " ");
+    let mut commands = Vec::new();
+    for line in readme.lines().filter(|l| l.starts_with("    ")) {
+        let line = line.trim();
+        let line = line.split(" #").next().unwrap_or_default().trim();
+        let rest = if let Some(rest) = line.strip_prefix("shadelab ") {
+            rest
+        } else if let Some(rest) = line.strip_prefix("cargo run --release -- ") {
+            rest
+        } else {
+            continue;
+        };
+        commands.push(rest.split_whitespace().map(str::to_owned).collect());
+    }
+    commands
+}
+
+/// The command made quick: images at 64x64 where a size applies, the
+/// benchmark on its smallest configuration, repository paths absolute.
+fn quick(mut args: Vec<String>) -> Vec<String> {
+    let sized = ["render", "compare", "sweep", "figures"];
+    if sized.contains(&args[0].as_str()) {
+        match args.iter().position(|a| a == "--size" || a == "-s") {
+            Some(i) => args[i + 1] = "64x64".into(),
+            None => args.extend(["--size".into(), "64x64".into()]),
+        }
+    }
+    if args[0] == "bench" {
+        args.extend(["--sizes", "64", "--meshes", "2k", "--models", "phong"].map(String::from));
+        args.extend(["--samples", "1", "--frames", "1"].map(String::from));
+    }
+    for arg in &mut args {
+        if arg.starts_with("assets/") {
+            *arg = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(&*arg)
+                .display()
+                .to_string();
+        }
+    }
+    args
+}
+
+/// The README's commands run, as shown but smaller, and succeed; `diff`
+/// may report a difference (its status 1 or 2) but must read its images.
+#[test]
+fn every_command_the_readme_shows_runs() {
+    let dir = common::command::scratch("readme", "commands");
+    let commands = readme_commands();
+    assert!(commands.len() >= 10, "found only {commands:?}");
+    let names: Vec<&str> = commands.iter().map(|c| c[0].as_str()).collect();
+    for command in [
+        "render", "compare", "diff", "sweep", "figures", "bench", "info",
+    ] {
+        assert!(names.contains(&command), "the README shows no {command}");
+    }
+    // diff's example compares two images it expects to exist.
+    for (name, model) in [("expected.png", "phong"), ("actual.png", "gouraud")] {
+        common::command::shadelab_ok(&dir, &["render", "-s", "64", "-m", model, "-o", name]);
+    }
+    for command in commands {
+        let args = quick(command.clone());
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = common::command::shadelab(&dir, &refs);
+        let allowed: &[i32] = if args[0] == "diff" { &[0, 1, 2] } else { &[0] };
+        assert!(
+            out.status.code().is_some_and(|c| allowed.contains(&c)),
+            "README: shadelab {}\nran as {args:?}: status {:?}\n{}",
+            command.join(" "),
+            out.status.code(),
+            common::command::text(&out.stderr)
+        );
+    }
+}
+
+/// The turntable example keeps the whole torus in the frame at every
+/// angle: the image's border is background in every frame.
+#[test]
+fn the_readme_turntable_keeps_the_torus_in_frame() {
+    let dir = common::command::scratch("readme", "turntable");
+    let command = readme_commands()
+        .into_iter()
+        .find(|c| c.iter().any(|a| a == "--turntable") && c.iter().any(|a| a == "torus"))
+        .expect("the README's torus turntable");
+    let mut args = quick(command);
+    // Fewer frames, same framing.
+    if let Some(i) = args.iter().position(|a| a == "--turntable") {
+        args[i + 1] = "12".into();
+    }
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    common::command::shadelab_ok(&dir, &refs);
+    let mut frames = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let image = image::open(&path).unwrap().to_rgba8();
+        let background = *image.get_pixel(0, 0);
+        let (w, h) = image.dimensions();
+        for (x, y) in (0..w)
+            .flat_map(|x| [(x, 0), (x, h - 1)])
+            .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]))
+        {
+            assert_eq!(
+                *image.get_pixel(x, y),
+                background,
+                "{}: the torus touches the border at ({x}, {y})",
+                path.display()
+            );
+        }
+        frames += 1;
+    }
+    assert_eq!(frames, 12);
+}
