@@ -1,6 +1,7 @@
 //! `shadelab compare`: one scene under several shading models, measured
 //! against a reference model, with maps, composites, close-ups and a page.
 
+use super::exit::outln;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -8,19 +9,23 @@ use anyhow::{bail, Context as _, Result};
 use serde::Serialize;
 
 use super::animation::check_animation_output;
-use super::{progress, CompareArgs};
+use super::{progress, CompareArgs, Compared};
 use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat};
 use shadelab::compare::crop::Rect;
 use shadelab::compare::flip::FlipStats;
 use shadelab::compare::html::{compare_report, CompareReport, PairReport};
 use shadelab::compare::metrics::Metrics;
+use shadelab::compare::profile::Profile;
 use shadelab::compare::run::{
     animate, background_rgba8, compare, measure_renders, Closeup, CompareOptions, Comparison,
     Contender,
 };
-use shadelab::compare::{save_rgb, save_rgba};
+use shadelab::compare::{from_render, save_rgb, save_rgba, RgbaImage};
 use shadelab::gpu::{Context, RenderSettings, Renderer};
+use shadelab::opengl::OpenGl;
 use shadelab::output::write_bytes;
+use shadelab::scene::Scene;
+use shadelab::shading::ShadingModel;
 
 pub const EXAMPLES: &str = "\
 Examples:
@@ -29,6 +34,8 @@ Examples:
   shadelab compare --models all --json metrics.json  flat, interpolation, gouraud against phong
   shadelab compare --crop 200,120,64,64 --zoom 8     close-ups of one region
   shadelab compare --models gouraud,phong --reference gouraud --diff-scale 16
+  shadelab compare --models gouraud,opengl,phong,opengl-glsl --reference opengl
+                                                     shadelab next to what OpenGL itself draws
   shadelab compare --orbit-light 24 --mesh uv-sphere:12x8 --animate orbit.gif
                                                      the light circling, the models side by side
 
@@ -63,12 +70,65 @@ struct ReportJson<'a> {
     pairs: Vec<PairJson<'a>>,
 }
 
+/// The entries as contenders: shadelab's renders, and OpenGL's images drawn
+/// here with one OpenGL context for all of them.
+fn contenders(
+    scene: &Scene,
+    models: &[Compared],
+    settings: &[RenderSettings],
+) -> Result<Vec<Contender>> {
+    let mut opengl = None;
+    models
+        .iter()
+        .zip(settings)
+        .map(|(&model, s)| match model {
+            Compared::Model(_) => Ok(Contender::model(*s)),
+            Compared::OpenGl(gl_model) => {
+                let gl = match &mut opengl {
+                    Some(gl) => gl,
+                    None => opengl.insert(OpenGl::new()?),
+                };
+                let image = gl
+                    .render(scene, s.width, s.height, gl_model)
+                    .with_context(|| format!("OpenGL ({gl_model})"))?;
+                Ok(Contender::Image {
+                    name: gl_model.name().to_string(),
+                    image: from_render(image),
+                })
+            }
+        })
+        .collect()
+}
+
 /// The files of one pair: its difference map and its FLIP map.
 fn pair_files(test: &str, reference: &str) -> (String, String) {
     (
         format!("diff-{test}-{reference}.png"),
         format!("flip-{test}-{reference}.png"),
     )
+}
+
+/// Every file a run writes into --out-dir, as the code below names them.
+fn out_dir_files(models: &[&str], reference: &str, closeup: bool, html: bool) -> Vec<String> {
+    let tests = models.iter().filter(|&&m| m != reference);
+    let mut files: Vec<String> = models.iter().map(|m| format!("{m}.png")).collect();
+    files.push("side-by-side.png".into());
+    for test in tests.clone() {
+        let (difference, flip) = pair_files(test, reference);
+        files.extend([difference, flip]);
+    }
+    if closeup {
+        files.extend(models.iter().map(|m| format!("closeup-{m}.png")));
+        for test in tests {
+            files.push(format!("closeup-diff-{test}-{reference}.png"));
+            files.push(format!("closeup-flip-{test}-{reference}.png"));
+        }
+        files.push("closeup-side-by-side.png".into());
+    }
+    if html {
+        files.push("report.html".into());
+    }
+    files
 }
 
 pub fn run(args: CompareArgs) -> Result<ExitCode> {
@@ -78,6 +138,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     let Some(reference_index) = models.iter().position(|&m| m == reference) else {
         bail!("--reference {reference} is not one of --models");
     };
+    super::scene_args::check_load_flags(args.scene_file.as_deref(), &args.scene.load)?;
     let loaded = super::scene_args::base_input(
         args.scene_file.as_deref(),
         &args.scene.load,
@@ -85,11 +146,35 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     )?;
     let mut scene = loaded.scene;
     args.scene.apply(&mut scene)?;
+    // An OpenGL entry takes the image size of the others; its drawing is its own.
     let settings: Vec<RenderSettings> = models
         .iter()
-        .map(|&m| args.image.settings_over(&loaded.image, m))
+        .map(|&m| match m {
+            Compared::Model(m) => {
+                args.image
+                    .settings_over(&loaded.image, m, scene.camera.aspect_ratio)
+            }
+            Compared::OpenGl(_) => args.image.settings_over(
+                &loaded.image,
+                ShadingModel::Gouraud,
+                scene.camera.aspect_ratio,
+            ),
+        })
         .collect();
+    let uses_opengl = models.iter().any(|m| matches!(m, Compared::OpenGl(_)));
+    for &model in &models {
+        if let Compared::OpenGl(gl_model) = model {
+            shadelab::opengl::check_scene(&scene, gl_model)
+                .with_context(|| format!("--models {gl_model}"))?;
+        }
+    }
+    if uses_opengl && (settings[0].samples != 1 || settings[0].srgb) {
+        bail!("OpenGL models render with one sample per pixel and no sRGB encoding; drop --samples and --srgb");
+    }
     let animation = match (args.motion.motion(), &args.animate.animate) {
+        (Some(_), Some(_)) if uses_opengl => {
+            bail!("--animate with OpenGL models is not supported; compare one frame")
+        }
         (Some((motion, count)), Some(path)) => {
             check_animation_output(path)?;
             let frames = motion.frames(&scene, count)?;
@@ -107,8 +192,38 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         ),
         (None, _) => None,
     };
+    // Checks before any work: the close-up fits, the folder is writable,
+    // and no output is an input or another output.
+    if let Some(rect) = args.crop {
+        let (width, height) = (settings[0].width, settings[0].height);
+        if !rect.fits(width, height) {
+            bail!("--crop {rect} does not fit inside the {width}x{height} image");
+        }
+    }
     super::out_dir::prepare(&args.out_dir)?;
     let out = |name: &str| args.out_dir.join(name);
+    let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
+    let written = out_dir_files(
+        &names,
+        reference.name(),
+        args.crop.is_some() || args.highlight,
+        args.html,
+    );
+    let mut files = super::guard::Files::new();
+    for file in &loaded.files {
+        files.input(file, "the input file");
+    }
+    for name in &written {
+        files.output(&out(name), "output");
+    }
+    if let Some(path) = &args.json {
+        super::out_dir::check_writable(path, "JSON file")?;
+        files.output(path, "--json");
+    }
+    if let Some((_, path)) = &animation {
+        files.output(path, "--animate");
+    }
+    files.check()?;
     let options = CompareOptions {
         reference: reference_index,
         mask_background: args.mask_background(),
@@ -130,7 +245,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         None => compare(
             &mut renderer,
             &scene,
-            settings.iter().map(|s| Contender::model(*s)).collect(),
+            contenders(&scene, &models, &settings)?,
             &options,
         )?,
         Some((frames, path)) => {
@@ -138,7 +253,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             let (first, composites) = animate(&mut renderer, frames, &settings, || bar.inc(1))?;
             bar.finish_and_clear();
             write_animation(path, &composites, args.animate.fps())?;
-            println!(
+            outln!(
                 "wrote {} ({} {} fps, {} frames of {} side by side)",
                 path.display(),
                 AnimationFormat::from_path(path)?.name(),
@@ -155,8 +270,28 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
     };
     drop(renderer);
 
-    for render in &result.renders {
-        save_rgba(&out(&format!("{}.png", render.name)), &render.image)?;
+    super::out_dir::start_run(&args.out_dir, &written)?;
+    for (i, render) in result.renders.iter().enumerate() {
+        save_rgba(&out(&format!("{}.png", render.name)), result.shown(i))?;
+    }
+    if let Some(line) = args.profile {
+        let renders: Vec<(&str, &RgbaImage)> = result
+            .renders
+            .iter()
+            .map(|r| (r.name.as_str(), &r.image))
+            .collect();
+        let profile = Profile::measure(line, &renders, options.background, Some(&scene))?;
+        let (width, height) = result.size();
+        let (plot_w, plot_h) = (
+            width.clamp(640, 1600),
+            (width.clamp(640, 1600) * 9 / 16).max(height / 2),
+        );
+        save_rgb(&out("profile.png"), &profile.plot_png(plot_w, plot_h)?)?;
+        write_bytes(
+            &out("profile.svg"),
+            profile.plot_svg(plot_w, plot_h)?.as_bytes(),
+        )?;
+        write_bytes(&out("profile.csv"), profile.to_csv().as_bytes())?;
     }
     save_rgb(&out("side-by-side.png"), &result.side_by_side)?;
     let reference_name = result.reference_name();
@@ -184,14 +319,15 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
             .as_deref()
             .map_or("the built-in scene".to_string(), |p| p.display().to_string()),
         models.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
-        args.image.settings_over(&loaded.image, reference).samples,
+        settings[reference_index].samples,
     );
-    println!("{description}");
-    println!("{}", table(&result));
+    outln!("{description}");
+    outln!("{}", table(&result));
     if let Some(closeups) = &result.closeups {
-        println!(
+        outln!(
             "close-up: {} (x,y,w,h) enlarged {}x",
-            closeups.rect, closeups.zoom
+            closeups.rect,
+            closeups.zoom
         );
     }
 
@@ -225,7 +361,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         let text =
             serde_json::to_string_pretty(&json).context("cannot encode the metrics as JSON")?;
         write_bytes(path, text.as_bytes())?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     if args.html {
         let report = CompareReport {
@@ -262,7 +398,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         };
         write_bytes(&out("report.html"), compare_report(&report).as_bytes())?;
     }
-    println!("wrote {}", display_dir(&args.out_dir));
+    outln!("wrote {}", display_dir(&args.out_dir));
     Ok(super::validation_status(&counts))
 }
 

@@ -1,16 +1,17 @@
 //! `shadelab figures`: the course notes' figures, one PNG each, and a
 //! gallery page.
 
+use super::exit::outln;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context as _, Result};
 
 use super::FiguresArgs;
-use shadelab::compare::figures::{catalogue, compose, Source};
+use shadelab::compare::figures::{catalogue, compose, profile_panel, Source};
 use shadelab::compare::html::{gallery, GalleryEntry};
 use shadelab::compare::{from_render, save_rgb, save_rgba};
-use shadelab::gpu::{Context, RenderSettings, Renderer};
+use shadelab::gpu::{Context, Overlay, RenderSettings, Renderer};
 use shadelab::output::write_bytes;
 use shadelab::scene::Scene;
 use shadelab::shading::ShadingModel;
@@ -31,6 +32,12 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
     super::out_dir::prepare(&panels_dir)?;
     let (width, height) = args.size;
     let figures = catalogue(width, height);
+    let mut written = vec!["index.html".to_string()];
+    for figure in &figures {
+        written.push(format!("{}.png", figure.name));
+        written
+            .extend((0..figure.panels.len()).map(|i| format!("panels/{}", figure.panel_file(i))));
+    }
 
     let context = Context::new(&args.device.options())?;
     let counts = context.validation_counts();
@@ -39,44 +46,97 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
     let bar = super::progress::bar(total as u64);
     // Every rendered panel of every figure in one batch, so each image is
     // converted while the next renders.
-    let settings = |model: ShadingModel| RenderSettings {
+    let settings = |model: ShadingModel, overlay: Overlay| RenderSettings {
         width,
         height,
         samples: args.samples,
         srgb: false,
         shading: model,
-        overlay: Default::default(),
+        overlay,
     };
     let jobs: Vec<(&Scene, RenderSettings)> = figures
         .iter()
         .flat_map(|f| &f.panels)
         .filter_map(|panel| match &panel.source {
-            Source::Render { scene, model } => Some((&**scene, settings(*model))),
-            Source::Image(_) => None,
+            Source::Render { scene, model } => Some((&**scene, settings(*model, args.overlay))),
+            Source::Overlaid {
+                scene,
+                model,
+                overlay,
+            } => Some((&**scene, settings(*model, *overlay))),
+            Source::Image(_) | Source::Profile { .. } => None,
         })
         .collect();
-    let mut rendered = Vec::with_capacity(jobs.len());
-    renderer
-        .render_many(jobs, |_, image, _| -> Result<()> {
-            rendered.push(from_render(image));
-            bar.inc(1);
-            Ok(())
+    // A profile reads its panels' plain renders, whatever --overlay says.
+    let plain_jobs: Vec<(&Scene, RenderSettings)> = figures
+        .iter()
+        .flat_map(|f| &f.panels)
+        .filter_map(|panel| match &panel.source {
+            Source::Render { scene, model } if args.overlay != Overlay::NONE => {
+                Some((&**scene, settings(*model, Overlay::NONE)))
+            }
+            _ => None,
         })
+        .collect();
+    let plain_count = plain_jobs.len();
+    let mut rendered = Vec::with_capacity(jobs.len());
+    let mut plain = Vec::with_capacity(plain_count);
+    let total_jobs = jobs.len();
+    renderer
+        .render_many(
+            jobs.into_iter().chain(plain_jobs),
+            |i, image, _| -> Result<()> {
+                if i < total_jobs {
+                    rendered.push(from_render(image));
+                    bar.inc(1);
+                } else {
+                    plain.push(from_render(image));
+                }
+                Ok(())
+            },
+        )
         .context("cannot render the figures")?;
+    super::out_dir::start_run(&args.out_dir, &written)?;
     let mut rendered = rendered.into_iter();
+    let mut plain = plain.into_iter();
     let mut entries = Vec::new();
     for figure in &figures {
         let mut images = Vec::new();
+        // The images a profile measures: plain renders, in panel order.
+        let mut measured = Vec::new();
+        let labels: Vec<&str> = figure.panels.iter().map(|p| p.label.as_str()).collect();
         for panel in &figure.panels {
-            images.push(match &panel.source {
-                Source::Render { .. } => rendered
-                    .next()
-                    .expect("render_many hands on one image per job"),
+            let (shown, clean) = match &panel.source {
+                Source::Render { .. } => {
+                    let shown = rendered
+                        .next()
+                        .context("render_many hands on one image per job")?;
+                    let clean = if plain_count > 0 {
+                        plain.next().context("one plain render per panel")?
+                    } else {
+                        shown.clone()
+                    };
+                    (shown, clean)
+                }
+                Source::Overlaid { .. } => {
+                    let shown = rendered
+                        .next()
+                        .context("render_many hands on one image per job")?;
+                    (shown.clone(), shown)
+                }
                 Source::Image(image) => {
                     bar.inc(1);
-                    image.clone()
+                    (image.clone(), image.clone())
                 }
-            });
+                Source::Profile { of, line, scene } => {
+                    bar.inc(1);
+                    let plot =
+                        profile_panel(of, *line, scene, &labels, &measured, (width, height))?;
+                    (plot.clone(), plot)
+                }
+            };
+            images.push(shown);
+            measured.push(clean);
         }
         let (composite, panels) = compose(figure, images)?;
         let file = format!("{}.png", figure.name);
@@ -106,7 +166,7 @@ pub fn run(args: FiguresArgs) -> Result<ExitCode> {
         &args.out_dir.join("index.html"),
         gallery(&entries, &command).as_bytes(),
     )?;
-    println!(
+    outln!(
         "wrote {} figures ({total} panels, {width}x{height}) and {} in {:.1} s",
         entries.len(),
         args.out_dir.join("index.html").display(),

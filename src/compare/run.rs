@@ -19,7 +19,7 @@ use super::flip::{flip, FlipMap, FlipStats};
 use super::metrics::{measure, Mask, Metrics};
 use super::{from_render, CompareError, RgbImage, RgbaImage};
 use crate::animation::Frames;
-use crate::gpu::{RenderSettings, Renderer};
+use crate::gpu::{Overlay, RenderSettings, Renderer};
 use crate::scene::Scene;
 
 /// One entry of a comparison.
@@ -143,6 +143,11 @@ pub struct Comparison {
     pub pairs: Vec<Pair>,
     /// The close-ups, when asked for.
     pub closeups: Option<Closeups>,
+    /// The renders again with the overlays their settings ask for (in the
+    /// contenders' order; an image contender as it is), when any asks.
+    /// Everything above is measured on the plain renders: an overlay is for
+    /// showing, and its lines would count as differences.
+    pub overlaid: Option<Vec<RgbaImage>>,
 }
 
 impl Comparison {
@@ -154,6 +159,14 @@ impl Comparison {
     /// The measured image's name of `pair`.
     pub fn test_name(&self, pair: &Pair) -> &str {
         &self.renders[pair.test].name
+    }
+
+    /// The images to show: the overlaid renders where there are any, else
+    /// the plain ones.
+    pub fn shown(&self, index: usize) -> &RgbaImage {
+        self.overlaid
+            .as_ref()
+            .map_or(&self.renders[index].image, |o| &o[index])
     }
 
     /// Width and height shared by every image.
@@ -171,8 +184,49 @@ pub fn compare(
     options: &CompareOptions,
 ) -> Result<Comparison, CompareError> {
     check_contenders(contenders.iter().map(Contender::name), options.reference)?;
-    let renders = render_contenders(renderer, scene, contenders)?;
-    measure_renders(renders, options)
+    let overlays = contenders
+        .iter()
+        .any(|c| matches!(c, Contender::Render { settings, .. } if !settings.overlay.is_none()));
+    if !overlays {
+        let renders = render_contenders(renderer, scene, contenders)?;
+        return measure_renders(renders, options);
+    }
+    // One batch: the plain renders, then the overlaid ones.
+    let count = contenders.len();
+    let plain: Vec<Contender> = contenders
+        .iter()
+        .cloned()
+        .map(|c| match c {
+            Contender::Render { name, settings } => Contender::Render {
+                name,
+                settings: RenderSettings {
+                    overlay: Overlay::NONE,
+                    ..settings
+                },
+            },
+            image => image,
+        })
+        .collect();
+    let both: Vec<Contender> = plain.into_iter().chain(contenders).collect();
+    let mut renders = render_contenders(renderer, scene, both)?;
+    let overlaid: Vec<RgbaImage> = renders
+        .split_off(count)
+        .into_iter()
+        .map(|r| r.image)
+        .collect();
+    let mut comparison = measure_renders(renders, options)?;
+    let shown: Vec<Render> = comparison
+        .renders
+        .iter()
+        .zip(&overlaid)
+        .map(|(r, image)| Render {
+            name: r.name.clone(),
+            image: image.clone(),
+        })
+        .collect();
+    comparison.side_by_side = side_by_side(&shown)?;
+    comparison.overlaid = Some(overlaid);
+    Ok(comparison)
 }
 
 /// The contenders as images, in their order: renders of `scene` made in one
@@ -290,6 +344,7 @@ pub fn measure_renders(
         pairs,
         closeups,
         renders,
+        overlaid: None,
     })
 }
 

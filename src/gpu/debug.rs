@@ -2,6 +2,7 @@
 //! `--validation` on the command line) can fail when there are any.
 
 use std::ffi::{c_void, CStr};
+use std::io::Write as _;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use ash::vk;
@@ -72,7 +73,10 @@ unsafe extern "system" fn on_message(
             .map(|m| m.to_string_lossy().into_owned())
             .unwrap_or_default()
     };
-    eprintln!(
+    // Not eprintln!: it panics on a closed stderr, and a panic cannot
+    // unwind out of this callback (the process would abort).
+    let _ = writeln!(
+        std::io::stderr(),
         "shadelab: validation {}: {message}",
         if error { "error" } else { "warning" }
     );

@@ -20,9 +20,10 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, Scene,
-    SpecularModel,
+    Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
+    Object, Projection, Scene, SpecularModel,
 };
+use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
 
 /// Why a scene file cannot be used.
@@ -148,6 +149,13 @@ struct CameraTable {
     near: Option<f32>,
     far: Option<f32>,
     view: Option<String>,
+    projection: Option<String>,
+    xmag: Option<f32>,
+    ymag: Option<f32>,
+    left: Option<f32>,
+    right: Option<f32>,
+    bottom: Option<f32>,
+    top: Option<f32>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -169,12 +177,30 @@ struct PolygonTable {
     front_face: Option<String>,
 }
 
+/// A light position: a point, or homogeneous as `glLightfv(GL_POSITION)`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a position: [x, y, z] or [x, y, z, w]")]
+enum LightPosition {
+    Point([f32; 3]),
+    Homogeneous([f32; 4]),
+}
+
+impl LightPosition {
+    fn homogeneous(self) -> Vec4 {
+        match self {
+            LightPosition::Point(p) => Vec3::from(p).extend(1.0),
+            LightPosition::Homogeneous(p) => Vec4::from(p),
+        }
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightTable {
     #[serde(rename = "type")]
-    kind: String,
-    position: Option<[f32; 3]>,
+    kind: Option<String>,
+    position: Option<LightPosition>,
+    space: Option<String>,
     direction: Option<[f32; 3]>,
     colour: Option<Colour>,
     ambient: Option<Colour>,
@@ -307,9 +333,43 @@ fn compose(steps: &[TransformStep]) -> Result<Mat4, String> {
         })
 }
 
+/// Where the values a scene file does not write come from (the top-level
+/// `defaults` key).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Defaults {
+    /// shadelab's own (`"shadelab"`, the default): a red plastic material,
+    /// white lights, a default light when none is given, a dark grey
+    /// background.
+    #[default]
+    Shadelab,
+    /// OpenGL's initial state (`"opengl"`), so that a GL program can be
+    /// ported call by call: material ambient 0.2, diffuse 0.8, no specular
+    /// or emission, shininess 0; `GL_LIGHT0` white, lights 1 and up black;
+    /// a light's position (0, 0, 1, 0) in eye space; spot cutoff 180 (not a
+    /// spot); no light unless one is written; black background; and, for
+    /// the later GL state, what GL does when it is not enabled. See
+    /// docs/scene-format.md, "OpenGL's defaults".
+    OpenGl,
+}
+
+impl std::str::FromStr for Defaults {
+    type Err = String;
+    /// `shadelab` or `opengl`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "shadelab" => Ok(Defaults::Shadelab),
+            "opengl" | "gl" => Ok(Defaults::OpenGl),
+            _ => Err(format!(
+                "unknown defaults {s:?} (expected \"shadelab\" or \"opengl\")"
+            )),
+        }
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileTables {
+    defaults: Option<Spanned<String>>,
     image: Option<ImageTable>,
     camera: Option<Spanned<CameraTable>>,
     lighting: Option<Spanned<LightingTable>>,
@@ -356,6 +416,8 @@ pub struct SceneFile {
     pub image: FileImage,
     /// One line per thing skipped or approximated.
     pub warnings: Vec<String>,
+    /// The files read besides the scene file: glTF models and their buffers.
+    pub files: Vec<PathBuf>,
 }
 
 /// The line and column (from 1; column in characters) of byte `at` of `text`.
@@ -394,9 +456,20 @@ impl LineIndex {
 }
 
 /// Reads and interprets the scene file at `path`. Relative glTF paths are
-/// resolved against the scene file's folder.
+/// resolved against the scene file's folder, with the default
+/// [`FileAccess`].
 pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFileError> {
-    let text = std::fs::read(path).map_err(|e| SceneFileError::Io {
+    load_with(path, framing, &FileAccess::default())
+}
+
+/// [`load`] with explicit limits: the largest file read, and the folders
+/// besides the scene file's own that its glTF models may come from.
+pub fn load_with(
+    path: &Path,
+    framing: &FramingOptions,
+    access: &FileAccess,
+) -> Result<SceneFile, SceneFileError> {
+    let text = read_file(path, access).map_err(|e| SceneFileError::Io {
         file: path.to_path_buf(),
         reason: e.to_string(),
     })?;
@@ -416,7 +489,7 @@ pub fn load(path: &Path, framing: &FramingOptions) -> Result<SceneFile, SceneFil
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    parse(&text, path, Some(folder), framing)
+    parse_with(&text, path, Some(folder), framing, access)
 }
 
 /// Interprets scene-file text. `file` names it in messages; `folder`
@@ -426,6 +499,18 @@ pub fn parse(
     file: &Path,
     folder: Option<&Path>,
     framing: &FramingOptions,
+) -> Result<SceneFile, SceneFileError> {
+    parse_with(text, file, folder, framing, &FileAccess::default())
+}
+
+/// [`parse`] with explicit limits for the glTF models the file names (see
+/// [`load_with`]).
+pub fn parse_with(
+    text: &str,
+    file: &Path,
+    folder: Option<&Path>,
+    framing: &FramingOptions,
+    access: &FileAccess,
 ) -> Result<SceneFile, SceneFileError> {
     if text.trim().is_empty() {
         return Err(SceneFileError::Empty {
@@ -441,16 +526,25 @@ pub fn parse(
             message: e.message().trim().replace('\n', "; "),
         }
     })?;
-    Builder {
+    let mut builder = Builder {
         text,
         lines: LineIndex::new(text),
         meshes: HashMap::new(),
         file,
         folder,
         framing,
+        defaults: Defaults::Shadelab,
+        access,
         warnings: Vec::new(),
+        files: Vec::new(),
+    };
+    if let Some(d) = &tables.defaults {
+        builder.defaults = d
+            .get_ref()
+            .parse()
+            .map_err(|e| builder.invalid(d.span(), e))?;
     }
-    .build(tables)
+    builder.build(tables)
 }
 
 struct Builder<'a> {
@@ -460,7 +554,10 @@ struct Builder<'a> {
     file: &'a Path,
     folder: Option<&'a Path>,
     framing: &'a FramingOptions,
+    defaults: Defaults,
+    access: &'a FileAccess,
     warnings: Vec<String>,
+    files: Vec<PathBuf>,
 }
 
 impl Builder<'_> {
@@ -490,7 +587,12 @@ impl Builder<'_> {
             }
         }
 
-        let mut base = Scene::default_scene().objects[0].material;
+        let gl = self.defaults == Defaults::OpenGl;
+        let mut base = if gl {
+            Material::default()
+        } else {
+            Scene::default_scene().objects[0].material
+        };
         if let Some(m) = &tables.material {
             m.apply(&mut base);
         }
@@ -524,9 +626,12 @@ impl Builder<'_> {
         let lights = match &tables.light {
             Some(lights) => lights
                 .iter()
-                .map(|l| self.light(l))
+                .enumerate()
+                .map(|(i, l)| self.light(i, l))
                 .collect::<Result<Vec<_>, _>>()?,
             None if !file_lights.is_empty() => file_lights,
+            // GL enables no light until the program does.
+            None if gl => Vec::new(),
             None => vec![framing::default_light(&camera)],
         };
         let mut scene = Scene {
@@ -534,7 +639,12 @@ impl Builder<'_> {
             lights,
             options,
             objects,
-            background: Scene::default_scene().background,
+            // glClearColor's initial value.
+            background: if gl {
+                Vec4::ZERO
+            } else {
+                Scene::default_scene().background
+            },
         };
         if let Some(background) = background {
             scene.background = match background {
@@ -552,6 +662,7 @@ impl Builder<'_> {
             scene,
             image,
             warnings: self.warnings,
+            files: self.files,
         })
     }
 
@@ -678,44 +789,181 @@ impl Builder<'_> {
         camera.fov_y_degrees = t.fov.unwrap_or(camera.fov_y_degrees);
         camera.near = t.near.unwrap_or(camera.near);
         camera.far = t.far.unwrap_or(camera.far);
+        let orthographic = match t
+            .projection
+            .as_deref()
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            None | Some("perspective") => false,
+            Some("orthographic") => true,
+            Some(other) => {
+                return Err(self.invalid(
+                    span,
+                    format!("unknown projection {other:?} (expected perspective or orthographic)"),
+                ))
+            }
+        };
+        let ortho_keys = [t.xmag, t.ymag, t.left, t.right, t.bottom, t.top];
+        if !orthographic && ortho_keys.iter().any(Option::is_some) {
+            return Err(self.invalid(
+                span,
+                "xmag, ymag, left, right, bottom and top need projection = \"orthographic\"".into(),
+            ));
+        }
+        if orthographic {
+            match (t.left, t.right, t.bottom, t.top) {
+                (None, None, None, None) => camera.make_orthographic(t.xmag, t.ymag),
+                (Some(left), Some(right), Some(bottom), Some(top)) => {
+                    if t.xmag.is_some() || t.ymag.is_some() {
+                        return Err(self.invalid(
+                            span,
+                            "give either xmag/ymag or left/right/bottom/top, not both".into(),
+                        ));
+                    }
+                    camera.projection = Projection::OrthographicBox {
+                        left,
+                        right,
+                        bottom,
+                        top,
+                    };
+                    camera.aspect_ratio = Some(((right - left) / (top - bottom)).abs());
+                }
+                _ => {
+                    return Err(self.invalid(
+                        span,
+                        "an orthographic box needs all of left, right, bottom and top".into(),
+                    ))
+                }
+            }
+        }
         if let Some(problem) = camera.problem() {
             return Err(self.invalid(span, problem));
         }
         Ok(camera)
     }
 
-    fn light(&self, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
+    /// Light `index` (from 0, GL's `GL_LIGHTi`) of the file.
+    fn light(&self, index: usize, table: &Spanned<LightTable>) -> Result<Light, SceneFileError> {
         let span = table.span();
         let t = table.get_ref();
-        let need = |what: &str, value: Option<[f32; 3]>| {
-            value.map(Vec3::from).ok_or_else(|| {
-                self.invalid(span.clone(), format!("a {} light needs {what}", t.kind))
-            })
+        let gl = self.defaults == Defaults::OpenGl;
+        let invalid = |message: String| self.invalid(span.clone(), message);
+        let homogeneous = t.position.map(LightPosition::homogeneous);
+        // What the position alone makes, as glLightfv(GL_POSITION) does.
+        let placed = match homogeneous {
+            Some(p) => Some(
+                LightKind::from_gl_position(p)
+                    .ok_or_else(|| invalid("light position must be finite".into()))?,
+            ),
+            None => None,
         };
-        let kind = match t.kind.to_ascii_lowercase().as_str() {
-            "directional" => LightKind::Directional {
-                direction: need("direction (toward the light)", t.direction)?,
-            },
-            "point" => LightKind::Point {
-                position: need("position", t.position)?,
-            },
-            "spot" => {
-                let position = need("position", t.position)?;
-                LightKind::Spot {
-                    position,
-                    direction: t.direction.map_or(-position, Vec3::from),
-                    cutoff_degrees: t.cutoff.unwrap_or(30.0),
-                    exponent: t.exponent.unwrap_or(0.0),
+        let point = match placed {
+            Some(LightKind::Point { position }) => Some(position),
+            _ => None,
+        };
+        let at_infinity = match placed {
+            Some(LightKind::Directional { direction }) => Some(direction),
+            _ => None,
+        };
+        let kind_name = match &t.kind {
+            Some(k) => k.to_ascii_lowercase(),
+            // GL has no light types: a light is directional or positional
+            // by its position's w, and a spot by its cutoff.
+            None if gl || matches!(t.position, Some(LightPosition::Homogeneous(_))) => {
+                match placed {
+                    None | Some(LightKind::Directional { .. }) => "directional".into(),
+                    Some(_) if t.cutoff.is_some_and(|c| c != 180.0) => "spot".into(),
+                    Some(_) => "point".into(),
                 }
             }
-            other => {
-                return Err(self.invalid(
-                    span,
-                    format!("unknown light type {other:?} (expected directional, point or spot)"),
+            None => {
+                return Err(invalid(
+                    "a light needs type = \"directional\", \"point\" or \"spot\" (or a position [x, y, z, w])".into(),
                 ))
             }
         };
+        let mut space = match &t.space {
+            Some(s) => s.parse::<LightSpace>().map_err(&invalid)?,
+            None => LightSpace::World,
+        };
+        let need_point = || {
+            if at_infinity.is_some() {
+                return Err(invalid(format!(
+                    "a {kind_name} light needs a position with w != 0 (w = 0 is a directional light)"
+                )));
+            }
+            point.ok_or_else(|| invalid(format!("a {kind_name} light needs position")))
+        };
+        // GL_SPOT_CUTOFF 180 means "not a spot"; it is GL's default.
+        let cutoff = t.cutoff.or(if gl { Some(180.0) } else { None });
+        let kind = match kind_name.as_str() {
+            "directional" => match (t.direction, at_infinity, point) {
+                (_, _, Some(_)) => {
+                    return Err(invalid(
+                        "a directional light's position needs w = 0 (or give direction)".into(),
+                    ))
+                }
+                (Some(_), Some(_), _) => {
+                    return Err(invalid(
+                        "give a directional light direction or position [x, y, z, 0], not both"
+                            .into(),
+                    ))
+                }
+                (Some(d), None, _) => LightKind::Directional {
+                    direction: Vec3::from(d),
+                },
+                (None, Some(d), _) => LightKind::Directional { direction: d },
+                (None, None, _) if gl => {
+                    // GL's initial GL_POSITION, (0, 0, 1, 0), was never
+                    // moved by a view matrix: it is in eye space.
+                    if t.space.is_none() {
+                        space = LightSpace::Eye;
+                    }
+                    LightKind::Directional { direction: Vec3::Z }
+                }
+                (None, None, _) => {
+                    return Err(invalid(
+                        "a directional light needs direction (toward the light)".into(),
+                    ))
+                }
+            },
+            "spot" if cutoff != Some(180.0) => {
+                let position = need_point()?;
+                let direction = match t.direction {
+                    Some(d) => Vec3::from(d),
+                    // GL's initial GL_SPOT_DIRECTION, (0, 0, -1), is in eye
+                    // space, so only an eye-space light inherits it.
+                    None if gl && space == LightSpace::Eye => -Vec3::Z,
+                    None if gl => return Err(invalid(
+                        "a spot light needs direction (GL's default, [0, 0, -1], is in eye space)"
+                            .into(),
+                    )),
+                    None => -position,
+                };
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cutoff_degrees: cutoff.unwrap_or(30.0),
+                    exponent: t.exponent.unwrap_or(0.0),
+                }
+            }
+            "point" | "spot" => LightKind::Point {
+                position: need_point()?,
+            },
+            other => {
+                return Err(invalid(format!(
+                    "unknown light type {other:?} (expected directional, point or spot)"
+                )))
+            }
+        };
         let mut light = Light::white(kind);
+        light.space = space;
+        if gl && index > 0 {
+            // GL_LIGHT1 and up start black; only GL_LIGHT0 is white.
+            light.diffuse = Vec3::ZERO;
+            light.specular = Vec3::ZERO;
+        }
         if let Some(c) = t.colour {
             light.diffuse = c.rgb();
             light.specular = c.rgb();
@@ -725,7 +973,7 @@ impl Builder<'_> {
         light.specular = t.specular.map_or(light.specular, Colour::rgb);
         light.attenuation = t.attenuation.unwrap_or(light.attenuation);
         if let Some(problem) = light.problem() {
-            return Err(self.invalid(span, problem));
+            return Err(invalid(problem));
         }
         Ok(light)
     }
@@ -796,14 +1044,23 @@ impl Builder<'_> {
                 let Some(folder) = self.folder else {
                     return Err(fail("glTF objects are not allowed here".into()));
                 };
-                let path = folder.join(relative);
+                // The same rule as for a model's buffers: a scene file
+                // from elsewhere must not make shadelab read files outside
+                // its folder.
+                let path = resolve_inside(folder, relative, self.access).map_err(|e| {
+                    fail(format!(
+                        "cannot read gltf = {:?}: {e}",
+                        relative.display().to_string()
+                    ))
+                })?;
                 let normals = self.normals(t.normals.as_ref()).map_err(&fail)?;
-                let model = gltf_loader::load(
+                let model = gltf_loader::load_with(
                     &path,
                     &GltfOptions {
                         scene: t.gltf_scene,
                         normals,
                     },
+                    self.access,
                 )
                 .map_err(|source| SceneFileError::Gltf {
                     file: self.file.to_path_buf(),
@@ -811,6 +1068,8 @@ impl Builder<'_> {
                     index,
                     source,
                 })?;
+                self.files.push(path.clone());
+                self.files.extend(model.files.iter().cloned());
                 self.warnings.extend(
                     model
                         .warnings

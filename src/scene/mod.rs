@@ -13,8 +13,8 @@ pub mod mesh;
 pub mod normals;
 pub mod primitives;
 
-pub use camera::Camera;
-pub use light::{Light, LightKind};
+pub use camera::{Camera, Projection};
+pub use light::{Light, LightKind, LightSpace};
 pub use material::Material;
 pub use mesh::{Mesh, MeshError};
 pub use primitives::MeshSpec;
@@ -249,6 +249,9 @@ pub enum SceneError {
     /// A transform or option holds NaN or infinity.
     #[error("{0} must hold finite numbers")]
     NotFinite(&'static str),
+    /// A background component outside 0 to 1 (the image stores no other).
+    #[error("background colour components must be from 0 to 1, got {0}")]
+    Background(String),
 }
 
 impl Scene {
@@ -298,6 +301,10 @@ impl Scene {
         }
         if !self.background.is_finite() {
             return Err(SceneError::NotFinite("background colour"));
+        }
+        if self.background.min_element() < 0.0 || self.background.max_element() > 1.0 {
+            let c = self.background.to_array().map(|v| v.to_string());
+            return Err(SceneError::Background(c.join(",")));
         }
         let mut validated = std::collections::HashSet::new();
         for (i, object) in self.objects.iter().enumerate() {
