@@ -431,3 +431,40 @@ fn orthographic_cameras_in_scene_files_and_on_the_command_line() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("six numbers"));
 }
+
+/// The line (from the message `scene.toml:LINE...`) an error points at.
+fn error_line(text: &str) -> (usize, String) {
+    let message = parse(text).expect_err("refused").to_string();
+    let line = message
+        .split(':')
+        .nth(1)
+        .and_then(|l| l.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no line in {message}"));
+    (line, message)
+}
+
+#[test]
+fn meaningless_values_are_refused_at_their_line() {
+    let object = "[[object]]\nmesh = \"cube\"\n";
+    // A list longer than its kind: serde's arrays would drop the rest.
+    let (line, m) = error_line(&format!("{object}\n[image]\nsize = [64, 64, 64]\n"));
+    assert_eq!(line, 5, "{m}");
+    assert!(m.contains("a list of 2"), "{m}");
+    let (line, m) = error_line(&format!("{object}\n[camera]\neye = [0, 0, 3, 1]\n"));
+    assert_eq!(line, 5, "{m}");
+    // Drawing no term at all.
+    let (line, m) = error_line(&format!("{object}\n[lighting]\ncomponents = []\n"));
+    assert_eq!(line, 4, "{m}");
+    assert!(m.contains("components = []"), "{m}");
+    // [material] and [lighting] problems point at their tables, not line 1.
+    let (line, m) = error_line(&format!("{object}\n[material]\nshininess = -3\n"));
+    assert_eq!(line, 4, "{m}");
+    assert!(m.contains("shininess"), "{m}");
+    let (line, m) = error_line(&format!("{object}\n\n[lighting]\nglobal_ambient = -1\n"));
+    assert_eq!(line, 5, "{m}");
+    let (line, m) = error_line(&format!(
+        "{object}\n[[object]]\nmesh = \"cube\"\nmaterial = {{ alpha = 2 }}\n"
+    ));
+    assert_eq!(line, 4, "{m}");
+    assert!(m.contains("object 2") && m.contains("alpha"), "{m}");
+}

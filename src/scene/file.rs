@@ -16,6 +16,36 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
 use toml::Spanned;
 
+/// A fixed-length array that refuses a list of another length: serde's own
+/// array impls stop reading after N elements, so `size = [64, 64, 64]` or
+/// `eye = [0, 0, 3, 1]` would lose their extra numbers silently.
+fn exact<'de, D, T, const N: usize>(d: D) -> Result<[T; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    struct Length(usize);
+    impl serde::de::Expected for Length {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "a list of {}", self.0)
+        }
+    }
+    let values = Vec::<T>::deserialize(d)?;
+    let n = values.len();
+    values
+        .try_into()
+        .map_err(|_| serde::de::Error::invalid_length(n, &Length(N)))
+}
+
+/// [`exact`] for an optional key.
+fn exact_opt<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    exact(d).map(Some)
+}
+
 use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
@@ -86,7 +116,7 @@ pub enum SceneFileError {
 #[serde(untagged, expecting = "a colour: a number or [red, green, blue]")]
 enum Colour {
     Grey(f32),
-    Rgb([f32; 3]),
+    Rgb(#[serde(deserialize_with = "exact")] [f32; 3]),
 }
 
 impl Colour {
@@ -106,8 +136,8 @@ impl Colour {
 )]
 enum Background {
     Grey(f32),
-    Rgb([f32; 3]),
-    Rgba([f32; 4]),
+    Rgb(#[serde(deserialize_with = "exact")] [f32; 3]),
+    Rgba(#[serde(deserialize_with = "exact")] [f32; 4]),
 }
 
 /// A uniform or per-axis scale.
@@ -115,7 +145,7 @@ enum Background {
 #[serde(untagged, expecting = "a scale: a number or [x, y, z]")]
 enum Scale {
     Uniform(f32),
-    Axes([f32; 3]),
+    Axes(#[serde(deserialize_with = "exact")] [f32; 3]),
 }
 
 /// `components = "all"` or a list of term names.
@@ -132,6 +162,7 @@ enum ComponentList {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ImageTable {
+    #[serde(default, deserialize_with = "exact_opt")]
     size: Option<[u32; 2]>,
     samples: Option<u32>,
     srgb: Option<bool>,
@@ -142,8 +173,11 @@ struct ImageTable {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraTable {
+    #[serde(default, deserialize_with = "exact_opt")]
     eye: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     target: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     up: Option<[f32; 3]>,
     fov: Option<f32>,
     near: Option<f32>,
@@ -181,8 +215,8 @@ struct PolygonTable {
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(untagged, expecting = "a position: [x, y, z] or [x, y, z, w]")]
 enum LightPosition {
-    Point([f32; 3]),
-    Homogeneous([f32; 4]),
+    Point(#[serde(deserialize_with = "exact")] [f32; 3]),
+    Homogeneous(#[serde(deserialize_with = "exact")] [f32; 4]),
 }
 
 impl LightPosition {
@@ -201,11 +235,13 @@ struct LightTable {
     kind: Option<String>,
     position: Option<LightPosition>,
     space: Option<String>,
+    #[serde(default, deserialize_with = "exact_opt")]
     direction: Option<[f32; 3]>,
     colour: Option<Colour>,
     ambient: Option<Colour>,
     diffuse: Option<Colour>,
     specular: Option<Colour>,
+    #[serde(default, deserialize_with = "exact_opt")]
     attenuation: Option<[f32; 3]>,
     cutoff: Option<f32>,
     exponent: Option<f32>,
@@ -258,7 +294,9 @@ struct ObjectTable {
     gltf: Option<PathBuf>,
     gltf_scene: Option<usize>,
     normals: Option<NormalsTable>,
+    #[serde(default, deserialize_with = "exact_opt")]
     translate: Option<[f32; 3]>,
+    #[serde(default, deserialize_with = "exact_opt")]
     rotate: Option<[f32; 3]>,
     scale: Option<Scale>,
     transform: Option<Vec<TransformStep>>,
@@ -272,8 +310,10 @@ struct ObjectTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TransformStep {
+    #[serde(default, deserialize_with = "exact_opt")]
     translate: Option<[f32; 3]>,
     rotate: Option<f32>,
+    #[serde(default, deserialize_with = "exact_opt")]
     axis: Option<[f32; 3]>,
     scale: Option<Scale>,
     matrix: Option<[f32; 16]>,
@@ -375,7 +415,7 @@ struct FileTables {
     lighting: Option<Spanned<LightingTable>>,
     polygon: Option<Spanned<PolygonTable>>,
     light: Option<Vec<Spanned<LightTable>>>,
-    material: Option<MaterialTable>,
+    material: Option<Spanned<MaterialTable>>,
     object: Option<Vec<Spanned<ObjectTable>>>,
 }
 
@@ -594,7 +634,10 @@ impl Builder<'_> {
             Scene::default_scene().objects[0].material
         };
         if let Some(m) = &tables.material {
-            m.apply(&mut base);
+            m.get_ref().apply(&mut base);
+            if let Some(problem) = base.problem() {
+                return Err(self.invalid(m.span(), format!("[material]: {problem}")));
+            }
         }
         let mut objects = Vec::new();
         let mut file_lights = Vec::new();
@@ -713,6 +756,13 @@ impl Builder<'_> {
         let t = table.get_ref();
         if let Some(c) = t.global_ambient {
             options.global_ambient = c.rgb();
+            let g = options.global_ambient;
+            if !g.is_finite() || g.min_element() < 0.0 {
+                return Err(self.invalid(
+                    span.clone(),
+                    "global_ambient must be finite and not negative".into(),
+                ));
+            }
         }
         options.local_viewer = t.local_viewer.unwrap_or(options.local_viewer);
         options.two_sided = t.two_sided.unwrap_or(options.two_sided);
@@ -734,6 +784,14 @@ impl Builder<'_> {
                 ComponentList::One(one) => vec![one.clone()],
                 ComponentList::Many(many) => many.clone(),
             };
+            if names.is_empty() {
+                return Err(self.invalid(
+                    span,
+                    "components = [] draws nothing; list at least one of ambient, diffuse, \
+                     specular, emission (or \"all\")"
+                        .into(),
+                ));
+            }
             let mut c = Components::NONE;
             for name in &names {
                 match name.to_ascii_lowercase().as_str() {
@@ -1086,6 +1144,16 @@ impl Builder<'_> {
             object.back_material = object.material;
             if let Some(m) = &t.back_material {
                 m.apply(&mut object.back_material);
+            }
+            for (which, material) in [
+                ("material", &object.material),
+                ("back_material", &object.back_material),
+            ] {
+                if let Some(problem) = material.problem() {
+                    return Err(
+                        self.invalid(span.clone(), format!("object {index}: {which}: {problem}"))
+                    );
+                }
             }
             // A mirroring transform is baked in, so the winding is fixed
             // where the mesh is; the renderer takes transforms as given.
