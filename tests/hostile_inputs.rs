@@ -201,3 +201,129 @@ fn zero_byte_and_broken_scene_files() {
         assert!(!output.exists());
     }
 }
+
+/// `tests/data/gltf/quad.gltf` with `edit` applied to its JSON, written to
+/// a folder of its own (so the output folder stays empty).
+fn edited_quad(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
+    let text = fs::read_to_string(data("quad.gltf")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    edit(&mut json);
+    let dir = scratch(&format!("{name}-input"));
+    let path = dir.join(format!("{name}.gltf"));
+    fs::write(&path, serde_json::to_string_pretty(&json).unwrap()).unwrap();
+    path
+}
+
+/// Adds punctual lights, each on a node of its own in the scene.
+fn with_lights(json: &mut serde_json::Value, lights: Vec<serde_json::Value>) {
+    let count = lights.len();
+    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+    json["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": lights}});
+    for light in 0..count {
+        json["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({
+                "translation": [0.0, 0.0, 3.0],
+                "extensions": {"KHR_lights_punctual": {"light": light}}
+            }));
+        json["scenes"][0]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!(light + 1));
+    }
+}
+
+/// The values a scene file refuses are refused in a glTF file too
+/// (docs/gltf.md, "Value rules"), never clamped or dropped in silence.
+#[test]
+fn gltf_values_follow_the_scene_file_rules() {
+    use serde_json::json;
+    let point = |intensity: f64| json!({"type": "point", "intensity": intensity});
+    let cases: Vec<(&str, PathBuf, &str)> = vec![
+        (
+            "negative-intensity",
+            edited_quad("negative-intensity", |j| with_lights(j, vec![point(-1.0)])),
+            "light 0: intensity must be finite and non-negative, got -1",
+        ),
+        (
+            "wide-spot",
+            edited_quad("wide-spot", |j| {
+                with_lights(
+                    j,
+                    vec![json!({"type": "spot", "spot": {"outerConeAngle": 3.0}})],
+                )
+            }),
+            "outerConeAngle must be in (0, pi/2] radians, got 3",
+        ),
+        (
+            "negative-base-colour",
+            edited_quad("negative-base-colour", |j| {
+                j["materials"] =
+                    json!([{"pbrMetallicRoughness": {"baseColorFactor": [-1.0, 0.5, 0.5, 1.0]}}]);
+                j["meshes"][0]["primitives"][0]["material"] = json!(0);
+            }),
+            "material 0: baseColorFactor components must be in [0, 1]",
+        ),
+        (
+            "huge-base-colour",
+            edited_quad("huge-base-colour", |j| {
+                j["materials"] =
+                    json!([{"pbrMetallicRoughness": {"baseColorFactor": [1e30, 0.5, 0.5, 1.0]}}]);
+                j["meshes"][0]["primitives"][0]["material"] = json!(0);
+            }),
+            "material 0: baseColorFactor components must be in [0, 1]",
+        ),
+        (
+            "zero-yfov",
+            edited_quad("zero-yfov", |j| {
+                j["cameras"] =
+                    json!([{"type": "perspective", "perspective": {"yfov": 0.0, "znear": 0.1}}]);
+                j["nodes"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!({"camera": 0, "translation": [0.0, 0.0, 3.0]}));
+                j["scenes"][0]["nodes"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!(1));
+            }),
+            "camera 0: yfov 0 is not in (0, pi)",
+        ),
+        (
+            "zero-scale",
+            edited_quad("zero-scale", |j| {
+                j["nodes"][0]["scale"] = json!([0.0, 0.0, 0.0]);
+            }),
+            "node 0: its transform is singular",
+        ),
+        (
+            "twenty-lights",
+            edited_quad("twenty-lights", |j| {
+                with_lights(j, (0..20).map(|_| point(1.0)).collect())
+            }),
+            "20 lights given; at most 16 are supported",
+        ),
+    ];
+    for (test, input, expected) in &cases {
+        assert_refused(test, input, expected);
+    }
+}
+
+/// A scene file with more lights than the shaders hold is refused with the
+/// same words as a glTF file with too many.
+#[test]
+fn too_many_scene_file_lights_are_refused_like_gltf_ones() {
+    let dir = scratch("seventeen-lights-input");
+    let path = dir.join("lights.toml");
+    let mut text = String::from("[[object]]\nmesh = \"uv-sphere\"\n");
+    for _ in 0..17 {
+        text.push_str("[[light]]\ntype = \"point\"\nposition = [0, 0, 3]\n");
+    }
+    fs::write(&path, text).unwrap();
+    assert_refused(
+        "seventeen-lights",
+        &path,
+        "17 lights given; at most 16 are supported",
+    );
+}

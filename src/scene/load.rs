@@ -122,20 +122,10 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
     } else {
         model.lights.clone()
     };
-    let mut warnings = model.warnings.clone();
-    if lights.len() > crate::shared_constants::MAX_LIGHTS {
-        warnings.push(format!(
-            "the file has {} lights; the first {} are used",
-            lights.len(),
-            crate::shared_constants::MAX_LIGHTS
-        ));
-    }
+    let warnings = model.warnings.clone();
     let scene = Scene {
         camera,
-        lights: lights
-            .into_iter()
-            .take(crate::shared_constants::MAX_LIGHTS)
-            .collect(),
+        lights,
         options: LightingOptions {
             two_sided: model.two_sided,
             ..LightingOptions::default()
@@ -143,6 +133,11 @@ pub fn model_scene(path: &Path, options: &LoadOptions) -> Result<Loaded, GltfErr
         objects: model.objects,
         background: Scene::default_scene().background,
     };
+    // The rules a scene file's scene passes (docs/scene-format.md), so a
+    // value means the same whichever format it came in.
+    scene
+        .validate()
+        .map_err(|e| fail(GltfProblem::Scene(e.to_string())))?;
     let mut files = vec![path.to_path_buf()];
     files.extend(model.files.iter().cloned());
     Ok(Loaded {

@@ -82,6 +82,51 @@ fn sane(value: f32) -> f32 {
     }
 }
 
+impl PbrFactors {
+    /// Why these factors are outside the ranges glTF 2.0 gives them, if
+    /// they are: colours and metallic / roughness in [0, 1], strengths
+    /// non-negative. Out-of-range factors are refused, as out-of-range
+    /// values of a scene file are, rather than clamped.
+    pub fn problem(&self) -> Option<String> {
+        let unit = |v: f32| v.is_finite() && (0.0..=1.0).contains(&v);
+        if !self.base_colour.iter().all(|&v| unit(v)) {
+            return Some(format!(
+                "baseColorFactor components must be in [0, 1], got {:?}",
+                self.base_colour
+            ));
+        }
+        if !self.emissive.iter().all(|&v| unit(v)) {
+            return Some(format!(
+                "emissiveFactor components must be in [0, 1], got {:?}",
+                self.emissive
+            ));
+        }
+        if !unit(self.metallic) || !unit(self.roughness) {
+            return Some(format!(
+                "metallicFactor and roughnessFactor must be in [0, 1], got {} and {}",
+                self.metallic, self.roughness
+            ));
+        }
+        if !(self.emissive_strength.is_finite() && self.emissive_strength >= 0.0) {
+            return Some(format!(
+                "emissiveStrength must be finite and non-negative, got {}",
+                self.emissive_strength
+            ));
+        }
+        let specular_ok = self
+            .specular_colour
+            .iter()
+            .all(|&v| v.is_finite() && v >= 0.0);
+        if !unit(self.specular) || !specular_ok {
+            return Some(format!(
+                "specularFactor must be in [0, 1] and specularColorFactor non-negative, got {} and {:?}",
+                self.specular, self.specular_colour
+            ));
+        }
+        None
+    }
+}
+
 /// The fixed-function material for a glTF material:
 ///
 /// * m = metallic, r = roughness; m is taken as 0 and r as

@@ -99,8 +99,11 @@ impl GltfModel {
     /// The first usable camera, or camera `index` of the file, which must be
     /// placed by a node of the drawn scene and have usable values.
     pub fn camera(&self, index: Option<usize>) -> Result<Option<Camera>, GltfProblem> {
-        let Some(index) = index else {
-            return Ok(self.cameras.iter().find_map(|c| c.camera.clone().ok()));
+        // Without an index the first camera the scene places is used; an
+        // unusable one is an error, as an unusable camera in a scene file
+        // is, rather than silently replaced by framing.
+        let Some(index) = index.or_else(|| self.cameras.first().map(|c| c.index)) else {
+            return Ok(None);
         };
         let Some(placed) = self.cameras.iter().find(|c| c.index == index) else {
             let available: Vec<String> = self.cameras.iter().map(|c| c.index.to_string()).collect();
@@ -456,6 +459,14 @@ impl<'d> Loader<'d> {
             return Err(fail("its transform is not finite".into()));
         }
         if let Some(mesh) = node.mesh() {
+            // The same rule as a scene file's object transform: a singular
+            // one (a zero scale) flattens the mesh and leaves its normals
+            // undefined, so it is refused rather than drawn as nothing.
+            if world.determinant() == 0.0 {
+                return Err(fail(
+                    "its transform is singular (a zero scale?); it must be invertible".into(),
+                ));
+            }
             let primitives = self.primitives(&mesh)?;
             for primitive in primitives.iter() {
                 self.place(primitive, world)?;
@@ -598,6 +609,9 @@ impl<'d> Loader<'d> {
                 })
             }
         };
+        if let Some(problem) = punctual_problem(json.intensity, json.color, &kind) {
+            return Err(GltfProblem::Light { index, problem });
+        }
         if json.range.is_some() {
             self.lights_with_range += 1;
         }
@@ -798,7 +812,7 @@ impl<'d> Loader<'d> {
             None => normals::generate(&positions, &colours, &indices, self.options.normals),
         };
 
-        let (material, double_sided) = self.material(primitive.material());
+        let (material, double_sided) = self.material(primitive.material()).map_err(fail)?;
         Ok(Some(Primitive {
             mesh: mesh_data,
             material,
@@ -807,10 +821,10 @@ impl<'d> Loader<'d> {
     }
 
     /// The fixed-function material of a primitive's glTF material.
-    fn material(&mut self, m: gltf::Material<'_>) -> (Material, bool) {
-        if m.index().is_none() {
-            return (material::no_material(), false);
-        }
+    fn material(&mut self, m: gltf::Material<'_>) -> Result<(Material, bool), String> {
+        let Some(material_index) = m.index() else {
+            return Ok((material::no_material(), false));
+        };
         let pbr = m.pbr_metallic_roughness();
         let specular = m.specular();
         let factors = PbrFactors {
@@ -834,7 +848,10 @@ impl<'d> Loader<'d> {
         if textured {
             self.textured_materials += 1;
         }
-        (material::fixed_function(&factors), m.double_sided())
+        if let Some(problem) = factors.problem() {
+            return Err(format!("material {material_index}: {problem}"));
+        }
+        Ok((material::fixed_function(&factors), m.double_sided()))
     }
 }
 
@@ -857,4 +874,32 @@ mod tests {
         assert!(triangles(Mode::TriangleStrip, &[0, 1]).is_empty());
         assert!(triangles(Mode::TriangleFan, &[]).is_empty());
     }
+}
+
+/// Why a `KHR_lights_punctual` light's values are outside the ranges the
+/// extension gives them (the rules docs/gltf.md lists), if they are.
+fn punctual_problem(intensity: f32, colour: [f32; 3], kind: &PunctualKind) -> Option<String> {
+    if !(intensity.is_finite() && intensity >= 0.0) {
+        return Some(format!(
+            "intensity must be finite and non-negative, got {intensity}"
+        ));
+    }
+    if colour.iter().any(|c| !(c.is_finite() && *c >= 0.0)) {
+        return Some(format!(
+            "color components must be finite and non-negative, got {colour:?}"
+        ));
+    }
+    if let PunctualKind::Spot { inner, outer } = *kind {
+        if !(outer.is_finite() && outer > 0.0 && outer <= std::f32::consts::FRAC_PI_2) {
+            return Some(format!(
+                "outerConeAngle must be in (0, pi/2] radians, got {outer}"
+            ));
+        }
+        if !(inner.is_finite() && inner >= 0.0 && inner < outer) {
+            return Some(format!(
+                "innerConeAngle must be in [0, outerConeAngle), got {inner} (outer {outer})"
+            ));
+        }
+    }
+    None
 }
