@@ -855,27 +855,6 @@ impl<'d> Loader<'d> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn strips_and_fans_become_counter_clockwise_triangles() {
-        // A strip 0 1 2 3 over a quad: (0,1,2), then (1,3,2) keeps the winding.
-        assert_eq!(
-            triangles(Mode::TriangleStrip, &[0, 1, 2, 3]),
-            [0, 1, 2, 1, 3, 2]
-        );
-        assert_eq!(
-            triangles(Mode::TriangleFan, &[0, 1, 2, 3]),
-            [1, 2, 0, 2, 3, 0]
-        );
-        assert_eq!(triangles(Mode::Triangles, &[0, 1, 2, 3]), [0, 1, 2]);
-        assert!(triangles(Mode::TriangleStrip, &[0, 1]).is_empty());
-        assert!(triangles(Mode::TriangleFan, &[]).is_empty());
-    }
-}
-
 /// Why a `KHR_lights_punctual` light's values are outside the ranges the
 /// extension gives them (the rules docs/gltf.md lists), if they are.
 fn punctual_problem(intensity: f32, colour: [f32; 3], kind: &PunctualKind) -> Option<String> {
@@ -902,4 +881,25 @@ fn punctual_problem(intensity: f32, colour: [f32; 3], kind: &PunctualKind) -> Op
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_become_counter_clockwise_triangles() {
+        // A strip 0 1 2 3 over a quad: (0,1,2), then (1,3,2) keeps the winding.
+        assert_eq!(
+            triangles(Mode::TriangleStrip, &[0, 1, 2, 3]),
+            [0, 1, 2, 1, 3, 2]
+        );
+        assert_eq!(
+            triangles(Mode::TriangleFan, &[0, 1, 2, 3]),
+            [1, 2, 0, 2, 3, 0]
+        );
+        assert_eq!(triangles(Mode::Triangles, &[0, 1, 2, 3]), [0, 1, 2]);
+        assert!(triangles(Mode::TriangleStrip, &[0, 1]).is_empty());
+        assert!(triangles(Mode::TriangleFan, &[]).is_empty());
+    }
 }
