@@ -1,12 +1,12 @@
 //! Text on images, in DejaVu Sans embedded in the binary (see
 //! `assets/fonts/`), so labels look the same on every machine and no font
-//! needs to be installed. Drawing goes through `plotters`, which also draws
-//! the sweep plot with the same font.
+//! needs to be installed. Labels are laid out here with ab_glyph; `plotters`
+//! draws the sweep plot with the same font registered.
 
 use std::sync::OnceLock;
 
-use plotters::backend::{BitMapBackend, DrawingBackend};
-use plotters::style::{FontFamily, FontStyle, IntoFont, RGBColor, TextStyle};
+use ab_glyph::{point, Font, FontRef, GlyphId, ScaleFont};
+use plotters::style::{FontFamily, FontStyle};
 
 use super::{CompareError, RgbImage};
 
@@ -33,27 +33,50 @@ pub fn ensure_font() -> Result<(), CompareError> {
     }
 }
 
-fn style(size: f64, colour: [u8; 3]) -> TextStyle<'static> {
-    (FAMILY, size)
-        .into_font()
-        .color(&RGBColor(colour[0], colour[1], colour[2]))
+/// The embedded font, parsed once.
+fn font() -> Result<&'static FontRef<'static>, CompareError> {
+    static PARSED: OnceLock<Option<FontRef<'static>>> = OnceLock::new();
+    PARSED
+        .get_or_init(|| FontRef::try_from_slice(FONT).ok())
+        .as_ref()
+        .ok_or_else(|| CompareError::Draw {
+            what: "text",
+            message: "the embedded DejaVu Sans font did not load".into(),
+        })
 }
 
-fn draw_error(e: impl std::fmt::Display) -> CompareError {
-    CompareError::Draw {
-        what: "text",
-        message: e.to_string(),
+/// The pen position of each glyph of `text` (one line) from the left
+/// edge, in fractional pixels, and the line's total advance: the font's
+/// own advances and kerning, accumulated as floats. Rounding each glyph's
+/// box to whole pixels, as plotters' text drawing does (which also drops
+/// the left side bearing), is what spaced "gourau d" unevenly.
+fn layout(
+    font: &ab_glyph::PxScaleFont<&FontRef<'static>>,
+    text: &str,
+) -> (Vec<(GlyphId, f32)>, f32) {
+    let mut pen = 0.0f32;
+    let mut previous: Option<GlyphId> = None;
+    let mut glyphs = Vec::with_capacity(text.len());
+    for c in text.chars() {
+        let id = font.glyph_id(c);
+        if let Some(previous) = previous {
+            pen += font.kern(previous, id);
+        }
+        glyphs.push((id, pen));
+        pen += font.h_advance(id);
+        previous = Some(id);
     }
+    (glyphs, pen)
 }
 
-/// Width and height in pixels of `text` at `size` pixels.
+/// Width and height in pixels of `text` at `size` pixels: the width is
+/// the sum of advances and kerning, rounded up.
 pub fn measure(text: &str, size: f64) -> Result<(u32, u32), CompareError> {
-    ensure_font()?;
-    let mut buffer = [0u8; 3];
-    let backend = BitMapBackend::with_buffer(&mut buffer, (1, 1));
-    backend
-        .estimate_text_size(text, &style(size, [0, 0, 0]))
-        .map_err(draw_error)
+    let font = font()?.as_scaled(size as f32);
+    let (_, width) = layout(&font, text);
+    // The height keeps plotters' em box (size / 1.24) that the figure
+    // layouts were made with.
+    Ok((width.ceil().max(0.0) as u32, (size / 1.24) as u32))
 }
 
 /// Draws `text` with its top-left corner at `at`, `size` pixels high.
@@ -64,13 +87,33 @@ pub fn draw(
     size: f64,
     colour: [u8; 3],
 ) -> Result<(), CompareError> {
-    ensure_font()?;
-    let (w, h) = image.dimensions();
-    let mut backend = BitMapBackend::with_buffer(image.as_mut(), (w, h));
-    backend
-        .draw_text(text, &style(size, colour), at)
-        .map_err(draw_error)?;
-    backend.present().map_err(draw_error)
+    let font = font()?.as_scaled(size as f32);
+    let (glyphs, _) = layout(&font, text);
+    // The baseline sits half the size below the top, where plotters put
+    // it, so labels stay where the layouts expect them.
+    let baseline = at.1 as f32 + size as f32 / 2.0;
+    let (w, h) = (image.width() as i64, image.height() as i64);
+    for (id, pen) in glyphs {
+        let glyph = id.with_scale_and_position(size as f32, point(at.0 as f32 + pen, baseline));
+        let Some(outline) = font.outline_glyph(glyph) else {
+            continue; // a space
+        };
+        let bounds = outline.px_bounds();
+        outline.draw(|gx, gy, coverage| {
+            let x = bounds.min.x as i64 + gx as i64;
+            let y = bounds.min.y as i64 + gy as i64;
+            if x < 0 || y < 0 || x >= w || y >= h {
+                return;
+            }
+            let c = coverage.clamp(0.0, 1.0);
+            let pixel = image.get_pixel_mut(x as u32, y as u32);
+            for (channel, target) in pixel.0.iter_mut().zip(colour) {
+                let blended = *channel as f32 * (1.0 - c) + target as f32 * c;
+                *channel = blended.round() as u8;
+            }
+        });
+    }
+    Ok(())
 }
 
 /// Draws `text` centred horizontally on `centre_x`, top at `top`.
@@ -110,5 +153,63 @@ mod tests {
                 .all(|&(x, y)| x + 2 >= 5 && x <= 7 + w && y + slack >= 5 && y <= 5 + h + slack),
             "measured {w}x{h} at (5, 5)"
         );
+    }
+}
+
+#[cfg(test)]
+mod spacing {
+    use super::*;
+    use ab_glyph::{Font, FontRef, ScaleFont};
+
+    /// The leftmost column where two images differ.
+    fn first_difference(a: &RgbImage, b: &RgbImage) -> Option<u32> {
+        (0..a.width()).find(|&x| (0..a.height()).any(|y| a.get_pixel(x, y) != b.get_pixel(x, y)))
+    }
+
+    /// The last letter of each word starts where the font's advances and
+    /// kerning put it: the first column of its ink (found as the difference
+    /// between the word with and without it) is the sum of the advances
+    /// and kerning before it plus its own left bearing, within a pixel.
+    #[test]
+    fn glyphs_sit_at_the_fonts_advances_and_kerning() {
+        let font = FontRef::try_from_slice(FONT).unwrap();
+        for (word, size) in [
+            ("gouraud", 40.0f32),
+            ("highlight", 36.0),
+            ("half", 48.0),
+            ("channel", 30.0),
+        ] {
+            let scaled = font.as_scaled(size);
+            let ids: Vec<_> = word.chars().map(|c| font.glyph_id(c)).collect();
+            let mut x = 0.0f32;
+            for pair in ids.windows(2) {
+                x += scaled.h_advance(pair[0]) + scaled.kern(pair[0], pair[1]);
+            }
+            let last = *ids.last().unwrap();
+            let ink = scaled
+                .outline_glyph(last.with_scale_and_position(size, ab_glyph::point(10.0 + x, 30.0)))
+                .unwrap()
+                .px_bounds()
+                .min
+                .x
+                .floor();
+            let draw_word = |text: &str| {
+                let mut image = RgbImage::new(400, 80);
+                draw(&mut image, text, (10, 2), size as f64, [255, 255, 255]).unwrap();
+                image
+            };
+            let head = &word[..word.len() - 1];
+            let found = first_difference(&draw_word(word), &draw_word(head)).unwrap() as f32;
+            assert!(
+                found >= ink && found <= ink + 1.0,
+                "{word:?} at {size}px: its last letter's ink starts at column {found}, the font puts it at {ink}"
+            );
+            let (width, _) = measure(word, size as f64).unwrap();
+            let expected = x + scaled.h_advance(last);
+            assert!(
+                (width as f32 - expected).abs() <= 1.0,
+                "{word:?}: measured {width}, advances and kerning give {expected}"
+            );
+        }
     }
 }
