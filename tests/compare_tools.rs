@@ -266,6 +266,22 @@ fn compare_on_a_coarse_sphere_measures_gouraud_against_phong() {
     // A crop of the highlight is as large as the zoom says.
     let crop = image::open(dir.join("compare/closeup-phong.png")).unwrap();
     assert_eq!(crop.width(), 4 * (256 / 6));
+    // The report names both sides of its slider on the images, and its
+    // close-up row shrinks to the page's width rather than overflowing it.
+    let report = std::fs::read_to_string(dir.join("compare/report.html")).unwrap();
+    assert!(
+        report.contains("<span class=\"side left\">gouraud</span>"),
+        "{report}"
+    );
+    assert!(
+        report.contains("<span class=\"side right\">phong</span>"),
+        "{report}"
+    );
+    let row = report
+        .find("<div class=\"renders crops\">")
+        .expect("a close-up row");
+    assert!(report[row..].contains("closeup-phong.png"));
+    assert!(report.contains(".crops figure { flex: 1 1 0; min-width: 0; }"));
 }
 
 /// A model given twice would write its files twice over; the library test

@@ -29,12 +29,17 @@ h1 { font-weight: normal; } h2 { font-weight: normal; border-bottom: 1px solid #
 a { color: #8cc8ff; }
 img { image-rendering: pixelated; max-width: 100%; height: auto; }
 figure { margin: 1.5em 0 3em; } figcaption { max-width: 60em; margin-top: .6em; }
-table { border-collapse: collapse; margin: 1em 0; }
+table { border-collapse: collapse; margin: 1em 0; display: block; max-width: 100%; overflow-x: auto; }
 td, th { border: 1px solid #555; padding: .3em .7em; text-align: right; }
 th { background: #2a2a30; } td:first-child, th:first-child { text-align: left; }
 .renders { display: flex; flex-wrap: wrap; gap: 1em; }
 .renders figure { margin: 0; }
-.slider { position: relative; display: inline-block; line-height: 0; }
+.crops { flex-wrap: nowrap; } .crops figure { flex: 1 1 0; min-width: 0; }
+.slider { position: relative; display: inline-block; line-height: 0; max-width: 100%; }
+.slider .side { position: absolute; top: .4em; line-height: 1.2; padding: .1em .4em;
+                background: rgba(0, 0, 0, .6); font-size: 90%; pointer-events: none; }
+.slider .left { left: .4em; } .slider .right { right: .4em; }
+.sr { position: absolute; width: 1px; height: 1px; overflow: hidden; clip: rect(0 0 0 0); }
 .slider img { display: block; }
 .slider .top { position: absolute; left: 0; top: 0; }
 .controls { margin: .5em 0; }
@@ -73,7 +78,8 @@ fn slider(left: (&str, &str), right: (&str, &str)) -> String {
     format!(
         "<div class=\"compare\"><div class=\"slider\">\
          <img src=\"{rf}\" alt=\"{rl}\">\
-         <img class=\"top\" src=\"{lf}\" alt=\"{ll}\"></div>\
+         <img class=\"top\" src=\"{lf}\" alt=\"{ll}\">\
+         <span class=\"side left\">{ll}</span><span class=\"side right\">{rl}</span></div>\
          <div class=\"controls\">{ll} &#8592; \
          <input type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"reveal {ll}\"> \
          &#8594; {rl} <button type=\"button\">toggle</button></div></div>",
@@ -116,7 +122,9 @@ pub fn gallery(entries: &[GalleryEntry], command: &str) -> String {
     ));
     for e in entries {
         body.push_str(&format!(
-            "<figure>\n<h2>{} <span class=\"note\">({})</span></h2>\n\
+            // The title is drawn in the PNG; the heading stays for screen
+            // readers and the outline but is not shown a second time.
+            "<figure>\n<h2 class=\"sr\">{}</h2>\n<p class=\"note\">Remakes {}.</p>\n\
              <img src=\"{}\" alt=\"{}\">\n",
             escape(&e.title),
             escape(&e.notes_figure),
@@ -250,7 +258,8 @@ pub fn compare_report(report: &CompareReport) -> String {
             escape(&p.flip_map)
         ));
         if !p.crops.is_empty() {
-            body.push_str("<div class=\"renders\">\n");
+            // One row scaled to the page's width, however many close-ups.
+            body.push_str("<div class=\"renders crops\">\n");
             for (label, file) in &p.crops {
                 body.push_str(&captioned_image(label, file));
             }
@@ -295,5 +304,38 @@ mod tests {
         assert!(page.contains("&lt;x&gt;") && page.contains("c&amp;d"));
         assert!(!page.contains("<x>"));
         assert!(!page.contains("http"), "no network references");
+    }
+
+    #[test]
+    fn gallery_titles_are_shown_once_and_sliders_are_labelled_on_both_sides() {
+        let entry = GalleryEntry {
+            title: "Gouraud versus Phong".into(),
+            notes_figure: "figure 7".into(),
+            caption: "c".into(),
+            image: "g.png".into(),
+            panels: vec![
+                ("gouraud".into(), "a.png".into()),
+                ("phong".into(), "b.png".into()),
+            ],
+            comparison: true,
+        };
+        let page = gallery(&[entry], "shadelab figures");
+        // The PNG carries the title; the only heading with it is hidden.
+        assert!(
+            page.contains("<h2 class=\"sr\">Gouraud versus Phong</h2>"),
+            "{page}"
+        );
+        assert_eq!(page.matches("<h2>Gouraud versus Phong").count(), 0);
+        assert!(page.contains(".sr { position: absolute"));
+        let slider = page.split("class=\"slider\"").nth(1).unwrap();
+        let slider = &slider[..slider.find("class=\"controls\"").unwrap()];
+        assert!(
+            slider.contains("<span class=\"side left\">gouraud</span>"),
+            "{slider}"
+        );
+        assert!(
+            slider.contains("<span class=\"side right\">phong</span>"),
+            "{slider}"
+        );
     }
 }
