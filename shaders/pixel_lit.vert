@@ -11,7 +11,7 @@ layout(location = LOCATION_NORMAL) in vec3 in_normal;
 layout(location = 0) out vec3 out_eye_position;
 layout(location = 1) out vec3 out_eye_normal;
 #ifdef VERTEX_COLOUR
-// A factor on Kd and Ka, interpolated for the fragment shader.
+// The vertex colour, interpolated for the fragment shader.
 layout(location = LOCATION_COLOUR) in vec3 in_colour;
 layout(location = 2) out vec3 out_colour;
 #endif
@@ -20,8 +20,9 @@ void main() {
     vec4 eye = object.model_view * vec4(in_position, 1.0);
     gl_Position = scene.projection * eye;
     out_eye_position = eye.xyz;
-    // Normalised per vertex as GL does, then again per fragment.
-    out_eye_normal = normalize(mat3(object.normal_matrix) * in_normal);
+    // Under GL_NORMALIZE normalised per vertex as GL does, then again per
+    // fragment; otherwise handed on as GL's vertex stage would use it.
+    out_eye_normal = as_gl_normal(mat3(object.normal_matrix) * in_normal);
 #ifdef VERTEX_COLOUR
     out_colour = in_colour;
 #endif

@@ -21,6 +21,9 @@ pub const FLAG_TWO_SIDED: u32 = 2;
 pub const FLAG_PHONG_SPECULAR: u32 = 4;
 /// `FLAGS` bit: `GL_SEPARATE_SPECULAR_COLOR`.
 pub const FLAG_SEPARATE_SPECULAR: u32 = 8;
+/// `FLAGS` bit: transformed normals are not normalised (`GL_RESCALE_NORMAL`,
+/// whose factor is in the normal matrix, or neither switch).
+pub const FLAG_UNNORMALISED_NORMALS: u32 = 16;
 
 /// `COMPONENTS` bit: ambient terms.
 pub const COMPONENT_AMBIENT: u32 = 1;
@@ -30,6 +33,23 @@ pub const COMPONENT_DIFFUSE: u32 = 2;
 pub const COMPONENT_SPECULAR: u32 = 4;
 /// `COMPONENTS` bit: emission.
 pub const COMPONENT_EMISSION: u32 = 8;
+
+/// `COLOUR_MATERIAL` value: the vertex colour multiplies Ka and Kd (glTF's
+/// `COLOR_0`; not a GL mode).
+pub const COLOUR_MATERIAL_MULTIPLY: u32 = 0;
+/// `COLOUR_MATERIAL` value: the vertex colour is ignored
+/// (`GL_COLOR_MATERIAL` disabled).
+pub const COLOUR_MATERIAL_NONE: u32 = 1;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_AMBIENT)`.
+pub const COLOUR_MATERIAL_AMBIENT: u32 = 2;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_DIFFUSE)`.
+pub const COLOUR_MATERIAL_DIFFUSE: u32 = 3;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_AMBIENT_AND_DIFFUSE)`.
+pub const COLOUR_MATERIAL_AMBIENT_AND_DIFFUSE: u32 = 4;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_SPECULAR)`.
+pub const COLOUR_MATERIAL_SPECULAR: u32 = 5;
+/// `COLOUR_MATERIAL` value: `glColorMaterial(GL_EMISSION)`.
+pub const COLOUR_MATERIAL_EMISSION: u32 = 6;
 
 /// Specialisation constant id of `LIGHT_COUNT`.
 pub const CONSTANT_ID_LIGHT_COUNT: u32 = 1;
@@ -42,6 +62,9 @@ pub const CONSTANT_ID_SPOT_LIGHTS: u32 = 3;
 pub const CONSTANT_ID_FLAGS: u32 = 4;
 /// Specialisation constant id of `COMPONENTS` (`COMPONENT_*` bits).
 pub const CONSTANT_ID_COMPONENTS: u32 = 5;
+/// Specialisation constant id of `COLOUR_MATERIAL` (a `COLOUR_MATERIAL_*`
+/// value).
+pub const CONSTANT_ID_COLOUR_MATERIAL: u32 = 6;
 
 /// Vertex attribute location of the object-space position.
 pub const LOCATION_POSITION: u32 = 0;

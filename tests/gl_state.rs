@@ -226,8 +226,11 @@ fn gl_flat_paints_each_triangle_with_its_last_vertex() {
     let object = &scene.objects[0];
     let mesh = &object.mesh;
     let lighting = EyeLighting::from_scene(&scene);
-    let transforms =
-        ObjectTransforms::new(scene.camera.view().as_dmat4(), object.transform.as_dmat4());
+    let transforms = ObjectTransforms::new(
+        scene.camera.view().as_dmat4(),
+        object.transform.as_dmat4(),
+        scene.options.normals,
+    );
     let material = EyeMaterial::from(&object.material);
     let lit_at_corner = |corner: usize| {
         let v = mesh.indices[corner] as usize;
@@ -670,5 +673,272 @@ mesh = "cube"
             e.as_deref().is_some_and(|e| e.starts_with("bad.toml:1: ")),
             "{bad}: {e:?}"
         );
+    }
+}
+
+/// A sphere shrunk to half its size, lit head-on by a headlight, with only
+/// diffuse: the equation's colour at the centre is Kd * (n.l) times the
+/// length the normal reaches it with.
+fn shrunk_sphere(scale: Vec3) -> Scene {
+    use shadelab::scene::LightSpace;
+    let headlight = Light {
+        space: LightSpace::Eye,
+        ..Light::white(LightKind::Directional { direction: Vec3::Z })
+    };
+    let mut material = Material::plastic(Vec3::splat(0.4), 10.0);
+    material.ambient = Vec3::ZERO;
+    material.specular = Vec3::ZERO;
+    let mut scene = scene_with(
+        MeshSpec::UvSphere {
+            slices: 32,
+            stacks: 16,
+        },
+        material,
+        vec![headlight],
+    );
+    scene.objects[0].transform = Mat4::from_scale(scale);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 1.8);
+    scene
+}
+
+#[test]
+fn normal_modes_match_the_reference() {
+    use shadelab::scene::NormalMode;
+    with_renderer(|r| {
+        for scale in [Vec3::splat(0.5), Vec3::new(0.8, 0.5, 0.35)] {
+            let mut scene = shrunk_sphere(scale);
+            scene.objects[0].transform = Mat4::from_rotation_y(0.5) * scene.objects[0].transform;
+            scene.lights[0].kind = LightKind::Point {
+                position: Vec3::new(0.5, 1.0, 1.0),
+            };
+            scene.objects[0].material.specular = Vec3::splat(0.3);
+            for mode in [NormalMode::Rescale, NormalMode::None] {
+                scene.options.normals = mode;
+                for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                    check_with(
+                        r,
+                        &format!("normals_{mode:?}_{}_{model}", scale.z),
+                        &scene,
+                        (100, 100),
+                        model,
+                    );
+                }
+            }
+        }
+    });
+}
+
+/// GL's three rules on a uniformly shrunk sphere (scale 0.5, so the normal
+/// matrix doubles every normal): GL_NORMALIZE and GL_RESCALE_NORMAL light it
+/// as unscaled (centre 0.4 * 255 = 102), neither lights it twice as brightly
+/// (0.8 * 255 = 204). Under a non-uniform scale rescaling is not enough.
+#[test]
+fn unnormalised_normals_light_a_scaled_object_too_brightly() {
+    use shadelab::scene::NormalMode;
+    with_renderer(|r| {
+        let mut scene = shrunk_sphere(Vec3::splat(0.5));
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            let mut images = Vec::new();
+            for (mode, expected) in [
+                (NormalMode::Normalize, 102),
+                (NormalMode::Rescale, 102),
+                (NormalMode::None, 204),
+            ] {
+                scene.options.normals = mode;
+                let image = render(r, &scene, 64, 64, model);
+                let centre = image.pixel(32, 32)[0];
+                assert!(
+                    centre.abs_diff(expected) <= 1,
+                    "{model} {mode:?}: centre {centre}, GL gives {expected}"
+                );
+                images.push(image);
+            }
+            let (count, max) = differing(&images[0], &images[1], 1);
+            assert_eq!(count, 0, "{model}: rescale differs from normalize by {max}");
+        }
+        // Squashed along the object's z only: GL's factor is 1 / |third row
+        // of the inverse|, which restores the normals facing z and leaves the
+        // ones facing x too long; normalize is right everywhere.
+        let mut scene = shrunk_sphere(Vec3::new(0.5, 0.5, 1.0));
+        scene.camera.eye = Vec3::new(0.0, 0.0, 2.5);
+        scene.options.normals = NormalMode::Rescale;
+        let rescaled = render(r, &scene, 64, 64, ShadingModel::Phong);
+        scene.options.normals = NormalMode::Normalize;
+        let normalised = render(r, &scene, 64, 64, ShadingModel::Phong);
+        let (count, max) = differing(&rescaled, &normalised, 4);
+        assert!(
+            count > 100 && max > 10,
+            "rescale should differ from normalize under a non-uniform scale: {count}, {max}"
+        );
+    });
+}
+
+#[test]
+fn normals_in_the_scene_file_and_gl_defaults() {
+    use shadelab::scene::NormalMode;
+    let mesh = "[[object]]\nmesh = \"cube\"\n";
+    for (text, expected) in [
+        (String::new(), NormalMode::Normalize),
+        (
+            "[lighting]\nnormals = \"rescale\"\n".into(),
+            NormalMode::Rescale,
+        ),
+        ("[lighting]\nnormals = \"none\"\n".into(), NormalMode::None),
+        // GL_NORMALIZE and GL_RESCALE_NORMAL start disabled.
+        ("defaults = \"opengl\"\n".into(), NormalMode::None),
+        (
+            "defaults = \"opengl\"\n[lighting]\nnormals = \"normalize\"\n".into(),
+            NormalMode::Normalize,
+        ),
+    ] {
+        let scene = parse_scene(&format!("{text}{mesh}"));
+        assert_eq!(scene.options.normals, expected, "{text}");
+    }
+}
+
+/// A sphere whose vertices all carry one colour, c = (0.8, 0.4, 0.2)
+/// (exact in 8 bits: 204, 102, 51 of 255), on a material with Ka 0.1,
+/// Kd 0.5, Ks 0, under global ambient 0.2 and a white headlight with
+/// specular 0.5: at the centre n.l = 1 (within 0.1%).
+fn one_colour_sphere() -> Scene {
+    use shadelab::scene::LightSpace;
+    let headlight = Light {
+        space: LightSpace::Eye,
+        specular: Vec3::splat(0.5),
+        ..Light::white(LightKind::Directional { direction: Vec3::Z })
+    };
+    let material = Material {
+        ambient: Vec3::splat(0.1),
+        diffuse: Vec3::splat(0.5),
+        specular: Vec3::ZERO,
+        emission: Vec3::ZERO,
+        shininess: 0.0,
+        alpha: 1.0,
+    };
+    let mut scene = scene_with(
+        MeshSpec::UvSphere {
+            slices: 32,
+            stacks: 16,
+        },
+        material,
+        vec![headlight],
+    );
+    let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+    mesh.colours = vec![Vec3::new(0.8, 0.4, 0.2); mesh.positions.len()];
+    scene.options.global_ambient = Vec3::splat(0.2);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    scene
+}
+
+/// Each glColorMaterial mode replaces the material colour it names, worked
+/// out by hand from the equation (emission + 0.2 Ka + Kd n.l + Ks Is S with
+/// S = 1 for shininess 0), against glTF's multiply and "ignored".
+#[test]
+fn colour_material_replaces_the_colour_gl_names() {
+    use shadelab::scene::ColourMaterial;
+    let mut scene = one_colour_sphere();
+    let cases: [(ColourMaterial, [f64; 3]); 7] = [
+        // (0.2 * 0.1 + 0.5) * c
+        (ColourMaterial::Multiply, [0.416, 0.208, 0.104]),
+        // 0.02 + 0.5
+        (ColourMaterial::None, [0.52, 0.52, 0.52]),
+        // 0.2 c + 0.5
+        (ColourMaterial::Ambient, [0.66, 0.58, 0.54]),
+        // 0.02 + c
+        (ColourMaterial::Diffuse, [0.82, 0.42, 0.22]),
+        // 0.2 c + c
+        (ColourMaterial::AmbientAndDiffuse, [0.96, 0.48, 0.24]),
+        // 0.52 + 0.5 c
+        (ColourMaterial::Specular, [0.92, 0.72, 0.62]),
+        // 0.52 + c
+        (ColourMaterial::Emission, [1.0, 0.92, 0.72]),
+    ];
+    with_renderer(|r| {
+        for (mode, expected) in cases {
+            scene.options.colour_material = mode;
+            let expected = expected.map(|v| (v * 255.0).round() as u8);
+            for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                let image = check_with(
+                    r,
+                    &format!("colour_material_{mode:?}_{model}"),
+                    &scene,
+                    (64, 64),
+                    model,
+                );
+                let centre = image.pixel(32, 32);
+                let d = (0..3).map(|c| centre[c].abs_diff(expected[c])).max();
+                assert!(
+                    d <= Some(1),
+                    "{mode:?} {model}: centre {centre:?}, by hand {expected:?}"
+                );
+            }
+        }
+    });
+}
+
+/// Varying vertex colours under every mode, both pipelines and two-sided
+/// lighting, against the reference.
+#[test]
+fn colour_material_matches_the_reference() {
+    use shadelab::scene::ColourMaterial;
+    let mut scene = three_light_sphere();
+    let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+    mesh.colours = mesh
+        .positions
+        .iter()
+        .map(|p| (*p * 0.5 + 0.5).clamp(Vec3::ZERO, Vec3::ONE))
+        .collect();
+    scene.objects[0].material.alpha = 0.4;
+    scene.options.two_sided = true;
+    with_renderer(|r| {
+        for mode in [
+            ColourMaterial::Ambient,
+            ColourMaterial::Diffuse,
+            ColourMaterial::AmbientAndDiffuse,
+            ColourMaterial::Specular,
+            ColourMaterial::Emission,
+            ColourMaterial::None,
+        ] {
+            scene.options.colour_material = mode;
+            for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                let image = check_with(
+                    r,
+                    &format!("colour_material_ref_{mode:?}_{model}"),
+                    &scene,
+                    (96, 80),
+                    model,
+                );
+                // Replacing the diffuse colour replaces its alpha with the
+                // vertex colour's, 1; the other modes keep the material's.
+                let alpha = image.pixel(48, 40)[3];
+                let replaced = matches!(
+                    mode,
+                    ColourMaterial::Diffuse | ColourMaterial::AmbientAndDiffuse
+                );
+                assert_eq!(alpha, if replaced { 255 } else { 102 }, "{mode:?} {model}");
+            }
+        }
+    });
+}
+
+#[test]
+fn colour_material_in_the_scene_file_and_gl_defaults() {
+    use shadelab::scene::ColourMaterial;
+    let mesh = "[[object]]\nmesh = \"cube\"\n";
+    for (text, expected) in [
+        (String::new(), ColourMaterial::Multiply),
+        (
+            "[lighting]\ncolour_material = \"ambient_and_diffuse\"\n".into(),
+            ColourMaterial::AmbientAndDiffuse,
+        ),
+        (
+            "[lighting]\ncolour_material = \"emission\"\n".into(),
+            ColourMaterial::Emission,
+        ),
+        // GL_COLOR_MATERIAL starts disabled.
+        ("defaults = \"opengl\"\n".into(), ColourMaterial::None),
+    ] {
+        let scene = parse_scene(&format!("{text}{mesh}"));
+        assert_eq!(scene.options.colour_material, expected, "{text}");
     }
 }

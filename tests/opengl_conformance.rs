@@ -35,7 +35,8 @@ use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
 use shadelab::opengl::{GlModel, GlTransform, OpenGl};
 use shadelab::scene::{
-    CullFace, FrontFace, Light, LightKind, Material, MeshSpec, Object, Scene, SpecularModel,
+    ColourMaterial, CullFace, FrontFace, Light, LightKind, Material, MeshSpec, NormalMode, Object,
+    Scene, SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -227,6 +228,12 @@ const ALL_GL: [ShadingModel; 3] = [
 ];
 const PER_FRAGMENT: [ShadingModel; 1] = [ShadingModel::Phong];
 const GL_FLAT: [ShadingModel; 1] = [ShadingModel::GlFlat];
+/// The fixed-function counterparts only.
+const VERTEX_LIT: [ShadingModel; 3] = [
+    ShadingModel::Gouraud,
+    ShadingModel::Interpolation,
+    ShadingModel::GlFlat,
+];
 const ALL_GL_AND_FLAT: [ShadingModel; 4] = [
     ShadingModel::Gouraud,
     ShadingModel::Interpolation,
@@ -595,12 +602,75 @@ fn geometry_state() -> Vec<Case> {
     torus.camera.up = Vec3::new(0.1, 1.0, 0.0);
     let mut snowman = scene_with(MeshSpec::Snowman, grey(10.0), three_lights());
     snowman.camera.eye = Vec3::new(0.0, 0.0, 5.0);
-    vec![
+    let mut normal_cases = Vec::new();
+    for (name, normals, scale) in [
+        (
+            "normalize_nonuniform_scale",
+            NormalMode::Normalize,
+            Vec3::new(1.4, 0.6, 1.0),
+        ),
+        (
+            "rescale_nonuniform_scale",
+            NormalMode::Rescale,
+            Vec3::new(1.4, 0.6, 1.0),
+        ),
+        (
+            "no_normalize_nonuniform_scale",
+            NormalMode::None,
+            Vec3::new(1.4, 0.6, 1.0),
+        ),
+        (
+            "rescale_uniform_scale",
+            NormalMode::Rescale,
+            Vec3::splat(0.6),
+        ),
+        (
+            "no_normalize_uniform_scale",
+            NormalMode::None,
+            Vec3::splat(0.6),
+        ),
+    ] {
+        let mut scene = sphere(three_lights(), grey(20.0));
+        scene.objects[0].transform = Mat4::from_rotation_z(0.5) * Mat4::from_scale(scale);
+        scene.options.normals = normals;
+        normal_cases.push(case(name, scene, &ALL_GL_AND_FLAT));
+    }
+    let mut cases = vec![
         case("faceted_cube", cube, &ALL_GL),
         case("faceted_icosphere", ico, &ALL_GL),
         case("snowman_coarse_spheres", snowman, &ALL_GL),
         case("nonuniform_scale_moved_camera", torus, &ALL_GL),
-    ]
+    ];
+    cases.extend(normal_cases);
+    // glColorMaterial in each mode, vertex colours varying over the mesh.
+    for (name, mode) in [
+        ("colour_material_ambient", ColourMaterial::Ambient),
+        ("colour_material_diffuse", ColourMaterial::Diffuse),
+        (
+            "colour_material_ambient_and_diffuse",
+            ColourMaterial::AmbientAndDiffuse,
+        ),
+        ("colour_material_specular", ColourMaterial::Specular),
+        ("colour_material_emission", ColourMaterial::Emission),
+        ("colour_material_none", ColourMaterial::None),
+    ] {
+        let mut scene = sphere(three_lights(), grey(20.0));
+        scene.options.global_ambient = Vec3::splat(0.3);
+        let mesh = std::sync::Arc::make_mut(&mut scene.objects[0].mesh);
+        mesh.colours = mesh
+            .positions
+            .iter()
+            .map(|p| (*p * 0.5 + Vec3::splat(0.5)).clamp(Vec3::ZERO, Vec3::ONE))
+            .collect();
+        scene.options.colour_material = mode;
+        let models: &[ShadingModel] = if mode == ColourMaterial::None {
+            &ALL_GL_AND_FLAT
+        } else {
+            &VERTEX_LIT
+        };
+        cases.push(case(name, scene, models));
+    }
+    cases
 }
 
 /// `glShadeModel(GL_FLAT)`: each triangle the colour of its last vertex.
@@ -800,10 +870,22 @@ fn light_spaces() -> Vec<Case> {
         },
     ]);
     eye.camera.eye = Vec3::new(2.0, 1.5, 2.5);
+    let mut ortho = torus(three_lights());
+    ortho.camera.make_orthographic(None, None);
+    ortho.options.local_viewer = true;
+    let mut ortho_box = sphere(three_lights(), grey(20.0));
+    ortho_box.camera.projection = shadelab::scene::Projection::OrthographicBox {
+        left: -1.6,
+        right: 1.2,
+        bottom: -1.1,
+        top: 1.3,
+    };
     let defaults = parse_scene("gl-defaults.toml", GL_DEFAULTS_SCENE);
     vec![
         case("eye_space_lights", eye, &ALL_GL_AND_FLAT),
         case("gl_defaults", defaults, &ALL_GL_AND_FLAT),
+        case("orthographic_local_viewer", ortho, &ALL_GL_AND_FLAT),
+        case("glortho_box", ortho_box, &ALL_GL_AND_FLAT),
     ]
 }
 

@@ -93,6 +93,9 @@ pub struct Timings {
     /// Allocation of the geometry buffer and, on devices without unified
     /// memory, the staging copy; zero when the frame reuses an upload.
     pub upload: Duration,
+    /// Decoding and uploading textures (with their mipmaps); zero when the
+    /// scene has none or they were uploaded already.
+    pub texture_upload: Duration,
     /// From recording the frame's commands (and, for its first use, making
     /// its target) to seeing them complete: the draw and the device-side copy
     /// of the image. On lavapipe this includes the shaders' JIT compilation
@@ -637,7 +640,8 @@ impl Renderer {
         bytes[..layout.scene_size as usize].copy_from_slice(bytemuck::bytes_of(&scene_block));
         let mut offsets = Vec::with_capacity(scene.objects.len());
         for (i, object) in scene.objects.iter().enumerate() {
-            let transforms = ObjectTransforms::new(view, object.transform.as_dmat4());
+            let transforms =
+                ObjectTransforms::new(view, object.transform.as_dmat4(), lighting.normals);
             let block = ObjectBlock::new(
                 &transforms,
                 &EyeMaterial::from(&object.material),

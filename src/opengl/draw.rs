@@ -9,7 +9,10 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
-use crate::scene::{CullFace, FrontFace, LightKind, LightSpace, Material, Scene, SpecularModel};
+use crate::scene::{
+    ColourMaterial, CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Projection,
+    Scene, SpecularModel,
+};
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
 /// How OpenGL draws: which of shadelab's shading models each one is the
@@ -100,6 +103,18 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
                 .into(),
         );
     }
+    if model == GlModel::PerFragment
+        && !matches!(
+            scene.options.colour_material,
+            ColourMaterial::None | ColourMaterial::Multiply
+        )
+    {
+        return unsupported(
+            "colour material in the per-fragment model (opengl-glsl): GL's built-in material \
+             state does not follow the vertex colour there; use the fixed function"
+                .into(),
+        );
+    }
     for light in &scene.lights {
         if let LightKind::Spot { exponent, .. } = light.kind {
             if exponent > GL_MAX_EXPONENT {
@@ -117,7 +132,9 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
                 ));
             }
         }
-        if !object.mesh.colours.is_empty() {
+        if !object.mesh.colours.is_empty()
+            && scene.options.colour_material == ColourMaterial::Multiply
+        {
             return unsupported(format!(
                 "object {}: vertex colours as a factor on Kd and Ka (GL's colour material \
                  replaces material colours instead)",
@@ -128,18 +145,42 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
     Ok(())
 }
 
-/// `glFrustum` of the camera's `gluPerspective` frustum: the same one
+/// The camera's projection as a GL program sets it: `glFrustum` of its
+/// `gluPerspective` frustum, or `glOrtho`'s box; the same view volumes
 /// shadelab's Vulkan projection has, with GL's [-1, 1] depth and y up.
 fn frustum(gl: &Gl, scene: &Scene, width: u32, height: u32) {
     let camera = &scene.camera;
-    let near = f64::from(camera.near);
-    let top = near * (f64::from(camera.fov_y_degrees).to_radians() / 2.0).tan();
-    let right = top * f64::from(width) / f64::from(height);
-    // SAFETY: a current context; plain values.
+    let (near, far) = (f64::from(camera.near), f64::from(camera.far));
+    let aspect = f64::from(width) / f64::from(height);
+    // SAFETY: a current context; plain values (a validated camera:
+    // 0 < near < far, a non-empty box).
     unsafe {
         (gl.glMatrixMode)(GL_PROJECTION);
         (gl.glLoadIdentity)();
-        (gl.glFrustum)(-right, right, -top, top, near, f64::from(camera.far));
+        match camera.projection {
+            Projection::Perspective => {
+                let top = near * (f64::from(camera.fov_y_degrees).to_radians() / 2.0).tan();
+                let right = top * aspect;
+                (gl.glFrustum)(-right, right, -top, top, near, far);
+            }
+            Projection::Orthographic { ymag } => {
+                let (y, x) = (f64::from(ymag), f64::from(ymag) * aspect);
+                (gl.glOrtho)(-x, x, -y, y, near, far);
+            }
+            Projection::OrthographicBox {
+                left,
+                right,
+                bottom,
+                top,
+            } => (gl.glOrtho)(
+                left.into(),
+                right.into(),
+                bottom.into(),
+                top.into(),
+                near,
+                far,
+            ),
+        }
         (gl.glMatrixMode)(GL_MODELVIEW);
         (gl.glLoadIdentity)();
     }
@@ -302,9 +343,34 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             FrontFace::Clockwise => GL_CW,
         });
         (gl.glEnable)(GL_LIGHTING);
-        // shadelab normalises transformed normals, GL only when asked.
-        (gl.glEnable)(GL_NORMALIZE);
-        (gl.glDisable)(GL_COLOR_MATERIAL);
+        let (normalize, rescale) = match options.normals {
+            NormalMode::Normalize => (true, false),
+            NormalMode::Rescale => (false, true),
+            NormalMode::None => (false, false),
+        };
+        for (cap, on) in [(GL_NORMALIZE, normalize), (GL_RESCALE_NORMAL, rescale)] {
+            if on {
+                (gl.glEnable)(cap);
+            } else {
+                (gl.glDisable)(cap);
+            }
+        }
+        let tracked = match options.colour_material {
+            ColourMaterial::Multiply | ColourMaterial::None => None,
+            ColourMaterial::Ambient => Some(GL_AMBIENT),
+            ColourMaterial::Diffuse => Some(GL_DIFFUSE),
+            ColourMaterial::AmbientAndDiffuse => Some(GL_AMBIENT_AND_DIFFUSE),
+            ColourMaterial::Specular => Some(GL_SPECULAR),
+            ColourMaterial::Emission => Some(GL_EMISSION),
+        };
+        match tracked {
+            // glColorMaterial before the enable, as GL programs are told to.
+            Some(mode) => {
+                (gl.glColorMaterial)(GL_FRONT_AND_BACK, mode);
+                (gl.glEnable)(GL_COLOR_MATERIAL);
+            }
+            None => (gl.glDisable)(GL_COLOR_MATERIAL),
+        }
         (gl.glShadeModel)(if model == GlModel::Flat {
             GL_FLAT
         } else {
@@ -340,6 +406,12 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             .map(|v| v.normal().to_array())
             .collect();
         let transform = object.transform.to_cols_array();
+        // The colours shadelab's vertex fetch reads (white without any).
+        let colours: Vec<[u8; 4]> = prepared.vertices.iter().map(|v| v.colour).collect();
+        let tracked_colours = !matches!(
+            options.colour_material,
+            ColourMaterial::Multiply | ColourMaterial::None
+        );
         material(gl, scene, GL_FRONT, &object.material);
         material(gl, scene, GL_BACK, &object.back_material);
         // SAFETY: as above; the arrays outlive the draw, which reads
@@ -350,7 +422,15 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             (gl.glMultMatrixf)(transform.as_ptr());
             (gl.glEnableClientState)(GL_VERTEX_ARRAY);
             (gl.glEnableClientState)(GL_NORMAL_ARRAY);
-            (gl.glDisableClientState)(GL_COLOR_ARRAY);
+            // Vertex colours always through a colour array: Mesa 22.3 lets a
+            // pending glMaterialfv override a constant glColor under colour
+            // material at the next draw; arrays are not affected.
+            if tracked_colours {
+                (gl.glEnableClientState)(GL_COLOR_ARRAY);
+                (gl.glColorPointer)(4, GL_UNSIGNED_BYTE, 0, colours.as_ptr().cast::<c_void>());
+            } else {
+                (gl.glDisableClientState)(GL_COLOR_ARRAY);
+            }
             (gl.glVertexPointer)(3, GL_FLOAT, 0, positions.as_ptr().cast::<c_void>());
             (gl.glNormalPointer)(GL_FLOAT, 0, normals.as_ptr().cast::<c_void>());
             (gl.glDrawElements)(
@@ -361,6 +441,7 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             );
             (gl.glDisableClientState)(GL_VERTEX_ARRAY);
             (gl.glDisableClientState)(GL_NORMAL_ARRAY);
+            (gl.glDisableClientState)(GL_COLOR_ARRAY);
             (gl.glPopMatrix)();
         }
     }
@@ -379,6 +460,14 @@ pub fn set_program_uniforms(gl: &Gl, program: GLuint, scene: &Scene) {
     set(c"light_count", scene.lights.len() as i32);
     set(c"local_viewer", i32::from(scene.options.local_viewer));
     set(c"two_sided", i32::from(scene.options.two_sided));
+    set(
+        c"normal_mode",
+        match scene.options.normals {
+            NormalMode::Normalize => 0,
+            NormalMode::Rescale => 1,
+            NormalMode::None => 2,
+        },
+    );
     set(
         c"separate_specular",
         i32::from(scene.options.separate_specular),

@@ -50,8 +50,8 @@ use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
 use super::{
-    Camera, Components, Light, LightKind, LightSpace, LightingOptions, Material, Mesh, MeshSpec,
-    Object, Projection, Scene, SpecularModel,
+    Camera, ColourMaterial, Components, Light, LightKind, LightSpace, LightingOptions, Material,
+    Mesh, MeshSpec, NormalMode, Object, Projection, Scene, SpecularModel,
 };
 use crate::input::{read_file, resolve_inside, FileAccess};
 use crate::shading::ShadingModel;
@@ -201,6 +201,8 @@ struct LightingTable {
     specular: Option<String>,
     components: Option<ComponentList>,
     separate_specular: Option<bool>,
+    normals: Option<String>,
+    colour_material: Option<String>,
 }
 
 /// `[polygon]`: GL's face state.
@@ -613,6 +615,12 @@ impl Builder<'_> {
         let background = tables.image.as_ref().and_then(|i| i.background);
         let image = self.image(tables.image.unwrap_or_default())?;
         let mut options = LightingOptions::default();
+        if self.defaults == Defaults::OpenGl {
+            // GL_NORMALIZE and GL_RESCALE_NORMAL both start disabled.
+            options.normals = NormalMode::None;
+            // GL_COLOR_MATERIAL starts disabled: vertex colours are ignored.
+            options.colour_material = ColourMaterial::None;
+        }
         if let Some(lighting) = &tables.lighting {
             self.lighting(lighting, &mut options)?;
         }
@@ -767,6 +775,12 @@ impl Builder<'_> {
         options.local_viewer = t.local_viewer.unwrap_or(options.local_viewer);
         options.two_sided = t.two_sided.unwrap_or(options.two_sided);
         options.separate_specular = t.separate_specular.unwrap_or(options.separate_specular);
+        if let Some(n) = &t.normals {
+            options.normals = n.parse().map_err(|e| self.invalid(span.clone(), e))?;
+        }
+        if let Some(c) = &t.colour_material {
+            options.colour_material = c.parse().map_err(|e| self.invalid(span.clone(), e))?;
+        }
         if let Some(s) = &t.specular {
             options.specular = match s.to_ascii_lowercase().as_str() {
                 "blinn" => SpecularModel::Blinn,
