@@ -52,6 +52,9 @@ struct Case {
     /// What OpenGL is given, when it differs from `scene` in how the same
     /// state is said (a transform built by GL's own matrix calls).
     gl_scene: Option<Scene>,
+    /// The w OpenGL is given each positional light's position with
+    /// (`OpenGl::set_positional_light_w`); 1 for most scenes.
+    gl_light_w: f32,
     /// Nothing is drawn (every face culled): both images must be empty.
     empty: bool,
     width: u32,
@@ -165,6 +168,9 @@ fn run(cases: Vec<Case>) {
                 let gl_model = GlModel::counterpart(model)
                     .unwrap_or_else(|| panic!("{model} has no OpenGL counterpart"));
                 let gl_scene = case.gl_scene.as_ref().unwrap_or(&case.scene);
+                opengl
+                    .set_positional_light_w(case.gl_light_w)
+                    .unwrap_or_else(|e| panic!("{}: {e}", case.name));
                 let expected = opengl
                     .render(gl_scene, case.width, case.height, gl_model)
                     .unwrap_or_else(|e| panic!("{}: OpenGL: {e}", case.name));
@@ -267,6 +273,7 @@ fn case(name: &'static str, scene: Scene, models: &[ShadingModel]) -> Case {
         name,
         scene,
         gl_scene: None,
+        gl_light_w: 1.0,
         empty: false,
         width: 96,
         height: 80,
@@ -524,6 +531,7 @@ fn spot_boundary() -> Case {
         name: "spot_boundary",
         scene,
         gl_scene: None,
+        gl_light_w: 1.0,
         empty: false,
         width: 33,
         height: 33,
@@ -881,7 +889,66 @@ fn light_spaces() -> Vec<Case> {
         top: 1.3,
     };
     let defaults = parse_scene("gl-defaults.toml", GL_DEFAULTS_SCENE);
+    // Homogeneous positions: shadelab reads the file's (x, y, z, w) and
+    // OpenGL is handed the very same four numbers (the dehomogenised point
+    // scaled back by w), so GL's own rule decides, for w above 1 and below 0.
+    let homogeneous = |w: f32| {
+        let (p, q) = (Vec3::new(-1.5, 1.0, 2.0), Vec3::new(1.2, -0.4, 1.5));
+        let text = format!(
+            "[lighting]\nglobal_ambient = 0.05\nlocal_viewer = true\n\
+             [[light]]\ntype = \"point\"\nposition = [{}, {}, {}, {w}]\n\
+             diffuse = [0.7, 0.4, 0.3]\nattenuation = [0.6, 0.2, 0.1]\n\
+             [[light]]\ntype = \"spot\"\nposition = [{}, {}, {}, {w}]\n\
+             direction = [-1.2, 0.4, -1.5]\ncutoff = 25\nexponent = 4\n\
+             diffuse = [0.2, 0.4, 0.7]\n\
+             [[object]]\nmesh = \"uv-sphere:24x12\"\nmaterial = {{ shininess = 30 }}\n",
+            p.x * w,
+            p.y * w,
+            p.z * w,
+            q.x * w,
+            q.y * w,
+            q.z * w,
+        );
+        // OpenGL's copy of the scene holds the lights at p and q as written
+        // here, not as shadelab read them from the file, and is handed
+        // (w * p, w): shadelab's reading of the file is what is checked.
+        let scene = parse_scene("homogeneous.toml", &text);
+        let mut gl_scene = scene.clone();
+        let places = [p, q];
+        for (light, &place) in gl_scene.lights.iter_mut().zip(&places) {
+            light.kind = match light.kind {
+                LightKind::Point { .. } => LightKind::Point { position: place },
+                LightKind::Spot {
+                    direction,
+                    cutoff_degrees,
+                    exponent,
+                    ..
+                } => LightKind::Spot {
+                    position: place,
+                    direction,
+                    cutoff_degrees,
+                    exponent,
+                },
+                other => panic!("homogeneous.toml: a positional light expected, got {other:?}"),
+            };
+        }
+        Case {
+            gl_scene: Some(gl_scene),
+            gl_light_w: w,
+            ..case(
+                if w > 0.0 {
+                    "homogeneous_lights_w_2_5"
+                } else {
+                    "homogeneous_lights_w_minus_0_5"
+                },
+                scene,
+                &ALL_GL_AND_FLAT,
+            )
+        }
+    };
     vec![
+        homogeneous(2.5),
+        homogeneous(-0.5),
         case("eye_space_lights", eye, &ALL_GL_AND_FLAT),
         case("gl_defaults", defaults, &ALL_GL_AND_FLAT),
         case("orthographic_local_viewer", ortho, &ALL_GL_AND_FLAT),

@@ -152,6 +152,10 @@ fn every_command_the_readme_shows_runs() {
         common::command::shadelab_ok(&dir, &["render", "-s", "64", "-m", model, "-o", name]);
     }
     for command in commands {
+        if command[0] == "serve" {
+            serve_answers(&dir, &command);
+            continue;
+        }
         let args = quick(command.clone());
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let out = common::command::shadelab(&dir, &refs);
@@ -164,6 +168,44 @@ fn every_command_the_readme_shows_runs() {
             common::command::text(&out.stderr)
         );
     }
+}
+
+/// `serve` runs until it is stopped: started on a free port, it must print
+/// its address and answer a request for its page there, then it is killed.
+fn serve_answers(dir: &Path, command: &[String]) {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(command)
+        .args(["--port", "0"])
+        .current_dir(dir)
+        .env("SHADELAB_VALIDATION", "1")
+        .env_remove("SHADELAB_DEVICE")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::inherit())
+        .spawn()
+        .expect("shadelab serve starts");
+    let mut first = String::new();
+    let read = BufReader::new(child.stdout.take().expect("piped stdout")).read_line(&mut first);
+    let answer = read.ok().and_then(|_| {
+        let address = first.split("http://").nth(1)?.split('/').next()?.to_owned();
+        let mut stream = std::net::TcpStream::connect(&address).ok()?;
+        stream
+            .write_all(b"GET / HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
+            .ok()?;
+        let mut reply = String::new();
+        stream.read_to_string(&mut reply).ok()?;
+        Some(reply)
+    });
+    let _ = child.kill();
+    let _ = child.wait();
+    let reply = answer.unwrap_or_default();
+    assert!(
+        reply.starts_with("HTTP/1.1 200"),
+        "README: shadelab {}: printed '{}', answered '{}'",
+        command.join(" "),
+        first.trim(),
+        reply.lines().next().unwrap_or_default()
+    );
 }
 
 /// The turntable example keeps the whole torus in the frame at every

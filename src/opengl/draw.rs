@@ -208,6 +208,10 @@ fn look_at(gl: &Gl, scene: &Scene) {
     }
 }
 
+fn homogeneous(p: Vec3, w: f32) -> [f32; 4] {
+    [p.x * w, p.y * w, p.z * w, w]
+}
+
 fn rgba(c: Vec3, a: f32) -> [f32; 4] {
     [c.x, c.y, c.z, a]
 }
@@ -215,7 +219,9 @@ fn rgba(c: Vec3, a: f32) -> [f32; 4] {
 /// The lights, given under the view matrix so that GL moves them to eye
 /// space itself (`glLightfv(GL_POSITION)` transforms by the current
 /// model-view), as a program that places lights in world space does.
-fn lights(gl: &Gl, scene: &Scene) {
+/// Positional lights are given as (light_w * p, light_w), the same point
+/// to GL (see `OpenGl::set_positional_light_w`).
+fn lights(gl: &Gl, scene: &Scene, light_w: f32) {
     for i in 0..GL_LIGHTS {
         let id = GL_LIGHT0 + i as GLenum;
         let Some(light) = scene.lights.get(i) else {
@@ -227,14 +233,14 @@ fn lights(gl: &Gl, scene: &Scene) {
             LightKind::Directional { direction } => {
                 ([direction.x, direction.y, direction.z, 0.0], None)
             }
-            LightKind::Point { position } => ([position.x, position.y, position.z, 1.0], None),
+            LightKind::Point { position } => (homogeneous(position, light_w), None),
             LightKind::Spot {
                 position,
                 direction,
                 cutoff_degrees,
                 exponent,
             } => (
-                [position.x, position.y, position.z, 1.0],
+                homogeneous(position, light_w),
                 Some((direction, cutoff_degrees, exponent)),
             ),
         };
@@ -317,7 +323,7 @@ unsafe fn cull(gl: &Gl, face: GLenum) {
 }
 
 /// Draws the whole scene with the current program (0: fixed function).
-pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlModel) {
+pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlModel, light_w: f32) {
     let bg = scene.background;
     let options = &scene.options;
     // SAFETY (this block and the ones below): a current context with the
@@ -394,7 +400,7 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
     }
     frustum(gl, scene, width, height);
     look_at(gl, scene);
-    lights(gl, scene);
+    lights(gl, scene, light_w);
     for object in &scene.objects {
         let prepared = prepare(&object.mesh, model.recipe());
         let positions: Vec<[f32; 3]> = prepared.vertices.iter().map(|v| v.position).collect();

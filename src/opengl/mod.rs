@@ -206,6 +206,8 @@ pub struct OpenGl {
     framebuffer: Option<Framebuffer>,
     program: Option<GLuint>,
     renderer: String,
+    /// The w each positional light's `GL_POSITION` is given with.
+    light_w: f32,
 }
 
 /// A framebuffer object with an RGBA8 colour and a 32-bit float depth
@@ -331,6 +333,7 @@ impl OpenGl {
             framebuffer: None,
             program: None,
             renderer: String::new(),
+            light_w: 1.0,
         };
         opengl.make_current()?;
         opengl.renderer = format!(
@@ -342,6 +345,22 @@ impl OpenGl {
     }
 
     /// The GL renderer and version strings, for reports ("llvmpipe ...").
+    /// Gives every positional light's `GL_POSITION` as the homogeneous
+    /// (w·x, w·y, w·z, w) instead of (x, y, z, 1) (w finite and non-zero;
+    /// 1 by default). By GL 2.1 section 2.14.1 that is the same light, so
+    /// rendering with another w checks that shadelab's reading of a
+    /// homogeneous position (`LightKind::from_gl_position`: divide by w) is
+    /// what OpenGL does with one.
+    pub fn set_positional_light_w(&mut self, w: f32) -> Result<(), GlError> {
+        if !w.is_finite() || w == 0.0 {
+            return Err(GlError::Unsupported(format!(
+                "a positional light's w must be finite and non-zero, got {w}"
+            )));
+        }
+        self.light_w = w;
+        Ok(())
+    }
+
     pub fn renderer(&self) -> &str {
         &self.renderer
     }
@@ -411,7 +430,7 @@ impl OpenGl {
             unsafe { (self.gl.glUseProgram)(0) };
         }
         self.check("selecting the program")?;
-        draw::draw_scene(self.gl, scene, width, height, model);
+        draw::draw_scene(self.gl, scene, width, height, model, self.light_w);
         self.check("drawing the scene")?;
         let image = self.read_pixels(width, height);
         self.check("reading the pixels back")?;
