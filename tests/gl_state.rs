@@ -11,15 +11,12 @@
 
 mod common;
 
-use common::{compare_with_reference, render, save, scene_with, with_renderer};
+use common::{render, save, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::gpu::{RenderedImage, Renderer};
 use shadelab::reference;
 use shadelab::scene::{Light, LightKind, Material, MeshSpec, Scene};
 use shadelab::shading::ShadingModel;
-
-const EDGE_MARGIN: f64 = 0.05;
-const TOLERANCE: u8 = 2;
 
 fn check_with(
     renderer: &mut Renderer,
@@ -28,27 +25,7 @@ fn check_with(
     size: (u32, u32),
     model: ShadingModel,
 ) -> RenderedImage {
-    let (width, height) = size;
-    let gpu = render(renderer, scene, width, height, model);
-    let cpu = reference::render(scene, width, height, model);
-    let c = compare_with_reference(test, &gpu, &cpu, EDGE_MARGIN, TOLERANCE);
-    eprintln!("{test}: {c:?}");
-    assert!(
-        c.covered > (width * height / 10) as usize,
-        "{test}: too few covered pixels compared: {c:?}"
-    );
-    assert_eq!(c.coverage_mismatches, 0, "{test}: coverage differs: {c:?}");
-    assert!(
-        c.max_diff <= TOLERANCE,
-        "{test}: max difference {} at {:?} exceeds {TOLERANCE}: {c:?}",
-        c.max_diff,
-        c.max_at
-    );
-    assert!(
-        c.over_one * 100 <= c.compared,
-        "{test}: more than 1% of pixels off by more than 1 level: {c:?}"
-    );
-    gpu
+    common::assert_matches_reference(renderer, test, scene, size, model)
 }
 
 /// Pixels of `a` and `b` whose largest channel difference exceeds `levels`,

@@ -12,37 +12,15 @@
 
 mod common;
 
-use common::{compare_with_reference, render, scene_with, with_renderer};
+use common::{render, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
-use shadelab::reference;
 use shadelab::scene::{
     Components, Light, LightKind, Material, MeshSpec, Object, Projection, Scene, SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
-const EDGE_MARGIN: f64 = 0.05;
-const TOLERANCE: u8 = 2;
-
 fn check(test: &str, scene: &Scene, width: u32, height: u32, model: ShadingModel) {
-    let gpu = with_renderer(|r| render(r, scene, width, height, model));
-    let cpu = reference::render(scene, width, height, model);
-    let c = compare_with_reference(test, &gpu, &cpu, EDGE_MARGIN, TOLERANCE);
-    eprintln!("{test}: {c:?}");
-    assert!(
-        c.covered > (width * height / 10) as usize,
-        "{test}: too few covered pixels compared: {c:?}"
-    );
-    assert_eq!(c.coverage_mismatches, 0, "{test}: coverage differs: {c:?}");
-    assert!(
-        c.max_diff <= TOLERANCE,
-        "{test}: max difference {} at {:?} exceeds {TOLERANCE}: {c:?}",
-        c.max_diff,
-        c.max_at
-    );
-    assert!(
-        c.over_one * 100 <= c.compared,
-        "{test}: more than 1% of pixels off by more than 1 level: {c:?}"
-    );
+    with_renderer(|r| common::assert_matches_reference(r, test, scene, (width, height), model));
 }
 
 /// One light of each kind, coloured differently so a swapped term shows.

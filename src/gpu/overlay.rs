@@ -315,21 +315,16 @@ impl OverlayPipelines {
             .layout(self.layout)
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` refers to locals alive across the
-        // call; the polygon mode is LINE or POINT only when fillModeNonSolid
-        // is enabled (checked in `passes`).
-        let result =
-            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
-        // SAFETY: pipeline creation has returned; the modules are no longer needed.
+        // call, the two modules are this pipeline's alone, and the polygon
+        // mode is LINE or POINT only when fillModeNonSolid is enabled
+        // (checked in `passes`).
         unsafe {
-            device.destroy_shader_module(vertex, None);
-            device.destroy_shader_module(fragment, None);
-        }
-        match result {
-            Ok(pipelines) => Ok(pipelines[0]),
-            Err((_, result)) => Err(super::conv::vulkan_error(
-                "vkCreateGraphicsPipelines",
-                result,
-            )),
+            super::pipelines::create_pipeline(
+                device,
+                vk::PipelineCache::null(),
+                &info,
+                [vertex, fragment],
+            )
         }
     }
 

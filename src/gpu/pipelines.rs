@@ -328,20 +328,8 @@ impl Pipelines {
             .layout(self.layout)
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` refers to locals alive across the
-        // call; the modules may be destroyed once the pipeline exists.
-        let result = unsafe { device.create_graphics_pipelines(self.cache.cache, &[info], None) };
-        // SAFETY: pipeline creation has returned; the modules are no longer needed.
-        unsafe {
-            device.destroy_shader_module(vertex, None);
-            device.destroy_shader_module(fragment, None);
-        }
-        match result {
-            Ok(pipelines) => Ok(pipelines[0]),
-            Err((_, result)) => Err(super::conv::vulkan_error(
-                "vkCreateGraphicsPipelines",
-                result,
-            )),
-        }
+        // call, and the two modules are this pipeline's alone.
+        unsafe { create_pipeline(device, self.cache.cache, &info, [vertex, fragment]) }
     }
 
     /// Saves the pipeline cache, then destroys it, every pipeline and both
@@ -361,5 +349,36 @@ impl Pipelines {
             device.destroy_pipeline_layout(self.layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
+    }
+}
+
+/// Creates the one graphics pipeline `info` describes, then destroys the
+/// shader modules it was made from, whether or not creation succeeded (a
+/// pipeline does not need its modules once it exists).
+///
+/// # Safety
+/// Every pointer in `info` must refer to data alive across the call, and
+/// `modules` must be used by nothing else.
+pub(super) unsafe fn create_pipeline(
+    device: &ash::Device,
+    cache: vk::PipelineCache,
+    info: &vk::GraphicsPipelineCreateInfo<'_>,
+    modules: [vk::ShaderModule; 2],
+) -> Result<vk::Pipeline, GpuError> {
+    // SAFETY: guaranteed by the caller.
+    let result =
+        unsafe { device.create_graphics_pipelines(cache, std::slice::from_ref(info), None) };
+    // SAFETY: creation has returned; nothing else uses the modules.
+    unsafe {
+        for module in modules {
+            device.destroy_shader_module(module, None);
+        }
+    }
+    match result {
+        Ok(pipelines) => Ok(pipelines[0]),
+        Err((_, result)) => Err(super::conv::vulkan_error(
+            "vkCreateGraphicsPipelines",
+            result,
+        )),
     }
 }

@@ -197,3 +197,44 @@ pub fn compare_with_reference(
     }
     comparison
 }
+
+/// Largest channel difference the GPU-versus-reference tests allow, and
+/// the distance from a triangle edge (in pixels) within which they skip a
+/// pixel; tests/gpu_vs_reference.rs explains both.
+pub const REFERENCE_TOLERANCE: u8 = 2;
+/// See [`REFERENCE_TOLERANCE`].
+pub const REFERENCE_EDGE_MARGIN: f64 = 0.05;
+
+/// Renders `scene` with `model` on `renderer` and with the CPU reference,
+/// and asserts they agree: coverage everywhere, at most
+/// [`REFERENCE_TOLERANCE`] levels away from edges, at most 1 % of the
+/// pixels more than 1 level off. Returns the GPU image.
+pub fn assert_matches_reference(
+    renderer: &mut Renderer,
+    test: &str,
+    scene: &Scene,
+    size: (u32, u32),
+    model: ShadingModel,
+) -> RenderedImage {
+    let (width, height) = size;
+    let gpu = render(renderer, scene, width, height, model);
+    let cpu = shadelab::reference::render(scene, width, height, model);
+    let c = compare_with_reference(test, &gpu, &cpu, REFERENCE_EDGE_MARGIN, REFERENCE_TOLERANCE);
+    eprintln!("{test}: {c:?}");
+    assert!(
+        c.covered > (width * height / 10) as usize,
+        "{test}: too few covered pixels compared: {c:?}"
+    );
+    assert_eq!(c.coverage_mismatches, 0, "{test}: coverage differs: {c:?}");
+    assert!(
+        c.max_diff <= REFERENCE_TOLERANCE,
+        "{test}: max difference {} at {:?} exceeds {REFERENCE_TOLERANCE}: {c:?}",
+        c.max_diff,
+        c.max_at
+    );
+    assert!(
+        c.over_one * 100 <= c.compared,
+        "{test}: more than 1% of pixels off by more than 1 level: {c:?}"
+    );
+    gpu
+}
