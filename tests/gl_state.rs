@@ -289,24 +289,12 @@ fn a_point_exactly_on_the_spot_cone_is_outside() {
 /// on screen), the right turned away (its back seen), with distinct front
 /// and back materials and two-sided lighting.
 fn facing_and_turned_planes() -> Scene {
-    use shadelab::scene::Object;
     let front = Material::plastic(Vec3::new(0.8, 0.3, 0.2), 10.0);
     let back = Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0);
     let light = Light::white(LightKind::Point {
         position: Vec3::new(0.0, 0.5, 2.0),
     });
-    let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
-    scene.objects[0].back_material = back;
-    let plane = scene.objects[0].mesh.clone();
-    scene.objects[0].transform =
-        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
-    let mut turned = Object::new(plane, front);
-    turned.back_material = back;
-    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
-        * Mat4::from_rotation_y(150f32.to_radians())
-        * Mat4::from_scale(Vec3::splat(0.9));
-    scene.objects.push(turned);
-    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    let mut scene = common::facing_and_turned_planes(3, front, back, light);
     scene.options.two_sided = true;
     scene
 }

@@ -15,7 +15,7 @@ mod common;
 use common::{render, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
-    Components, Light, LightKind, Material, MeshSpec, Object, Projection, Scene, SpecularModel,
+    Components, Light, LightKind, Material, MeshSpec, Projection, Scene, SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -186,17 +186,7 @@ fn two_sided_lighting_uses_the_back_material() {
     let light = Light::white(LightKind::Point {
         position: Vec3::new(0.0, 0.5, 2.0),
     });
-    let mut scene = scene_with(MeshSpec::Plane { subdivisions: 3 }, front, vec![light]);
-    let plane = scene.objects[0].mesh.clone();
-    scene.objects[0].transform =
-        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
-    let mut turned = Object::new(plane, front);
-    turned.back_material = back;
-    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
-        * Mat4::from_rotation_y(150f32.to_radians())
-        * Mat4::from_scale(Vec3::splat(0.9));
-    scene.objects.push(turned);
-    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    let mut scene = common::facing_and_turned_planes(3, front, back, light);
     scene.options.two_sided = true;
     scene.options.local_viewer = true;
     check("two_sided_phong", &scene, 200, 100, ShadingModel::Phong);

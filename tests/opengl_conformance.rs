@@ -35,8 +35,8 @@ use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
 use shadelab::opengl::{GlModel, GlTransform, OpenGl};
 use shadelab::scene::{
-    ColourMaterial, CullFace, FrontFace, Light, LightKind, Material, MeshSpec, NormalMode, Object,
-    Scene, SpecularModel,
+    ColourMaterial, CullFace, FrontFace, Light, LightKind, Material, MeshSpec, NormalMode, Scene,
+    SpecularModel,
 };
 use shadelab::shading::ShadingModel;
 
@@ -547,21 +547,8 @@ fn two_sided(on: bool) -> Scene {
         specular: Vec3::new(0.2, 0.2, 0.9),
         ..Material::plastic(Vec3::new(0.1, 0.7, 0.3), 5.0)
     };
-    let mut scene = scene_with(
-        MeshSpec::Plane { subdivisions: 4 },
-        front,
-        vec![point(Vec3::new(0.0, 0.5, 2.0))],
-    );
-    let plane = scene.objects[0].mesh.clone();
-    scene.objects[0].transform =
-        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
-    let mut turned = Object::new(plane, front);
-    turned.back_material = back;
-    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
-        * Mat4::from_rotation_y(150f32.to_radians())
-        * Mat4::from_scale(Vec3::splat(0.9));
-    scene.objects.push(turned);
-    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    let mut scene =
+        common::facing_and_turned_planes(4, front, back, point(Vec3::new(0.0, 0.5, 2.0)));
     scene.options.two_sided = on;
     scene.options.local_viewer = true;
     scene

@@ -10,7 +10,7 @@ pub mod serve;
 
 use std::path::PathBuf;
 
-use glam::{Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec4};
 use shadelab::gpu::{Context, ContextOptions, RenderSettings, RenderedImage, Renderer};
 use shadelab::output::write_png;
 use shadelab::reference::ReferenceImage;
@@ -237,4 +237,29 @@ pub fn assert_matches_reference(
         "{test}: more than 1% of pixels off by more than 1 level: {c:?}"
     );
     gpu
+}
+
+/// Two planes side by side, seen from (0, 0, 4): the left one facing the
+/// camera, the right one turned 150 degrees about +y so that its back is
+/// seen. Both carry `front` and `back`; the lighting switches (two-sided,
+/// local viewer, culling) are the caller's.
+pub fn facing_and_turned_planes(
+    subdivisions: u32,
+    front: Material,
+    back: Material,
+    light: Light,
+) -> Scene {
+    let mut scene = scene_with(MeshSpec::Plane { subdivisions }, front, vec![light]);
+    scene.objects[0].back_material = back;
+    let plane = scene.objects[0].mesh.clone();
+    scene.objects[0].transform =
+        Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.9));
+    let mut turned = Object::new(plane, front);
+    turned.back_material = back;
+    turned.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0))
+        * Mat4::from_rotation_y(150f32.to_radians())
+        * Mat4::from_scale(Vec3::splat(0.9));
+    scene.objects.push(turned);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    scene
 }
