@@ -208,6 +208,9 @@ pub struct PreparedSize {
     /// Whether each vertex has a separate point to light at (flat shading:
     /// the triangle's centroid); otherwise the position itself is used.
     pub lit_at: bool,
+    /// Whether each vertex has texture coordinates ([`prepare_texcoords_into`]):
+    /// the mesh has at least one set.
+    pub texcoords: bool,
 }
 
 impl PreparedSize {
@@ -215,17 +218,20 @@ impl PreparedSize {
     pub fn of(mesh: &Mesh, recipe: Recipe) -> Self {
         let unwelded =
             recipe.normals == NormalSource::Face || recipe.rate == LightingRate::PerTriangle;
+        let texcoords = mesh.texcoords.iter().any(|set| !set.is_empty());
         if unwelded {
             PreparedSize {
                 vertices: mesh.triangle_count() * 3,
                 indices: None,
                 lit_at: recipe.rate == LightingRate::PerTriangle,
+                texcoords,
             }
         } else {
             PreparedSize {
                 vertices: mesh.positions.len(),
                 indices: Some(mesh.indices.len()),
                 lit_at: false,
+                texcoords,
             }
         }
     }
@@ -241,6 +247,10 @@ pub struct PreparedMesh {
     /// Per vertex, the object-space point the vertex-lit pipeline evaluates
     /// the equation at; empty when that is the position itself.
     pub lit_at: Vec<[f32; 3]>,
+    /// Per vertex, texture coordinate sets 0 and 1 as (u0, v0, u1, v1)
+    /// (`R32G32B32A32_SFLOAT`; a missing set is (0, 0)); empty when the
+    /// mesh has none.
+    pub texcoords: Vec<[f32; 4]>,
     /// Three indices per counter-clockwise triangle.
     pub indices: Vec<u32>,
 }
@@ -268,6 +278,8 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
     let mut vertices = vec![ShadedVertex::zeroed(); size.vertices];
     let mut lit_at = vec![[0.0; 3]; if size.lit_at { size.vertices } else { 0 }];
     prepare_into(mesh, recipe, &mut vertices, &mut lit_at);
+    let mut texcoords = vec![[0.0; 4]; if size.texcoords { size.vertices } else { 0 }];
+    prepare_texcoords_into(mesh, recipe, &mut texcoords);
     let indices = match size.indices {
         Some(_) => prepared_indices(mesh, recipe).collect(),
         None => (0..size.vertices as u32).collect(),
@@ -275,6 +287,7 @@ pub fn prepare(mesh: &Mesh, recipe: Recipe) -> PreparedMesh {
     PreparedMesh {
         vertices,
         lit_at,
+        texcoords,
         indices,
     }
 }
@@ -345,6 +358,48 @@ pub fn prepare_into(
     });
 }
 
+/// Writes the texture coordinates of `mesh` prepared for `recipe` into
+/// `out`, in the vertex order of [`prepare_into`] (unwelded and rotated
+/// alike), as (u0, v0, u1, v1). `out` is sized by [`PreparedSize::of`]:
+/// its vertex count when [`PreparedSize::texcoords`], else empty (and then
+/// nothing is written).
+///
+/// Texture coordinates are interpolated per fragment in every shading
+/// model, flat ones included (GL's flat shading affects only colours), so
+/// flat models keep each corner's own coordinates.
+pub fn prepare_texcoords_into(mesh: &Mesh, recipe: Recipe, out: &mut [[f32; 4]]) {
+    let size = PreparedSize::of(mesh, recipe);
+    if !size.texcoords {
+        assert!(out.is_empty(), "no texture coordinates to write");
+        return;
+    }
+    assert_eq!(
+        out.len(),
+        size.vertices,
+        "texcoord slice sized by PreparedSize"
+    );
+    let [set0, set1] = &mesh.texcoords;
+    let pack = |i: usize| {
+        let a = set0.get(i).copied().unwrap_or_default();
+        let b = set1.get(i).copied().unwrap_or_default();
+        [a.x, a.y, b.x, b.y]
+    };
+    if size.indices.is_some() {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = pack(i);
+        }
+        return;
+    }
+    let rotate = recipe.rate == LightingRate::PerProvokingVertex;
+    for (t, corners) in out.chunks_exact_mut(3).enumerate() {
+        let [a, b, c] = mesh.triangle(t);
+        let triangle = if rotate { [c, a, b] } else { [a, b, c] };
+        for (o, &i) in corners.iter_mut().zip(&triangle) {
+            *o = pack(i as usize);
+        }
+    }
+}
+
 /// Vertices `first..first + out.len()` of a smooth mesh, packed.
 fn welded_range(mesh: &Mesh, first: usize, out: &mut [ShadedVertex]) {
     let range = first..first + out.len();
@@ -412,6 +467,7 @@ fn colour_of(mesh: &Mesh, i: u32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec2;
 
     fn tilted_triangle() -> Mesh {
         Mesh {
@@ -419,7 +475,36 @@ mod tests {
             normals: vec![Vec3::Z, Vec3::Z, Vec3::Z],
             indices: vec![0, 1, 2],
             colours: Vec::new(),
+            texcoords: Default::default(),
         }
+    }
+
+    #[test]
+    fn texture_coordinates_follow_their_corners_in_every_model() {
+        let mut mesh = tilted_triangle();
+        let uv = [
+            Vec2::new(0.1, 0.2),
+            Vec2::new(0.3, 0.4),
+            Vec2::new(0.5, 0.6),
+        ];
+        mesh.texcoords[1] = uv.to_vec();
+        for model in ShadingModel::ALL {
+            let prepared = prepare(&mesh, model.recipe());
+            for (k, &i) in prepared.indices.iter().enumerate() {
+                let original = mesh.indices[k] as usize;
+                // Each prepared vertex sits where its position came from.
+                let p = prepared.vertices[i as usize].position();
+                let corner = mesh.positions.iter().position(|&q| q == p).unwrap();
+                assert_eq!(
+                    prepared.texcoords[i as usize],
+                    [0.0, 0.0, uv[corner].x, uv[corner].y],
+                    "{model}, corner {k} (mesh vertex {original})"
+                );
+            }
+        }
+        assert!(prepare(&tilted_triangle(), ShadingModel::Phong.recipe())
+            .texcoords
+            .is_empty());
     }
 
     #[test]
@@ -535,6 +620,7 @@ mod tests {
             normals: vec![Vec3::Y; 3],
             indices: vec![0, 1, 2],
             colours: Vec::new(),
+            texcoords: Default::default(),
         };
         let prepared = prepare(&mesh, ShadingModel::Flat.recipe());
         assert!(prepared.vertices.iter().all(|v| v.normal() == Vec3::Y));

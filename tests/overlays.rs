@@ -31,6 +31,7 @@ fn square(half: f32, (x, y, z): (f32, f32, f32)) -> Mesh {
         normals: vec![Vec3::Z; 4],
         indices: vec![0, 1, 2, 0, 2, 3],
         colours: Vec::new(),
+        texcoords: Default::default(),
     }
 }
 

@@ -6,7 +6,9 @@
 //!   closed shapes, the +Z side of the flat ones).
 //! * Normals are unit length, one per position.
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
+
+use super::texture::MAX_TEXCOORD_SETS;
 
 /// The largest triangle count a built-in mesh may have.
 ///
@@ -40,6 +42,10 @@ pub struct Mesh {
     /// interpolated like the normals. Empty for none, which is the same as
     /// all white; otherwise one per position.
     pub colours: Vec<Vec3>,
+    /// Texture coordinate sets (glTF's `TEXCOORD_0` and `TEXCOORD_1`), each
+    /// empty or one per position; (0, 0) is the top-left corner of an
+    /// image, v grows downwards.
+    pub texcoords: [Vec<Vec2>; MAX_TEXCOORD_SETS],
 }
 
 impl Mesh {
@@ -98,6 +104,22 @@ impl Mesh {
                 index,
                 value: format!("{}", self.colours[index]),
             });
+        }
+        for (set, coords) in self.texcoords.iter().enumerate() {
+            if !coords.is_empty() && coords.len() != self.positions.len() {
+                return Err(MeshError::TexcoordCountMismatch {
+                    set,
+                    positions: self.positions.len(),
+                    texcoords: coords.len(),
+                });
+            }
+            if let Some(index) = coords.iter().position(|c| !c.is_finite()) {
+                return Err(MeshError::NonFinite {
+                    what: "texture coordinate",
+                    index,
+                    value: format!("{}", coords[index]),
+                });
+            }
         }
         for (what, values) in [("position", &self.positions), ("normal", &self.normals)] {
             if let Some(index) = values.iter().position(|v| !v.is_finite()) {
@@ -191,6 +213,17 @@ impl Mesh {
                 self.colours.resize(total, Vec3::ONE);
             } else {
                 self.colours.extend_from_slice(&other.colours);
+            }
+        }
+        // Texture coordinates likewise; a mesh without a set gets (0, 0).
+        for (mine, theirs) in self.texcoords.iter_mut().zip(&other.texcoords) {
+            if !theirs.is_empty() || !mine.is_empty() {
+                mine.resize(base as usize, Vec2::ZERO);
+                if theirs.is_empty() {
+                    mine.resize(total, Vec2::ZERO);
+                } else {
+                    mine.extend_from_slice(theirs);
+                }
             }
         }
         let shift = |i: u32| i.saturating_add(base);
@@ -313,6 +346,16 @@ pub enum MeshError {
         /// `colours.len()`.
         colours: usize,
     },
+    /// A texture coordinate set present but not one per position.
+    #[error("{texcoords} texture coordinates in set {set} for {positions} positions; need none or one per position")]
+    TexcoordCountMismatch {
+        /// Which set (0 or 1).
+        set: usize,
+        /// `positions.len()`.
+        positions: usize,
+        /// `texcoords[set].len()`.
+        texcoords: usize,
+    },
     /// A vertex colour that is negative or not finite.
     #[error("vertex colour {index} must be finite and non-negative: {value}")]
     BadColour {
@@ -332,7 +375,7 @@ pub enum MeshError {
     /// A NaN or infinite coordinate.
     #[error("{what} {index} is not finite: {value}")]
     NonFinite {
-        /// `"position"` or `"normal"`.
+        /// `"position"`, `"normal"` or `"texture coordinate"`.
         what: &'static str,
         /// Index of the vertex.
         index: usize,

@@ -12,12 +12,14 @@ mod material;
 pub mod mesh;
 pub mod normals;
 pub mod primitives;
+pub mod texture;
 
 pub use camera::{Camera, Projection};
 pub use light::{Light, LightKind, LightSpace};
 pub use material::Material;
 pub use mesh::{Mesh, MeshError};
 pub use primitives::MeshSpec;
+pub use texture::{ObjectTextures, Texture, TextureImage};
 
 use std::sync::Arc;
 
@@ -272,6 +274,9 @@ pub struct Object {
     pub material: Material,
     /// Material of back faces under two-sided lighting.
     pub back_material: Material,
+    /// Textures on both faces (`GL_MODULATE`, see [`texture`]); they read
+    /// the mesh's texture coordinates.
+    pub textures: ObjectTextures,
 }
 
 impl Object {
@@ -282,6 +287,7 @@ impl Object {
             transform: Mat4::IDENTITY,
             material,
             back_material: material,
+            textures: ObjectTextures::default(),
         }
     }
 }
@@ -334,6 +340,14 @@ pub enum SceneError {
         index: usize,
         /// What is wrong.
         source: MeshError,
+    },
+    /// A texture is unusable, or its mesh lacks the coordinates it reads.
+    #[error("object {index} texture: {problem}")]
+    Texture {
+        /// Position in the scene's object list, from 1.
+        index: usize,
+        /// What is wrong.
+        problem: String,
     },
     /// A transform or option holds NaN or infinity.
     #[error("{0} must hold finite numbers")]
@@ -400,6 +414,22 @@ impl Scene {
             for material in [&object.material, &object.back_material] {
                 if let Some(problem) = material.problem() {
                     return Err(SceneError::Material {
+                        index: i + 1,
+                        problem,
+                    });
+                }
+            }
+            for texture in object.textures.iter() {
+                let problem = texture.problem().or_else(|| {
+                    object.mesh.texcoords[texture.texcoord].is_empty().then(|| {
+                        format!(
+                            "{:?} reads texture coordinate set {}, which the mesh does not have",
+                            texture.image.name, texture.texcoord
+                        )
+                    })
+                });
+                if let Some(problem) = problem {
+                    return Err(SceneError::Texture {
                         index: i + 1,
                         problem,
                     });

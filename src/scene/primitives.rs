@@ -349,6 +349,7 @@ fn uv_sphere(slices: u32, stacks: u32) -> Mesh {
         normals,
         indices,
         colours: Vec::new(),
+        texcoords: Default::default(),
     }
 }
 
@@ -426,6 +427,7 @@ fn icosphere(subdivisions: u32) -> Mesh {
         positions,
         indices,
         colours: Vec::new(),
+        texcoords: Default::default(),
     }
 }
 
@@ -459,6 +461,7 @@ fn torus(major: u32, minor: u32, major_radius: f32, minor_radius: f32) -> Mesh {
         normals,
         indices,
         colours: Vec::new(),
+        texcoords: Default::default(),
     }
 }
 
@@ -485,6 +488,7 @@ fn cube() -> Mesh {
         normals: Vec::with_capacity(24),
         indices: Vec::with_capacity(36),
         colours: Vec::new(),
+        texcoords: Default::default(),
     };
     // (normal, u, v) with u × v = normal, so each face winds outward.
     for (n, u, v) in [
@@ -524,6 +528,7 @@ fn plane(subdivisions: u32) -> Mesh {
         positions,
         indices,
         colours: Vec::new(),
+        texcoords: Default::default(),
     }
 }
 
@@ -548,6 +553,7 @@ fn triangle() -> Mesh {
         normals: vec![Vec3::Z; 3],
         indices: vec![0, 1, 2],
         colours: Vec::new(),
+        texcoords: Default::default(),
     }
 }
 

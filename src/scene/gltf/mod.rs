@@ -821,6 +821,7 @@ impl<'d> Loader<'d> {
                 normals,
                 indices,
                 colours,
+                texcoords: Default::default(),
             },
             None => normals::generate(&positions, &colours, &indices, self.options.normals),
         };
