@@ -77,6 +77,20 @@ pub enum ReadError {
     /// A referenced path that leaves the folders allowed.
     #[error("{0}")]
     Outside(String),
+    /// An image with a side over the largest allowed, refused from its
+    /// header before its pixels are decoded.
+    #[error("it is a {width}x{height} image; the largest side supported is {max_side}")]
+    ImageTooWide {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+        /// The largest side allowed.
+        max_side: u32,
+    },
+    /// Bytes that are not an image of a supported format, or a corrupt one.
+    #[error("it cannot be decoded: {0}")]
+    Undecodable(String),
 }
 
 fn kind_of(metadata: &fs::Metadata) -> &'static str {
@@ -156,6 +170,82 @@ pub fn read_prefix(path: &Path, prefix: u64, access: &FileAccess) -> Result<Vec<
         .read_to_end(&mut data)
         .map_err(|source| ReadError::Io { source })?;
     Ok(data)
+}
+
+/// A decoded image: 8-bit RGBA, rows top first.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DecodedImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height * 4` bytes: R, G, B, A per pixel.
+    pub rgba8: Vec<u8>,
+}
+
+/// Decodes a PNG or JPEG (told apart by their signatures, not by a name or
+/// a MIME type, which files get wrong) to 8-bit RGBA.
+///
+/// The header is read first: an image with a side over `max_side`, or
+/// whose RGBA pixels would take more than `access.max_bytes`, is refused
+/// before anything is allocated for its pixels, so a hostile header cannot
+/// make the decoder reserve gigabytes. The decoder is also given the same
+/// limits, for what it allocates on its own. 16-bit, grey and palette
+/// images are converted to RGBA8 (16-bit channels keep their high byte).
+pub fn decode_image(
+    bytes: &[u8],
+    max_side: u32,
+    access: &FileAccess,
+) -> Result<DecodedImage, ReadError> {
+    use image::{ImageDecoder as _, ImageFormat};
+    let undecodable = |e: image::ImageError| ReadError::Undecodable(e.to_string());
+    let mut reader = image::ImageReader::new(io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|source| ReadError::Io { source })?;
+    match reader.format() {
+        Some(ImageFormat::Png | ImageFormat::Jpeg) => {}
+        Some(other) => {
+            return Err(ReadError::Undecodable(format!(
+                "it is {other:?}; PNG and JPEG are supported"
+            )))
+        }
+        None => {
+            return Err(ReadError::Undecodable(
+                "it starts like neither a PNG nor a JPEG".into(),
+            ))
+        }
+    }
+    // Checked here, with messages of our own, rather than by the reader.
+    reader.no_limits();
+    let mut decoder = reader.into_decoder().map_err(undecodable)?;
+    let (width, height) = decoder.dimensions();
+    if width == 0 || height == 0 || width > max_side || height > max_side {
+        return Err(ReadError::ImageTooWide {
+            width,
+            height,
+            max_side,
+        });
+    }
+    let decoded = u64::from(width) * u64::from(height) * 4;
+    if decoded > access.max_bytes {
+        return Err(ReadError::DecodedTooLarge {
+            width,
+            height,
+            bytes: decoded,
+            limit: access.max_bytes,
+        });
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(max_side);
+    limits.max_image_height = Some(max_side);
+    limits.max_alloc = Some(access.max_bytes);
+    decoder.set_limits(limits).map_err(undecodable)?;
+    let image = image::DynamicImage::from_decoder(decoder).map_err(undecodable)?;
+    Ok(DecodedImage {
+        width,
+        height,
+        rgba8: image.into_rgba8().into_raw(),
+    })
 }
 
 /// The file that `reference` (a path a model or scene file gives, relative

@@ -22,8 +22,9 @@
 
 use std::collections::HashMap;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
+use super::texture::MAX_TEXCOORD_SETS;
 use super::Mesh;
 
 /// How the normals of the faces around a vertex are averaged.
@@ -109,6 +110,22 @@ fn weld_key(p: Vec3) -> [u32; 3] {
 pub fn generate(
     positions: &[Vec3],
     colours: &[Vec3],
+    indices: &[u32],
+    options: NormalOptions,
+) -> Mesh {
+    generate_with_texcoords(positions, colours, &Default::default(), indices, options)
+}
+
+/// [`generate`] for vertices that also carry texture coordinates (each set
+/// empty or one per position): they travel with their vertex, and two
+/// corners at one position with different coordinates (a texture seam)
+/// stay two vertices, sharing the normal of their position. Welding, and
+/// so the averaging, is still by position alone: a seam does not crease
+/// the shading.
+pub fn generate_with_texcoords(
+    positions: &[Vec3],
+    colours: &[Vec3],
+    texcoords: &[Vec<Vec2>; MAX_TEXCOORD_SETS],
     indices: &[u32],
     options: NormalOptions,
 ) -> Mesh {
@@ -198,7 +215,8 @@ pub fn generate(
         .crease_angle_degrees
         .map(|degrees| degrees.clamp(0.0, 180.0).to_radians().cos());
     let mut mesh = Mesh::default();
-    let mut vertex_of: HashMap<(u32, [u32; 3], [u32; 3]), u32> = HashMap::new();
+    type Key = (u32, [u32; 3], [u32; 3], [u32; 2 * MAX_TEXCOORD_SETS]);
+    let mut vertex_of: HashMap<Key, u32> = HashMap::new();
     for (t, tri) in corners.iter().enumerate() {
         let own = faces[t].0;
         for (k, &c) in tri.iter().enumerate() {
@@ -212,17 +230,31 @@ pub fn generate(
                 // no direction to compare with: the position's smooth normal.
                 _ => smooth[c as usize],
             };
-            let colour = colours.get(indices[3 * t + k] as usize).copied();
+            let source = indices[3 * t + k] as usize;
+            let colour = colours.get(source).copied();
+            let uv = texcoords.each_ref().map(|set| set.get(source).copied());
+            let mut uv_bits = [0u32; 2 * MAX_TEXCOORD_SETS];
+            for (s, coordinate) in uv.iter().enumerate() {
+                let [u, v] = coordinate.unwrap_or(Vec2::ZERO).to_array();
+                uv_bits[2 * s] = u.to_bits();
+                uv_bits[2 * s + 1] = v.to_bits();
+            }
             let key = (
                 c,
                 normal.to_array().map(f32::to_bits),
                 colour.unwrap_or(Vec3::ONE).to_array().map(f32::to_bits),
+                uv_bits,
             );
             let index = *vertex_of.entry(key).or_insert_with(|| {
                 mesh.positions.push(class_positions[c as usize]);
                 mesh.normals.push(normal);
                 if let Some(colour) = colour {
                     mesh.colours.push(colour);
+                }
+                for (set, coordinate) in mesh.texcoords.iter_mut().zip(uv) {
+                    if let Some(coordinate) = coordinate {
+                        set.push(coordinate);
+                    }
                 }
                 (mesh.positions.len() - 1) as u32
             });
@@ -470,6 +502,42 @@ mod tests {
             }
         }
         assert_eq!(corner_angle(Vec3::ZERO, Vec3::ZERO, Vec3::X), 0.0);
+    }
+
+    #[test]
+    fn texture_coordinates_travel_with_their_vertices_and_keep_seams() {
+        // A quad soup in the XY plane whose two triangles meet along the
+        // diagonal; the second triangle's copy of one diagonal corner has
+        // other coordinates (a seam), the other copy the same ones.
+        let positions = vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::ZERO,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::Y,
+        ];
+        let uv = vec![
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(0.5, 0.5),
+            Vec2::new(0.0, 0.0),
+        ];
+        let sets = [uv.clone(), Vec::new()];
+        let indices: Vec<u32> = (0..6).collect();
+        let mesh =
+            generate_with_texcoords(&positions, &[], &sets, &indices, NormalOptions::default());
+        mesh.validate().unwrap();
+        // The origin welds (same coordinates); (1, 1) stays two vertices.
+        assert_eq!(mesh.vertex_count(), 5);
+        assert!(mesh.texcoords[1].is_empty());
+        for (corner, &i) in mesh.indices.iter().enumerate() {
+            assert_eq!(mesh.positions[i as usize], positions[corner]);
+            assert_eq!(mesh.texcoords[0][i as usize], uv[corner], "corner {corner}");
+            assert!(close(mesh.normals[i as usize], Vec3::Z));
+        }
     }
 
     #[test]

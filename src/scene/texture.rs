@@ -167,7 +167,9 @@ impl Default for Sampler {
 pub struct TextureTransform {
     /// Added last.
     pub offset: Vec2,
-    /// Counter-clockwise in radians, applied after the scale.
+    /// In radians, applied after the scale: the extension rotates the
+    /// coordinates counter-clockwise as seen on the image (v down), which
+    /// turns the image clockwise on the surface.
     pub rotation: f32,
     /// Applied first.
     pub scale: Vec2,
@@ -186,12 +188,14 @@ impl Default for TextureTransform {
 
 impl TextureTransform {
     /// The transform as a 3x3 matrix on homogeneous (u, v, 1): the
-    /// extension's T * R * S, with its rotation matrix (columns (cos, sin)
-    /// and (-sin, cos)).
+    /// extension's T * R * S, with its rotation matrix, whose columns are
+    /// (cos, -sin) and (sin, cos): u' = cos·u + sin·v, v' = -sin·u + cos·v.
+    /// The direction is checked against the markers of the sample
+    /// `TextureTransformTest` (tests/texture_loading.rs).
     pub fn matrix(&self) -> Mat3 {
         let (s, c) = self.rotation.sin_cos();
         let translation = Mat3::from_translation(self.offset);
-        let rotation = Mat3::from_cols_array(&[c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0]);
+        let rotation = Mat3::from_cols_array(&[c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0]);
         let scale = Mat3::from_scale(self.scale);
         translation * rotation * scale
     }
@@ -294,9 +298,9 @@ mod tests {
             scale: Vec2::new(2.0, 3.0),
         };
         // (1, 0) scaled to (2, 0); the extension's rotation matrix by 90
-        // degrees takes +u to +v: (0, 2); then offset.
+        // degrees takes +u to -v (up the image): (0, -2); then offset.
         let uv = t.apply(Vec2::new(1.0, 0.0));
-        assert!((uv - Vec2::new(0.5, 2.25)).length() < 1e-6, "{uv}");
+        assert!((uv - Vec2::new(0.5, -1.75)).length() < 1e-6, "{uv}");
         assert_eq!(
             TextureTransform::default().apply(Vec2::new(0.3, 0.7)),
             Vec2::new(0.3, 0.7)

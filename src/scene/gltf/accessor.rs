@@ -310,6 +310,26 @@ pub fn read_vec3(
     })
 }
 
+/// Reads a VEC2 accessor (texture coordinates) of any allowed component
+/// type: floats straight from the bytes, integers by glTF's rules
+/// (normalised or, under `KHR_mesh_quantization`, as they are; the
+/// material's texture transform then dequantizes them).
+pub fn read_vec2(
+    accessor: &Accessor<'_>,
+    buffers: &[&[u8]],
+) -> Result<Vec<glam::Vec2>, GltfProblem> {
+    if let Some(v) = read_exact(accessor, buffers, DataType::F32, Dimensions::Vec2)? {
+        return Ok(v);
+    }
+    read_with(accessor, buffers, |values| {
+        let mut out = [0.0f32; 2];
+        for (slot, value) in out.iter_mut().zip(values) {
+            *slot = value as f32;
+        }
+        glam::Vec2::from(out)
+    })
+}
+
 /// Reads a float (or normalised integer) accessor of up to four
 /// components; missing components are 0, except a fourth, which is 1.
 pub fn read_vectors(
@@ -368,6 +388,9 @@ pub mod types {
     ];
     /// `NORMAL` with quantization: signed normalized integers.
     pub const NORMAL: &[(DataType, bool)] = &[(F32, false), (I8, true), (I16, true)];
+    /// `TEXCOORD_n` with quantization: any 8- or 16-bit integer,
+    /// normalized or not (core glTF allows normalized u8 and u16 only).
+    pub const TEXCOORD: &[(DataType, bool)] = POSITION;
     /// `COLOR_0` (core).
     pub const COLOUR: &[(DataType, bool)] = &[(F32, false), (U8, true), (U16, true)];
 }

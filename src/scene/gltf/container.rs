@@ -102,7 +102,7 @@ pub fn parse_glb(bytes: &[u8]) -> Result<Glb<'_>, GltfProblem> {
 
 /// Decodes percent-escapes (`%20`) of a relative URI; other characters,
 /// raw UTF-8 and spaces included, are kept as they are (real files have both).
-fn percent_decode(uri: &str) -> Option<String> {
+pub(super) fn percent_decode(uri: &str) -> Option<String> {
     let bytes = uri.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -120,8 +120,8 @@ fn percent_decode(uri: &str) -> Option<String> {
 }
 
 /// The data of a `data:` URI, which must be base64 (the only encoding
-/// glTF uses for buffers).
-fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
+/// glTF uses for buffers and images).
+pub(super) fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
     let (header, payload) = uri
         .split_once(',')
         .ok_or("data URI without a comma before its data")?;

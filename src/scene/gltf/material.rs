@@ -44,8 +44,6 @@ pub struct PbrFactors {
     pub metallic_roughness_textured: bool,
     /// `emissiveFactor`.
     pub emissive: [f32; 3],
-    /// Whether an `emissiveTexture` (not read) scales the emissive factor.
-    pub emissive_textured: bool,
     /// `KHR_materials_emissive_strength`, 1 without it.
     pub emissive_strength: f32,
     /// `KHR_materials_specular` `specularFactor`, 1 without it.
@@ -63,7 +61,6 @@ impl Default for PbrFactors {
             roughness: 1.0,
             metallic_roughness_textured: false,
             emissive: [0.0; 3],
-            emissive_textured: false,
             emissive_strength: 1.0,
             specular: 1.0,
             specular_colour: [1.0; 3],
@@ -143,8 +140,8 @@ impl PbrFactors {
 ///   with F0 = min(0.04 x specularColorFactor, 1) x specularFactor. The
 ///   (n + 8) / 8 factor keeps the highlight's peak where a normalised
 ///   Blinn-Phong lobe would put it relative to Kd (GL's Kd has no 1/pi).
-/// * Ke = emissive factor x emissive strength, or 0 when an emissive
-///   texture (not read) would mask it.
+/// * Ke = emissive factor x emissive strength; an emissive texture, drawn
+///   by the renderer, scales it per fragment (docs/textures.md).
 pub fn fixed_function(f: &PbrFactors) -> Material {
     let base = Vec3::from_slice(&f.base_colour[..3])
         .map(sane)
@@ -167,11 +164,7 @@ pub fn fixed_function(f: &PbrFactors) -> Material {
         * sane(f.specular).min(1.0);
     let peak = (shininess + 8.0) / 8.0;
     let specular = (f0.lerp(base, metallic) * peak).min(Vec3::ONE);
-    let emission = if f.emissive_textured {
-        Vec3::ZERO
-    } else {
-        Vec3::from(f.emissive).map(sane) * sane(f.emissive_strength)
-    };
+    let emission = Vec3::from(f.emissive).map(sane) * sane(f.emissive_strength);
     let alpha = if f.base_colour[3].is_finite() {
         f.base_colour[3].clamp(0.0, 1.0)
     } else {
@@ -378,11 +371,6 @@ mod tests {
         assert_eq!(m.specular, Vec3::new(0.02, 0.0, 0.0));
         assert_eq!(m.emission, Vec3::new(2.0, 1.0, 0.0));
         assert!(m.problem().is_none());
-        let masked = PbrFactors {
-            emissive_textured: true,
-            ..f
-        };
-        assert_eq!(fixed_function(&masked).emission, Vec3::ZERO);
         let hostile = PbrFactors {
             base_colour: [f32::NAN, -1.0, f32::INFINITY, f32::NAN],
             metallic: f32::NAN,

@@ -17,12 +17,13 @@ mod accessor;
 pub mod container;
 mod error;
 pub mod material;
+mod textures;
 pub mod write;
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::path::Path;
 
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Quat, Vec2, Vec3};
 use gltf::accessor::Dimensions;
 use gltf::mesh::Mode;
 
@@ -32,13 +33,16 @@ pub use error::{GltfError, GltfProblem};
 
 use super::mesh::MAX_TRIANGLES;
 use super::normals::{self, NormalOptions};
+use super::texture::{Texture, MAX_TEXCOORD_SETS};
 use super::{Camera, Light, Material, Mesh, Object, Projection};
 use material::{PbrFactors, PunctualKind, PunctualLight};
+use textures::{MaterialTextures, TextureRef};
 
 /// Extensions a file may list in `extensionsRequired`. Lights, emissive
 /// strength and the specular extension are read; quantized attributes are
 /// decoded to floats (the node transforms that dequantize them are applied
-/// like any other); texture transforms only move textures.
+/// like any other, and so are the texture transforms that dequantize
+/// texture coordinates); texture transforms are handed to the renderer.
 pub const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_mesh_quantization",
@@ -91,7 +95,8 @@ pub struct GltfModel {
     pub warnings: Vec<String>,
     /// The scene drawn.
     pub scene: usize,
-    /// The files read besides the model's own: its external buffers.
+    /// The files read besides the model's own: its external buffers and
+    /// images.
     pub files: Vec<std::path::PathBuf>,
 }
 
@@ -226,6 +231,7 @@ pub fn load_bytes(
     Loader {
         document: &document,
         buffers: &buffers,
+        files,
         options,
         meshes: HashMap::new(),
         model: GltfModel {
@@ -238,7 +244,9 @@ pub fn load_bytes(
             files: files_read,
         },
         skipped: Vec::new(),
-        textured_materials: 0,
+        pending: Vec::new(),
+        skipped_textures: BTreeMap::new(),
+        warned_materials: HashSet::new(),
         lights_with_range: 0,
         triangles: 0,
         visits: 0,
@@ -279,19 +287,38 @@ struct Primitive {
     mesh: std::sync::Arc<Mesh>,
     material: Material,
     double_sided: bool,
+    /// The textures its material draws, images not yet decoded.
+    textures: MaterialTextures,
+    /// `mesh 3 ("Name") primitive 0`, for warnings.
+    label: String,
+}
+
+/// What an object placed by the walk still needs once the images are
+/// decoded: its textures, and its primitive's label for warnings.
+struct PendingTextures {
+    textures: MaterialTextures,
+    label: String,
 }
 
 /// The state of one load: the document, its buffers and what is collected.
 struct Loader<'d> {
     document: &'d gltf::Document,
     buffers: &'d [&'d [u8]],
+    /// Where external images are read from.
+    files: ExternalFiles<'d>,
     options: &'d GltfOptions,
     /// Converted primitives of each mesh index.
     meshes: HashMap<usize, std::rc::Rc<Vec<Primitive>>>,
     model: GltfModel,
     /// Non-triangle primitives, for one warning.
     skipped: Vec<String>,
-    textured_materials: usize,
+    /// One per object of `model.objects`, in the same order.
+    pending: Vec<PendingTextures>,
+    /// Texture kinds GL's lighting has no use for, with the materials that
+    /// have them, for one warning.
+    skipped_textures: BTreeMap<&'static str, BTreeSet<usize>>,
+    /// Materials already converted once (their warnings are given once).
+    warned_materials: HashSet<usize>,
     lights_with_range: usize,
     triangles: u64,
     visits: usize,
@@ -395,12 +422,21 @@ impl<'d> Loader<'d> {
                 self.skipped.join(", ")
             ));
         }
-        if self.textured_materials > 0 {
+        if !self.skipped_textures.is_empty() {
+            let kinds: Vec<String> = self
+                .skipped_textures
+                .iter()
+                .map(|(kind, materials)| {
+                    let list: Vec<String> = materials.iter().map(|m| m.to_string()).collect();
+                    format!("{kind} (material {})", list.join(", "))
+                })
+                .collect();
             warnings.push(format!(
-                "textures are not supported: {} material(s) use them; their factors are used alone",
-                self.textured_materials
+                "skipped textures with no counterpart in GL's lighting: {}",
+                kinds.join("; ")
             ));
         }
+        warnings.append(&mut self.attach_textures());
         if self.lights_with_range > 0 {
             warnings.push(format!(
                 "{} light(s) have a range, which GL's attenuation cannot express; it is ignored",
@@ -513,6 +549,10 @@ impl<'d> Loader<'d> {
         self.model
             .objects
             .push(Object::new(mesh, primitive.material));
+        self.pending.push(PendingTextures {
+            textures: primitive.textures.clone(),
+            label: primitive.label.clone(),
+        });
         Ok(())
     }
 
@@ -815,29 +855,66 @@ impl<'d> Loader<'d> {
                 unit
             }
         };
+        let mut texcoords: [Vec<Vec2>; MAX_TEXCOORD_SETS] = Default::default();
+        for (set, coords) in texcoords.iter_mut().enumerate() {
+            let Some(accessor) = primitive.get(&gltf::Semantic::TexCoords(set as u32)) else {
+                continue;
+            };
+            let name = format!("TEXCOORD_{set}");
+            accessor::expect(
+                &accessor,
+                &name,
+                &[Dimensions::Vec2],
+                accessor::types::TEXCOORD,
+            )?;
+            let values = accessor::read_vec2(&accessor, self.buffers)?;
+            if values.len() != vertex_count {
+                return Err(fail(format!(
+                    "{name} has {} elements for {vertex_count} positions",
+                    values.len()
+                )));
+            }
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(fail(format!("{name} {i} is not finite: {}", values[i])));
+            }
+            *coords = values;
+        }
         let mesh_data = match file_normals {
             Some(normals) => Mesh {
                 positions,
                 normals,
                 indices,
                 colours,
-                texcoords: Default::default(),
+                texcoords,
             },
-            None => normals::generate(&positions, &colours, &indices, self.options.normals),
+            None => normals::generate_with_texcoords(
+                &positions,
+                &colours,
+                &texcoords,
+                &indices,
+                self.options.normals,
+            ),
         };
 
-        let (material, double_sided) = self.material(primitive.material()).map_err(fail)?;
+        let (material, double_sided, textures) =
+            self.material(primitive.material()).map_err(fail)?;
         Ok(Some(Primitive {
             mesh: std::sync::Arc::new(mesh_data),
             material,
             double_sided,
+            textures,
+            label: format!("mesh {} primitive {}", mesh_label(mesh), primitive.index()),
         }))
     }
 
-    /// The fixed-function material of a primitive's glTF material.
-    fn material(&mut self, m: gltf::Material<'_>) -> Result<(Material, bool), String> {
+    /// The fixed-function material of a primitive's glTF material, whether
+    /// it is double-sided, and the textures it draws.
+    fn material(
+        &mut self,
+        m: gltf::Material<'_>,
+    ) -> Result<(Material, bool, MaterialTextures), String> {
         let Some(material_index) = m.index() else {
-            return Ok((material::no_material(), false));
+            return Ok((material::no_material(), false, MaterialTextures::default()));
         };
         let pbr = m.pbr_metallic_roughness();
         let specular = m.specular();
@@ -847,25 +924,106 @@ impl<'d> Loader<'d> {
             roughness: pbr.roughness_factor(),
             metallic_roughness_textured: pbr.metallic_roughness_texture().is_some(),
             emissive: m.emissive_factor(),
-            emissive_textured: m.emissive_texture().is_some(),
             emissive_strength: m.emissive_strength().unwrap_or(1.0),
             specular: specular.as_ref().map_or(1.0, |s| s.specular_factor()),
             specular_colour: specular
                 .as_ref()
                 .map_or([1.0; 3], |s| s.specular_color_factor()),
         };
-        let textured = pbr.base_color_texture().is_some()
-            || pbr.metallic_roughness_texture().is_some()
-            || m.normal_texture().is_some()
-            || m.occlusion_texture().is_some()
-            || m.emissive_texture().is_some();
-        if textured {
-            self.textured_materials += 1;
+        let first_time = self.warned_materials.insert(material_index);
+        for (kind, present) in [
+            ("normal", m.normal_texture().is_some()),
+            ("occlusion", m.occlusion_texture().is_some()),
+            (
+                "metallic-roughness",
+                pbr.metallic_roughness_texture().is_some(),
+            ),
+        ] {
+            if present {
+                self.skipped_textures
+                    .entry(kind)
+                    .or_default()
+                    .insert(material_index);
+            }
         }
+        let mut texture = |what: &str, info: Option<gltf::texture::Info<'_>>| {
+            let reference = textures::texture_ref(&info?);
+            match reference {
+                Ok(reference) => Some(reference),
+                Err(why) => {
+                    if first_time {
+                        self.model.warnings.push(format!(
+                            "material {material_index}: its {what} is not drawn: {why}"
+                        ));
+                    }
+                    None
+                }
+            }
+        };
+        let textures = MaterialTextures {
+            base_colour: texture("baseColorTexture", pbr.base_color_texture()),
+            emissive: texture("emissiveTexture", m.emissive_texture()),
+        };
         if let Some(problem) = factors.problem() {
             return Err(format!("material {material_index}: {problem}"));
         }
-        Ok((material::fixed_function(&factors), m.double_sided()))
+        Ok((
+            material::fixed_function(&factors),
+            m.double_sided(),
+            textures,
+        ))
+    }
+
+    /// Decodes the images the placed objects' textures use (each once, in
+    /// parallel) and gives every object its textures; returns the warnings
+    /// for images that cannot be used and textures that read a coordinate
+    /// set their primitive lacks. Such objects are drawn without the
+    /// texture: with the base colour factor alone, and without emission for
+    /// an emissive texture (its factor alone, usually 1, would make the
+    /// whole surface glow where the texture is mostly black).
+    fn attach_textures(&mut self) -> Vec<String> {
+        let wanted: BTreeSet<usize> = self
+            .pending
+            .iter()
+            .flat_map(|p| [&p.textures.base_colour, &p.textures.emissive])
+            .flatten()
+            .map(|t| t.image)
+            .collect();
+        if wanted.is_empty() {
+            return Vec::new();
+        }
+        let decoded = textures::decode_images(self.document, self.buffers, self.files, &wanted);
+        self.model.files.extend(decoded.files);
+        let mut warnings = decoded.warnings;
+        let mut lacking = BTreeSet::new();
+        for (object, pending) in self.model.objects.iter_mut().zip(&self.pending) {
+            let mut attach = |what: &'static str, reference: &Option<TextureRef>| {
+                let reference = reference.as_ref()?;
+                let image = decoded.images.get(&reference.image)?;
+                if object.mesh.texcoords[reference.texcoord].is_empty() {
+                    lacking.insert(format!(
+                        "{}: its {what} reads TEXCOORD_{}, which the primitive does not have; \
+                         it is drawn without it",
+                        pending.label, reference.texcoord
+                    ));
+                    return None;
+                }
+                Some(Texture {
+                    image: image.clone(),
+                    sampler: reference.sampler,
+                    texcoord: reference.texcoord,
+                    transform: reference.transform,
+                })
+            };
+            object.textures.base_colour = attach("baseColorTexture", &pending.textures.base_colour);
+            object.textures.emissive = attach("emissiveTexture", &pending.textures.emissive);
+            if pending.textures.emissive.is_some() && object.textures.emissive.is_none() {
+                object.material.emission = Vec3::ZERO;
+                object.back_material.emission = Vec3::ZERO;
+            }
+        }
+        warnings.extend(lacking);
+        warnings
     }
 }
 

@@ -1,0 +1,712 @@
+//! Textures arrive in the scene: from the glTF samples of the shared corpus
+//! (`../shared/gltf-samples`, see its INDEX.md), from scene files, and as
+//! the built-in meshes' texture coordinates.
+//!
+//! References: the expected images, sizes, samplers and coordinate sets
+//! are read off the sample files by hand (their JSON and image headers),
+//! not from the loader; colours are what the models are known to show
+//! (the Duck is yellow, the Avocado green and brown); the rotation of
+//! `KHR_texture_transform` is checked against the markers that
+//! `TextureTransformTest` places around its rotated quad (its README: the
+//! green one is correct). Pixels are compared between variants of one
+//! model, which share no code with each other but the decoder.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+use shadelab::gpu::RenderSettings;
+use shadelab::scene::file::FramingOptions;
+use shadelab::scene::gltf::{self, GltfOptions};
+use shadelab::scene::load::{model_scene, LoadOptions};
+use shadelab::scene::texture::{Filter, Sampler, Texture, TextureImage, Wrap};
+use shadelab::scene::{Object, Scene};
+use shadelab::shading::ShadingModel;
+
+fn samples_folder() -> Option<PathBuf> {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
+    if folder.is_dir() {
+        Some(folder)
+    } else {
+        println!(
+            "note: {} is absent; the sample-corpus tests are skipped",
+            folder.display()
+        );
+        None
+    }
+}
+
+fn options() -> LoadOptions {
+    LoadOptions {
+        framing: FramingOptions {
+            aspect: Some(1.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+fn load(folder: &Path, path: &str) -> shadelab::scene::load::Loaded {
+    model_scene(&folder.join(path), &options()).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// glTF's sampler numbers: 9728 NEAREST, 9729 LINEAR, 9986
+/// NEAREST_MIPMAP_LINEAR, 9987 LINEAR_MIPMAP_LINEAR; 33071 CLAMP_TO_EDGE,
+/// 10497 REPEAT.
+fn sampler(mag: Filter, min: Filter, mipmap: Option<Filter>, wrap: Wrap) -> Sampler {
+    Sampler {
+        mag_filter: mag,
+        min_filter: min,
+        mipmap,
+        wrap_s: wrap,
+        wrap_t: wrap,
+    }
+}
+
+/// 9729 / 9986 / REPEAT, the Cesium exports' sampler.
+fn nearest_mipmap_linear() -> Sampler {
+    sampler(
+        Filter::Linear,
+        Filter::Nearest,
+        Some(Filter::Linear),
+        Wrap::Repeat,
+    )
+}
+
+/// 9729 / 9987 (trilinear), wrap undefined (REPEAT).
+fn trilinear() -> Sampler {
+    sampler(
+        Filter::Linear,
+        Filter::Linear,
+        Some(Filter::Linear),
+        Wrap::Repeat,
+    )
+}
+
+/// Clamped wrap with undefined filters.
+fn clamped_default() -> Sampler {
+    Sampler {
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        ..Sampler::default()
+    }
+}
+
+/// What one texture is expected to be: which slot, the image's name and
+/// size, the sampler and the coordinate set.
+type Expected = (&'static str, &'static str, u32, u32, Sampler, usize);
+
+/// The distinct textures of a scene's objects, as [`Expected`] rows.
+fn textures_of(objects: &[Object]) -> BTreeSet<String> {
+    let mut found = BTreeSet::new();
+    for object in objects {
+        for (slot, texture) in [
+            ("base", &object.textures.base_colour),
+            ("emissive", &object.textures.emissive),
+        ] {
+            if let Some(t) = texture {
+                found.insert(
+                    row(&(
+                        slot,
+                        "",
+                        t.image.width,
+                        t.image.height,
+                        t.sampler,
+                        t.texcoord,
+                    ))
+                    .replace("\"\"", &format!("{:?}", t.image.name)),
+                );
+            }
+        }
+    }
+    found
+}
+
+fn row(e: &Expected) -> String {
+    format!("{} {:?} {}x{} {:?} set {}", e.0, e.1, e.2, e.3, e.4, e.5)
+}
+
+/// Every sample model that uses textures, with the textures it draws, read
+/// off the files by hand; models not listed must load no texture.
+fn textured_samples() -> Vec<(&'static str, Vec<Expected>)> {
+    let d = Sampler::default();
+    let cesium = nearest_mipmap_linear();
+    vec![
+        (
+            "Avocado/glTF/Avocado.gltf",
+            vec![("base", "Avocado_baseColor.png", 2048, 2048, d, 0)],
+        ),
+        (
+            "Box With Spaces/glTF/Box With Spaces.gltf",
+            vec![("base", "glTF Logo With Spaces.png", 1024, 1024, d, 0)],
+        ),
+        (
+            "BoxTextured/glTF/BoxTextured.gltf",
+            vec![("base", "CesiumLogoFlat.png", 256, 256, cesium, 0)],
+        ),
+        (
+            "BoxTextured/glTF-Binary/BoxTextured.glb",
+            vec![("base", "image 0", 256, 256, cesium, 0)],
+        ),
+        (
+            "BoxTextured/glTF-Embedded/BoxTextured.gltf",
+            vec![("base", "image 0 (data URI)", 256, 256, cesium, 0)],
+        ),
+        (
+            "CesiumMan/glTF-Binary/CesiumMan.glb",
+            vec![("base", "image 0", 1024, 1024, cesium, 0)],
+        ),
+        (
+            "DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+            vec![
+                ("base", "image 0", 2048, 2048, d, 0),
+                ("emissive", "image 2", 2048, 2048, d, 0),
+            ],
+        ),
+        (
+            "Duck/glTF-Binary/Duck.glb",
+            vec![("base", "image 0", 512, 512, cesium, 0)],
+        ),
+        (
+            "Duck/glTF-Quantized/Duck.gltf",
+            vec![("base", "DuckCM.png", 512, 512, d, 0)],
+        ),
+        (
+            "EmissiveStrengthTest/glTF-Binary/EmissiveStrengthTest.glb",
+            vec![("base", "image 0 (\"PlainGrid\")", 256, 256, trilinear(), 0)],
+        ),
+        (
+            "Fox/glTF-Binary/Fox.glb",
+            vec![("base", "image 0", 1024, 1024, trilinear(), 0)],
+        ),
+        (
+            "LightsPunctualLamp/glTF/LightsPunctualLamp.gltf",
+            vec![
+                (
+                    "base",
+                    "material0_basecolor.jpeg",
+                    2048,
+                    2048,
+                    clamped_default(),
+                    0,
+                ),
+                (
+                    "emissive",
+                    "material0_emissive.jpeg",
+                    2048,
+                    2048,
+                    clamped_default(),
+                    0,
+                ),
+                (
+                    "base",
+                    "material1_basecolor.png",
+                    512,
+                    512,
+                    clamped_default(),
+                    0,
+                ),
+            ],
+        ),
+        (
+            "NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb",
+            vec![
+                ("base", "image 0 (\"CheckAndX\")", 512, 512, trilinear(), 0),
+                (
+                    "base",
+                    "image 1 (\"NegativeScaleLabels2\")",
+                    512,
+                    512,
+                    trilinear(),
+                    0,
+                ),
+            ],
+        ),
+        (
+            "Suzanne/glTF/Suzanne.gltf",
+            vec![("base", "Suzanne_BaseColor.png", 1024, 1024, d, 0)],
+        ),
+        (
+            "TextureCoordinateTest/glTF-Binary/TextureCoordinateTest.glb",
+            vec![("base", "image 0", 512, 512, d, 0)],
+        ),
+        (
+            "TextureTransformTest/glTF/TextureTransformTest.gltf",
+            vec![
+                ("base", "UV.png", 256, 256, transform_test_sampler(), 0),
+                ("base", "Arrow.png", 128, 128, transform_test_sampler(), 0),
+                ("base", "Correct.png", 128, 128, d, 0),
+                ("base", "NotSupported.png", 128, 128, d, 0),
+                ("base", "Error.png", 128, 128, d, 0),
+            ],
+        ),
+        (
+            "Unicode❤♻Test/glTF/Unicode❤♻Test.gltf",
+            vec![("base", "Unicode❤♻Texture.png", 256, 256, d, 0)],
+        ),
+        (
+            "Unicode❤♻Test/glTF-Binary/Unicode❤♻Test.glb",
+            vec![("base", "image 0", 256, 256, d, 0)],
+        ),
+        (
+            "WaterBottle/glTF/WaterBottle.gltf",
+            vec![
+                ("base", "WaterBottle_baseColor.png", 2048, 2048, d, 0),
+                ("emissive", "WaterBottle_emissive.png", 2048, 2048, d, 0),
+            ],
+        ),
+    ]
+}
+
+/// TextureTransformTest's sampler: LINEAR both ways (no mipmaps), clamped.
+fn transform_test_sampler() -> Sampler {
+    sampler(Filter::Linear, Filter::Linear, None, Wrap::ClampToEdge)
+}
+
+/// Every .gltf and .glb under `folder` but the Draco ones (refused).
+fn models(folder: &Path) -> Vec<String> {
+    let mut found = Vec::new();
+    let mut stack = vec![folder.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).expect("readable corpus").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("gltf" | "glb")
+            ) && !path.to_string_lossy().contains("glTF-Draco")
+            {
+                found.push(path.strip_prefix(folder).unwrap().display().to_string());
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+#[test]
+fn every_textured_sample_loads_its_textures() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let table = textured_samples();
+    for name in models(&folder) {
+        let loaded = load(&folder, &name);
+        let found = textures_of(&loaded.scene.objects);
+        let expected: BTreeSet<String> = table
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, rows)| rows.iter().map(row).collect())
+            .unwrap_or_default();
+        assert_eq!(found, expected, "{name}");
+        // No image of a sample is unusable.
+        for w in &loaded.warnings {
+            assert!(!w.contains("is not drawn"), "{name}: {w}");
+        }
+        // An image used by several objects is decoded once and shared.
+        let mut images: Vec<&Arc<TextureImage>> = loaded
+            .scene
+            .objects
+            .iter()
+            .flat_map(|o| o.textures.iter())
+            .map(|t| &t.image)
+            .collect();
+        images.sort_by_key(|i| Arc::as_ptr(i));
+        images.dedup_by_key(|i| Arc::as_ptr(i));
+        let names: BTreeSet<&str> = images.iter().map(|i| i.name.as_str()).collect();
+        assert_eq!(names.len(), images.len(), "{name}: an image decoded twice");
+    }
+    for (name, _) in &table {
+        assert!(
+            models(&folder).iter().any(|m| m == name),
+            "{name} is not in the corpus"
+        );
+    }
+}
+
+#[test]
+fn textures_without_a_counterpart_in_gl_get_one_warning_naming_them() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let helmet = load(&folder, "DamagedHelmet/glTF-Binary/DamagedHelmet.glb");
+    let skipped: Vec<&String> = helmet
+        .warnings
+        .iter()
+        .filter(|w| w.contains("no counterpart"))
+        .collect();
+    assert_eq!(skipped.len(), 1, "{:?}", helmet.warnings);
+    for kind in ["normal", "occlusion", "metallic-roughness"] {
+        assert!(skipped[0].contains(kind), "{}", skipped[0]);
+    }
+    assert!(
+        !helmet.warnings.iter().any(|w| w.contains("not supported")),
+        "{:?}",
+        helmet.warnings
+    );
+    // A model with only colour textures has no such warning.
+    let duck = load(&folder, "Duck/glTF-Binary/Duck.glb");
+    assert!(duck.warnings.is_empty(), "{:?}", duck.warnings);
+}
+
+/// The mean RGB of an image's texels.
+fn mean_colour(image: &TextureImage) -> Vec3 {
+    let mut sum = [0u64; 3];
+    for texel in image.rgba8.chunks_exact(4) {
+        for c in 0..3 {
+            sum[c] += u64::from(texel[c]);
+        }
+    }
+    let n = (image.width * image.height) as f32;
+    Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32) / n
+}
+
+fn base_texture(scene: &Scene) -> &Texture {
+    scene.objects[0]
+        .textures
+        .base_colour
+        .as_ref()
+        .expect("a base colour texture")
+}
+
+#[test]
+fn the_duck_is_yellow_and_the_avocado_green_and_brown() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let duck = load(&folder, "Duck/glTF-Binary/Duck.glb");
+    let m = mean_colour(&base_texture(&duck.scene).image);
+    // Yellow: red and green high and close, blue far below.
+    assert!(
+        m.x > 150.0 && m.y > 100.0 && m.z < 0.5 * m.y && (m.x - m.y).abs() < 0.4 * m.x,
+        "Duck mean colour {m}"
+    );
+
+    let avocado = load(&folder, "Avocado/glTF/Avocado.gltf");
+    let image = &base_texture(&avocado.scene).image;
+    let (mut green, mut brown) = (0usize, 0usize);
+    for t in image.rgba8.chunks_exact(4) {
+        let [r, g, b] = [t[0], t[1], t[2]].map(f32::from);
+        if g > r * 1.1 && g > b * 1.3 && g > 40.0 {
+            green += 1;
+        } else if r > g * 1.15 && g > b * 1.1 && r > 50.0 {
+            brown += 1;
+        }
+    }
+    let n = (image.width * image.height) as usize;
+    assert!(green > n / 10, "{green} of {n} texels green");
+    assert!(brown > n / 20, "{brown} of {n} texels brown");
+}
+
+#[test]
+fn embedded_and_binary_variants_give_the_pixels_of_the_external_file() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let pixels = |path: &str| base_texture(&load(&folder, path).scene).image.rgba8.clone();
+    let external = pixels("BoxTextured/glTF/BoxTextured.gltf");
+    assert_eq!(external.len(), 256 * 256 * 4);
+    assert!(
+        pixels("BoxTextured/glTF-Embedded/BoxTextured.gltf") == external,
+        "data URI differs"
+    );
+    assert!(
+        pixels("BoxTextured/glTF-Binary/BoxTextured.glb") == external,
+        ".glb differs"
+    );
+    assert!(
+        pixels("Unicode❤♻Test/glTF-Binary/Unicode❤♻Test.glb")
+            == pixels("Unicode❤♻Test/glTF/Unicode❤♻Test.gltf"),
+        "Unicode .glb differs"
+    );
+    assert!(
+        pixels("Duck/glTF-Binary/Duck.glb") == pixels("Duck/glTF-Quantized/Duck.gltf"),
+        "the Ducks' textures differ"
+    );
+}
+
+/// The quantized Duck's u16 texture coordinates, dequantized by its
+/// material's texture transform, land within half a quantization step of
+/// Duck.glb's float coordinates at the same vertex (found by position, both
+/// in world space; a seam has two vertices at one position, so the nearest
+/// coordinates among them count).
+#[test]
+fn the_quantized_duck_has_the_binary_ducks_texture_coordinates() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let float = load(&folder, "Duck/glTF-Binary/Duck.glb").scene;
+    let quantized = load(&folder, "Duck/glTF-Quantized/Duck.gltf").scene;
+    let q = base_texture(&quantized);
+    // The file's transform: scale 0.000233684244, 0.000234450286.
+    let step = q.transform.scale;
+    assert!((step - Vec2::new(0.000_233_684, 0.000_234_450)).length() < 1e-9);
+    assert_eq!(base_texture(&float).transform, Default::default());
+    let world = |o: &Object, i: usize| o.transform.transform_point3(o.mesh.positions[i]);
+    let (fo, qo) = (&float.objects[0], &quantized.objects[0]);
+    let (fmesh, qmesh) = (&fo.mesh, &qo.mesh);
+    assert_eq!(qmesh.texcoords[0].len(), qmesh.vertex_count());
+    let size = {
+        let (lo, hi) = fmesh.bounds().unwrap();
+        (hi - lo).length()
+    };
+    let mut worst = 0.0f32;
+    for i in 0..qmesh.vertex_count() {
+        let p = world(qo, i);
+        let uv = q.transform.apply(qmesh.texcoords[0][i]);
+        let nearest = (0..fmesh.vertex_count())
+            .filter(|&j| (world(fo, j) - p).length() < 1e-3 * size)
+            .map(|j| (fmesh.texcoords[0][j] - uv).abs().max_element())
+            .fold(f32::INFINITY, f32::min);
+        assert!(
+            nearest.is_finite(),
+            "quantized vertex {i} at {p} has no twin"
+        );
+        worst = worst.max(nearest);
+    }
+    // Half a step, plus the float rounding of offset + scale * q.
+    assert!(
+        worst <= 0.5 * step.max_element() + 1e-5,
+        "worst difference {worst} (step {step})"
+    );
+}
+
+/// Copies a sample folder into a scratch folder of the test's own, so that
+/// an image can be removed or broken there.
+fn scratch_copy(folder: &Path, sample: &str, test: &str) -> PathBuf {
+    let dir = common::output_dir(test);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for entry in std::fs::read_dir(folder.join(sample)).unwrap().flatten() {
+        std::fs::copy(entry.path(), dir.join(entry.file_name())).unwrap();
+    }
+    dir
+}
+
+/// Loads `model` and checks that it has one warning naming `image` and
+/// containing `why`, no texture, and still renders: the base colour factor
+/// alone (white for BoxTextured) lights the box.
+fn assert_drawn_without(model: &Path, image: &str, why: &str) {
+    let loaded = model_scene(model, &options()).unwrap_or_else(|e| panic!("{e}"));
+    let named: Vec<&String> = loaded
+        .warnings
+        .iter()
+        .filter(|w| w.contains(image))
+        .collect();
+    assert_eq!(named.len(), 1, "{:?}", loaded.warnings);
+    assert!(named[0].contains(why), "{}", named[0]);
+    assert!(loaded.scene.objects.iter().all(|o| o.textures.is_empty()));
+    loaded.scene.validate().unwrap();
+    let settings = RenderSettings {
+        width: 32,
+        height: 32,
+        samples: 1,
+        srgb: false,
+        shading: ShadingModel::Gouraud,
+        overlay: Default::default(),
+    };
+    let image = common::with_renderer(|r| r.render(&loaded.scene, &settings).expect("renders").0);
+    let background = image.pixel(0, 0);
+    let drawn = (0..32 * 32)
+        .filter(|i| image.pixel(i % 32, i / 32) != background)
+        .count();
+    assert!(drawn > 100, "{drawn} pixels drawn");
+}
+
+#[test]
+fn a_missing_or_corrupt_image_is_a_warning_naming_it() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let dir = scratch_copy(&folder, "BoxTextured/glTF", "missing_image");
+    let model = dir.join("BoxTextured.gltf");
+    std::fs::remove_file(dir.join("CesiumLogoFlat.png")).unwrap();
+    assert_drawn_without(&model, "CesiumLogoFlat.png", "cannot read");
+
+    // Not an image at all.
+    std::fs::write(dir.join("CesiumLogoFlat.png"), b"this is not a PNG").unwrap();
+    assert_drawn_without(&model, "CesiumLogoFlat.png", "neither a PNG nor a JPEG");
+
+    // A PNG cut short after its header: the pixels cannot be decoded.
+    let real = std::fs::read(folder.join("BoxTextured/glTF/CesiumLogoFlat.png")).unwrap();
+    std::fs::write(dir.join("CesiumLogoFlat.png"), &real[..real.len() / 3]).unwrap();
+    assert_drawn_without(&model, "CesiumLogoFlat.png", "cannot be decoded");
+
+    // A header claiming 100000 x 100000 pixels (40 GB decoded) is refused
+    // from the header, before anything is allocated for the pixels.
+    let mut huge = real.clone();
+    huge[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+    huge[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+    // The IHDR chunk's CRC covers its type and data (bytes 12..29).
+    let crc = crc32(&huge[12..29]);
+    huge[29..33].copy_from_slice(&crc.to_be_bytes());
+    std::fs::write(dir.join("CesiumLogoFlat.png"), &huge).unwrap();
+    assert_drawn_without(
+        &model,
+        "CesiumLogoFlat.png",
+        "largest side supported is 16384",
+    );
+}
+
+#[test]
+fn a_corrupt_embedded_image_names_its_index() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let text =
+        std::fs::read_to_string(folder.join("BoxTextured/glTF-Embedded/BoxTextured.gltf")).unwrap();
+    // Replace the image's data URI with base64 of a few bytes of junk.
+    let start = text
+        .find("data:image/png;base64,")
+        .expect("an embedded PNG");
+    let end = start + text[start..].find('"').unwrap();
+    let broken = format!(
+        "{}data:image/png;base64,AAECAwQF{}",
+        &text[..start],
+        &text[end..]
+    );
+    let dir = common::output_dir("corrupt_embedded_image");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("BoxTextured.gltf");
+    std::fs::write(&model, broken).unwrap();
+    assert_drawn_without(&model, "image 0", "neither a PNG nor a JPEG");
+}
+
+/// `TextureTransformTest`: the values of each material's
+/// `KHR_texture_transform`, and the direction of its rotation.
+#[test]
+fn texture_transforms_arrive_and_rotate_the_way_the_sample_says() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let model = gltf::load(
+        &folder.join("TextureTransformTest/glTF/TextureTransformTest.gltf"),
+        &GltfOptions::default(),
+    )
+    .unwrap();
+    // Node order of the file's scene: Offset U, Offset V, Offset UV,
+    // Rotation (with its three markers), Scale (two markers), All (one).
+    let transform = |i: usize| {
+        model.objects[i]
+            .textures
+            .base_colour
+            .as_ref()
+            .unwrap()
+            .transform
+    };
+    let name = |i: usize| {
+        model.objects[i]
+            .textures
+            .base_colour
+            .as_ref()
+            .unwrap()
+            .image
+            .name
+            .clone()
+    };
+    assert_eq!(model.objects.len(), 12);
+    assert_eq!(transform(0).offset, Vec2::new(0.5, 0.0));
+    assert_eq!(transform(1).offset, Vec2::new(0.0, 0.5));
+    assert_eq!(transform(2).offset, Vec2::new(0.5, 0.5));
+    assert_eq!(transform(3).rotation, 0.392_699_1);
+    assert_eq!(transform(3).scale, Vec2::ONE);
+    let scale = model
+        .objects
+        .iter()
+        .position(|o| o.textures.base_colour.as_ref().unwrap().transform.scale == Vec2::splat(1.5))
+        .unwrap();
+    let all = model.objects.len() - 2;
+    assert_eq!(transform(all).offset, Vec2::new(-0.2, -0.1));
+    assert_eq!(transform(all).rotation, 0.3);
+    assert_eq!(transform(all).scale, Vec2::splat(1.5));
+    assert_eq!(transform(scale).rotation, 0.0);
+
+    // The rotated quad: find where the arrow's tip lands on it. The tip of
+    // Arrow.png (pointing from top left to bottom right) is where the
+    // untransformed quad shows the yellow "not supported" marker; with the
+    // transform, the quad point whose transformed coordinates reach the
+    // tip's must be the green marker, not the red one.
+    let rotation = &model.objects[3];
+    let marker_centre = |label: &str| {
+        let o = model
+            .objects
+            .iter()
+            .find(|o| name_of(o) == label && near(o, rotation))
+            .unwrap_or_else(|| panic!("no {label} marker"));
+        centre(o)
+    };
+    let (correct, unsupported, error) = (
+        marker_centre("Correct.png"),
+        marker_centre("NotSupported.png"),
+        marker_centre("Error.png"),
+    );
+    assert_eq!(name(3), "Arrow.png");
+    // The quad's affine map from texture coordinates to world (x, y).
+    let mesh = &rotation.mesh;
+    let world = |i: usize| rotation.transform.transform_point3(mesh.positions[i]);
+    let (p0, p1, p2) = (world(0), world(1), world(2));
+    let (t0, t1, t2) = (
+        mesh.texcoords[0][0],
+        mesh.texcoords[0][1],
+        mesh.texcoords[0][2],
+    );
+    let to_world = |uv: Vec2| {
+        // Solve uv = t0 + a (t1 - t0) + b (t2 - t0) for a, b.
+        let m = glam::Mat2::from_cols(t1 - t0, t2 - t0);
+        let ab = m.inverse() * (uv - t0);
+        p0 + ab.x * (p1 - p0) + ab.y * (p2 - p0)
+    };
+    // Untransformed, the tip is at the yellow marker: its coordinates.
+    let from_world = |p: Vec3| {
+        let m = glam::Mat2::from_cols((p1 - p0).truncate(), (p2 - p0).truncate());
+        let ab = m.inverse() * (p - p0).truncate();
+        t0 + ab.x * (t1 - t0) + ab.y * (t2 - t0)
+    };
+    let tip = from_world(unsupported);
+    // The transform maps surface coordinates to image coordinates; the
+    // surface point showing the tip is its inverse image.
+    let inverse = transform(3).matrix().inverse();
+    let shown = to_world(inverse.transform_point2(tip));
+    let (to_correct, to_error) = ((shown - correct).length(), (shown - error).length());
+    assert!(
+        to_correct < 0.02 && to_error > 0.3,
+        "the arrow points {to_correct} from the green marker and {to_error} from the red"
+    );
+}
+
+fn name_of(o: &Object) -> &str {
+    o.textures
+        .base_colour
+        .as_ref()
+        .map_or("", |t| t.image.name.as_str())
+}
+
+fn centre(o: &Object) -> Vec3 {
+    let (lo, hi) = o.mesh.bounds().unwrap();
+    o.transform.transform_point3(0.5 * (lo + hi))
+}
+
+/// Whether a marker sits within the quad's reach (each quad has its own).
+fn near(marker: &Object, quad: &Object) -> bool {
+    (centre(marker) - centre(quad)).truncate().length() < 0.6
+}
+
+/// PNG's CRC-32 (ISO 3309, polynomial 0xEDB88320 reflected), bit by bit.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &byte in bytes {
+        crc ^= u32::from(byte);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
