@@ -8,12 +8,19 @@
 //! They follow the conventions of [`Mesh`]; in addition, for quad-based
 //! shapes (UV sphere, torus, plane, cube faces) both triangles of a quad
 //! start with the same corner vertex.
+//!
+//! Every shape but the icosphere carries texture coordinate set 0, laid so
+//! that an image is not mirrored seen from outside (the front): (0, 0) is
+//! the image's top-left corner as everywhere in shadelab. Where a closed
+//! shape's coordinates wrap (the sphere's and torus's seams, the sphere's
+//! poles) the vertices there are duplicated with their other coordinates,
+//! at the same position and with the same normal, so shading is unchanged.
 
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 use std::fmt;
 
-use glam::{DVec3, Mat4, Vec3};
+use glam::{DVec3, Mat4, Vec2, Vec3};
 
 use super::mesh::{Mesh, MeshError, MAX_ICOSPHERE_SUBDIVISIONS, MAX_TRIANGLES};
 
@@ -40,11 +47,16 @@ pub enum MeshSpec {
     /// Latitude-longitude sphere of radius 1 centred at the origin, poles on
     /// +Y / -Y. Default `64x32`.
     ///
-    /// Each pole is one shared vertex and the seam is not duplicated (there
-    /// are no texture coordinates to need it), so the mesh is closed:
-    /// `2 + slices * (stacks - 1)` vertices and `2 * slices * (stacks - 1)`
-    /// triangles (`uv-sphere:1000x500` gives 998,000). No triangle is
-    /// degenerate. Needs `slices >= 3`, `stacks >= 2`.
+    /// Texture coordinates: u goes once around (from the -X side through
+    /// +Z, so the image reads left to right seen from outside), v from 0 at
+    /// the top (+Y) pole to 1 at the bottom one. For them the seam at +X
+    /// has two columns of vertices (u = 1 and u = 0) and each pole one
+    /// vertex per slice (at the slice's middle u), all at shared positions
+    /// with shared normals: `2 * slices + (slices + 1) * (stacks - 1)`
+    /// vertices and `2 * slices * (stacks - 1)` triangles
+    /// (`uv-sphere:1000x500` gives 998,000). Closed once those duplicates
+    /// are welded; no triangle is degenerate. Needs `slices >= 3`,
+    /// `stacks >= 2`.
     UvSphere {
         /// Divisions around the Y axis (longitude).
         slices: u32,
@@ -53,6 +65,10 @@ pub enum MeshSpec {
     },
     /// Subdivided icosahedron projected onto the sphere of radius 1, for
     /// evenly sized triangles without pole clustering. Default 3.
+    ///
+    /// It has no texture coordinates: a latitude-longitude map would need
+    /// its triangles cut along a meridian and split at the poles, which
+    /// then carry distorted slivers; texture `uv-sphere` instead.
     ///
     /// `10 * 4^s + 2` vertices, `20 * 4^s` triangles; `s <= 9` fits under
     /// [`MAX_TRIANGLES`].
@@ -63,8 +79,11 @@ pub enum MeshSpec {
     /// Torus lying in the XZ plane around the +Y axis. Default `64x32` with
     /// radii 1.0 and 0.35.
     ///
-    /// Seams are not duplicated: `major * minor` vertices and
-    /// `2 * major * minor` triangles. Needs both segment counts `>= 3` and
+    /// Texture coordinates: u once around the Y axis (as the UV sphere's),
+    /// v once around the tube, from 1 on the outer equator upwards over the
+    /// top; both seams have duplicated vertices for them:
+    /// `(major + 1) * (minor + 1)` vertices and `2 * major * minor`
+    /// triangles. Needs both segment counts `>= 3` and
     /// finite positive radii with `minor_radius < major_radius` (so the tube
     /// does not pass through the axis).
     Torus {
@@ -79,12 +98,13 @@ pub enum MeshSpec {
     },
     /// The cube `[-1, 1]^3` with flat faces: 24 vertices (4 per face, so each
     /// face has its own normal), 12 triangles. Faces in order +X, -X, +Y, -Y,
-    /// +Z, -Z.
+    /// +Z, -Z. Each face shows the whole texture, unmirrored from outside.
     Cube,
     /// The square `[-1, 1]^2` in the XY plane facing +Z, split into
     /// `subdivisions x subdivisions` quads so per-vertex lighting has vertices
     /// to work with. Default 1. `(n + 1)^2` vertices, `2 * n^2` triangles.
-    /// Needs `subdivisions >= 1`.
+    /// Texture coordinates span the square: (0, 0) at (-1, 1), (1, 1) at
+    /// (1, -1). Needs `subdivisions >= 1`.
     Plane {
         /// Quads along each side.
         subdivisions: u32,
@@ -94,12 +114,13 @@ pub enum MeshSpec {
     ///
     /// Bottom to top: radius 0.75 at y = -0.75, radius 0.5 at y = 0.4, radius
     /// 0.32 at y = 1.1 (all at x = z = 0). Bounds are x, z in [-0.75, 0.75],
-    /// y in [-1.5, 1.42]. 342 vertices, 672 triangles. The spheres
+    /// y in [-1.5, 1.42]. 453 vertices, 672 triangles. The spheres
     /// interpenetrate slightly, so the union is closed but the mesh is three
     /// separate closed shells.
     Snowman,
     /// One triangle in the XY plane facing +Z with vertices exactly
-    /// (-1, -1, 0), (1, -1, 0), (0, 1, 0), in that order. The origin lies
+    /// (-1, -1, 0), (1, -1, 0), (0, 1, 0), in that order, with texture
+    /// coordinates (0, 1), (1, 1), (0.5, 0). The origin lies
     /// inside it, which suits spotlight-in-the-middle tests: 3 vertices, 1
     /// triangle, so per-vertex lighting misses a spot inside it entirely.
     Triangle,
@@ -309,30 +330,47 @@ fn on_sphere((sin_t, cos_t): (f64, f64), (sin_p, cos_p): (f64, f64)) -> Vec3 {
 
 fn uv_sphere(slices: u32, stacks: u32) -> Mesh {
     let rings = stacks - 1;
-    let vertex_count = 2 + slices as usize * rings as usize;
+    let columns = slices + 1;
+    let vertex_count = 2 * slices as usize + columns as usize * rings as usize;
     let mut normals = Vec::with_capacity(vertex_count);
-    normals.push(Vec3::Y);
+    let mut texcoords = Vec::with_capacity(vertex_count);
+    let u = |i: f64| (1.0 - i / f64::from(slices)) as f32;
+    // Top pole: one vertex per slice, at the slice's middle u.
+    for i in 0..slices {
+        normals.push(Vec3::Y);
+        texcoords.push(Vec2::new(u(f64::from(i) + 0.5), 0.0));
+    }
     // One sine and cosine per ring and per slice, not per vertex: a
     // million-triangle sphere has half a million vertices but only 1,500
-    // distinct angles (the same values as computing both per vertex).
+    // distinct angles (the same values as computing both per vertex). The
+    // seam column reuses column 0's angles, so its positions are the same
+    // bits.
     let azimuths: Vec<(f64, f64)> = (0..slices)
         .map(|i| (TAU * f64::from(i) / f64::from(slices)).sin_cos())
         .collect();
     for j in 1..stacks {
         let polar = (PI * f64::from(j) / f64::from(stacks)).sin_cos();
-        normals.extend(azimuths.iter().map(|&azimuth| on_sphere(polar, azimuth)));
+        let v = (f64::from(j) / f64::from(stacks)) as f32;
+        for i in 0..columns {
+            normals.push(on_sphere(polar, azimuths[(i % slices) as usize]));
+            texcoords.push(Vec2::new(u(f64::from(i)), v));
+        }
     }
-    normals.push(Vec3::NEG_Y);
+    for i in 0..slices {
+        normals.push(Vec3::NEG_Y);
+        texcoords.push(Vec2::new(u(f64::from(i) + 0.5), 1.0));
+    }
 
-    let top = 0u32;
-    let bottom = (vertex_count - 1) as u32;
-    // Ring j (1..stacks) vertex i, wrapping around the unduplicated seam.
-    let ring = |j: u32, i: u32| 1 + (j - 1) * slices + i % slices;
+    let top = |i: u32| i;
+    let bottom = |i: u32| slices + rings * columns + i;
+    // Ring j (1..stacks) column i (0..=slices; column `slices` is the seam's
+    // copy of column 0).
+    let ring = |j: u32, i: u32| slices + (j - 1) * columns + i;
     let mut indices = Vec::with_capacity(6 * slices as usize * rings as usize);
     for i in 0..slices {
         // The ring vertex goes first so flat shading of the cap uses a
         // normal that is not simply +Y.
-        indices.extend_from_slice(&[ring(1, i), top, ring(1, i + 1)]);
+        indices.extend_from_slice(&[ring(1, i), top(i), ring(1, i + 1)]);
     }
     for j in 1..rings {
         for i in 0..slices {
@@ -342,14 +380,14 @@ fn uv_sphere(slices: u32, stacks: u32) -> Mesh {
         }
     }
     for i in 0..slices {
-        indices.extend_from_slice(&[ring(rings, i), ring(rings, i + 1), bottom]);
+        indices.extend_from_slice(&[ring(rings, i), ring(rings, i + 1), bottom(i)]);
     }
     Mesh {
         positions: normals.clone(),
         normals,
         indices,
         colours: Vec::new(),
-        texcoords: Default::default(),
+        texcoords: [texcoords, Vec::new()],
     }
 }
 
@@ -432,23 +470,29 @@ fn icosphere(subdivisions: u32) -> Mesh {
 }
 
 fn torus(major: u32, minor: u32, major_radius: f32, minor_radius: f32) -> Mesh {
-    let vertex_count = major as usize * minor as usize;
+    // One more vertex each way than segments: the seams' copies, computed
+    // from the same angles as the first row and column (same bits).
+    let (rows, columns) = (major + 1, minor + 1);
+    let vertex_count = rows as usize * columns as usize;
     let mut positions = Vec::with_capacity(vertex_count);
     let mut normals = Vec::with_capacity(vertex_count);
-    for i in 0..major {
-        let (sin_u, cos_u) = (TAU * f64::from(i) / f64::from(major)).sin_cos();
+    let mut texcoords = Vec::with_capacity(vertex_count);
+    for i in 0..rows {
+        let (sin_u, cos_u) = (TAU * f64::from(i % major) / f64::from(major)).sin_cos();
         let outward = DVec3::new(cos_u, 0.0, sin_u);
-        for j in 0..minor {
-            let (sin_v, cos_v) = (TAU * f64::from(j) / f64::from(minor)).sin_cos();
+        let u = (1.0 - f64::from(i) / f64::from(major)) as f32;
+        for j in 0..columns {
+            let (sin_v, cos_v) = (TAU * f64::from(j % minor) / f64::from(minor)).sin_cos();
             // Pointing away from the tube centre is exactly the surface normal.
             let normal = (cos_v * outward + sin_v * DVec3::Y).normalize();
             let centre = f64::from(major_radius) * outward;
             positions.push((centre + f64::from(minor_radius) * normal).as_vec3());
             normals.push(normal.as_vec3());
+            texcoords.push(Vec2::new(u, (1.0 - f64::from(j) / f64::from(minor)) as f32));
         }
     }
-    let at = |i: u32, j: u32| (i % major) * minor + j % minor;
-    let mut indices = Vec::with_capacity(6 * vertex_count);
+    let at = |i: u32, j: u32| i * columns + j;
+    let mut indices = Vec::with_capacity(6 * major as usize * minor as usize);
     for i in 0..major {
         for j in 0..minor {
             let (a, b) = (at(i, j), at(i, j + 1));
@@ -461,7 +505,7 @@ fn torus(major: u32, minor: u32, major_radius: f32, minor_radius: f32) -> Mesh {
         normals,
         indices,
         colours: Vec::new(),
-        texcoords: Default::default(),
+        texcoords: [texcoords, Vec::new()],
     }
 }
 
@@ -469,14 +513,16 @@ fn torus(major: u32, minor: u32, major_radius: f32, minor_radius: f32) -> Mesh {
 fn push_quad(mesh: &mut Mesh, centre: Vec3, u: Vec3, v: Vec3) {
     let base = mesh.positions.len() as u32;
     let normal = u.cross(v).normalize();
-    for corner in [
-        centre - u - v,
-        centre + u - v,
-        centre + u + v,
-        centre - u + v,
+    // Seen from the front u points right and v up; the image's top is at v.
+    for (corner, uv) in [
+        (centre - u - v, Vec2::new(0.0, 1.0)),
+        (centre + u - v, Vec2::new(1.0, 1.0)),
+        (centre + u + v, Vec2::new(1.0, 0.0)),
+        (centre - u + v, Vec2::new(0.0, 0.0)),
     ] {
         mesh.positions.push(corner);
         mesh.normals.push(normal);
+        mesh.texcoords[0].push(uv);
     }
     mesh.indices
         .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
@@ -508,10 +554,13 @@ fn plane(subdivisions: u32) -> Mesh {
     let side = subdivisions + 1;
     let vertex_count = side as usize * side as usize;
     let mut positions = Vec::with_capacity(vertex_count);
+    let mut texcoords = Vec::with_capacity(vertex_count);
     let coordinate = |k: u32| (2.0 * f64::from(k) / f64::from(subdivisions) - 1.0) as f32;
+    let fraction = |k: u32| (f64::from(k) / f64::from(subdivisions)) as f32;
     for j in 0..side {
         for i in 0..side {
             positions.push(Vec3::new(coordinate(i), coordinate(j), 0.0));
+            texcoords.push(Vec2::new(fraction(i), 1.0 - fraction(j)));
         }
     }
     let at = |i: u32, j: u32| j * side + i;
@@ -528,7 +577,7 @@ fn plane(subdivisions: u32) -> Mesh {
         positions,
         indices,
         colours: Vec::new(),
-        texcoords: Default::default(),
+        texcoords: [texcoords, Vec::new()],
     }
 }
 
@@ -553,7 +602,14 @@ fn triangle() -> Mesh {
         normals: vec![Vec3::Z; 3],
         indices: vec![0, 1, 2],
         colours: Vec::new(),
-        texcoords: Default::default(),
+        texcoords: [
+            vec![
+                Vec2::new(0.0, 1.0),
+                Vec2::new(1.0, 1.0),
+                Vec2::new(0.5, 0.0),
+            ],
+            Vec::new(),
+        ],
     }
 }
 
@@ -615,6 +671,29 @@ mod tests {
     fn centroid(mesh: &Mesh, t: usize) -> Vec3 {
         let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
         (a + b + c) / 3.0
+    }
+
+    /// The mesh with vertices at the same position merged (the texture
+    /// seams' duplicates), for topology checks.
+    fn welded(mesh: &Mesh) -> Mesh {
+        let mut class: HashMap<[u32; 3], u32> = HashMap::new();
+        let mut out = Mesh::default();
+        let map: Vec<u32> = mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(p, n)| {
+                *class
+                    .entry(p.to_array().map(f32::to_bits))
+                    .or_insert_with(|| {
+                        out.positions.push(*p);
+                        out.normals.push(*n);
+                        (out.positions.len() - 1) as u32
+                    })
+            })
+            .collect();
+        out.indices = mesh.indices.iter().map(|&i| map[i as usize]).collect();
+        out
     }
 
     /// Directed edge counts: a closed, consistently wound surface has every
@@ -759,7 +838,7 @@ mod tests {
     #[test]
     fn closed_meshes_are_watertight_with_the_right_topology() {
         for spec in specs() {
-            let mesh = build(&spec);
+            let mesh = welded(&build(&spec));
             match spec {
                 MeshSpec::UvSphere { .. } | MeshSpec::Icosphere { .. } => {
                     assert_closed(&mesh, &spec.to_string());
@@ -785,7 +864,7 @@ mod tests {
             let (vertices, triangles) = match spec {
                 MeshSpec::UvSphere { slices, stacks } => {
                     let (s, t) = (slices as usize, stacks as usize);
-                    (2 + s * (t - 1), 2 * s * (t - 1))
+                    (2 * s + (s + 1) * (t - 1), 2 * s * (t - 1))
                 }
                 MeshSpec::Icosphere { subdivisions } => {
                     let k = 4usize.pow(subdivisions);
@@ -796,15 +875,15 @@ mod tests {
                     minor_segments,
                     ..
                 } => {
-                    let n = major_segments as usize * minor_segments as usize;
-                    (n, 2 * n)
+                    let (m, n) = (major_segments as usize, minor_segments as usize);
+                    ((m + 1) * (n + 1), 2 * m * n)
                 }
                 MeshSpec::Cube => (24, 12),
                 MeshSpec::Plane { subdivisions } => {
                     let n = subdivisions as usize;
                     ((n + 1) * (n + 1), 2 * n * n)
                 }
-                MeshSpec::Snowman => (342, 672),
+                MeshSpec::Snowman => (453, 672),
                 MeshSpec::Triangle => (3, 1),
             };
             assert_eq!(mesh.vertex_count(), vertices, "{spec} vertices");
@@ -819,7 +898,7 @@ mod tests {
         assert_eq!(spec.triangle_count(), Ok(998_000));
         let mesh = spec.build().unwrap();
         assert_eq!(mesh.triangle_count(), 998_000);
-        assert_eq!(mesh.vertex_count(), 2 + 1000 * 499);
+        assert_eq!(mesh.vertex_count(), 2 * 1000 + 1001 * 499);
         let big = MeshSpec::UvSphere {
             slices: 1024,
             stacks: 512,
@@ -940,6 +1019,84 @@ mod tests {
         assert_eq!(mesh.vertex_count(), 10 * 64 + 2);
         for p in &mesh.positions {
             assert!((p.length() - 1.0).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn texture_coordinates_cover_the_image_unmirrored_and_without_wrapping() {
+        for spec in specs() {
+            let mesh = build(&spec);
+            let uv = &mesh.texcoords[0];
+            assert!(mesh.texcoords[1].is_empty(), "{spec}");
+            if let MeshSpec::Icosphere { .. } = spec {
+                assert!(uv.is_empty(), "{spec}: documented without coordinates");
+                continue;
+            }
+            assert_eq!(uv.len(), mesh.vertex_count(), "{spec}");
+            let (mut lo, mut hi) = (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN));
+            for c in uv {
+                lo = lo.min(*c);
+                hi = hi.max(*c);
+            }
+            // The whole image, nothing outside it.
+            assert!(lo.min_element() >= 0.0 && hi.max_element() <= 1.0, "{spec}");
+            assert!(
+                lo.max_element() < 0.07 && hi.min_element() > 0.93,
+                "{spec}: {lo} {hi}"
+            );
+            for t in 0..mesh.triangle_count() {
+                let [a, b, c] = mesh.triangle(t).map(|i| uv[i as usize]);
+                // Front faces wind counter-clockwise; in image coordinates
+                // (v down) an unmirrored image turns that clockwise.
+                let area = (b - a).perp_dot(c - a);
+                assert!(area < 0.0, "{spec}: triangle {t} is mirrored or flat in uv");
+                // No triangle of a closed shape jumps back across the
+                // image at a seam: an edge spans at most one segment (half
+                // the image at the coarsest, `uv-sphere:3x2`'s stacks).
+                let wraps_around = matches!(
+                    spec,
+                    MeshSpec::UvSphere { .. } | MeshSpec::Torus { .. } | MeshSpec::Snowman
+                );
+                for (p, q) in [(a, b), (b, c), (c, a)] {
+                    let step = (p - q).abs().max_element();
+                    assert!(!wraps_around || step <= 0.51, "{spec}: triangle {t} wraps");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sphere_coordinates_follow_latitude_and_longitude() {
+        let (slices, stacks) = (12, 6);
+        let mesh = build(&MeshSpec::UvSphere { slices, stacks });
+        for (p, uv) in mesh.positions.iter().zip(&mesh.texcoords[0]) {
+            // v: the polar angle from +Y over pi.
+            let polar = p.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+            assert!((uv.y - polar).abs() < 1e-5, "{p}: {uv}");
+            if p.y.abs() < 0.999 {
+                // u: 1 - azimuth / 2 pi, the azimuth from +X towards +Z
+                // (the seam column at +X has u = 0 and 1).
+                let azimuth = p.z.atan2(p.x).rem_euclid(std::f32::consts::TAU);
+                let u = 1.0 - azimuth / std::f32::consts::TAU;
+                let wrapped = (uv.x - u)
+                    .abs()
+                    .min((uv.x - u + 1.0).abs())
+                    .min((uv.x - u - 1.0).abs());
+                assert!(wrapped < 1e-5, "{p}: {uv}, expected u {u}");
+            }
+        }
+        // The seam: every position with u = 0 has a twin with u = 1, with
+        // the same normal.
+        let seam: Vec<usize> = (0..mesh.vertex_count())
+            .filter(|&i| mesh.texcoords[0][i].x == 0.0)
+            .collect();
+        assert_eq!(seam.len(), stacks as usize - 1);
+        for i in seam {
+            let twin = (0..mesh.vertex_count())
+                .find(|&j| mesh.texcoords[0][j].x == 1.0 && mesh.positions[j] == mesh.positions[i])
+                .expect("a twin at the seam");
+            assert_eq!(mesh.normals[twin], mesh.normals[i]);
+            assert_eq!(mesh.texcoords[0][twin].y, mesh.texcoords[0][i].y);
         }
     }
 }
