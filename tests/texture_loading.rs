@@ -26,6 +26,15 @@ use shadelab::scene::texture::{Filter, Sampler, Texture, TextureImage, Wrap};
 use shadelab::scene::{Object, Scene};
 use shadelab::shading::ShadingModel;
 
+/// Renders `scene`, one test at a time: this file's tests otherwise run
+/// in parallel, and one Vulkan device per test at once is what the rest of
+/// them need least (a crash of the driver under load was seen once).
+fn render(scene: &Scene, settings: &RenderSettings) -> shadelab::gpu::RenderedImage {
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    common::with_renderer(|r| r.render(scene, settings).expect("renders").0)
+}
+
 fn samples_folder() -> Option<PathBuf> {
     let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
     if folder.is_dir() {
@@ -509,7 +518,7 @@ fn assert_drawn_without(model: &Path, image: &str, why: &str) {
         shading: ShadingModel::Gouraud,
         overlay: Default::default(),
     };
-    let image = common::with_renderer(|r| r.render(&loaded.scene, &settings).expect("renders").0);
+    let image = render(&loaded.scene, &settings);
     let background = image.pixel(0, 0);
     let drawn = (0..32 * 32)
         .filter(|i| image.pixel(i % 32, i / 32) != background)
@@ -709,4 +718,203 @@ fn crc32(bytes: &[u8]) -> u32 {
         }
     }
     !crc
+}
+
+/// A scratch folder with a 4 x 2 PNG of known texels (`checker.png`) and
+/// a 16 x 16 orange JPEG (`orange.jpg`), written with the `image` crate's
+/// encoders (the decoder under test is the same crate's; the PNG is
+/// lossless, so its texels must come back exactly).
+fn texture_folder(test: &str) -> (PathBuf, Vec<u8>) {
+    let dir = common::output_dir(test);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let texels: Vec<u8> = (0..8u8)
+        .flat_map(|i| [i * 30, 255 - i * 30, 17 * i, 255 - i])
+        .collect();
+    image::save_buffer(
+        dir.join("checker.png"),
+        &texels,
+        4,
+        2,
+        image::ExtendedColorType::Rgba8,
+    )
+    .unwrap();
+    let orange: Vec<u8> = [240u8, 140, 20].repeat(16 * 16);
+    image::save_buffer(
+        dir.join("orange.jpg"),
+        &orange,
+        16,
+        16,
+        image::ExtendedColorType::Rgb8,
+    )
+    .unwrap();
+    (dir, texels)
+}
+
+fn scene_file(dir: &Path, text: &str) -> Result<shadelab::scene::file::SceneFile, String> {
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    shadelab::scene::file::load(&path, &FramingOptions::default()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_scene_file_textures_a_sphere_with_every_key() {
+    let (dir, texels) = texture_folder("scene_file_textures");
+    let loaded = scene_file(
+        &dir,
+        r#"
+[[object]]
+mesh = "uv-sphere:16x8"
+[object.texture]
+image = "checker.png"
+mag_filter = "nearest"
+min_filter = "linear_mipmap_nearest"
+wrap_s = "clamp_to_edge"
+wrap_t = "mirrored_repeat"
+offset = [0.25, 0.5]
+rotation = 90
+scale = [2, 3]
+
+[[object]]
+mesh = "cube"
+translate = [3, 0, 0]
+texture = { image = "checker.png" }
+emissive_texture = { image = "orange.jpg", wrap = "clamp_to_edge", scale = 2 }
+"#,
+    )
+    .unwrap();
+    let objects = &loaded.scene.objects;
+    let sphere = objects[0].textures.base_colour.as_ref().unwrap();
+    assert_eq!(sphere.image.name, "checker.png");
+    assert_eq!((sphere.image.width, sphere.image.height), (4, 2));
+    assert_eq!(sphere.image.rgba8, texels);
+    assert_eq!(
+        sphere.sampler,
+        Sampler {
+            mag_filter: Filter::Nearest,
+            min_filter: Filter::Linear,
+            mipmap: Some(Filter::Nearest),
+            wrap_s: Wrap::ClampToEdge,
+            wrap_t: Wrap::MirroredRepeat,
+        }
+    );
+    assert_eq!(sphere.texcoord, 0);
+    assert_eq!(sphere.transform.offset, Vec2::new(0.25, 0.5));
+    assert!((sphere.transform.rotation - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+    assert_eq!(sphere.transform.scale, Vec2::new(2.0, 3.0));
+    assert!(objects[0].textures.emissive.is_none());
+
+    let cube = &objects[1].textures;
+    let plain = cube.base_colour.as_ref().unwrap();
+    assert_eq!(plain.sampler, Sampler::default());
+    assert_eq!(plain.transform, Default::default());
+    // One file, one decoded image, shared.
+    assert!(Arc::ptr_eq(&plain.image, &sphere.image));
+    let glow = cube.emissive.as_ref().unwrap();
+    assert_eq!((glow.image.width, glow.image.height), (16, 16));
+    // JPEG is lossy: the mean stays orange within a few levels.
+    let m = mean_colour(&glow.image);
+    assert!(
+        (m - Vec3::new(240.0, 140.0, 20.0)).abs().max_element() < 6.0,
+        "{m}"
+    );
+    assert_eq!(glow.sampler.wrap_s, Wrap::ClampToEdge);
+    assert_eq!(glow.sampler.wrap_t, Wrap::ClampToEdge);
+    assert_eq!(glow.transform.scale, Vec2::splat(2.0));
+    // The image files are listed among the files read, each once.
+    let images: Vec<&PathBuf> = loaded
+        .files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "png" || e == "jpg"))
+        .collect();
+    assert_eq!(images.len(), 2, "{:?}", loaded.files);
+    loaded.scene.validate().unwrap();
+}
+
+#[test]
+fn scene_file_texture_errors_name_the_file_the_line_and_the_key() {
+    let (dir, _) = texture_folder("scene_file_texture_errors");
+    std::fs::write(dir.join("junk.png"), b"not an image").unwrap();
+    // A real image outside the scene file's folder.
+    std::fs::copy(
+        dir.join("checker.png"),
+        dir.join("../texture_loading_outside.png"),
+    )
+    .unwrap();
+    let scene = dir.join("scene.toml").display().to_string();
+    let cases: [(&str, &[&str]); 9] = [
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"absent.png\" }\n",
+            &[":1:", "object 1", "texture", "absent.png", "cannot use"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"junk.png\" }\n",
+            &["texture", "junk.png", "neither a PNG nor a JPEG"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"../texture_loading_outside.png\" }\n",
+            &["texture", "--allow-files-under"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"checker.png\", wrap_s = \"tile\" }\n",
+            &["texture", "wrap_s", "\"tile\"", "clamp_to_edge"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"checker.png\", min_filter = \"cubic\" }\n",
+            &["min_filter", "\"cubic\"", "linear_mipmap_linear"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"checker.png\", texcoord = 2 }\n",
+            &["texcoord = 2", "sets 0 and 1"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { wrap = \"repeat\" }\n",
+            &["texture needs image"],
+        ),
+        (
+            "[[object]]\nmesh = \"icosphere\"\nemissive_texture = { image = \"checker.png\" }\n",
+            &["emissive_texture", "icosphere", "use uv-sphere"],
+        ),
+        (
+            "[[object]]\nmesh = \"uv-sphere\"\ntexture = { image = \"checker.png\", filter = \"linear\" }\n",
+            &[":3:", "unknown field `filter`"],
+        ),
+    ];
+    for (text, needles) in cases {
+        let error = scene_file(&dir, text).expect_err(text);
+        assert!(error.starts_with(&scene), "{error}");
+        assert!(!error.contains('\n'), "{error}");
+        for needle in needles {
+            assert!(error.contains(needle), "{needle:?} not in: {error}");
+        }
+    }
+}
+
+/// The figure the issue asks for can be made: a textured sphere under
+/// gouraud and phong, from one scene file. Both render; the texture's
+/// stripes (alternating red and blue columns) show in both.
+#[test]
+fn a_textured_sphere_renders_from_a_scene_file() {
+    let (dir, _) = texture_folder("textured_sphere");
+    let loaded = scene_file(
+        &dir,
+        "[[object]]\nmesh = \"uv-sphere:32x16\"\ntexture = { image = \"checker.png\" }\n",
+    )
+    .unwrap();
+    for shading in [ShadingModel::Gouraud, ShadingModel::Phong] {
+        let settings = RenderSettings {
+            width: 48,
+            height: 48,
+            samples: 1,
+            srgb: false,
+            shading,
+            overlay: Default::default(),
+        };
+        let image = render(&loaded.scene, &settings);
+        let background = image.pixel(0, 0);
+        let drawn = (0..48 * 48)
+            .filter(|i| image.pixel(i % 48, i / 48) != background)
+            .count();
+        assert!(drawn > 500, "{shading:?}: {drawn} pixels");
+    }
 }

@@ -46,6 +46,8 @@ where
     exact(d).map(Some)
 }
 
+mod texture;
+
 use super::framing::{self, View};
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use super::normals::{NormalOptions, NormalWeighting};
@@ -304,6 +306,8 @@ struct ObjectTable {
     transform: Option<Vec<TransformStep>>,
     material: Option<MaterialTable>,
     back_material: Option<MaterialTable>,
+    texture: Option<texture::TextureTable>,
+    emissive_texture: Option<texture::TextureTable>,
 }
 
 /// One step of an object's `transform` list: exactly one of `translate`,
@@ -458,7 +462,8 @@ pub struct SceneFile {
     pub image: FileImage,
     /// One line per thing skipped or approximated.
     pub warnings: Vec<String>,
-    /// The files read besides the scene file: glTF models and their buffers.
+    /// The files read besides the scene file: glTF models, their buffers
+    /// and images, and texture images.
     pub files: Vec<PathBuf>,
 }
 
@@ -579,6 +584,12 @@ pub fn parse_with(
         access,
         warnings: Vec::new(),
         files: Vec::new(),
+        images: texture::TextureImages {
+            folder,
+            access,
+            decoded: HashMap::new(),
+            files: Vec::new(),
+        },
     };
     if let Some(d) = &tables.defaults {
         builder.defaults = d
@@ -600,6 +611,7 @@ struct Builder<'a> {
     access: &'a FileAccess,
     warnings: Vec<String>,
     files: Vec<PathBuf>,
+    images: texture::TextureImages<'a>,
 }
 
 impl Builder<'_> {
@@ -709,11 +721,13 @@ impl Builder<'_> {
             line: 1,
             message: e.to_string(),
         })?;
+        let mut files = self.files;
+        files.append(&mut self.images.files);
         Ok(SceneFile {
             scene,
             image,
             warnings: self.warnings,
-            files: self.files,
+            files,
         })
     }
 
@@ -1061,6 +1075,18 @@ impl Builder<'_> {
         let span = table.span();
         let line = self.lines.line(span.start);
         let t = table.get_ref();
+        let mut textures = Vec::new();
+        for (key, texture) in [
+            ("texture", &t.texture),
+            ("emissive_texture", &t.emissive_texture),
+        ] {
+            if let Some(texture) = texture {
+                match self.images.texture(key, texture) {
+                    Ok(texture) => textures.push((key, texture)),
+                    Err(e) => return Err(self.invalid(span, format!("object {index}: {e}"))),
+                }
+            }
+        }
         let fail =
             |message: String| self.invalid(span.clone(), format!("object {index}: {message}"));
         let transform = match &t.transform {
@@ -1178,6 +1204,34 @@ impl Builder<'_> {
                 object.transform = Mat4::IDENTITY;
             } else {
                 object.transform = transform * object.transform;
+            }
+        }
+        for object in &mut objects {
+            for (key, texture) in &textures {
+                if object.mesh.texcoords[texture.texcoord].is_empty() {
+                    let mesh = match &t.mesh {
+                        Some(spec) => format!("mesh {spec:?}"),
+                        None => "a primitive of the glTF model".to_string(),
+                    };
+                    return Err(self.invalid(
+                        span.clone(),
+                        format!(
+                        "object {index}: {key} reads texture coordinate set {}, which {mesh} does not have{}",
+                        texture.texcoord,
+                        if texture.texcoord == 0 {
+                            " (the icosphere has none; use uv-sphere)"
+                        } else {
+                            ""
+                        }
+                    ),
+                    ));
+                }
+                let slot = if *key == "texture" {
+                    &mut object.textures.base_colour
+                } else {
+                    &mut object.textures.emissive
+                };
+                *slot = Some(texture.clone());
             }
         }
         for light in &mut lights {
