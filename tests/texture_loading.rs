@@ -918,3 +918,112 @@ fn a_textured_sphere_renders_from_a_scene_file() {
         assert!(drawn > 500, "{shading:?}: {drawn} pixels");
     }
 }
+
+/// Not a check: times decoding DamagedHelmet's five 2048 x 2048 JPEGs, one
+/// alone, all one after the other, and all through the loader's parallel
+/// decode, and a whole load of the model (which decodes the two it draws).
+/// Run with `cargo test --release --test texture_loading -- --ignored
+/// --nocapture decode_timing`.
+#[test]
+#[ignore]
+fn decode_timing() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    let path = folder.join("DamagedHelmet/glTF-Binary/DamagedHelmet.glb");
+    let bytes = std::fs::read(&path).unwrap();
+    let json_length = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_length]).unwrap();
+    let bin = &bytes[20 + json_length + 8..];
+    let images: Vec<&[u8]> = json["images"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|image| {
+            let view = &json["bufferViews"][image["bufferView"].as_u64().unwrap() as usize];
+            let start = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+            &bin[start..start + view["byteLength"].as_u64().unwrap() as usize]
+        })
+        .collect();
+    let access = shadelab::input::FileAccess::default();
+    let best = |f: &dyn Fn()| {
+        (0..3)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let one = best(&|| {
+        shadelab::input::decode_image(images[0], 16384, &access).unwrap();
+    });
+    let serial = best(&|| {
+        for image in &images {
+            shadelab::input::decode_image(image, 16384, &access).unwrap();
+        }
+    });
+    let parallel = best(&|| {
+        for r in gltf::textures::decode_all(&images, &access) {
+            r.unwrap();
+        }
+    });
+    let load = best(&|| {
+        model_scene(&path, &options()).unwrap();
+    });
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    println!(
+        "DamagedHelmet: {} JPEGs ({:?} bytes); one 2048x2048 decode {one:.1} ms; all serially {serial:.1} ms; \
+         all in parallel ({cores} cores) {parallel:.1} ms; whole load {load:.1} ms; load average {}",
+        images.len(),
+        images.iter().map(|i| i.len()).collect::<Vec<_>>(),
+        std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim()
+    );
+}
+
+/// Texels multiply the primary colour (docs/textures.md), so a textured
+/// model keeps its texture's colours only where that colour stays below 1.
+/// With the default light for models without lights and glTF's base
+/// colour of 1, the brightest primary colour (the light straight on the
+/// surface; the specular term is left out, it only adds a highlight) stays
+/// below white but bright enough to show the texture. Computed from the
+/// scene's own numbers: GL's sum of emission, global and per-light ambient
+/// and diffuse (course notes, the lighting equation), not from a render.
+#[test]
+fn textured_models_under_the_default_light_are_not_washed_out() {
+    let Some(folder) = samples_folder() else {
+        return;
+    };
+    for name in [
+        "Duck/glTF-Binary/Duck.glb",
+        "Avocado/glTF/Avocado.gltf",
+        "DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+        "BoxTextured/glTF/BoxTextured.gltf",
+        "CesiumMan/glTF-Binary/CesiumMan.glb",
+        "Fox/glTF-Binary/Fox.glb",
+        "Suzanne/glTF/Suzanne.gltf",
+        "WaterBottle/glTF/WaterBottle.gltf",
+    ] {
+        let scene = load(&folder, name).scene;
+        assert_eq!(scene.lights.len(), 1, "{name}: the default light");
+        for object in &scene.objects {
+            if object.textures.base_colour.is_none() {
+                continue;
+            }
+            let m = &object.material;
+            let mut peak = scene.options.global_ambient * m.ambient;
+            for light in &scene.lights {
+                peak += light.ambient * m.ambient + light.diffuse * m.diffuse;
+            }
+            // An emissive texture's Ke is added after the modulation.
+            if object.textures.emissive.is_none() {
+                peak += m.emission;
+            }
+            let top = peak.max_element();
+            assert!(
+                (0.6..=0.95).contains(&top),
+                "{name}: the brightest primary colour is {peak}"
+            );
+        }
+    }
+}

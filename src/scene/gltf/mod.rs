@@ -17,7 +17,7 @@ mod accessor;
 pub mod container;
 mod error;
 pub mod material;
-mod textures;
+pub mod textures;
 pub mod write;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
