@@ -621,7 +621,8 @@ fn texture_transforms_arrive_and_rotate_the_way_the_sample_says() {
     assert_eq!(transform(0).offset, Vec2::new(0.5, 0.0));
     assert_eq!(transform(1).offset, Vec2::new(0.0, 0.5));
     assert_eq!(transform(2).offset, Vec2::new(0.5, 0.5));
-    assert_eq!(transform(3).rotation, 0.392_699_1);
+    // The file's 0.39269908169872414: 22.5 degrees.
+    assert_eq!(transform(3).rotation, std::f32::consts::FRAC_PI_8);
     assert_eq!(transform(3).scale, Vec2::ONE);
     let scale = model
         .objects

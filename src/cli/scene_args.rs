@@ -319,6 +319,26 @@ impl SceneArgs {
             );
             for object in &mut scene.objects {
                 object.mesh = mesh.clone();
+                // A texture reading a coordinate set the new mesh lacks
+                // (the icosphere has none) is dropped, not an error: the
+                // object is drawn with its factors, as a glTF texture that
+                // cannot be drawn is.
+                for slot in [
+                    &mut object.textures.base_colour,
+                    &mut object.textures.emissive,
+                ] {
+                    if let Some(texture) = slot {
+                        if mesh.texcoords[texture.texcoord].is_empty() {
+                            errln!(
+                                "shadelab: warning: --mesh {spec} has no texture coordinate set {}; \
+                                 texture {:?} is not drawn",
+                                texture.texcoord,
+                                texture.image.name
+                            );
+                            *slot = None;
+                        }
+                    }
+                }
             }
         }
         let mesh_time = start.elapsed();
