@@ -191,7 +191,8 @@ pub struct DecodedImage {
 /// before anything is allocated for its pixels, so a hostile header cannot
 /// make the decoder reserve gigabytes. The decoder is also given the same
 /// limits, for what it allocates on its own. 16-bit, grey and palette
-/// images are converted to RGBA8 (16-bit channels keep their high byte).
+/// images are converted to RGBA8 (16-bit channels scaled to 8 bits, grey
+/// copied to red, green and blue, a missing alpha made opaque).
 pub fn decode_image(
     bytes: &[u8],
     max_side: u32,

@@ -216,6 +216,13 @@ fn quantized_duck_matches_the_binary_duck() {
     };
     let float = load("Duck/glTF-Binary/Duck.glb");
     let quantized = load("Duck/glTF-Quantized/Duck.gltf");
+    // Both bring their texture and its coordinates (tests/texture_loading.rs
+    // compares the coordinates themselves).
+    for duck in [&float, &quantized] {
+        let object = &duck.objects[0];
+        assert_eq!(object.mesh.texcoords[0].len(), object.mesh.vertex_count());
+        assert!(object.textures.base_colour.is_some());
+    }
     let size = 128;
     let settings = RenderSettings {
         width: size,
