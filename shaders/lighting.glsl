@@ -11,6 +11,12 @@
 // ids and the attribute locations: generated from src/shared_constants.rs.
 #include "shared_constants.glsl"
 
+// A pipeline that samples a texture (the BASE_TEXTURE or EMISSIVE_TEXTURE
+// variant) reads the texture coordinates; others declare nothing of them.
+#if defined(BASE_TEXTURE) || defined(EMISSIVE_TEXTURE)
+#define TEXTURED
+#endif
+
 // The shape of the scene's lighting, fixed per pipeline as specialisation
 // constants (src/gpu/uniforms.rs, LightingVariant, sets them): the light
 // loop then has a constant trip count and every test of a light's kind or a
@@ -57,7 +63,26 @@ layout(std140, set = 0, binding = 1) uniform ObjectBlock {
     mat4 normal_matrix;
     Material front;
     Material back;
+    // KHR_texture_transform of each texture (docs/textures.md) on (u, v, 1),
+    // in the upper-left 3x3 as normal_matrix is; read only by textured
+    // pipelines.
+    mat4 base_colour_transform;
+    mat4 emissive_transform;
+    // x: the coordinate set (0 or 1) the base-colour texture reads; y: the
+    // emissive texture's.
+    uvec4 texcoord_sets;
 } object;
+
+// The coordinates each texture samples at, from a vertex's two sets
+// (u0, v0, u1, v1): xy for the base colour, zw for the emissive texture,
+// each from its own set through its own transform. The transform is affine,
+// so applying it per vertex and interpolating equals interpolating first.
+vec4 texture_coordinates(vec4 sets) {
+    vec2 base = object.texcoord_sets.x == 0u ? sets.xy : sets.zw;
+    vec2 emissive = object.texcoord_sets.y == 0u ? sets.xy : sets.zw;
+    return vec4((mat3(object.base_colour_transform) * vec3(base, 1.0)).xy,
+                (mat3(object.emissive_transform) * vec3(emissive, 1.0)).xy);
+}
 
 // GL's power for the specular and spot terms: 0^0 is 1 (shininess 0 lights
 // the whole lit side), and a non-positive base is 0 for any positive exponent.
@@ -108,12 +133,22 @@ struct Lit {
     vec3 secondary;
 };
 
-// GL's colour sum, per fragment: primary + secondary, clamped. This is the
-// one place a texture would plug in: GL_MODULATE multiplies the texel into
-// `primary` before the sum (primary.rgb *= texel.rgb; primary.a *= texel.a),
-// so a separate specular highlight stays white on a dark texture.
-vec4 colour_sum(vec4 primary, vec3 secondary) {
-    return vec4(min(primary.rgb + secondary, vec3(1.0)), primary.a);
+// GL_MODULATE and GL's colour sum, per fragment (docs/textures.md): the
+// base-colour texel multiplies the primary colour, the emissive term
+// Ke * E (black without an emissive texture, whose Ke is then in `primary`)
+// and the secondary (specular) colour are added after, and the sum is
+// clamped. So a separate specular highlight stays white on a dark texture.
+// Untextured pipelines pass texel (1, 1, 1, 1) and emission 0, which leave
+// every value exactly as it was.
+vec4 colour_sum(vec4 primary, vec3 secondary, vec4 texel, vec3 emission) {
+    return vec4(min(texel.rgb * primary.rgb + emission + secondary, vec3(1.0)),
+                texel.a * primary.a);
+}
+
+// Ke as the fragment adds it when an emissive texture is present: the
+// material's (after the vertex colour) when emission is drawn, else black.
+vec3 drawn_emission(Material m) {
+    return (COMPONENTS & COMPONENT_EMISSION) != 0u ? m.emission.rgb : vec3(0.0);
 }
 
 // The lighting equation at eye-space point p with unit normal n, already
@@ -126,9 +161,13 @@ Lit shade_split(vec3 p, vec3 n, Material m) {
 
     vec3 colour = vec3(0.0);
     vec3 specular = vec3(0.0);
+#ifndef EMISSIVE_TEXTURE
+    // With an emissive texture Ke is left out here and added per fragment,
+    // scaled by its texel (colour_sum).
     if ((COMPONENTS & COMPONENT_EMISSION) != 0u) {
         colour += m.emission.rgb;
     }
+#endif
     if (want_ambient) {
         colour += m.ambient.rgb * scene.global_ambient.rgb;
     }
@@ -187,13 +226,6 @@ Lit shade_split(vec3 p, vec3 n, Material m) {
     }
     return Lit(vec4(clamp(colour, 0.0, 1.0), clamp(m.diffuse.a, 0.0, 1.0)),
                clamp(specular, 0.0, 1.0));
-}
-
-// The equation with GL's colour sum applied: the colour of a point lit
-// where it is drawn (the pixel-lit pipeline).
-vec4 shade(vec3 p, vec3 n, Material m) {
-    Lit lit = shade_split(p, n, m);
-    return colour_sum(lit.primary, lit.secondary);
 }
 
 #endif

@@ -1,8 +1,9 @@
 #version 450
 // Pixel-lit pipeline (phong): hands eye-space position and normal to the
 // rasteriser; the equation runs in the fragment shader.
-// VERTEX_COLOUR adds the vertex colour varying, for meshes that have one.
-// variants: VERTEX_COLOUR
+// VERTEX_COLOUR adds the vertex colour varying, for meshes that have one;
+// BASE_TEXTURE and EMISSIVE_TEXTURE the texture coordinates.
+// variants: VERTEX_COLOUR BASE_TEXTURE EMISSIVE_TEXTURE
 #include "lighting.glsl"
 
 layout(location = LOCATION_POSITION) in vec3 in_position;
@@ -15,6 +16,10 @@ layout(location = 1) out vec3 out_eye_normal;
 layout(location = LOCATION_COLOUR) in vec3 in_colour;
 layout(location = 2) out vec3 out_colour;
 #endif
+#ifdef TEXTURED
+layout(location = LOCATION_TEXCOORDS) in vec4 in_texcoords;
+layout(location = 3) out vec4 out_texture_uv;
+#endif
 
 void main() {
     vec4 eye = object.model_view * vec4(in_position, 1.0);
@@ -25,5 +30,8 @@ void main() {
     out_eye_normal = as_gl_normal(mat3(object.normal_matrix) * in_normal);
 #ifdef VERTEX_COLOUR
     out_colour = in_colour;
+#endif
+#ifdef TEXTURED
+    out_texture_uv = texture_coordinates(in_texcoords);
 #endif
 }

@@ -7,8 +7,11 @@
 // secondary (specular) colour over in its own varying, interpolated apart
 // from the primary and added per fragment. Each varying costs a CPU
 // rasteriser setup work and memory per triangle, so a pipeline carries only
-// the ones it reads.
-// variants: TWO_SIDED FLAT SEPARATE_SPECULAR
+// the ones it reads. BASE_TEXTURE and EMISSIVE_TEXTURE (docs/textures.md)
+// add the texture coordinates; EMISSIVE_TEXTURE also leaves Ke out of the
+// primary colour and hands it on in its own varying, for the fragment to
+// scale by its texel.
+// variants: TWO_SIDED FLAT SEPARATE_SPECULAR BASE_TEXTURE EMISSIVE_TEXTURE
 #include "lighting.glsl"
 
 #ifdef FLAT
@@ -42,19 +45,42 @@ layout(location = 2) VARYING out vec3 out_front_secondary;
 layout(location = 3) VARYING out vec3 out_back_secondary;
 #endif
 #endif
+#ifdef TEXTURED
+layout(location = LOCATION_TEXCOORDS) in vec4 in_texcoords;
+// Always interpolated, under FLAT too: GL's flat shading affects colours only.
+layout(location = 4) out vec4 out_texture_uv;
+#endif
+#ifdef EMISSIVE_TEXTURE
+// Ke after the vertex colour, a colour like the others (flat under FLAT).
+layout(location = 5) VARYING out vec3 out_front_emission;
+#ifdef TWO_SIDED
+layout(location = 6) VARYING out vec3 out_back_emission;
+#endif
+#endif
 
 void main() {
     gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));
     vec3 p = (object.model_view * vec4(in_lit_at, 1.0)).xyz;
     vec3 n = as_gl_normal(mat3(object.normal_matrix) * in_normal);
-    Lit front = shade_split(p, n, with_vertex_colour(object.front, in_colour));
+#ifdef TEXTURED
+    out_texture_uv = texture_coordinates(in_texcoords);
+#endif
+    Material front_material = with_vertex_colour(object.front, in_colour);
+    Lit front = shade_split(p, n, front_material);
     out_front = front.primary;
+#ifdef EMISSIVE_TEXTURE
+    out_front_emission = drawn_emission(front_material);
+#endif
 #ifdef SEPARATE_SPECULAR
     out_front_secondary = front.secondary;
 #endif
 #ifdef TWO_SIDED
-    Lit back = shade_split(p, -n, with_vertex_colour(object.back, in_colour));
+    Material back_material = with_vertex_colour(object.back, in_colour);
+    Lit back = shade_split(p, -n, back_material);
     out_back = back.primary;
+#ifdef EMISSIVE_TEXTURE
+    out_back_emission = drawn_emission(back_material);
+#endif
 #ifdef SEPARATE_SPECULAR
     out_back_secondary = back.secondary;
 #endif

@@ -75,3 +75,13 @@ pub const LOCATION_NORMAL: u32 = 1;
 pub const LOCATION_LIT_AT: u32 = 2;
 /// Vertex attribute location of the vertex colour.
 pub const LOCATION_COLOUR: u32 = 3;
+/// Vertex attribute location of the texture coordinate sets, (u0, v0, u1,
+/// v1) per vertex (docs/textures.md), read only by textured pipelines.
+pub const LOCATION_TEXCOORDS: u32 = 4;
+
+/// Descriptor set of the textures (set 0 holds the uniform blocks).
+pub const TEXTURE_SET: u32 = 1;
+/// Binding, in [`TEXTURE_SET`], of the base-colour texture.
+pub const BINDING_BASE_COLOUR_TEXTURE: u32 = 0;
+/// Binding, in [`TEXTURE_SET`], of the emissive texture.
+pub const BINDING_EMISSIVE_TEXTURE: u32 = 1;

@@ -167,6 +167,15 @@ fn check_module(spirv: &[u8], module: &str) {
             ("normal_matrix", offset_of!(ObjectBlock, normal_matrix)),
             ("front", offset_of!(ObjectBlock, front)),
             ("back", offset_of!(ObjectBlock, back)),
+            (
+                "base_colour_transform",
+                offset_of!(ObjectBlock, base_colour_transform),
+            ),
+            (
+                "emissive_transform",
+                offset_of!(ObjectBlock, emissive_transform),
+            ),
+            ("texcoord_sets", offset_of!(ObjectBlock, texcoord_sets)),
         ],
     );
     // The one array in the blocks is the light array.
@@ -198,7 +207,7 @@ fn check_module(spirv: &[u8], module: &str) {
     );
     assert_eq!(
         size_of::<ObjectBlock>(),
-        offset_of!(ObjectBlock, back) + size_of::<GpuMaterial>()
+        offset_of!(ObjectBlock, texcoord_sets) + 16
     );
 }
 
@@ -213,6 +222,19 @@ fn rust_uniform_structs_match_the_glsl_blocks_in_every_lit_shader() {
     check_module(
         shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR,
         "pixel_lit.frag (vertex colour)",
+    );
+    // The textured variants read the transforms and coordinate sets.
+    check_module(
+        shaders::VERTEX_LIT_VERT_FLAT_BASE_TEXTURE_EMISSIVE_TEXTURE,
+        "vertex_lit.vert (flat, both textures)",
+    );
+    check_module(
+        shaders::PIXEL_LIT_VERT_BASE_TEXTURE,
+        "pixel_lit.vert (base-colour texture)",
+    );
+    check_module(
+        shaders::PIXEL_LIT_FRAG_VERTEX_COLOUR_EMISSIVE_TEXTURE,
+        "pixel_lit.frag (vertex colour, emissive texture)",
     );
     // The overlay reads the same blocks to place its lines on the edges.
     check_module(shaders::OVERLAY_VERT, "overlay.vert");

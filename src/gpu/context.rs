@@ -105,6 +105,8 @@ pub struct SystemReport {
 pub struct Context {
     // Field order is irrelevant to destruction: Drop does it explicitly.
     pub(crate) instance: ash::Instance,
+    /// The device chosen, for format queries.
+    pub(crate) physical: vk::PhysicalDevice,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     validation: Arc<ValidationCounts>,
     pub(crate) limits: vk::PhysicalDeviceLimits,
@@ -491,6 +493,7 @@ impl Context {
         drop(partial);
         Ok(Context {
             instance,
+            physical,
             debug,
             validation,
             limits: props.limits,
@@ -508,6 +511,16 @@ impl Context {
             device_time: start.elapsed(),
             _entry: entry,
         })
+    }
+
+    /// What the device can do with `format` in optimally tiled images.
+    pub(crate) fn optimal_features(&self, format: vk::Format) -> vk::FormatFeatureFlags {
+        // SAFETY: a query on the device this context was made from.
+        unsafe {
+            self.instance
+                .get_physical_device_format_properties(self.physical, format)
+        }
+        .optimal_tiling_features
     }
 
     /// The name of the device in use.

@@ -12,7 +12,8 @@ use super::memory::{Buffer, ResourceSet};
 use super::{Context, GpuError};
 use crate::scene::{Mesh, Scene};
 use crate::shading::{
-    prepare_into, prepared_indices, NormalSource, PreparedSize, Recipe, ShadedVertex,
+    prepare_into, prepare_texcoords_into, prepared_indices, NormalSource, PreparedSize, Recipe,
+    ShadedVertex,
 };
 
 /// Cached uploads are kept while their total stays under this, and at most
@@ -47,6 +48,10 @@ pub(crate) struct Draw {
     pub vertex_count: u32,
     /// Offset of the per-vertex lighting points (flat shading only).
     pub lit_at_offset: Option<u64>,
+    /// Offset of the per-vertex texture coordinates (u0, v0, u1, v1), for
+    /// textured objects only: an untextured draw (say, the benchmark's
+    /// million triangles) uploads and binds exactly what it did before.
+    pub texcoords_offset: Option<u64>,
     /// Offset, type and count of the indices; `None` draws the vertices in order.
     pub indices: Option<(u64, vk::IndexType, u32)>,
 }
@@ -62,6 +67,8 @@ pub(crate) struct SceneGeometry {
     /// once it is uploaded: a million-triangle render then never holds the
     /// mesh twice.
     meshes: Vec<Weak<Mesh>>,
+    /// Per object, whether it is textured (and so carries coordinates).
+    textured: Vec<bool>,
     preparation: Preparation,
     resources: ResourceSet,
     last_used: u64,
@@ -77,6 +84,11 @@ impl SceneGeometry {
         self.preparation == preparation
             && self.meshes.len() == scene.objects.len()
             && self
+                .textured
+                .iter()
+                .zip(&scene.objects)
+                .all(|(&t, o)| t == is_textured(o))
+            && self
                 .meshes
                 .iter()
                 .zip(&scene.objects)
@@ -89,6 +101,11 @@ impl SceneGeometry {
 pub(crate) struct GeometryCache {
     entries: Vec<SceneGeometry>,
     clock: u64,
+}
+
+/// Whether `object` is drawn with its texture coordinates.
+pub(crate) fn is_textured(object: &crate::scene::Object) -> bool {
+    !object.textures.is_empty()
 }
 
 /// Offsets are kept 16-byte aligned: enough for every attribute and index
@@ -179,6 +196,12 @@ impl Layout {
                 offset = align16(offset + (size.vertices * 12) as u64);
                 at
             });
+            // Scene::validate guarantees a textured mesh has coordinates.
+            let texcoords_offset = (is_textured(object) && size.texcoords).then(|| {
+                let at = offset;
+                offset = align16(offset + (size.vertices * 16) as u64);
+                at
+            });
             // 16-bit indices halve the index stream where every vertex fits.
             let index_type = size.indices.map(|_| {
                 if size.vertices <= usize::from(u16::MAX) + 1 {
@@ -197,6 +220,7 @@ impl Layout {
                 vertex_offset,
                 vertex_count: size.vertices as u32,
                 lit_at_offset,
+                texcoords_offset,
                 indices,
             };
             objects.push((size, index_type, draw));
@@ -241,6 +265,13 @@ fn fill(scene: &Scene, recipe: Recipe, layout: &Layout, bytes: &mut [u8]) -> Res
             None => &mut [],
         };
         prepare_into(&object.mesh, recipe, vertices, lit_at);
+        if let Some(at) = draw.texcoords_offset {
+            let start = at as usize;
+            let out: &mut [[f32; 4]] =
+                bytemuck::try_cast_slice_mut(&mut bytes[start..start + size.vertices * 16])
+                    .map_err(misaligned)?;
+            prepare_texcoords_into(&object.mesh, recipe, out);
+        }
         if let (Some((at, _, count)), Some(ty)) = (draw.indices, index_type) {
             let start = at as usize;
             let mesh_indices = prepared_indices(&object.mesh, recipe);
@@ -307,6 +338,7 @@ pub(crate) fn upload(
             vertex_offset: d.vertex_offset,
             vertex_count: d.vertex_count,
             lit_at_offset: d.lit_at_offset,
+            texcoords_offset: d.texcoords_offset,
             indices: d.indices,
         })
         .collect();
@@ -389,6 +421,7 @@ pub(crate) fn upload(
             .iter()
             .map(|o| Arc::downgrade(&o.mesh))
             .collect(),
+        textured: scene.objects.iter().map(is_textured).collect(),
         preparation: Preparation::from(recipe),
         resources,
         last_used: 0,

@@ -17,6 +17,7 @@ enum Owned {
     View(vk::ImageView),
     Memory(vk::DeviceMemory),
     DescriptorPool(vk::DescriptorPool),
+    Sampler(vk::Sampler),
 }
 
 /// Objects that live and die together: a frame slot's target and
@@ -245,6 +246,22 @@ impl ResourceSet {
         aspect: vk::ImageAspectFlags,
         what: &'static str,
     ) -> Result<Image, GpuError> {
+        self.image_with_levels(extent, format, samples, 1, usage, aspect, what)
+    }
+
+    /// A 2D device-local image of `levels` mip levels, with one view of
+    /// them all.
+    #[allow(clippy::too_many_arguments)]
+    pub fn image_with_levels(
+        &mut self,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        samples: vk::SampleCountFlags,
+        levels: u32,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        what: &'static str,
+    ) -> Result<Image, GpuError> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -253,7 +270,7 @@ impl ResourceSet {
                 height: extent.height,
                 depth: 1,
             })
-            .mip_levels(1)
+            .mip_levels(levels)
             .array_layers(1)
             .samples(samples)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -278,12 +295,23 @@ impl ResourceSet {
             .image(image)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
-            .subresource_range(subresource_range(aspect));
-        // SAFETY: a view of the whole image just created.
+            .subresource_range(vk::ImageSubresourceRange {
+                level_count: levels,
+                ..subresource_range(aspect)
+            });
+        // SAFETY: a view of every level of the image just created.
         let view =
             unsafe { self.device.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
         self.owned.push(Owned::View(view));
         Ok(Image { image, view })
+    }
+
+    /// A sampler, destroyed with the set.
+    pub fn sampler(&mut self, info: &vk::SamplerCreateInfo) -> Result<vk::Sampler, GpuError> {
+        // SAFETY: a valid create-info; recorded for destruction.
+        let sampler = unsafe { self.device.create_sampler(info, None) }.call("vkCreateSampler")?;
+        self.owned.push(Owned::Sampler(sampler));
+        Ok(sampler)
     }
 
     /// A descriptor pool, destroyed (with its sets) with the frame.
@@ -330,6 +358,7 @@ impl Drop for ResourceSet {
                     Owned::View(v) => device.destroy_image_view(v, None),
                     Owned::Memory(m) => memories.push(m),
                     Owned::DescriptorPool(p) => device.destroy_descriptor_pool(p, None),
+                    Owned::Sampler(s) => device.destroy_sampler(s, None),
                 }
             }
             for memory in memories {

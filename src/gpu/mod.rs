@@ -20,6 +20,7 @@ mod pipelines;
 mod renderer;
 pub mod shaders;
 mod target;
+mod textures;
 pub mod uniforms;
 
 pub use context::{

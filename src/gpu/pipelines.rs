@@ -14,8 +14,39 @@ use super::{Context, GpuError, VkContext};
 use crate::scene::{CullFace, FrontFace, LightingOptions};
 use crate::shading::{LightingRate, ShadedVertex};
 use crate::shared_constants::{
-    LOCATION_COLOUR, LOCATION_LIT_AT, LOCATION_NORMAL, LOCATION_POSITION,
+    BINDING_BASE_COLOUR_TEXTURE, BINDING_EMISSIVE_TEXTURE, LOCATION_COLOUR, LOCATION_LIT_AT,
+    LOCATION_NORMAL, LOCATION_POSITION, LOCATION_TEXCOORDS,
 };
+
+/// Vertex buffer binding of the texture coordinates (binding 0 is the
+/// vertex stream, 1 the flat model's lighting points).
+pub(crate) const TEXCOORD_BINDING: u32 = 2;
+
+/// Which textures an object's pipeline samples: the shaders' BASE_TEXTURE
+/// and EMISSIVE_TEXTURE variants (docs/textures.md). Neither is the
+/// untextured pipeline, byte for byte the shaders of before textures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub(crate) struct TextureVariant {
+    /// A base-colour texture (`GL_MODULATE`).
+    pub base_colour: bool,
+    /// An emissive texture (Ke scaled per fragment).
+    pub emissive: bool,
+}
+
+impl TextureVariant {
+    /// The variant of an object's textures.
+    pub fn of(textures: &crate::scene::ObjectTextures) -> Self {
+        TextureVariant {
+            base_colour: textures.base_colour.is_some(),
+            emissive: textures.emissive.is_some(),
+        }
+    }
+
+    /// Whether any texture is sampled (the coordinates are then read).
+    pub fn any(self) -> bool {
+        self.base_colour || self.emissive
+    }
+}
 
 /// Which pipeline a lighting rate needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -59,6 +90,8 @@ pub(crate) struct PipelineKey {
     pub samples: vk::SampleCountFlags,
     /// Culling and winding.
     pub faces: Faces,
+    /// The textures sampled.
+    pub textures: TextureVariant,
 }
 
 /// Face culling and winding of a pipeline, from `glCullFace` and
@@ -90,10 +123,14 @@ impl Faces {
     }
 }
 
-/// The descriptor set layout, pipeline layout and the pipelines made so far.
-/// Destroyed by [`Pipelines::destroy`], called from the Renderer's `Drop`.
+/// The descriptor set layouts, pipeline layout and the pipelines made so
+/// far. Destroyed by [`Pipelines::destroy`], called from the Renderer's
+/// `Drop`.
 pub(crate) struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
+    /// Set TEXTURE_SET: the base-colour and emissive textures, bound for
+    /// textured objects only.
+    pub texture_set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
     built: HashMap<PipelineKey, vk::Pipeline>,
     cache: PipelineCache,
@@ -131,18 +168,45 @@ impl Pipelines {
         // SAFETY: a valid create-info; destroyed in Pipelines::destroy.
         let set_layout = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }
             .call("vkCreateDescriptorSetLayout")?;
-        let set_layouts = [set_layout];
+        let texture_bindings = [BINDING_BASE_COLOUR_TEXTURE, BINDING_EMISSIVE_TEXTURE].map(|b| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(b)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .descriptor_count(1)
+                .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+        });
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&texture_bindings);
+        // SAFETY: a valid create-info; on failure the first layout is
+        // destroyed here, else both are in Pipelines::destroy.
+        let texture_set_layout =
+            match unsafe { ctx.device.create_descriptor_set_layout(&info, None) } {
+                Ok(layout) => layout,
+                Err(result) => {
+                    unsafe { ctx.device.destroy_descriptor_set_layout(set_layout, None) };
+                    return Err(super::conv::vulkan_error(
+                        "vkCreateDescriptorSetLayout",
+                        result,
+                    ));
+                }
+            };
+        // Set numbers are the shaders' (set 0, then TEXTURE_SET = 1).
+        let set_layouts = [set_layout, texture_set_layout];
         let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
-        // SAFETY: as above; on failure the set layout is destroyed here.
+        // SAFETY: as above; on failure the set layouts are destroyed here.
         let layout = match unsafe { ctx.device.create_pipeline_layout(&info, None) } {
             Ok(layout) => layout,
             Err(result) => {
-                unsafe { ctx.device.destroy_descriptor_set_layout(set_layout, None) };
+                unsafe {
+                    ctx.device
+                        .destroy_descriptor_set_layout(texture_set_layout, None);
+                    ctx.device.destroy_descriptor_set_layout(set_layout, None);
+                }
                 return Err(super::conv::vulkan_error("vkCreatePipelineLayout", result));
             }
         };
         Ok(Pipelines {
             set_layout,
+            texture_set_layout,
             layout,
             built: HashMap::new(),
             cache: PipelineCache::load(ctx),
@@ -174,7 +238,10 @@ impl Pipelines {
         let separate_specular = key.lighting.flags & FLAG_SEPARATE_SPECULAR != 0;
         let (vertex_spirv, fragment_spirv) = match key.kind {
             PipelineKind::PixelLit => {
-                let mask = usize::from(key.vertex_colour);
+                // Bits in the order of pixel_lit.*'s `// variants:` line.
+                let mask = usize::from(key.vertex_colour)
+                    | usize::from(key.textures.base_colour) << 1
+                    | usize::from(key.textures.emissive) << 2;
                 (
                     shaders::PIXEL_LIT_VERT_VARIANTS[mask],
                     shaders::PIXEL_LIT_FRAG_VARIANTS[mask],
@@ -184,7 +251,9 @@ impl Pipelines {
                 // Bits in the order of vertex_lit.*'s `// variants:` line.
                 let mask = usize::from(two_sided)
                     | usize::from(flat) << 1
-                    | usize::from(separate_specular) << 2;
+                    | usize::from(separate_specular) << 2
+                    | usize::from(key.textures.base_colour) << 3
+                    | usize::from(key.textures.emissive) << 4;
                 (
                     shaders::VERTEX_LIT_VERT_VARIANTS[mask],
                     shaders::VERTEX_LIT_FRAG_VARIANTS[mask],
@@ -231,7 +300,8 @@ impl Pipelines {
         // Binding 0: the packed ShadedVertex stream. Binding 1 (flat only):
         // the lighting points. The other vertex-lit models light at the
         // position itself, so location 2 reads the position's bytes.
-        let vertex_bindings = [
+        // Binding 2 (textured only): the texture coordinates.
+        let all_bindings = [
             vk::VertexInputBindingDescription {
                 binding: 0,
                 stride: std::mem::size_of::<ShadedVertex>() as u32,
@@ -240,6 +310,11 @@ impl Pipelines {
             vk::VertexInputBindingDescription {
                 binding: 1,
                 stride: 12,
+                input_rate: vk::VertexInputRate::VERTEX,
+            },
+            vk::VertexInputBindingDescription {
+                binding: TEXCOORD_BINDING,
+                stride: 16,
                 input_rate: vk::VertexInputRate::VERTEX,
             },
         ];
@@ -277,7 +352,7 @@ impl Pipelines {
         let lit_at_own = attribute(LOCATION_LIT_AT, 1, vk::Format::R32G32B32_SFLOAT, 0);
         // The pixel-lit shader has no lit_at input; declaring it anyway would
         // draw a validation warning about an unconsumed attribute.
-        let (attributes, bindings) = match key.kind {
+        let (mut attributes, bindings) = match key.kind {
             PipelineKind::VertexLit | PipelineKind::VertexLitProvoking => {
                 (vec![position, normal, lit_at_position, colour], 1)
             }
@@ -285,9 +360,18 @@ impl Pipelines {
             PipelineKind::PixelLit if key.vertex_colour => (vec![position, normal, colour], 1),
             PipelineKind::PixelLit => (vec![position, normal], 1),
         };
-        let vertex_bindings = &vertex_bindings[..bindings];
+        let mut vertex_bindings = all_bindings[..bindings].to_vec();
+        if key.textures.any() {
+            attributes.push(attribute(
+                LOCATION_TEXCOORDS,
+                TEXCOORD_BINDING,
+                vk::Format::R32G32B32A32_SFLOAT,
+                0,
+            ));
+            vertex_bindings.push(all_bindings[TEXCOORD_BINDING as usize]);
+        }
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(vertex_bindings)
+            .vertex_binding_descriptions(&vertex_bindings)
             .vertex_attribute_descriptions(&attributes);
         let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
             .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
@@ -347,6 +431,7 @@ impl Pipelines {
                 device.destroy_pipeline(pipeline, None);
             }
             device.destroy_pipeline_layout(self.layout, None);
+            device.destroy_descriptor_set_layout(self.texture_set_layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
     }

@@ -12,8 +12,11 @@ use ash::vk;
 use super::geometry::{self, GeometryCache, Layout, SceneGeometry, Submitter};
 use super::memory::{subresource_range, Buffer, ResourceSet};
 use super::overlay::{Overlay, OverlayPass, OverlayPipelines};
-use super::pipelines::{Faces, PipelineKey, PipelineKind, Pipelines};
+use super::pipelines::{
+    Faces, PipelineKey, PipelineKind, Pipelines, TextureVariant, TEXCOORD_BINDING,
+};
 use super::target::Target;
+use super::textures::TextureCache;
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
 use super::{conv, Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
@@ -115,6 +118,7 @@ pub struct Renderer {
     /// Made on the first render with an overlay.
     overlays: Option<OverlayPipelines>,
     geometry: GeometryCache,
+    textures: TextureCache,
     slots: Vec<Slot>,
     command_pool: vk::CommandPool,
     upload_commands: vk::CommandBuffer,
@@ -152,6 +156,15 @@ struct SlotKey {
     samples: vk::SampleCountFlags,
     srgb: bool,
     objects: usize,
+}
+
+/// What each object of a frame is drawn with, in scene order.
+struct DrawState<'a> {
+    pipelines: &'a [vk::Pipeline],
+    /// The object's textures (set TEXTURE_SET), `None` when untextured.
+    texture_sets: &'a [Option<vk::DescriptorSet>],
+    /// Dynamic offsets of the object blocks.
+    offsets: &'a [u32],
 }
 
 /// A submitted frame not yet handed on.
@@ -198,6 +211,7 @@ impl Renderer {
             pipelines,
             overlays: None,
             geometry: GeometryCache::default(),
+            textures: TextureCache::default(),
             slots: Vec::new(),
             command_pool: vk::CommandPool::null(),
             upload_commands: vk::CommandBuffer::null(),
@@ -385,19 +399,29 @@ impl Renderer {
                 }
             };
 
+            let texture_sets = self.texture_sets(scene, settings.srgb, &mut timings, on_frame)?;
+
             let start = Instant::now();
             let lighting = EyeLighting::from_scene(scene);
-            let pipeline = self.pipelines.get(
-                &self.ctx,
-                PipelineKey {
-                    kind: PipelineKind::from(recipe.rate),
-                    lighting: LightingVariant::new(&lighting),
-                    vertex_colour: scene.objects.iter().any(|o| !o.mesh.colours.is_empty()),
-                    colour_format: Target::colour_format(settings.srgb),
-                    samples,
-                    faces: Faces::new(&scene.options),
-                },
-            )?;
+            let base_key = PipelineKey {
+                kind: PipelineKind::from(recipe.rate),
+                lighting: LightingVariant::new(&lighting),
+                vertex_colour: scene.objects.iter().any(|o| !o.mesh.colours.is_empty()),
+                colour_format: Target::colour_format(settings.srgb),
+                samples,
+                faces: Faces::new(&scene.options),
+                textures: TextureVariant::default(),
+            };
+            // One pipeline per texture variant present; untextured objects
+            // all share the untextured one.
+            let mut pipelines = Vec::with_capacity(scene.objects.len());
+            for object in &scene.objects {
+                let key = PipelineKey {
+                    textures: TextureVariant::of(&object.textures),
+                    ..base_key
+                };
+                pipelines.push(self.pipelines.get(&self.ctx, key)?);
+            }
             let overlay_passes = self.overlay_passes(&settings, samples)?;
             timings.pipelines = start.elapsed();
 
@@ -412,7 +436,12 @@ impl Renderer {
             self.prepare_slot(slot, key)?;
             let offsets = self.write_uniforms(slot, scene, &lighting)?;
             let geometry = self.geometry.get(geometry);
-            self.record(slot, pipeline, &overlay_passes, geometry, &offsets, scene)?;
+            let draws = DrawState {
+                pipelines: &pipelines,
+                texture_sets: &texture_sets,
+                offsets: &offsets,
+            };
+            self.record(slot, &draws, &overlay_passes, geometry, scene)?;
             // Everything the device needs is recorded or uploaded: a scene
             // handed over by value (and with it, if this was its last
             // reference, its meshes) is freed before the draw, not after.
@@ -427,6 +456,46 @@ impl Renderer {
             });
         }
         self.deliver_all(on_frame)
+    }
+
+    /// Each object's texture descriptor set (`None` when untextured),
+    /// uploading images on first use. Entries whose images were dropped
+    /// are freed first, after finishing every frame in flight (any of them
+    /// may sample them).
+    fn texture_sets<E: From<GpuError>>(
+        &mut self,
+        scene: &Scene,
+        srgb: bool,
+        timings: &mut Timings,
+        on_frame: &mut impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
+    ) -> Result<Vec<Option<vk::DescriptorSet>>, E> {
+        if self.textures.has_dead() {
+            self.deliver_all(on_frame)?;
+            self.textures.evict_dead();
+        }
+        let uploader = Uploader {
+            device: &self.ctx.device,
+            queue: self.ctx.queue,
+            commands: self.upload_commands,
+            fence: self.upload_fence,
+        };
+        let mut sets = Vec::with_capacity(scene.objects.len());
+        for object in &scene.objects {
+            if object.textures.is_empty() {
+                sets.push(None);
+                continue;
+            }
+            let (set, uploading) = self.textures.binding(
+                &self.ctx,
+                self.pipelines.texture_set_layout,
+                &object.textures,
+                srgb,
+                &uploader,
+            )?;
+            timings.texture_upload += uploading;
+            sets.push(Some(set));
+        }
+        Ok(sets)
     }
 
     /// The overlay draws a frame with these settings needs (none for most).
@@ -646,7 +715,8 @@ impl Renderer {
                 &transforms,
                 &EyeMaterial::from(&object.material),
                 &EyeMaterial::from(&object.back_material),
-            );
+            )
+            .with_textures(&object.textures);
             let offset = layout.objects_start + layout.stride * i as u64;
             bytes[offset as usize..(offset + layout.object_size) as usize]
                 .copy_from_slice(bytemuck::bytes_of(&block));
@@ -661,12 +731,12 @@ impl Renderer {
     fn record(
         &self,
         slot: usize,
-        pipeline: vk::Pipeline,
+        draws: &DrawState<'_>,
         overlay_passes: &[OverlayPass],
         geometry: &SceneGeometry,
-        offsets: &[u32],
         scene: &Scene,
     ) -> Result<(), GpuError> {
+        let offsets = draws.offsets;
         let device = &self.ctx.device;
         let cb = self.slots[slot].commands;
         let resources = self.slots[slot]
@@ -801,8 +871,9 @@ impl Renderer {
 
         // SAFETY: the command buffer is idle (the slot's last frame was
         // waited for); every handle recorded is owned by the slot, the
-        // geometry cache or the renderer and lives until the submission
-        // completes (the cache evicts only when nothing is in flight); the
+        // geometry or texture cache or the renderer and lives until the
+        // submission completes (the caches evict only when nothing is in
+        // flight); the
         // barriers order the layout transitions around the rendering, the
         // copy after it, and the host read after the copy.
         unsafe {
@@ -824,10 +895,20 @@ impl Renderer {
             device.cmd_set_viewport(cb, 0, &[viewport]);
             device.cmd_set_scissor(cb, 0, &[area]);
             if let Some(buffer) = &geometry.buffer {
-                device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
-                for (draw, &offset) in geometry.draws.iter().zip(offsets) {
+                let mut bound = None;
+                for (((draw, &offset), &pipeline), texture_set) in geometry
+                    .draws
+                    .iter()
+                    .zip(offsets)
+                    .zip(draws.pipelines)
+                    .zip(draws.texture_sets)
+                {
                     if draw.vertex_count == 0 {
                         continue;
+                    }
+                    if bound != Some(pipeline) {
+                        device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                        bound = Some(pipeline);
                     }
                     device.cmd_bind_descriptor_sets(
                         cb,
@@ -837,9 +918,27 @@ impl Renderer {
                         &[resources.descriptor_set],
                         &[offset],
                     );
+                    if let Some(set) = *texture_set {
+                        device.cmd_bind_descriptor_sets(
+                            cb,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            self.pipelines.layout,
+                            crate::shared_constants::TEXTURE_SET,
+                            &[set],
+                            &[],
+                        );
+                    }
                     device.cmd_bind_vertex_buffers(cb, 0, &[buffer.buffer], &[draw.vertex_offset]);
                     if let Some(lit_at) = draw.lit_at_offset {
                         device.cmd_bind_vertex_buffers(cb, 1, &[buffer.buffer], &[lit_at]);
+                    }
+                    if let Some(texcoords) = draw.texcoords_offset {
+                        device.cmd_bind_vertex_buffers(
+                            cb,
+                            TEXCOORD_BINDING,
+                            &[buffer.buffer],
+                            &[texcoords],
+                        );
                     }
                     match draw.indices {
                         Some((at, index_type, count)) => {
@@ -1016,6 +1115,7 @@ impl Drop for Renderer {
         unsafe {
             let _ = self.ctx.device.device_wait_idle();
             self.geometry.clear();
+            self.textures.clear();
             let device = &self.ctx.device;
             for slot in self.slots.drain(..) {
                 drop(slot.resources);

@@ -5,10 +5,10 @@
 //! the compiled SPIR-V and compares them with these structs.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{DMat3, DVec3, Mat4};
+use glam::{DVec3, Mat3, Mat4};
 
 use crate::lighting::{EyeLight, EyeLighting, EyeMaterial, ObjectTransforms};
-use crate::scene::{ColourMaterial, NormalMode, SpecularModel};
+use crate::scene::{ColourMaterial, NormalMode, ObjectTextures, SpecularModel};
 use crate::shared_constants::MAX_LIGHTS;
 
 use crate::shared_constants::{
@@ -186,6 +186,14 @@ pub struct ObjectBlock {
     pub front: GpuMaterial,
     /// Back material (two-sided lighting).
     pub back: GpuMaterial,
+    /// The base-colour texture's `KHR_texture_transform` on (u, v, 1), in
+    /// the upper-left 3x3 (identity without one).
+    pub base_colour_transform: [[f32; 4]; 4],
+    /// The emissive texture's, likewise.
+    pub emissive_transform: [[f32; 4]; 4],
+    /// x: the coordinate set the base-colour texture reads, y: the
+    /// emissive texture's (0 without one); z, w unused.
+    pub texcoord_sets: [u32; 4],
 }
 
 fn rgb(v: DVec3) -> [f32; 4] {
@@ -250,15 +258,30 @@ impl ObjectBlock {
     pub fn new(transforms: &ObjectTransforms, front: &EyeMaterial, back: &EyeMaterial) -> Self {
         ObjectBlock {
             model_view: transforms.model_view.as_mat4().to_cols_array_2d(),
-            normal_matrix: mat3_as_mat4(transforms.normal_matrix),
+            normal_matrix: mat3_as_mat4(transforms.normal_matrix.as_mat3()),
             front: front.into(),
             back: back.into(),
+            base_colour_transform: Mat4::IDENTITY.to_cols_array_2d(),
+            emissive_transform: Mat4::IDENTITY.to_cols_array_2d(),
+            texcoord_sets: [0; 4],
         }
+    }
+
+    /// Sets each present texture's transform and coordinate set.
+    pub fn with_textures(mut self, textures: &ObjectTextures) -> Self {
+        if let Some(t) = &textures.base_colour {
+            self.base_colour_transform = mat3_as_mat4(t.transform.matrix());
+            self.texcoord_sets[0] = t.texcoord as u32;
+        }
+        if let Some(t) = &textures.emissive {
+            self.emissive_transform = mat3_as_mat4(t.transform.matrix());
+            self.texcoord_sets[1] = t.texcoord as u32;
+        }
+        self
     }
 }
 
-fn mat3_as_mat4(m: DMat3) -> [[f32; 4]; 4] {
-    let m = m.as_mat3();
+fn mat3_as_mat4(m: Mat3) -> [[f32; 4]; 4] {
     [
         m.x_axis.extend(0.0).to_array(),
         m.y_axis.extend(0.0).to_array(),

@@ -1,0 +1,584 @@
+//! Texture images, samplers and the descriptor sets that bind them, in
+//! device memory and kept while the scene's `Arc<TextureImage>`s live: an
+//! animation or a comparison draws the same textures every frame, and a
+//! 2048x2048 image with its mipmaps is 22 MiB to copy and filter.
+//!
+//! docs/textures.md fixes what is sampled: the stored bytes as
+//! `R8G8B8A8_UNORM` by default, through `R8G8B8A8_SRGB` under `--srgb`
+//! (decoded to linear before filtering, mipmaps included), mipmaps made on
+//! upload by halving each level into the next with a linear blit (a 2x2 box
+//! filter) when the sampler reads them, and glTF's filters and wrap modes.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Weak};
+use std::time::{Duration, Instant};
+
+use ash::vk;
+
+use super::geometry::Submitter;
+use super::memory::ResourceSet;
+use super::{Context, GpuError, VkContext};
+use crate::scene::texture::{Filter, Sampler, Texture, TextureImage, Wrap};
+use crate::scene::ObjectTextures;
+use crate::shared_constants::{BINDING_BASE_COLOUR_TEXTURE, BINDING_EMISSIVE_TEXTURE};
+
+/// How an image is uploaded: the same `TextureImage` read with and without
+/// `--srgb`, or with and without mipmaps, is a different Vulkan image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct ImageKey {
+    srgb: bool,
+    mipmapped: bool,
+}
+
+impl ImageKey {
+    fn format(self) -> vk::Format {
+        if self.srgb {
+            vk::Format::R8G8B8A8_SRGB
+        } else {
+            vk::Format::R8G8B8A8_UNORM
+        }
+    }
+}
+
+/// One image in device memory, all its levels in SHADER_READ_ONLY_OPTIMAL.
+struct UploadedImage {
+    /// The image by identity; the `Weak` keeps the address from being
+    /// reused by another image while this entry lives (as SceneGeometry's
+    /// meshes do).
+    source: Weak<TextureImage>,
+    key: ImageKey,
+    levels: u32,
+    view: vk::ImageView,
+    // Owns the image, its view and memory.
+    _resources: ResourceSet,
+}
+
+/// A descriptor set (set TEXTURE_SET) holding one object's textures.
+struct TextureBinding {
+    base: Option<(Weak<TextureImage>, Sampler)>,
+    emissive: Option<(Weak<TextureImage>, Sampler)>,
+    srgb: bool,
+    set: vk::DescriptorSet,
+    // Owns the pool the set came from.
+    _resources: ResourceSet,
+}
+
+fn same(slot: &Option<(Weak<TextureImage>, Sampler)>, texture: Option<&Texture>) -> bool {
+    match (slot, texture) {
+        (None, None) => true,
+        (Some((image, sampler)), Some(t)) => {
+            std::ptr::eq(image.as_ptr(), Arc::as_ptr(&t.image)) && *sampler == t.sampler
+        }
+        _ => false,
+    }
+}
+
+fn alive(slot: &Option<(Weak<TextureImage>, Sampler)>) -> bool {
+    slot.as_ref()
+        .is_none_or(|(image, _)| image.strong_count() > 0)
+}
+
+impl TextureBinding {
+    fn matches(&self, textures: &ObjectTextures, srgb: bool) -> bool {
+        self.srgb == srgb
+            && same(&self.base, textures.base_colour.as_ref())
+            && same(&self.emissive, textures.emissive.as_ref())
+    }
+
+    fn is_dead(&self) -> bool {
+        !alive(&self.base) || !alive(&self.emissive)
+    }
+}
+
+/// The uploaded images, samplers and bindings of a renderer.
+#[derive(Default)]
+pub(crate) struct TextureCache {
+    images: Vec<UploadedImage>,
+    bindings: Vec<TextureBinding>,
+    /// By sampler state and level count (which sets `maxLod`).
+    samplers: HashMap<(Sampler, u32), vk::Sampler>,
+    /// A 1x1 image bound where an object has no texture of a kind: never
+    /// sampled (the pipeline does not declare that binding), but some
+    /// drivers (lavapipe) read every descriptor of a set when it is bound.
+    placeholder: Option<(Arc<TextureImage>, vk::ImageView, vk::Sampler)>,
+    /// Owns every sampler above; made with the first, guarded by the
+    /// upload fence (the renderer waits for the device before dropping it).
+    sampler_set: Option<ResourceSet>,
+}
+
+impl TextureCache {
+    /// Whether some image or binding belongs to images dropped by their
+    /// owners: the caller must finish every frame in flight (which may
+    /// sample them) before [`TextureCache::evict_dead`].
+    pub fn has_dead(&self) -> bool {
+        self.images.iter().any(|i| i.source.strong_count() == 0)
+            || self.bindings.iter().any(TextureBinding::is_dead)
+    }
+
+    /// Frees images and bindings whose images are gone. No frame in flight
+    /// may use them (see [`TextureCache::has_dead`]).
+    pub fn evict_dead(&mut self) {
+        self.bindings.retain(|b| !b.is_dead());
+        self.images.retain(|i| i.source.strong_count() > 0);
+    }
+
+    /// Drops everything (the device must be idle).
+    pub fn clear(&mut self) {
+        self.bindings.clear();
+        self.images.clear();
+        self.samplers.clear();
+        self.placeholder = None;
+        self.sampler_set = None;
+    }
+
+    /// The descriptor set binding `textures` (which must not be empty),
+    /// uploading images and making samplers on first use; with the time
+    /// spent uploading.
+    pub fn binding(
+        &mut self,
+        ctx: &Context,
+        layout: vk::DescriptorSetLayout,
+        textures: &ObjectTextures,
+        srgb: bool,
+        submitter: &dyn Submitter,
+    ) -> Result<(vk::DescriptorSet, Duration), GpuError> {
+        if let Some(b) = self.bindings.iter().find(|b| b.matches(textures, srgb)) {
+            return Ok((b.set, Duration::ZERO));
+        }
+        let mut uploading = Duration::ZERO;
+        let mut infos = Vec::new();
+        for (binding, texture) in [
+            (BINDING_BASE_COLOUR_TEXTURE, &textures.base_colour),
+            (BINDING_EMISSIVE_TEXTURE, &textures.emissive),
+        ] {
+            let Some(texture) = texture else {
+                let (view, sampler) = self.placeholder(ctx, submitter)?;
+                infos.push((binding, view, sampler));
+                continue;
+            };
+            let key = ImageKey {
+                srgb,
+                mipmapped: texture.sampler.mipmap.is_some(),
+            };
+            check_format(ctx, texture, key)?;
+            let start = Instant::now();
+            let (view, levels) = self.image(ctx, &texture.image, key, submitter)?;
+            uploading += start.elapsed();
+            let sampler = self.sampler(ctx, texture.sampler, levels, submitter.fence())?;
+            infos.push((binding, view, sampler));
+        }
+
+        let mut resources = ResourceSet::new(ctx, submitter.fence());
+        let sizes = [vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            descriptor_count: 2,
+        }];
+        let pool = resources.descriptor_pool(
+            &vk::DescriptorPoolCreateInfo::default()
+                .max_sets(1)
+                .pool_sizes(&sizes),
+        )?;
+        let layouts = [layout];
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(pool)
+            .set_layouts(&layouts);
+        // SAFETY: the pool has room for exactly this set; freed with the pool.
+        let set = unsafe { ctx.device.allocate_descriptor_sets(&info) }
+            .call("vkAllocateDescriptorSets")?[0];
+        let image_infos: Vec<[vk::DescriptorImageInfo; 1]> = infos
+            .iter()
+            .map(|&(_, view, sampler)| {
+                [vk::DescriptorImageInfo {
+                    sampler,
+                    image_view: view,
+                    image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                }]
+            })
+            .collect();
+        let writes: Vec<vk::WriteDescriptorSet> = infos
+            .iter()
+            .zip(&image_infos)
+            .map(|(&(binding, _, _), info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(binding)
+                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                    .image_info(info)
+            })
+            .collect();
+        // SAFETY: the set, views and samplers are live (owned by this
+        // cache), and no submission uses the fresh set yet.
+        unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
+        let slot = |t: &Option<Texture>| t.as_ref().map(|t| (Arc::downgrade(&t.image), t.sampler));
+        self.bindings.push(TextureBinding {
+            base: slot(&textures.base_colour),
+            emissive: slot(&textures.emissive),
+            srgb,
+            set,
+            _resources: resources,
+        });
+        Ok((set, uploading))
+    }
+
+    /// The placeholder's view and sampler, made on first use.
+    fn placeholder(
+        &mut self,
+        ctx: &Context,
+        submitter: &dyn Submitter,
+    ) -> Result<(vk::ImageView, vk::Sampler), GpuError> {
+        if let Some((_, view, sampler)) = &self.placeholder {
+            return Ok((*view, *sampler));
+        }
+        let image = Arc::new(TextureImage::solid("placeholder", 1, 1, [255; 4]));
+        let key = ImageKey {
+            srgb: false,
+            mipmapped: false,
+        };
+        let (view, levels) = self.image(ctx, &image, key, submitter)?;
+        let state = Sampler {
+            mag_filter: Filter::Nearest,
+            min_filter: Filter::Nearest,
+            mipmap: None,
+            wrap_s: Wrap::Repeat,
+            wrap_t: Wrap::Repeat,
+        };
+        let sampler = self.sampler(ctx, state, levels, submitter.fence())?;
+        self.placeholder = Some((image, view, sampler));
+        Ok((view, sampler))
+    }
+
+    /// The view and level count of `image` uploaded as `key`.
+    fn image(
+        &mut self,
+        ctx: &Context,
+        image: &Arc<TextureImage>,
+        key: ImageKey,
+        submitter: &dyn Submitter,
+    ) -> Result<(vk::ImageView, u32), GpuError> {
+        if let Some(found) = self
+            .images
+            .iter()
+            .find(|i| i.key == key && std::ptr::eq(i.source.as_ptr(), Arc::as_ptr(image)))
+        {
+            return Ok((found.view, found.levels));
+        }
+        let uploaded = upload(ctx, image, key, submitter)?;
+        let result = (uploaded.view, uploaded.levels);
+        self.images.push(uploaded);
+        Ok(result)
+    }
+
+    fn sampler(
+        &mut self,
+        ctx: &Context,
+        state: Sampler,
+        levels: u32,
+        fence: vk::Fence,
+    ) -> Result<vk::Sampler, GpuError> {
+        if let Some(&s) = self.samplers.get(&(state, levels)) {
+            return Ok(s);
+        }
+        let filter = |f: Filter| match f {
+            Filter::Nearest => vk::Filter::NEAREST,
+            Filter::Linear => vk::Filter::LINEAR,
+        };
+        let wrap = |w: Wrap| match w {
+            Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+            Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+            Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        };
+        // Without mipmaps GL reads the base level with the minification
+        // filter; the Vulkan specification's way to get that is a NEAREST
+        // mipmap mode with maxLod 0.25 (its note on emulating GL's
+        // non-mipmapped minification), here on a one-level image.
+        let (mipmap_mode, max_lod) = match state.mipmap {
+            Some(f) => (
+                match f {
+                    Filter::Nearest => vk::SamplerMipmapMode::NEAREST,
+                    Filter::Linear => vk::SamplerMipmapMode::LINEAR,
+                },
+                levels as f32,
+            ),
+            None => (vk::SamplerMipmapMode::NEAREST, 0.25),
+        };
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(filter(state.mag_filter))
+            .min_filter(filter(state.min_filter))
+            .mipmap_mode(mipmap_mode)
+            .address_mode_u(wrap(state.wrap_s))
+            .address_mode_v(wrap(state.wrap_t))
+            .address_mode_w(vk::SamplerAddressMode::REPEAT)
+            .mip_lod_bias(0.0)
+            .anisotropy_enable(false)
+            .compare_enable(false)
+            .min_lod(0.0)
+            .max_lod(max_lod)
+            .unnormalized_coordinates(false);
+        let set = self
+            .sampler_set
+            .get_or_insert_with(|| ResourceSet::new(ctx, fence));
+        let sampler = set.sampler(&info)?;
+        self.samplers.insert((state, levels), sampler);
+        Ok(sampler)
+    }
+}
+
+/// Refuses, naming the texture, a format the device cannot sample, filter
+/// or blit as this texture needs. Every Vulkan device supports all of it
+/// for both formats (the specification's mandatory format table), so this
+/// is a clear message for a broken driver rather than a validation error.
+fn check_format(ctx: &Context, texture: &Texture, key: ImageKey) -> Result<(), GpuError> {
+    let s = texture.sampler;
+    let linear = s.mag_filter == Filter::Linear
+        || s.min_filter == Filter::Linear
+        || s.mipmap == Some(Filter::Linear);
+    let mut needed = vk::FormatFeatureFlags::SAMPLED_IMAGE | vk::FormatFeatureFlags::TRANSFER_DST;
+    if linear {
+        needed |= vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    }
+    if key.mipmapped {
+        // The mipmaps are made by linear blits.
+        needed |= vk::FormatFeatureFlags::BLIT_SRC
+            | vk::FormatFeatureFlags::BLIT_DST
+            | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    }
+    let format = key.format();
+    let missing = needed & !ctx.optimal_features(format);
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(GpuError::Unsupported(format!(
+            "texture {:?}: {} cannot use {format:?} images for it (missing {missing:?})",
+            texture.image.name,
+            ctx.device_name()
+        )))
+    }
+}
+
+/// The number of levels of a full mip chain down to 1x1.
+fn mip_levels(width: u32, height: u32) -> u32 {
+    32 - width.max(height).max(1).leading_zeros()
+}
+
+/// Copies `image` into a new device image through a staging buffer and,
+/// when `key.mipmapped`, fills its mip chain level by level with linear
+/// blits; every level ends in SHADER_READ_ONLY_OPTIMAL.
+fn upload(
+    ctx: &Context,
+    image: &Arc<TextureImage>,
+    key: ImageKey,
+    submitter: &dyn Submitter,
+) -> Result<UploadedImage, GpuError> {
+    // Scene::validate has checked the size against the pixel count.
+    let (width, height) = (image.width, image.height);
+    let max = ctx.limits.max_image_dimension2_d;
+    if width > max || height > max {
+        return Err(GpuError::Unsupported(format!(
+            "texture {:?} is {width}x{height}; {} takes at most {max} on a side",
+            image.name,
+            ctx.device_name()
+        )));
+    }
+    let levels = if key.mipmapped {
+        mip_levels(width, height)
+    } else {
+        1
+    };
+    let mut resources = ResourceSet::new(ctx, submitter.fence());
+    let mut usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
+    if levels > 1 {
+        usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+    }
+    let device_image = resources.image_with_levels(
+        vk::Extent2D { width, height },
+        key.format(),
+        vk::SampleCountFlags::TYPE_1,
+        levels,
+        usage,
+        vk::ImageAspectFlags::COLOR,
+        "a texture image",
+    )?;
+    // Dropped after the submission below completes (submit_once waits).
+    let mut staging_set = ResourceSet::new(ctx, submitter.fence());
+    let staging = staging_set.buffer(
+        image.rgba8.len() as u64,
+        vk::BufferUsageFlags::TRANSFER_SRC,
+        vk::MemoryPropertyFlags::HOST_VISIBLE,
+        vk::MemoryPropertyFlags::HOST_COHERENT,
+        "a texture staging buffer",
+    )?;
+    staging_set.write(&staging, 0, &image.rgba8)?;
+
+    let target = device_image.image;
+    let range = |level: u32, count: u32| vk::ImageSubresourceRange {
+        aspect_mask: vk::ImageAspectFlags::COLOR,
+        base_mip_level: level,
+        level_count: count,
+        base_array_layer: 0,
+        layer_count: 1,
+    };
+    let layers = |level: u32| vk::ImageSubresourceLayers {
+        aspect_mask: vk::ImageAspectFlags::COLOR,
+        mip_level: level,
+        base_array_layer: 0,
+        layer_count: 1,
+    };
+    let side = |n: u32, level: u32| (n >> level).max(1) as i32;
+    let corner = |level: u32| vk::Offset3D {
+        x: side(width, level),
+        y: side(height, level),
+        z: 1,
+    };
+    let barrier = |level: u32,
+                   count: u32,
+                   (src_stage, src_access, old): (
+        vk::PipelineStageFlags2,
+        vk::AccessFlags2,
+        vk::ImageLayout,
+    ),
+                   (dst_stage, dst_access, new): (
+        vk::PipelineStageFlags2,
+        vk::AccessFlags2,
+        vk::ImageLayout,
+    )| {
+        vk::ImageMemoryBarrier2::default()
+            .src_stage_mask(src_stage)
+            .src_access_mask(src_access)
+            .dst_stage_mask(dst_stage)
+            .dst_access_mask(dst_access)
+            .old_layout(old)
+            .new_layout(new)
+            .image(target)
+            .subresource_range(range(level, count))
+    };
+    let fresh = (
+        vk::PipelineStageFlags2::NONE,
+        vk::AccessFlags2::NONE,
+        vk::ImageLayout::UNDEFINED,
+    );
+    let written_by_copy = (
+        vk::PipelineStageFlags2::COPY,
+        vk::AccessFlags2::TRANSFER_WRITE,
+        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+    );
+    let written_by_blit = (
+        vk::PipelineStageFlags2::BLIT,
+        vk::AccessFlags2::TRANSFER_WRITE,
+        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+    );
+    let to_copy = (
+        vk::PipelineStageFlags2::COPY,
+        vk::AccessFlags2::TRANSFER_WRITE,
+        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+    );
+    let to_blit_source = (
+        vk::PipelineStageFlags2::BLIT,
+        vk::AccessFlags2::TRANSFER_READ,
+        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+    );
+    let read_by_blit = to_blit_source;
+    let to_shader = (
+        vk::PipelineStageFlags2::FRAGMENT_SHADER,
+        vk::AccessFlags2::SHADER_SAMPLED_READ,
+        vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+    );
+    let copy = vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: layers(0),
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D {
+            width,
+            height,
+            depth: 1,
+        },
+    };
+    submitter.submit_once(&mut |device, cb| {
+        // SAFETY: `cb` is recording (Submitter's contract); the image and
+        // staging buffer are live until the submission completes, the copy
+        // lies inside both, and the barriers order each level's write
+        // (copy or blit) before it is read by the next blit, and every
+        // level's last write before the fragment shader samples it.
+        unsafe {
+            let all = [barrier(0, levels, fresh, to_copy)];
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&all),
+            );
+            device.cmd_copy_buffer_to_image(
+                cb,
+                staging.buffer,
+                target,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[copy],
+            );
+            for level in 1..levels {
+                let written = if level == 1 {
+                    written_by_copy
+                } else {
+                    written_by_blit
+                };
+                let source = [barrier(level - 1, 1, written, to_blit_source)];
+                device.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().image_memory_barriers(&source),
+                );
+                let blit = vk::ImageBlit {
+                    src_subresource: layers(level - 1),
+                    src_offsets: [vk::Offset3D::default(), corner(level - 1)],
+                    dst_subresource: layers(level),
+                    dst_offsets: [vk::Offset3D::default(), corner(level)],
+                };
+                device.cmd_blit_image(
+                    cb,
+                    target,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    target,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[blit],
+                    vk::Filter::LINEAR,
+                );
+            }
+            // Levels 0..levels-1 were blit sources; the last was written
+            // (by the copy when it is the only one).
+            let last = levels - 1;
+            let last_written = if levels == 1 {
+                written_by_copy
+            } else {
+                written_by_blit
+            };
+            let mut finals = vec![barrier(last, 1, last_written, to_shader)];
+            if levels > 1 {
+                finals.push(barrier(0, last, read_by_blit, to_shader));
+            }
+            device.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&finals),
+            );
+        }
+    })?;
+    drop(staging_set);
+    Ok(UploadedImage {
+        source: Arc::downgrade(image),
+        key,
+        levels,
+        view: device_image.view,
+        _resources: resources,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mip_levels;
+
+    #[test]
+    fn a_mip_chain_halves_down_to_one_texel() {
+        assert_eq!(mip_levels(1, 1), 1);
+        assert_eq!(mip_levels(2, 1), 2);
+        assert_eq!(mip_levels(4, 4), 3);
+        assert_eq!(mip_levels(5, 3), 3);
+        assert_eq!(mip_levels(2048, 2048), 12);
+        assert_eq!(mip_levels(1, 300), 9);
+    }
+}

@@ -1,0 +1,826 @@
+//! Textures on the Vulkan renderer, in every shading model, against
+//! expectations computed here from the rule of docs/textures.md:
+//!
+//!   rgb = min(T.rgb * P.rgb + Ke * E.rgb + S.rgb, 1),  a = T.a * P.a
+//!
+//! The scenes are chosen so that the rule gives each pixel's colour in a
+//! line of arithmetic: a square plane filling an orthographic view, its
+//! texture coordinates running linearly across the pixels, and materials
+//! that are emissive or ambient only, so P is a constant. Texel lookups
+//! (`nearest`, wrap modes) and the sRGB formulas are written out in this
+//! file; nothing here calls the renderer's or the reference's texture code.
+//! Pixel centres never fall on a texel edge: every image side is a multiple
+//! of 16 pixels per texel edge, and centres sit at half pixels.
+//!
+//! Tolerances: 0 levels where the arithmetic is exact in floating point (a
+//! texel times 1), 1 level where a product or sum of texels is rounded to 8
+//! bits, 2 levels for sRGB, whose decoding and encoding the driver does
+//! with its own approximations.
+//!
+//! The validation layer is on for every test (tests/common).
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use shadelab::gpu::{RenderSettings, RenderedImage, Renderer};
+use shadelab::scene::texture::{Filter, Sampler, TextureTransform, Wrap};
+use shadelab::scene::{
+    Camera, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, ObjectTextures,
+    Projection, Scene, Texture, TextureImage,
+};
+use shadelab::shading::ShadingModel;
+
+use common::{diff_image, save, with_renderer};
+
+/// Image side of the plane tests: 4 texels of 16 pixels, or 2 of 32.
+const SIDE: u32 = 64;
+
+/// A material that only emits `ke` (P = Ke exactly, alpha 1).
+fn emissive(ke: Vec3) -> Material {
+    Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        emission: ke,
+        shininess: 0.0,
+        alpha: 1.0,
+    }
+}
+
+/// The square (-1, -1)..(1, 1) at z = 0 facing +z, two triangles, with
+/// texture coordinate set `set` running from `uv0` at the top-left corner
+/// to `uv1` at the bottom-right (u along +x, v along -y: image rows top
+/// first) and the other set, if `other` is given, set to that constant.
+fn plane(set: usize, uv0: Vec2, uv1: Vec2, other: Option<Vec2>) -> Mesh {
+    let positions = vec![
+        Vec3::new(-1.0, 1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(-1.0, -1.0, 0.0),
+    ];
+    let uv = vec![uv0, Vec2::new(uv1.x, uv0.y), uv1, Vec2::new(uv0.x, uv1.y)];
+    let mut texcoords: [Vec<Vec2>; 2] = Default::default();
+    texcoords[set] = uv;
+    if let Some(c) = other {
+        texcoords[1 - set] = vec![c; 4];
+    }
+    Mesh {
+        positions,
+        normals: vec![Vec3::Z; 4],
+        indices: vec![0, 3, 2, 0, 2, 1],
+        colours: Vec::new(),
+        texcoords,
+    }
+}
+
+/// The plane seen straight on, filling a square image exactly.
+fn plane_scene(mesh: Mesh, material: Material, textures: ObjectTextures) -> Scene {
+    let mut object = Object::new(mesh, material);
+    object.textures = textures;
+    Scene {
+        camera: Camera {
+            eye: Vec3::new(0.0, 0.0, 2.0),
+            projection: Projection::Orthographic { ymag: 1.0 },
+            ..Camera::default()
+        },
+        lights: Vec::new(),
+        options: LightingOptions {
+            global_ambient: Vec3::ZERO,
+            ..Default::default()
+        },
+        objects: vec![object],
+        background: Vec4::ZERO,
+    }
+}
+
+/// A 4x4 image, every texel a different colour; texel (1, 2) half transparent.
+fn pattern_4x4() -> TextureImage {
+    let mut rgba8 = Vec::new();
+    for y in 0..4u8 {
+        for x in 0..4u8 {
+            let alpha = if (x, y) == (1, 2) { 128 } else { 255 };
+            rgba8.extend_from_slice(&[20 + 60 * x, 10 + 70 * y, 200 - 40 * x - 10 * y, alpha]);
+        }
+    }
+    TextureImage {
+        name: "pattern".into(),
+        width: 4,
+        height: 4,
+        rgba8,
+    }
+}
+
+/// Nearest filtering, no mipmaps, the given wrap modes.
+fn nearest(wrap: Wrap) -> Sampler {
+    Sampler {
+        mag_filter: Filter::Nearest,
+        min_filter: Filter::Nearest,
+        mipmap: None,
+        wrap_s: wrap,
+        wrap_t: wrap,
+    }
+}
+
+fn texture(image: &Arc<TextureImage>, sampler: Sampler) -> Texture {
+    Texture {
+        image: image.clone(),
+        sampler,
+        texcoord: 0,
+        transform: TextureTransform::default(),
+    }
+}
+
+fn settings(model: ShadingModel, side: u32, srgb: bool) -> RenderSettings {
+    RenderSettings {
+        width: side,
+        height: side,
+        samples: 1,
+        srgb,
+        shading: model,
+        overlay: Default::default(),
+    }
+}
+
+fn draw(renderer: &mut Renderer, scene: &Scene, model: ShadingModel, srgb: bool) -> RenderedImage {
+    renderer
+        .render(scene, &settings(model, SIDE, srgb))
+        .expect("render")
+        .0
+}
+
+/// The (u, v) at the centre of pixel (x, y) of a square image of `side`
+/// for coordinates running from `uv0` (top-left) to `uv1` (bottom-right).
+fn uv_at(x: u32, y: u32, side: u32, uv0: Vec2, uv1: Vec2) -> Vec2 {
+    let t = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / side as f32;
+    uv0 + (uv1 - uv0) * t
+}
+
+/// GL_NEAREST's texel index along one axis of `n` texels, after wrapping.
+fn nearest_index(coordinate: f32, n: u32, wrap: Wrap) -> u32 {
+    let n_f = n as f32;
+    let t = match wrap {
+        Wrap::Repeat => coordinate - coordinate.floor(),
+        Wrap::ClampToEdge => coordinate.clamp(0.0, 1.0),
+        Wrap::MirroredRepeat => {
+            let tile = coordinate.floor();
+            let f = coordinate - tile;
+            if (tile as i64).rem_euclid(2) == 1 {
+                1.0 - f
+            } else {
+                f
+            }
+        }
+    };
+    ((t * n_f).floor() as u32).min(n - 1)
+}
+
+/// Compares `actual` with `expected` over every pixel, writing the images
+/// when some channel differs by more than `tolerance`.
+fn assert_image(test: &str, actual: &RenderedImage, expected: &[u8], tolerance: u8) {
+    let mut worst = (0u8, 0usize);
+    for (i, (a, e)) in actual.pixels.iter().zip(expected).enumerate() {
+        let d = a.abs_diff(*e);
+        if d > worst.0 {
+            worst = (d, i);
+        }
+    }
+    if worst.0 > tolerance {
+        let (w, h) = (actual.width, actual.height);
+        save(test, "actual.png", w, h, &actual.pixels);
+        save(test, "expected.png", w, h, expected);
+        let path = save(
+            test,
+            "diff.png",
+            w,
+            h,
+            &diff_image(&actual.pixels, expected),
+        );
+        let pixel = worst.1 / 4;
+        let (x, y) = (pixel as u32 % w, pixel as u32 / w);
+        panic!(
+            "{test}: channel {} of pixel ({x}, {y}) is {} levels off (tolerance {tolerance}): \
+             actual {:?}, expected {:?}; images next to {}",
+            worst.1 % 4,
+            worst.0,
+            &actual.pixels[pixel * 4..pixel * 4 + 4],
+            &expected[pixel * 4..pixel * 4 + 4],
+            path.display()
+        );
+    }
+}
+
+/// The expected image of a plane whose every pixel is `colour(u, v)`.
+fn expected_over_plane(
+    side: u32,
+    uv0: Vec2,
+    uv1: Vec2,
+    colour: impl Fn(Vec2) -> [u8; 4],
+) -> Vec<u8> {
+    let mut out = Vec::with_capacity((side * side * 4) as usize);
+    for y in 0..side {
+        for x in 0..side {
+            out.extend_from_slice(&colour(uv_at(x, y, side, uv0, uv1)));
+        }
+    }
+    out
+}
+
+fn unorm(x: f32) -> u8 {
+    (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+#[test]
+fn nearest_texels_land_where_the_coordinates_say_in_every_model() {
+    // Ke = 1, so P = 1 and each pixel is its texel, alpha included:
+    // T * 1 is exact, tolerance 0.
+    let image = Arc::new(pattern_4x4());
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let scene = plane_scene(
+        plane(0, uv0, uv1, None),
+        emissive(Vec3::ONE),
+        ObjectTextures {
+            base_colour: Some(texture(&image, nearest(Wrap::Repeat))),
+            emissive: None,
+        },
+    );
+    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        image.texel(
+            nearest_index(uv.x, 4, Wrap::Repeat),
+            nearest_index(uv.y, 4, Wrap::Repeat),
+        )
+    });
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &scene, model, false);
+            assert_image(&format!("nearest_texels_{model}"), &actual, &expected, 0);
+        }
+    });
+}
+
+#[test]
+fn base_colour_reads_texcoord_1_through_its_transform() {
+    // The texture reads set 1 (set 0 is a constant that would show one
+    // texel everywhere), through scale 0.5 and offset (0.5, 0.25):
+    // u' = 0.5 u + 0.5, v' = 0.5 v + 0.25, worked out here by hand.
+    let image = Arc::new(pattern_4x4());
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let mut base = texture(&image, nearest(Wrap::Repeat));
+    base.texcoord = 1;
+    base.transform = TextureTransform {
+        offset: Vec2::new(0.5, 0.25),
+        rotation: 0.0,
+        scale: Vec2::splat(0.5),
+    };
+    let scene = plane_scene(
+        plane(1, uv0, uv1, Some(Vec2::splat(0.1))),
+        emissive(Vec3::ONE),
+        ObjectTextures {
+            base_colour: Some(base),
+            emissive: None,
+        },
+    );
+    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let (u, v) = (0.5 * uv.x + 0.5, 0.5 * uv.y + 0.25);
+        image.texel(
+            nearest_index(u, 4, Wrap::Repeat),
+            nearest_index(v, 4, Wrap::Repeat),
+        )
+    });
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &scene, model, false);
+            assert_image(
+                &format!("texcoord_1_transform_{model}"),
+                &actual,
+                &expected,
+                0,
+            );
+        }
+    });
+}
+
+#[test]
+fn wrap_modes_repeat_clamp_and_mirror_outside_zero_to_one() {
+    // Coordinates from -1 to 2: three tiles of a 2x2 image across the
+    // plane, 32 pixels a tile, 16 a texel. s and t take the same mode.
+    let image = Arc::new(TextureImage {
+        name: "2x2".into(),
+        width: 2,
+        height: 2,
+        rgba8: vec![
+            255, 0, 0, 255, /**/ 0, 255, 0, 255, //
+            0, 0, 255, 255, /**/ 255, 255, 255, 255,
+        ],
+    });
+    let side = 96;
+    let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
+    with_renderer(|r| {
+        for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
+            let scene = plane_scene(
+                plane(0, uv0, uv1, None),
+                emissive(Vec3::ONE),
+                ObjectTextures {
+                    base_colour: Some(texture(&image, nearest(wrap))),
+                    emissive: None,
+                },
+            );
+            let expected = expected_over_plane(side, uv0, uv1, |uv| {
+                image.texel(nearest_index(uv.x, 2, wrap), nearest_index(uv.y, 2, wrap))
+            });
+            for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+                let actual = r
+                    .render(&scene, &settings(model, side, false))
+                    .expect("render")
+                    .0;
+                assert_image(&format!("wrap_{wrap:?}_{model}"), &actual, &expected, 0);
+            }
+        }
+    });
+}
+
+#[test]
+fn an_emissive_texture_scales_ke_and_adds_after_the_modulated_primary() {
+    // Ka = 0.5 under global ambient 1 gives P = 0.5 exactly; Ke = 1 is
+    // scaled by E per fragment and added: rgb = T * 0.5 + E. Were Ke left
+    // in P, P would clamp to 1 and every pixel would be T + E. The emissive
+    // image is a different 4x4 pattern, read from set 0 while the base
+    // colour reads set 1 mirrored in u, so a swapped texture or set shows.
+    let base = Arc::new(pattern_4x4());
+    let emission = Arc::new(TextureImage {
+        name: "glow".into(),
+        width: 4,
+        height: 4,
+        rgba8: (0..16u8)
+            .flat_map(|i| [4 * i, 90 - 5 * i, 3 * i * (i % 3), 255])
+            .collect(),
+    });
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let mut mesh = plane(0, uv0, uv1, None);
+    mesh.texcoords[1] = mesh.texcoords[0]
+        .iter()
+        .map(|uv| Vec2::new(1.0 - uv.x, uv.y))
+        .collect();
+    let material = Material {
+        ambient: Vec3::splat(0.5),
+        emission: Vec3::ONE,
+        ..emissive(Vec3::ZERO)
+    };
+    let mut base_texture = texture(&base, nearest(Wrap::ClampToEdge));
+    base_texture.texcoord = 1;
+    let mut scene = plane_scene(
+        mesh,
+        material,
+        ObjectTextures {
+            base_colour: Some(base_texture),
+            emissive: Some(texture(&emission, nearest(Wrap::ClampToEdge))),
+        },
+    );
+    scene.options.global_ambient = Vec3::ONE;
+    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let i = |c: f32| nearest_index(c, 4, Wrap::ClampToEdge);
+        let t = base.texel(i(1.0 - uv.x), i(uv.y));
+        let e = emission.texel(i(uv.x), i(uv.y));
+        let level = |c: usize| unorm(f32::from(t[c]) / 255.0 * 0.5 + f32::from(e[c]) / 255.0);
+        [level(0), level(1), level(2), t[3]]
+    });
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &scene, model, false);
+            assert_image(&format!("emissive_texture_{model}"), &actual, &expected, 1);
+        }
+    });
+}
+
+#[test]
+fn srgb_decodes_texels_before_lighting_and_encodes_the_result() {
+    // Ke = 0.5: by default the stored byte is the texel's value, so the
+    // pixel is byte * 0.5; with --srgb the byte is decoded, halved in
+    // linear and encoded again (the sRGB formulas of IEC 61966-2-1).
+    let image = Arc::new(pattern_4x4());
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let scene = plane_scene(
+        plane(0, uv0, uv1, None),
+        emissive(Vec3::splat(0.5)),
+        ObjectTextures {
+            base_colour: Some(texture(&image, nearest(Wrap::Repeat))),
+            emissive: None,
+        },
+    );
+    let decode = |b: u8| {
+        let c = f32::from(b) / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let encode = |l: f32| {
+        if l <= 0.003_130_8 {
+            l * 12.92
+        } else {
+            1.055 * l.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    let texel_at = |uv: Vec2| {
+        image.texel(
+            nearest_index(uv.x, 4, Wrap::Repeat),
+            nearest_index(uv.y, 4, Wrap::Repeat),
+        )
+    };
+    let plain = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let t = texel_at(uv);
+        let c = |i: usize| unorm(f32::from(t[i]) / 255.0 * 0.5);
+        [c(0), c(1), c(2), t[3]]
+    });
+    let srgb = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let t = texel_at(uv);
+        let c = |i: usize| unorm(encode(decode(t[i]) * 0.5));
+        // Alpha is linear in both formats.
+        [c(0), c(1), c(2), t[3]]
+    });
+    with_renderer(|r| {
+        for model in [
+            ShadingModel::Flat,
+            ShadingModel::Gouraud,
+            ShadingModel::Phong,
+        ] {
+            let actual = draw(r, &scene, model, false);
+            assert_image(&format!("srgb_off_{model}"), &actual, &plain, 1);
+            let actual = draw(r, &scene, model, true);
+            assert_image(&format!("srgb_on_{model}"), &actual, &srgb, 2);
+        }
+    });
+}
+
+/// A 64x64 checkerboard of single black and white texels: every mip
+/// level from 1 down is grey 127.5 (each 2x2 box holds two of each).
+fn checkerboard() -> TextureImage {
+    let rgba8 = (0..64u32 * 64)
+        .flat_map(|i| {
+            let v = if (i % 64 + i / 64) % 2 == 0 { 255 } else { 0 };
+            [v, v, v, 255]
+        })
+        .collect();
+    TextureImage {
+        name: "checkerboard".into(),
+        width: 64,
+        height: 64,
+        rgba8,
+    }
+}
+
+#[test]
+fn mipmaps_average_a_checkerboard_to_grey_when_minified() {
+    // 15.3 repeats of 64 texels over 64 pixels: about 15 texels per pixel,
+    // level of detail near 4, where the generated levels are uniform grey.
+    // Without mipmaps the same view aliases: pixels land on single black
+    // or white texels (or between them), so the spread is wide, which shows
+    // the test can tell the two apart.
+    let image = Arc::new(checkerboard());
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::splat(15.3));
+    let scene_with = |sampler: Sampler| {
+        plane_scene(
+            plane(0, uv0, uv1, None),
+            emissive(Vec3::ONE),
+            ObjectTextures {
+                base_colour: Some(texture(&image, sampler)),
+                emissive: None,
+            },
+        )
+    };
+    let mipmapped = scene_with(Sampler {
+        mag_filter: Filter::Linear,
+        min_filter: Filter::Linear,
+        mipmap: Some(Filter::Linear),
+        wrap_s: Wrap::Repeat,
+        wrap_t: Wrap::Repeat,
+    });
+    let plain = scene_with(Sampler {
+        mipmap: None,
+        ..nearest(Wrap::Repeat)
+    });
+    with_renderer(|r| {
+        for model in [
+            ShadingModel::Flat,
+            ShadingModel::Gouraud,
+            ShadingModel::Phong,
+        ] {
+            let actual = draw(r, &mipmapped, model, false);
+            // 127.5 rounded either way by the blits, 2 levels for filtering
+            // between levels that rounded differently.
+            let off = actual
+                .pixels
+                .chunks_exact(4)
+                .position(|p| p[3] != 255 || p[..3].iter().any(|&c| !(126..=129).contains(&c)));
+            if let Some(i) = off {
+                let test = format!("mipmaps_{model}");
+                save(&test, "actual.png", SIDE, SIDE, &actual.pixels);
+                panic!(
+                    "{test}: pixel {i} is {:?}, not grey 127.5 +- 2",
+                    &actual.pixels[i * 4..i * 4 + 4]
+                );
+            }
+            let aliased = draw(r, &plain, model, false);
+            let values: Vec<u8> = aliased.pixels.chunks_exact(4).map(|p| p[0]).collect();
+            let spread = values.iter().max().unwrap() - values.iter().min().unwrap();
+            assert!(
+                spread > 200,
+                "{model}: without mipmaps the checkerboard should alias, spread {spread}"
+            );
+        }
+    });
+}
+
+/// A lit UV sphere with texture coordinates (all (0.5, 0.5): the tests
+/// below use solid textures, so where they read does not matter).
+fn sphere_scene(material: Material, separate_specular: bool) -> Scene {
+    let mut mesh = MeshSpec::UvSphere {
+        slices: 48,
+        stacks: 24,
+    }
+    .build()
+    .expect("sphere");
+    mesh.texcoords[0] = vec![Vec2::splat(0.5); mesh.positions.len()];
+    Scene {
+        camera: Camera::default(),
+        lights: vec![Light {
+            ambient: Vec3::splat(0.3),
+            ..Light::white(LightKind::Directional {
+                direction: Vec3::new(0.3, 0.4, 1.0),
+            })
+        }],
+        options: LightingOptions {
+            global_ambient: Vec3::splat(0.1),
+            separate_specular,
+            ..Default::default()
+        },
+        objects: vec![Object::new(mesh, material)],
+        background: Vec4::ZERO,
+    }
+}
+
+#[test]
+fn a_solid_texture_equals_the_material_with_its_colours_scaled() {
+    // GL_MODULATE by a constant T is P * T; with no specular and P below 1
+    // (no clamping) that is the equation on Ke*T, Ka*T, Kd*T, which the
+    // untextured pipeline draws. Both images come from this renderer, but
+    // through different shader variants: a texture applied to the wrong
+    // term, or not at all, shows. Tolerance 1: T*P and the sum of scaled
+    // terms round differently.
+    let t = [204u8, 102, 51, 255];
+    let scale = Vec3::new(204.0, 102.0, 51.0) / 255.0;
+    let material = Material {
+        ambient: Vec3::new(0.4, 0.5, 0.6),
+        diffuse: Vec3::new(0.6, 0.5, 0.4),
+        specular: Vec3::ZERO,
+        emission: Vec3::new(0.05, 0.1, 0.02),
+        shininess: 0.0,
+        alpha: 1.0,
+    };
+    let mut textured = sphere_scene(material, false);
+    // The default sampler: trilinear, so mipmaps of a small image too.
+    textured.objects[0].textures.base_colour =
+        Some(Texture::new(TextureImage::solid("solid", 8, 8, t)));
+    let scaled = sphere_scene(
+        Material {
+            ambient: material.ambient * scale,
+            diffuse: material.diffuse * scale,
+            emission: material.emission * scale,
+            ..material
+        },
+        false,
+    );
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &textured, model, false);
+            let expected = draw(r, &scaled, model, false);
+            assert!(
+                expected
+                    .pixels
+                    .chunks_exact(4)
+                    .filter(|p| p[3] != 0)
+                    .count()
+                    > 1000,
+                "the sphere covers the image"
+            );
+            assert_image(
+                &format!("solid_texture_{model}"),
+                &actual,
+                &expected.pixels,
+                1,
+            );
+        }
+    });
+}
+
+#[test]
+fn a_separate_specular_highlight_stays_white_on_a_black_texture() {
+    // T = 0: under separate specular rgb = S (a white highlight on black),
+    // under single colour rgb = 0 everywhere (the texture hides the
+    // highlight; docs/textures.md).
+    let material = Material {
+        ambient: Vec3::splat(0.3),
+        diffuse: Vec3::splat(0.7),
+        specular: Vec3::ONE,
+        emission: Vec3::ZERO,
+        shininess: 20.0,
+        alpha: 1.0,
+    };
+    let black = Texture {
+        sampler: nearest(Wrap::Repeat),
+        ..Texture::new(TextureImage::solid("black", 2, 2, [0, 0, 0, 255]))
+    };
+    with_renderer(|r| {
+        for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+            for separate in [true, false] {
+                let mut scene = sphere_scene(material, separate);
+                scene.objects[0].textures.base_colour = Some(black.clone());
+                let image = draw(r, &scene, model, false);
+                let covered: Vec<&[u8]> =
+                    image.pixels.chunks_exact(4).filter(|p| p[3] != 0).collect();
+                assert!(covered.len() > 1000, "the sphere covers the image");
+                let brightest = covered.iter().map(|p| p[0]).max().unwrap();
+                let test = format!("highlight_{model}_separate_{separate}");
+                if separate {
+                    if brightest < 240 {
+                        save(&test, "actual.png", SIDE, SIDE, &image.pixels);
+                    }
+                    assert!(brightest >= 240, "{test}: highlight peaks at {brightest}");
+                    // White: the specular colours are grey, the rest black.
+                    assert!(
+                        covered.iter().all(|p| p[0] == p[1] && p[1] == p[2]),
+                        "{test}: a coloured pixel"
+                    );
+                } else {
+                    if brightest != 0 {
+                        save(&test, "actual.png", SIDE, SIDE, &image.pixels);
+                    }
+                    assert_eq!(
+                        brightest, 0,
+                        "{test}: single colour, T = 0 hides everything"
+                    );
+                }
+            }
+        }
+    });
+}
+
+#[test]
+fn untextured_objects_draw_the_same_next_to_a_textured_one() {
+    // A lit sphere alone, then with a textured plane beside it (drawn
+    // first, so the pipeline and texture bindings switch before the
+    // sphere): the sphere's pixels are bit-identical (tolerance 0). Both
+    // images are this renderer's; the untextured shaders are the ones of
+    // before textures (the report compares them with that build).
+    let material = Material {
+        specular: Vec3::splat(0.6),
+        shininess: 30.0,
+        ..Material::default()
+    };
+    let alone = sphere_scene(material, true);
+    let mut both = alone.clone();
+    both.objects[0].transform =
+        Mat4::from_translation(Vec3::new(0.6, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.5));
+    let mut alone = alone;
+    alone.objects[0].transform = both.objects[0].transform;
+    let mut plane_object = Object::new(plane(0, Vec2::ZERO, Vec2::ONE, None), emissive(Vec3::ONE));
+    plane_object.transform =
+        Mat4::from_translation(Vec3::new(-0.8, 0.0, 0.0)) * Mat4::from_scale(Vec3::splat(0.4));
+    plane_object.textures.base_colour =
+        Some(texture(&Arc::new(pattern_4x4()), nearest(Wrap::Repeat)));
+    both.objects.insert(0, plane_object);
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let expected = draw(r, &alone, model, false);
+            let actual = draw(r, &both, model, false);
+            // Only where the sphere is (the plane lies elsewhere).
+            let mut masked = actual.clone();
+            for (m, e) in masked
+                .pixels
+                .chunks_exact_mut(4)
+                .zip(expected.pixels.chunks_exact(4))
+            {
+                if e[3] == 0 {
+                    m.copy_from_slice(e);
+                }
+            }
+            assert_image(
+                &format!("untextured_unchanged_{model}"),
+                &masked,
+                &expected.pixels,
+                0,
+            );
+            assert!(
+                actual.pixels != expected.pixels,
+                "{model}: the textured plane is drawn too"
+            );
+        }
+    });
+}
+
+/// Renders a textured plane in every model and writes the images under
+/// target/test-output/textured_planes/ for a person to look at.
+#[test]
+fn textured_sphere_images_for_looking_at() {
+    let image = Arc::new(pattern_4x4());
+    let mut mesh = MeshSpec::UvSphere {
+        slices: 24,
+        stacks: 12,
+    }
+    .build()
+    .expect("sphere");
+    // Longitude and latitude from the position: u around, v down.
+    mesh.texcoords[0] = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            Vec2::new(
+                0.5 + p.z.atan2(p.x) / std::f32::consts::TAU,
+                0.5 - p.y.asin() / std::f32::consts::PI,
+            )
+        })
+        .collect();
+    let material = Material {
+        specular: Vec3::splat(0.7),
+        shininess: 40.0,
+        ..Material::default()
+    };
+    let mut scene = sphere_scene(material, true);
+    scene.objects[0].mesh = Arc::new(mesh);
+    scene.objects[0].textures.base_colour = Some(Texture {
+        sampler: nearest(Wrap::Repeat),
+        ..texture(&image, nearest(Wrap::Repeat))
+    });
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let (image, _) = r
+                .render(&scene, &settings(model, 256, false))
+                .expect("render");
+            save(
+                "textured_sphere",
+                &format!("{model}.png"),
+                256,
+                256,
+                &image.pixels,
+            );
+            assert!(image.pixels.chunks_exact(4).any(|p| p[3] != 0));
+        }
+    });
+}
+
+/// Upload time of a 2048x2048 RGBA texture with and without mipmaps
+/// (`cargo test --release --test gpu_textures -- --ignored --nocapture`).
+/// Each upload is timed on a fresh image (a new `Arc`), median of five.
+#[test]
+#[ignore = "a measurement, not a check"]
+fn texture_upload_time_2048() {
+    let rgba8: Vec<u8> = (0..2048u32 * 2048)
+        .flat_map(|i| {
+            [
+                (i % 251) as u8,
+                (i / 2048 % 241) as u8,
+                (i % 7 * 30) as u8,
+                255,
+            ]
+        })
+        .collect();
+    with_renderer(|r| {
+        for mipmap in [None, Some(Filter::Linear)] {
+            let mut times = Vec::new();
+            for _ in 0..5 {
+                let image = Arc::new(TextureImage {
+                    name: "big".into(),
+                    width: 2048,
+                    height: 2048,
+                    rgba8: rgba8.clone(),
+                });
+                let mut scene = plane_scene(
+                    plane(0, Vec2::ZERO, Vec2::ONE, None),
+                    emissive(Vec3::ONE),
+                    ObjectTextures::default(),
+                );
+                scene.objects[0].textures.base_colour = Some(texture(
+                    &image,
+                    Sampler {
+                        mipmap,
+                        ..Sampler::default()
+                    },
+                ));
+                let (_, timings) = r
+                    .render(&scene, &settings(ShadingModel::Phong, 64, false))
+                    .expect("render");
+                times.push(timings.texture_upload);
+            }
+            times.sort();
+            println!(
+                "2048x2048 upload, mipmaps {}: median {:.2} ms (min {:.2}, max {:.2})",
+                mipmap.is_some(),
+                times[2].as_secs_f64() * 1e3,
+                times[0].as_secs_f64() * 1e3,
+                times[4].as_secs_f64() * 1e3
+            );
+        }
+    });
+}
