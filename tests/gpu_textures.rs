@@ -394,6 +394,62 @@ fn an_emissive_texture_scales_ke_and_adds_after_the_modulated_primary() {
 }
 
 #[test]
+fn back_faces_under_two_sided_lighting_add_the_back_emission_times_the_texel() {
+    // The plane turned 180 degrees about y shows its back, u now running
+    // right to left. Two-sided: the back material (Ka = 0.25 under global
+    // ambient 1, Ke = (1, 0.5, 0.25)) applies, rgb = T * 0.25 + Ke * E,
+    // both textures reading set 0. The front material would give other
+    // colours (Ka 0, Ke 0).
+    let base = Arc::new(pattern_4x4());
+    let glow = Arc::new(TextureImage {
+        name: "glow".into(),
+        width: 4,
+        height: 4,
+        rgba8: (0..16u8)
+            .flat_map(|i| [200 - 9 * i, 12 * i, 100, 255])
+            .collect(),
+    });
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let back = Material {
+        ambient: Vec3::splat(0.25),
+        emission: Vec3::new(1.0, 0.5, 0.25),
+        ..emissive(Vec3::ZERO)
+    };
+    let mut scene = plane_scene(
+        plane(0, uv0, uv1, None),
+        emissive(Vec3::ZERO),
+        ObjectTextures {
+            base_colour: Some(texture(&base, nearest(Wrap::Repeat))),
+            emissive: Some(texture(&glow, nearest(Wrap::Repeat))),
+        },
+    );
+    scene.objects[0].back_material = back;
+    scene.objects[0].transform = Mat4::from_rotation_y(std::f32::consts::PI);
+    scene.options.two_sided = true;
+    scene.options.global_ambient = Vec3::ONE;
+    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let i = |c: f32| nearest_index(c, 4, Wrap::Repeat);
+        let (x, y) = (i(1.0 - uv.x), i(uv.y));
+        let (t, e) = (base.texel(x, y), glow.texel(x, y));
+        let ke = back.emission.to_array();
+        let level =
+            |c: usize| unorm(f32::from(t[c]) / 255.0 * 0.25 + ke[c] * f32::from(e[c]) / 255.0);
+        [level(0), level(1), level(2), t[3]]
+    });
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &scene, model, false);
+            assert_image(
+                &format!("two_sided_emissive_{model}"),
+                &actual,
+                &expected,
+                1,
+            );
+        }
+    });
+}
+
+#[test]
 fn srgb_decodes_texels_before_lighting_and_encodes_the_result() {
     // Ke = 0.5: by default the stored byte is the texel's value, so the
     // pixel is byte * 0.5; with --srgb the byte is decoded, halved in

@@ -74,8 +74,7 @@ fn same(slot: &Option<(Weak<TextureImage>, Sampler)>, texture: Option<&Texture>)
 }
 
 fn alive(slot: &Option<(Weak<TextureImage>, Sampler)>) -> bool {
-    slot.as_ref()
-        .is_none_or(|(image, _)| image.strong_count() > 0)
+    !matches!(slot, Some((image, _)) if image.strong_count() == 0)
 }
 
 impl TextureBinding {
