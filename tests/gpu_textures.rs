@@ -578,6 +578,24 @@ fn mipmaps_average_a_checkerboard_to_grey_when_minified() {
                     &actual.pixels[i * 4..i * 4 + 4]
                 );
             }
+            // Under --srgb the levels are made in linear (black and white
+            // average to 0.5), and 0.5 is stored encoded: 1.055 * 0.5^(1/2.4)
+            // - 0.055 = 0.7354, level 187.5; 2 levels for the driver's sRGB.
+            let srgb = draw(r, &mipmapped, model, true);
+            if let Some(p) = srgb
+                .pixels
+                .chunks_exact(4)
+                .find(|p| p[3] != 255 || p[..3].iter().any(|&c| !(185..=190).contains(&c)))
+            {
+                save(
+                    &format!("mipmaps_srgb_{model}"),
+                    "actual.png",
+                    SIDE,
+                    SIDE,
+                    &srgb.pixels,
+                );
+                panic!("{model}: sRGB mipmaps should average in linear to 187.5, got {p:?}");
+            }
             let aliased = draw(r, &plain, model, false);
             let values: Vec<u8> = aliased.pixels.chunks_exact(4).map(|p| p[0]).collect();
             let spread = values.iter().max().unwrap() - values.iter().min().unwrap();
@@ -828,7 +846,9 @@ fn textured_sphere_images_for_looking_at() {
 
 /// Upload time of a 2048x2048 RGBA texture with and without mipmaps
 /// (`cargo test --release --test gpu_textures -- --ignored --nocapture`).
-/// Each upload is timed on a fresh image (a new `Arc`), median of five.
+/// Each upload is timed on a fresh image (a new `Arc`), median of five:
+/// `Timings::texture_upload`, from the staging copy's allocation to the
+/// end of the submission that copies it and makes the mipmaps.
 #[test]
 #[ignore = "a measurement, not a check"]
 fn texture_upload_time_2048() {
@@ -842,7 +862,12 @@ fn texture_upload_time_2048() {
             ]
         })
         .collect();
-    with_renderer(|r| {
+    // Without the validation layer: its bookkeeping is not the upload's.
+    let options = shadelab::gpu::ContextOptions {
+        validation: false,
+        ..Default::default()
+    };
+    common::with_renderer_options(options, |r| {
         for mipmap in [None, Some(Filter::Linear)] {
             let mut times = Vec::new();
             for _ in 0..5 {
