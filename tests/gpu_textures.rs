@@ -841,6 +841,68 @@ fn textured_sphere_images_for_looking_at() {
             );
             assert!(image.pixels.chunks_exact(4).any(|p| p[3] != 0));
         }
+        // With an overlay, multisampling and sRGB at once (the validation
+        // layer checks the textured and overlay pipelines share a frame).
+        let combined = RenderSettings {
+            samples: 4,
+            srgb: true,
+            overlay: shadelab::gpu::Overlay {
+                wireframe: true,
+                vertices: false,
+            },
+            ..settings(ShadingModel::Phong, 256, true)
+        };
+        let (image, _) = r.render(&scene, &combined).expect("render");
+        save(
+            "textured_sphere",
+            "phong-srgb-msaa-wireframe.png",
+            256,
+            256,
+            &image.pixels,
+        );
+    });
+}
+
+/// A checkerboard floor running into the distance, with and without
+/// mipmaps, written under target/test-output/checkerboard_floor/ to look
+/// at: without them the far rows alias into moire, with them they fade to
+/// grey.
+#[test]
+fn checkerboard_floor_images_for_looking_at() {
+    let image = Arc::new(checkerboard());
+    let mut scene = plane_scene(
+        plane(0, Vec2::ZERO, Vec2::splat(8.0), None),
+        emissive(Vec3::ONE),
+        ObjectTextures::default(),
+    );
+    scene.camera = Camera {
+        eye: Vec3::new(0.0, 0.25, 1.2),
+        target: Vec3::new(0.0, 0.0, -1.0),
+        ..Camera::default()
+    };
+    scene.objects[0].transform =
+        Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2) * Mat4::from_scale(Vec3::splat(4.0));
+    with_renderer(|r| {
+        for (name, mipmap) in [("mipmapped", Some(Filter::Linear)), ("plain", None)] {
+            scene.objects[0].textures.base_colour = Some(texture(
+                &image,
+                Sampler {
+                    mipmap,
+                    ..Sampler::default()
+                },
+            ));
+            let (out, _) = r
+                .render(&scene, &settings(ShadingModel::Gouraud, 256, false))
+                .expect("render");
+            save(
+                "checkerboard_floor",
+                &format!("{name}.png"),
+                256,
+                256,
+                &out.pixels,
+            );
+            assert!(out.pixels.chunks_exact(4).any(|p| p[3] != 0));
+        }
     });
 }
 
