@@ -215,7 +215,22 @@ fn quantized_duck_matches_the_binary_duck() {
             .scene
     };
     let float = load("Duck/glTF-Binary/Duck.glb");
-    let quantized = load("Duck/glTF-Quantized/Duck.gltf");
+    let mut quantized = load("Duck/glTF-Quantized/Duck.gltf");
+    // The two files differ in more than quantization: Duck.glb's sampler
+    // reads texels NEAREST within a mipmap level (minFilter 9986), the
+    // quantized file has no sampler (LINEAR_MIPMAP_LINEAR). What is
+    // compared here is the geometry and coordinates, so both sample alike.
+    let float_sampler = float.objects[0]
+        .textures
+        .base_colour
+        .as_ref()
+        .unwrap()
+        .sampler;
+    for object in &mut quantized.objects {
+        if let Some(texture) = &mut object.textures.base_colour {
+            texture.sampler = float_sampler;
+        }
+    }
     // Both bring their texture and its coordinates (tests/texture_loading.rs
     // compares the coordinates themselves).
     for duck in [&float, &quantized] {
