@@ -94,6 +94,27 @@ impl EyeMaterial {
     }
 }
 
+impl EyeMaterial {
+    /// The material split for an emissive texture (docs/textures.md): the
+    /// material the equation evaluates, with Ke removed, and the Ke the
+    /// emissive texel scales (zero where the scene's components leave
+    /// emission out, as the equation would).
+    pub fn without_emission(&self, components: Components) -> (EyeMaterial, DVec3) {
+        let ke = if components.emission {
+            self.emission
+        } else {
+            DVec3::ZERO
+        };
+        (
+            EyeMaterial {
+                emission: DVec3::ZERO,
+                ..*self
+            },
+            ke,
+        )
+    }
+}
+
 impl From<&Material> for EyeMaterial {
     fn from(m: &Material) -> Self {
         EyeMaterial {
@@ -159,6 +180,24 @@ impl LitColour {
         (self.primary.truncate() + self.secondary)
             .clamp(DVec3::ZERO, DVec3::ONE)
             .extend(self.primary.w)
+    }
+
+    /// The fragment colour with textures, docs/textures.md's rule (GL's
+    /// `GL_MODULATE` texture environment, a second unit adding the
+    /// emissive texture, then the colour sum):
+    ///
+    /// ```text
+    /// rgb = min(T.rgb * P.rgb + emission + S.rgb, 1),  a = T.a * P.a
+    /// ```
+    ///
+    /// with `texel` the base-colour texel T ((1, 1, 1, 1) without a base
+    /// texture) and `emission` the emissive texture's Ke * E (zero without
+    /// one; then Ke is in P as usual, else the caller left it out of P).
+    /// With T = 1 and no emission this is [`LitColour::combined`].
+    pub fn textured(&self, texel: DVec4, emission: DVec3) -> DVec4 {
+        (texel.truncate() * self.primary.truncate() + emission + self.secondary)
+            .clamp(DVec3::ZERO, DVec3::ONE)
+            .extend(texel.w * self.primary.w)
     }
 
     /// Linear blend with weights `w` of three results (interpolation of

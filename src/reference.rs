@@ -14,12 +14,40 @@
 //! close the pixel centre lies to that triangle's edges: at an edge the GPU
 //! may pick the neighbouring triangle (rasterisers snap vertices to a
 //! sub-pixel grid), so comparisons skip those pixels.
+//!
+//! Textures follow docs/textures.md in every shading model: the texture
+//! coordinates are interpolated perspective-correct at the pixel centre
+//! (flat models too: GL's flat shading affects only colours), sampled by
+//! [`sampling`], and combined with the lit colour by
+//! [`LitColour::textured`]. The screen-space derivatives that choose the
+//! mipmap level are taken as a GPU takes them, as differences across the
+//! pixel's 2x2 quad (the pixels at even x and y and the ones to their
+//! right and below), from the same interpolation evaluated at those pixel
+//! centres: one pair of derivatives for the four pixels of a quad, as a
+//! coarse `dFdx`/`dFdy` gives (Vulkan allows coarse or fine derivatives
+//! for implicit level of detail). How close a pixel came to a discrete
+//! sampling decision is recorded ([`ReferenceImage::sampling_margin`]), so
+//! comparisons can skip those ties as they skip edges.
+
+pub mod sampling;
 
 use glam::{DMat4, DVec2, DVec3, DVec4};
 
 use crate::lighting::{EyeLighting, EyeMaterial, LitColour, ObjectTransforms};
 use crate::scene::{CullFace, FrontFace, Scene};
 use crate::shading::{prepare, LightingRate, ShadingModel};
+use sampling::{linear_to_srgb, TextureSampler};
+
+/// How the reference renders, besides the scene, size and shading model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReferenceOptions {
+    /// The render's `--srgb`: textures are read as `R8G8B8A8_SRGB`
+    /// (decoded to linear before filtering and lighting; docs/textures.md,
+    /// "Colour spaces"). The reference's colours stay linear either way;
+    /// [`ReferenceImage::to_srgb8`] encodes them as an sRGB target stores
+    /// them.
+    pub srgb: bool,
+}
 
 /// The result of [`render`].
 #[derive(Clone, Debug)]
@@ -35,6 +63,12 @@ pub struct ReferenceImage {
     /// Distance in pixels from the pixel centre to the nearest edge of its
     /// covering triangle (infinite for background pixels).
     pub edge_distance: Vec<f64>,
+    /// How far each pixel's texture lookups were from a discrete sampling
+    /// decision ([`sampling::Sample::margin`]: texels for a nearest
+    /// texel, levels of detail for a level choice), the smallest over the
+    /// object's textures; infinite for untextured pixels. Near 0 a GPU may
+    /// legitimately decide the other way.
+    pub sampling_margin: Vec<f64>,
 }
 
 impl ReferenceImage {
@@ -54,6 +88,23 @@ impl ReferenceImage {
             })
             .collect()
     }
+
+    /// The image quantised to RGBA8 as an sRGB attachment stores it: the
+    /// colour channels encoded to sRGB, alpha linear, rounded to nearest.
+    pub fn to_srgb8(&self) -> Vec<u8> {
+        self.colour
+            .iter()
+            .flat_map(|c| {
+                let byte = |v: f64| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                [
+                    byte(linear_to_srgb(c.x)),
+                    byte(linear_to_srgb(c.y)),
+                    byte(linear_to_srgb(c.z)),
+                    byte(c.w),
+                ]
+            })
+            .collect()
+    }
 }
 
 /// One vertex after the vertex stage.
@@ -67,10 +118,28 @@ struct Processed {
     colour: DVec3,
     front: LitColour,
     back: LitColour,
+    /// Ke of each side, for the emissive texture to scale (zero without
+    /// one: Ke is then in `front`/`back`).
+    front_ke: DVec3,
+    back_ke: DVec3,
+    /// Texture coordinate sets 0 and 1.
+    texcoords: [DVec2; 2],
 }
 
-/// Renders `scene` at `width` x `height` with `model` on the CPU.
+/// Renders `scene` at `width` x `height` with `model` on the CPU, reading
+/// textures as UNORM (the default, non-sRGB render).
 pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> ReferenceImage {
+    render_with(scene, width, height, model, ReferenceOptions::default())
+}
+
+/// Renders as [`render`], with `options`.
+pub fn render_with(
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    model: ShadingModel,
+    options: ReferenceOptions,
+) -> ReferenceImage {
     let pixels = width as usize * height as usize;
     let mut image = ReferenceImage {
         width,
@@ -78,6 +147,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
         colour: vec![scene.background.as_dvec4(); pixels],
         coverage: vec![None; pixels],
         edge_distance: vec![f64::INFINITY; pixels],
+        sampling_margin: vec![f64::INFINITY; pixels],
     };
     let mut depth = vec![1.0f64; pixels];
     let lighting = EyeLighting::from_scene(scene);
@@ -93,6 +163,25 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
         let front_material = EyeMaterial::from(&object.material);
         let back_material = EyeMaterial::from(&object.back_material);
         let prepared = prepare(&object.mesh, recipe);
+        let textures = &object.textures;
+        let base = textures
+            .base_colour
+            .as_ref()
+            .map(|t| TextureSampler::new(t, options.srgb));
+        let emissive = textures
+            .emissive
+            .as_ref()
+            .map(|t| TextureSampler::new(t, options.srgb));
+        // The material the equation sees, and the Ke the emissive texel
+        // scales: with an emissive texture Ke leaves the equation
+        // (docs/textures.md, "Which terms a texel scales").
+        let split = |m: EyeMaterial| {
+            if emissive.is_some() {
+                m.without_emission(lighting.components)
+            } else {
+                (m, DVec3::ZERO)
+            }
+        };
         let processed: Vec<Processed> = prepared
             .vertices
             .iter()
@@ -106,20 +195,23 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     .model_view
                     .transform_point3(prepared.lit_at(i).as_dvec3());
                 let colour = v.colour().as_dvec3();
-                let front = lighting.shade_split(
-                    lit_at,
-                    eye_normal,
-                    &front_material.with_vertex_colour(colour, lighting.colour_material),
-                );
-                let back = if lighting.two_sided {
-                    lighting.shade_split(
-                        lit_at,
-                        -eye_normal,
-                        &back_material.with_vertex_colour(colour, lighting.colour_material),
+                let (front_lit, front_ke) =
+                    split(front_material.with_vertex_colour(colour, lighting.colour_material));
+                let front = lighting.shade_split(lit_at, eye_normal, &front_lit);
+                let (back, back_ke) = if lighting.two_sided {
+                    let (back_lit, back_ke) =
+                        split(back_material.with_vertex_colour(colour, lighting.colour_material));
+                    (
+                        lighting.shade_split(lit_at, -eye_normal, &back_lit),
+                        back_ke,
                     )
                 } else {
-                    front
+                    (front, front_ke)
                 };
+                let texcoords = prepared.texcoords.get(i).map_or([DVec2::ZERO; 2], |t| {
+                    let t = t.map(f64::from);
+                    [DVec2::new(t[0], t[1]), DVec2::new(t[2], t[3])]
+                });
                 let (screen, w) = to_screen(projection, eye_position, width, height);
                 Processed {
                     screen,
@@ -129,6 +221,9 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                     colour,
                     front,
                     back,
+                    front_ke,
+                    back_ke,
+                    texcoords,
                 }
             })
             .collect();
@@ -173,11 +268,36 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                 continue;
             }
             let edges = [(pb, pc), (pc, pa), (pa, pb)];
+            // Barycentric weights at any point of the screen (outside the
+            // triangle too: the derivatives read the quad's neighbours),
+            // and their perspective-correct counterparts.
+            let screen_weights = |p: DVec2| edges.map(|(e0, e1)| cross(e1 - e0, p - e0) / area);
+            let perspective = |weights: [f64; 3]| {
+                let pw = [weights[0] / a.w, weights[1] / b.w, weights[2] / c.w];
+                let sum = pw[0] + pw[1] + pw[2];
+                pw.map(|v| v / sum)
+            };
+            let texcoord_at = |p: DVec2, set: usize| {
+                let pw = perspective(screen_weights(p));
+                pw[0] * a.texcoords[set] + pw[1] * b.texcoords[set] + pw[2] * c.texcoords[set]
+            };
+            // One texture at pixel (x, y): transformed coordinates at the
+            // centre, derivatives across the pixel's 2x2 quad.
+            let lookup = |t: &TextureSampler, x: u32, y: u32| {
+                let at = |px: u32, py: u32| {
+                    let p = DVec2::new(f64::from(px) + 0.5, f64::from(py) + 0.5);
+                    t.transform(texcoord_at(p, t.texcoord))
+                };
+                let (qx, qy) = (x & !1, y & !1);
+                let origin = at(qx, qy);
+                let ddx = at(qx + 1, qy) - origin;
+                let ddy = at(qx, qy + 1) - origin;
+                t.sample(at(x, y), ddx, ddy)
+            };
             for y in y0..=y1 as u32 {
                 for x in x0..=x1 as u32 {
                     let p = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                    // Barycentric weights from signed sub-areas.
-                    let weights = edges.map(|(e0, e1)| cross(e1 - e0, p - e0) / area);
+                    let weights = screen_weights(p);
                     if weights.iter().any(|&w| w < 0.0) {
                         continue;
                     }
@@ -193,31 +313,36 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                         .iter()
                         .map(|&(e0, e1)| (cross(e1 - e0, p - e0) / (e1 - e0).length()).abs())
                         .fold(f64::INFINITY, f64::min);
-                    // Perspective-correct weights.
-                    let pw = [weights[0] / a.w, weights[1] / b.w, weights[2] / c.w];
-                    let sum = pw[0] + pw[1] + pw[2];
-                    let pw = pw.map(|v| v / sum);
+                    let pw = perspective(weights);
+                    let back_side = !front_facing;
                     // The primary and secondary colours are interpolated
-                    // apart and summed per fragment (GL's colour sum).
-                    let mix = |f: fn(&Processed) -> &LitColour| {
-                        LitColour::mix(pw, [f(a), f(b), f(c)]).combined()
-                    };
-                    let colour = match recipe.rate {
+                    // apart and summed per fragment (GL's colour sum), after
+                    // the texture has scaled the primary.
+                    let (lit, ke) = match recipe.rate {
                         LightingRate::PerTriangle | LightingRate::PerProvokingVertex => {
                             // Every corner of a flat triangle has the same
                             // colour; for GL's flat the first corner is the
                             // provoking one (prepared_indices put it there).
-                            if front_facing {
-                                a.front.combined()
+                            if back_side {
+                                (a.back, a.back_ke)
                             } else {
-                                a.back.combined()
+                                (a.front, a.front_ke)
                             }
                         }
                         LightingRate::PerVertex => {
-                            if front_facing {
-                                mix(|v| &v.front)
+                            let mix_ke = |f: fn(&Processed) -> DVec3| {
+                                pw[0] * f(a) + pw[1] * f(b) + pw[2] * f(c)
+                            };
+                            if back_side {
+                                (
+                                    LitColour::mix(pw, [&a.back, &b.back, &c.back]),
+                                    mix_ke(|v| v.back_ke),
+                                )
                             } else {
-                                mix(|v| &v.back)
+                                (
+                                    LitColour::mix(pw, [&a.front, &b.front, &c.front]),
+                                    mix_ke(|v| v.front_ke),
+                                )
                             }
                         }
                         LightingRate::PerPixel => {
@@ -228,23 +353,29 @@ pub fn render(scene: &Scene, width: u32, height: u32, model: ShadingModel) -> Re
                                 pw[0] * a.eye_normal + pw[1] * b.eye_normal + pw[2] * c.eye_normal,
                             );
                             let colour = pw[0] * a.colour + pw[1] * b.colour + pw[2] * c.colour;
-                            if lighting.two_sided && !front_facing {
-                                lighting.shade(
-                                    position,
-                                    -normal,
-                                    &back_material
-                                        .with_vertex_colour(colour, lighting.colour_material),
-                                )
+                            let (material, normal) = if lighting.two_sided && back_side {
+                                (&back_material, -normal)
                             } else {
-                                lighting.shade(
-                                    position,
-                                    normal,
-                                    &front_material
-                                        .with_vertex_colour(colour, lighting.colour_material),
-                                )
-                            }
+                                (&front_material, normal)
+                            };
+                            let (material, ke) = split(
+                                material.with_vertex_colour(colour, lighting.colour_material),
+                            );
+                            (lighting.shade_split(position, normal, &material), ke)
                         }
                     };
+                    let mut margin = f64::INFINITY;
+                    let mut sample = |t: &Option<TextureSampler>| {
+                        t.as_ref().map(|t| {
+                            let s = lookup(t, x, y);
+                            margin = margin.min(s.margin);
+                            s.colour
+                        })
+                    };
+                    let texel = sample(&base).unwrap_or(DVec4::ONE);
+                    let emission = sample(&emissive).map_or(DVec3::ZERO, |e| ke * e.truncate());
+                    let colour = lit.textured(texel, emission);
+                    image.sampling_margin[i] = margin;
                     image.colour[i] = colour;
                     image.coverage[i] = Some((object_index, triangle));
                     image.edge_distance[i] = distance;

@@ -115,6 +115,33 @@ pub const GL_VERTEX_SHADER: GLenum = 0x8B31;
 pub const GL_FRAGMENT_SHADER: GLenum = 0x8B30;
 pub const GL_COMPILE_STATUS: GLenum = 0x8B81;
 pub const GL_LINK_STATUS: GLenum = 0x8B82;
+// Texturing (OpenGL 2.1 sections 3.8 and 3.13; GL_SRGB8_ALPHA8 from 2.1's
+// EXT_texture_sRGB core promotion).
+pub const GL_TEXTURE_2D: GLenum = 0x0DE1;
+pub const GL_TEXTURE: GLenum = 0x1702;
+pub const GL_TEXTURE0: GLenum = 0x84C0;
+pub const GL_TEXTURE_COORD_ARRAY: GLenum = 0x8078;
+pub const GL_TEXTURE_MAG_FILTER: GLenum = 0x2800;
+pub const GL_TEXTURE_MIN_FILTER: GLenum = 0x2801;
+pub const GL_TEXTURE_WRAP_S: GLenum = 0x2802;
+pub const GL_TEXTURE_WRAP_T: GLenum = 0x2803;
+pub const GL_GENERATE_MIPMAP: GLenum = 0x8191;
+pub const GL_NEAREST: GLenum = 0x2600;
+pub const GL_LINEAR: GLenum = 0x2601;
+pub const GL_NEAREST_MIPMAP_NEAREST: GLenum = 0x2700;
+pub const GL_LINEAR_MIPMAP_NEAREST: GLenum = 0x2701;
+pub const GL_NEAREST_MIPMAP_LINEAR: GLenum = 0x2702;
+pub const GL_LINEAR_MIPMAP_LINEAR: GLenum = 0x2703;
+pub const GL_REPEAT: GLenum = 0x2901;
+pub const GL_CLAMP_TO_EDGE: GLenum = 0x812F;
+pub const GL_MIRRORED_REPEAT: GLenum = 0x8370;
+pub const GL_TEXTURE_ENV: GLenum = 0x2300;
+pub const GL_TEXTURE_ENV_MODE: GLenum = 0x2200;
+pub const GL_MODULATE: GLenum = 0x2100;
+pub const GL_ADD: GLenum = 0x0104;
+pub const GL_SRGB8_ALPHA8: GLenum = 0x8C43;
+pub const GL_UNPACK_ALIGNMENT: GLenum = 0x0CF5;
+pub const GL_TRUE: GLint = 1;
 
 /// Declares the function table: one field per entry point, each loaded
 /// by name, the error naming the first one missing.
@@ -216,6 +243,15 @@ gl_table!(Gl {
     glUseProgram: fn(GLuint);
     glGetUniformLocation: fn(GLuint, *const c_char) -> GLint;
     glUniform1i: fn(GLint, GLint);
+    glGenTextures: fn(GLsizei, *mut GLuint);
+    glDeleteTextures: fn(GLsizei, *const GLuint);
+    glBindTexture: fn(GLenum, GLuint);
+    glTexParameteri: fn(GLenum, GLenum, GLint);
+    glTexImage2D: fn(GLenum, GLint, GLint, GLsizei, GLsizei, GLint, GLenum, GLenum, *const c_void);
+    glTexEnvi: fn(GLenum, GLenum, GLint);
+    glActiveTexture: fn(GLenum);
+    glClientActiveTexture: fn(GLenum);
+    glTexCoordPointer: fn(GLint, GLenum, GLsizei, *const c_void);
 });
 
 /// EGL's entry points, from `libEGL.so.1`'s symbol table.

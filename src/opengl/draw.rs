@@ -9,9 +9,10 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
+use crate::scene::texture::{Filter, Texture, Wrap};
 use crate::scene::{
-    ColourMaterial, CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Projection,
-    Scene, SpecularModel,
+    ColourMaterial, CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Object,
+    Projection, Scene, SpecularModel,
 };
 use crate::shading::{prepare, LightingRate, NormalSource, Recipe, ShadingModel};
 
@@ -129,6 +130,31 @@ pub fn check_expressible(scene: &Scene, model: GlModel) -> Result<(), GlError> {
                     "object {}: shininess {} is above GL's 128",
                     i + 1,
                     m.shininess
+                ));
+            }
+        }
+        if object.textures.emissive.is_some() {
+            // The emissive texture goes to GL as a second unit adding
+            // Ke * E, premultiplied into the texels: one Ke per object.
+            let (front, back) = (object.material.emission, object.back_material.emission);
+            if scene.options.two_sided && front != back {
+                return unsupported(format!(
+                    "object {}: an emissive texture with two-sided lighting and different \
+                     front and back emission (GL binds one texture for both faces)",
+                    i + 1
+                ));
+            }
+            if scene.options.colour_material == ColourMaterial::Emission {
+                return unsupported(format!(
+                    "object {}: an emissive texture with the vertex colour as emission",
+                    i + 1
+                ));
+            }
+            if front.max_element() > 1.0 {
+                return unsupported(format!(
+                    "object {}: emission above 1 with an emissive texture (GL's texels \
+                     hold Ke * E in [0, 1])",
+                    i + 1
                 ));
             }
         }
@@ -281,8 +307,12 @@ fn lights(gl: &Gl, scene: &Scene, light_w: f32) {
 /// of the sum) has no GL switch; zeroing the material colour of a term
 /// removes exactly that term from GL's sum, the alpha (diffuse alpha)
 /// kept.
-fn material(gl: &Gl, scene: &Scene, face: GLenum, m: &Material) {
-    let want = scene.options.components;
+///
+/// With an emissive texture (`emissive_texture`) the emission is 0 here:
+/// the texture unit adding Ke * E carries it (docs/textures.md).
+fn material(gl: &Gl, scene: &Scene, face: GLenum, m: &Material, emissive_texture: bool) {
+    let mut want = scene.options.components;
+    want.emission &= !emissive_texture;
     let keep = |on: bool, c: Vec3| if on { c } else { Vec3::ZERO };
     // SAFETY: a current context; pointers to 4 floats; shininess in [0, 128].
     unsafe {
@@ -323,7 +353,20 @@ unsafe fn cull(gl: &Gl, face: GLenum) {
 }
 
 /// Draws the whole scene with the current program (0: fixed function).
-pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlModel, light_w: f32) {
+///
+/// `program` is the per-fragment program when it is in use (its texture
+/// switches are set per object); `srgb_textures` uploads colour textures
+/// as `GL_SRGB8_ALPHA8`.
+pub fn draw_scene(
+    gl: &Gl,
+    scene: &Scene,
+    size: (u32, u32),
+    model: GlModel,
+    light_w: f32,
+    program: Option<GLuint>,
+    srgb_textures: bool,
+) {
+    let (width, height) = size;
     let bg = scene.background;
     let options = &scene.options;
     // SAFETY (this block and the ones below): a current context with the
@@ -418,8 +461,21 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             options.colour_material,
             ColourMaterial::Multiply | ColourMaterial::None
         );
-        material(gl, scene, GL_FRONT, &object.material);
-        material(gl, scene, GL_BACK, &object.back_material);
+        let emissive_texture = object.textures.emissive.is_some();
+        material(gl, scene, GL_FRONT, &object.material, emissive_texture);
+        material(gl, scene, GL_BACK, &object.back_material, emissive_texture);
+        let textures = bind_textures(gl, scene, object, &prepared.texcoords, srgb_textures);
+        if let Some(program) = program {
+            set_uniform(gl, program, c"base_texture", 0);
+            set_uniform(gl, program, c"emissive_texture", 1);
+            set_uniform(
+                gl,
+                program,
+                c"has_base",
+                i32::from(object.textures.base_colour.is_some()),
+            );
+            set_uniform(gl, program, c"has_emissive", i32::from(emissive_texture));
+        }
         // SAFETY: as above; the arrays outlive the draw, which reads
         // `indices.len()` indices, each below the vertex count (a validated
         // mesh), from client memory during the call.
@@ -450,19 +506,216 @@ pub fn draw_scene(gl: &Gl, scene: &Scene, width: u32, height: u32, model: GlMode
             (gl.glDisableClientState)(GL_COLOR_ARRAY);
             (gl.glPopMatrix)();
         }
+        unbind_textures(gl, &textures);
+    }
+}
+
+/// The texture unit of each kind of texture: the base colour modulates
+/// the lit colour on unit 0, the emissive texture is added on unit 1.
+const BASE_UNIT: GLenum = 0;
+const EMISSIVE_UNIT: GLenum = 1;
+
+/// `GL_TEXTURE_MIN_FILTER` for a sampler.
+fn min_filter(t: &Texture) -> GLenum {
+    let s = &t.sampler;
+    match (s.min_filter, s.mipmap) {
+        (Filter::Nearest, None) => GL_NEAREST,
+        (Filter::Linear, None) => GL_LINEAR,
+        (Filter::Nearest, Some(Filter::Nearest)) => GL_NEAREST_MIPMAP_NEAREST,
+        (Filter::Linear, Some(Filter::Nearest)) => GL_LINEAR_MIPMAP_NEAREST,
+        (Filter::Nearest, Some(Filter::Linear)) => GL_NEAREST_MIPMAP_LINEAR,
+        (Filter::Linear, Some(Filter::Linear)) => GL_LINEAR_MIPMAP_LINEAR,
+    }
+}
+
+fn wrap(w: Wrap) -> GLint {
+    (match w {
+        Wrap::Repeat => GL_REPEAT,
+        Wrap::ClampToEdge => GL_CLAMP_TO_EDGE,
+        Wrap::MirroredRepeat => GL_MIRRORED_REPEAT,
+    }) as GLint
+}
+
+/// sRGB's decode and encode of one channel, for premultiplying Ke into
+/// sRGB-encoded emissive texels (IEC 61966-2-1).
+fn srgb_decode(v: f64) -> f64 {
+    if v <= 0.040_45 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn srgb_encode(v: f64) -> f64 {
+    if v <= 0.003_130_8 {
+        v * 12.92
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The emissive image as unit 1 adds it: Ke times each texel (in linear
+/// terms: through the sRGB decode and encode when the texture is sRGB),
+/// alpha 1 so that `GL_ADD`'s alpha (the product of the two, table 3.22)
+/// keeps the base colour's.
+fn premultiplied(rgba8: &[u8], ke: Vec3, srgb: bool) -> Vec<u8> {
+    let ke = ke.as_dvec3().to_array();
+    rgba8
+        .chunks_exact(4)
+        .flat_map(|t| {
+            let c = |i: usize| {
+                let v = f64::from(t[i]) / 255.0;
+                let v = if srgb {
+                    srgb_encode(ke[i] * srgb_decode(v))
+                } else {
+                    ke[i] * v
+                };
+                (v.clamp(0.0, 1.0) * 255.0).round() as u8
+            };
+            [c(0), c(1), c(2), 255]
+        })
+        .collect()
+}
+
+/// Uploads and binds `object`'s textures as a GL 2.1 program would: one
+/// texture object per unit with `glTexImage2D` (rows top first, so that
+/// t = 0 is the image's top row, glTF's convention), the sampler by
+/// `glTexParameteri` with `GL_GENERATE_MIPMAP` for the mipmapped ones,
+/// the environment (`GL_MODULATE`, `GL_ADD`), the transform as the unit's
+/// texture matrix by `glTranslatef`, `glRotatef` and `glScalef`
+/// (`KHR_texture_transform`'s T * R * S), and the coordinate set as the
+/// unit's texture coordinate array. Returns the texture objects.
+fn bind_textures(
+    gl: &Gl,
+    scene: &Scene,
+    object: &Object,
+    texcoords: &[[f32; 4]],
+    srgb: bool,
+) -> Vec<GLuint> {
+    let mut names = Vec::new();
+    let emission = if scene.options.components.emission {
+        object.material.emission
+    } else {
+        Vec3::ZERO
+    };
+    let units = [
+        (BASE_UNIT, object.textures.base_colour.as_ref(), GL_MODULATE),
+        (EMISSIVE_UNIT, object.textures.emissive.as_ref(), GL_ADD),
+    ];
+    for (unit, texture, environment) in units {
+        let Some(texture) = texture else { continue };
+        let pixels = if unit == EMISSIVE_UNIT {
+            premultiplied(&texture.image.rgba8, emission, srgb)
+        } else {
+            texture.image.rgba8.clone()
+        };
+        let internal = if srgb { GL_SRGB8_ALPHA8 } else { GL_RGBA8 };
+        let t = texture.transform;
+        let mut name = 0;
+        // SAFETY: a current context (draw_scene's caller); `pixels` holds
+        // width * height RGBA8 texels at unpack alignment 1, what
+        // glTexImage2D reads for this size and format (a validated image:
+        // sides in [1, MAX_TEXTURE_SIDE], which i32 holds); the coordinate
+        // array holds 4 floats per prepared vertex, read at a stride of 16
+        // bytes from the chosen set's offset during the draw, which the
+        // caller makes while `texcoords` lives.
+        unsafe {
+            (gl.glGenTextures)(1, &mut name);
+            names.push(name);
+            (gl.glActiveTexture)(GL_TEXTURE0 + unit);
+            (gl.glEnable)(GL_TEXTURE_2D);
+            (gl.glBindTexture)(GL_TEXTURE_2D, name);
+            (gl.glTexParameteri)(
+                GL_TEXTURE_2D,
+                GL_TEXTURE_MAG_FILTER,
+                match texture.sampler.mag_filter {
+                    Filter::Nearest => GL_NEAREST,
+                    Filter::Linear => GL_LINEAR,
+                } as GLint,
+            );
+            (gl.glTexParameteri)(
+                GL_TEXTURE_2D,
+                GL_TEXTURE_MIN_FILTER,
+                min_filter(texture) as GLint,
+            );
+            (gl.glTexParameteri)(
+                GL_TEXTURE_2D,
+                GL_TEXTURE_WRAP_S,
+                wrap(texture.sampler.wrap_s),
+            );
+            (gl.glTexParameteri)(
+                GL_TEXTURE_2D,
+                GL_TEXTURE_WRAP_T,
+                wrap(texture.sampler.wrap_t),
+            );
+            // Set before the image, so that GL builds the levels from it.
+            if texture.sampler.mipmap.is_some() {
+                (gl.glTexParameteri)(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
+            }
+            (gl.glPixelStorei)(GL_UNPACK_ALIGNMENT, 1);
+            (gl.glTexImage2D)(
+                GL_TEXTURE_2D,
+                0,
+                internal as GLint,
+                texture.image.width as GLsizei,
+                texture.image.height as GLsizei,
+                0,
+                GL_RGBA,
+                GL_UNSIGNED_BYTE,
+                pixels.as_ptr().cast::<c_void>(),
+            );
+            (gl.glTexEnvi)(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, environment as GLint);
+            (gl.glMatrixMode)(GL_TEXTURE);
+            (gl.glLoadIdentity)();
+            (gl.glTranslatef)(t.offset.x, t.offset.y, 0.0);
+            (gl.glRotatef)(t.rotation.to_degrees(), 0.0, 0.0, 1.0);
+            (gl.glScalef)(t.scale.x, t.scale.y, 1.0);
+            (gl.glMatrixMode)(GL_MODELVIEW);
+            (gl.glClientActiveTexture)(GL_TEXTURE0 + unit);
+            (gl.glEnableClientState)(GL_TEXTURE_COORD_ARRAY);
+            let first = texcoords.as_ptr().cast::<f32>().add(2 * texture.texcoord);
+            (gl.glTexCoordPointer)(2, GL_FLOAT, 16, first.cast::<c_void>());
+        }
+    }
+    names
+}
+
+/// Undoes [`bind_textures`]: units disabled, texture matrices reset,
+/// coordinate arrays off, texture objects deleted.
+fn unbind_textures(gl: &Gl, names: &[GLuint]) {
+    // SAFETY: a current context; texture names this context made (or an
+    // empty slice); the enums are GL 2.1's.
+    unsafe {
+        for unit in [BASE_UNIT, EMISSIVE_UNIT] {
+            (gl.glActiveTexture)(GL_TEXTURE0 + unit);
+            (gl.glDisable)(GL_TEXTURE_2D);
+            (gl.glBindTexture)(GL_TEXTURE_2D, 0);
+            (gl.glMatrixMode)(GL_TEXTURE);
+            (gl.glLoadIdentity)();
+            (gl.glClientActiveTexture)(GL_TEXTURE0 + unit);
+            (gl.glDisableClientState)(GL_TEXTURE_COORD_ARRAY);
+        }
+        (gl.glMatrixMode)(GL_MODELVIEW);
+        (gl.glActiveTexture)(GL_TEXTURE0);
+        (gl.glClientActiveTexture)(GL_TEXTURE0);
+        if !names.is_empty() {
+            (gl.glDeleteTextures)(names.len() as GLsizei, names.as_ptr());
+        }
+    }
+}
+
+fn set_uniform(gl: &Gl, program: GLuint, name: &std::ffi::CStr, value: i32) {
+    // SAFETY: a current context with `program` in use; a NUL-terminated
+    // name; location -1 (an unused uniform) is ignored by GL.
+    unsafe {
+        let location = (gl.glGetUniformLocation)(program, name.as_ptr());
+        (gl.glUniform1i)(location, value);
     }
 }
 
 /// The per-fragment program's uniforms: what GL has no built-in state for.
 pub fn set_program_uniforms(gl: &Gl, program: GLuint, scene: &Scene) {
-    let set = |name: &std::ffi::CStr, value: i32| {
-        // SAFETY: a current context with `program` in use; NUL-terminated
-        // names; location -1 (an unused uniform) is ignored by GL.
-        unsafe {
-            let location = (gl.glGetUniformLocation)(program, name.as_ptr());
-            (gl.glUniform1i)(location, value);
-        }
-    };
+    let set = |name: &std::ffi::CStr, value: i32| set_uniform(gl, program, name, value);
     set(c"light_count", scene.lights.len() as i32);
     set(c"local_viewer", i32::from(scene.options.local_viewer));
     set(c"two_sided", i32::from(scene.options.two_sided));

@@ -208,6 +208,8 @@ pub struct OpenGl {
     renderer: String,
     /// The w each positional light's `GL_POSITION` is given with.
     light_w: f32,
+    /// Textures uploaded as `GL_SRGB8_ALPHA8` (see `set_srgb_textures`).
+    srgb_textures: bool,
 }
 
 /// A framebuffer object with an RGBA8 colour and a 32-bit float depth
@@ -334,6 +336,7 @@ impl OpenGl {
             program: None,
             renderer: String::new(),
             light_w: 1.0,
+            srgb_textures: false,
         };
         opengl.make_current()?;
         opengl.renderer = format!(
@@ -344,7 +347,6 @@ impl OpenGl {
         Ok(opengl)
     }
 
-    /// The GL renderer and version strings, for reports ("llvmpipe ...").
     /// Gives every positional light's `GL_POSITION` as the homogeneous
     /// (w·x, w·y, w·z, w) instead of (x, y, z, 1) (w finite and non-zero;
     /// 1 by default). By GL 2.1 section 2.14.1 that is the same light, so
@@ -361,6 +363,18 @@ impl OpenGl {
         Ok(())
     }
 
+    /// Uploads colour textures as `GL_SRGB8_ALPHA8` (decoded to linear
+    /// before filtering, as shadelab's `--srgb` reads them) instead of
+    /// `GL_RGBA8`. The framebuffer stays RGBA8 without an sRGB encode (GL
+    /// 2.1's default), so the image holds the linear result: compare it
+    /// with the CPU reference's linear colours
+    /// ([`crate::reference::ReferenceImage::to_rgba8`] of a render with
+    /// `srgb` textures).
+    pub fn set_srgb_textures(&mut self, on: bool) {
+        self.srgb_textures = on;
+    }
+
+    /// The GL renderer and version strings, for reports ("llvmpipe ...").
     pub fn renderer(&self) -> &str {
         &self.renderer
     }
@@ -420,17 +434,27 @@ impl OpenGl {
         draw::check_expressible(scene, model)?;
         self.make_current()?;
         self.bind_framebuffer(width, height)?;
-        if model == GlModel::PerFragment {
+        let program = if model == GlModel::PerFragment {
             let program = self.program()?;
             // SAFETY: a current context and a linked program of it.
             unsafe { (self.gl.glUseProgram)(program) };
             draw::set_program_uniforms(self.gl, program, scene);
+            Some(program)
         } else {
             // SAFETY: program 0 selects the fixed function.
             unsafe { (self.gl.glUseProgram)(0) };
-        }
+            None
+        };
         self.check("selecting the program")?;
-        draw::draw_scene(self.gl, scene, width, height, model, self.light_w);
+        draw::draw_scene(
+            self.gl,
+            scene,
+            (width, height),
+            model,
+            self.light_w,
+            program,
+            self.srgb_textures,
+        );
         self.check("drawing the scene")?;
         let image = self.read_pixels(width, height);
         self.check("reading the pixels back")?;

@@ -23,6 +23,15 @@ uniform bool separate_specular;
 // otherwise it is used as interpolated, as the vertex stage left it.
 uniform int normal_mode;
 
+// Textures as the fixed function's units apply them (section 3.13):
+// unit 0's base colour modulates the primary colour (GL_MODULATE), unit
+// 1's texture (Ke * E, premultiplied on upload) is added (GL_ADD), then
+// the secondary colour is summed (the colour sum of section 3.11).
+uniform bool has_base;
+uniform bool has_emissive;
+uniform sampler2D base_texture;     // unit 0
+uniform sampler2D emissive_texture; // unit 1
+
 varying vec3 eye_position;
 varying vec3 eye_normal;
 
@@ -35,7 +44,11 @@ float power_of(float x, float y) {
     return x > 0.0 ? pow(x, y) : 0.0;
 }
 
-vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
+// The primary colour, clamped, returned; the secondary (clamped, black
+// under GL_SINGLE_COLOR, where the specular terms are in the primary)
+// written to `secondary_out`.
+vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour,
+               out vec3 secondary_out) {
     // e_cm + a_cm * a_cs, as GL's own gl_*LightModelProduct.sceneColor.
     vec3 c = scene_colour.rgb;
     vec3 secondary = vec3(0.0);
@@ -86,21 +99,34 @@ vec3 light_sum(vec3 V, vec3 n, gl_MaterialParameters m, vec4 scene_colour) {
         }
     }
     if (separate_specular) {
-        return clamp(c, 0.0, 1.0) + clamp(secondary, 0.0, 1.0);
+        secondary_out = clamp(secondary, 0.0, 1.0);
+        return clamp(c, 0.0, 1.0);
     }
-    return c + secondary;
+    secondary_out = vec3(0.0);
+    return clamp(c + secondary, 0.0, 1.0);
 }
 
 void main() {
     vec3 n = normal_mode == 0 ? normalize(eye_normal) : eye_normal;
-    vec3 c;
+    vec3 primary;
+    vec3 secondary;
     float alpha;
     if (two_sided && !gl_FrontFacing) {
-        c = light_sum(eye_position, -n, gl_BackMaterial, gl_BackLightModelProduct.sceneColor);
+        primary = light_sum(eye_position, -n, gl_BackMaterial,
+                            gl_BackLightModelProduct.sceneColor, secondary);
         alpha = gl_BackMaterial.diffuse.a;
     } else {
-        c = light_sum(eye_position, n, gl_FrontMaterial, gl_FrontLightModelProduct.sceneColor);
+        primary = light_sum(eye_position, n, gl_FrontMaterial,
+                            gl_FrontLightModelProduct.sceneColor, secondary);
         alpha = gl_FrontMaterial.diffuse.a;
     }
-    gl_FragColor = vec4(clamp(c, 0.0, 1.0), clamp(alpha, 0.0, 1.0));
+    vec4 colour = vec4(primary, clamp(alpha, 0.0, 1.0));
+    if (has_base) {
+        colour *= texture2D(base_texture, gl_TexCoord[0].st);
+    }
+    if (has_emissive) {
+        colour.rgb = clamp(colour.rgb + texture2D(emissive_texture, gl_TexCoord[1].st).rgb,
+                           0.0, 1.0);
+    }
+    gl_FragColor = vec4(clamp(colour.rgb + secondary, 0.0, 1.0), colour.a);
 }

@@ -26,5 +26,9 @@ void main() {
     }
     eye_normal = n;
     gl_FrontColor = gl_Color;
+    // The texture coordinates as the fixed function hands them on: each
+    // unit's coordinate array through that unit's texture matrix.
+    gl_TexCoord[0] = gl_TextureMatrix[0] * gl_MultiTexCoord0;
+    gl_TexCoord[1] = gl_TextureMatrix[1] * gl_MultiTexCoord1;
     gl_Position = ftransform();
 }
