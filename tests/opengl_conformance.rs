@@ -27,6 +27,7 @@
 //! numbers the README quotes.
 
 mod common;
+mod textured;
 
 use std::collections::BTreeMap;
 
@@ -39,6 +40,10 @@ use shadelab::scene::{
     SpecularModel,
 };
 use shadelab::shading::ShadingModel;
+
+/// Textured scenes: pixels the CPU reference finds closer than this to a
+/// sampling decision (texels or levels of detail) are not compared.
+const TIE_MARGIN: f64 = 0.02;
 
 /// Share of compared pixels that must be within 1 level.
 const WITHIN_ONE: f64 = 0.999;
@@ -60,6 +65,17 @@ struct Case {
     width: u32,
     height: u32,
     models: Vec<ShadingModel>,
+    /// The largest difference allowed ([`MAX_DIFF`] but for textured
+    /// scenes minified through mipmaps).
+    max_diff: u8,
+    /// The share within one level required ([`WITHIN_ONE`] but for
+    /// minified textured scenes).
+    within_one: f64,
+    /// Textured: pixels the CPU reference finds at a sampling tie (a
+    /// nearest texel's edge, a level boundary; see
+    /// `ReferenceImage::sampling_margin`) are left out, as either side may
+    /// decide them either way.
+    skip_ties: bool,
 }
 
 /// How one render compared.
@@ -81,14 +97,14 @@ impl Stats {
         self.within_one as f64 / self.compared.max(1) as f64
     }
 
-    fn passes(&self, empty: bool) -> bool {
-        if empty {
+    fn passes(&self, case: &Case) -> bool {
+        if case.empty {
             return self.covered_any == 0;
         }
         self.compared > 0
             && self.coverage == 0
-            && self.max_diff <= MAX_DIFF
-            && self.share_within_one() >= WITHIN_ONE
+            && self.max_diff <= case.max_diff
+            && self.share_within_one() >= case.within_one
     }
 
     fn add(&mut self, o: &Stats) {
@@ -108,8 +124,9 @@ fn covered(image: &RenderedImage, x: i64, y: i64) -> bool {
     image.pixels[(y as usize * image.width as usize + x as usize) * 4 + 3] != 0
 }
 
-/// Compares per the rule in the file's documentation.
-fn compare(actual: &RenderedImage, expected: &RenderedImage) -> Stats {
+/// Compares per the rule in the file's documentation, leaving out the
+/// pixels `skip` names.
+fn compare(actual: &RenderedImage, expected: &RenderedImage, skip: &[bool]) -> Stats {
     let mut s = Stats::default();
     for y in 0..i64::from(actual.height) {
         for x in 0..i64::from(actual.width) {
@@ -137,6 +154,9 @@ fn compare(actual: &RenderedImage, expected: &RenderedImage) -> Stats {
                 continue;
             }
             let i = y as usize * actual.width as usize + x as usize;
+            if skip.get(i).copied().unwrap_or(false) {
+                continue;
+            }
             let d = max_channel_diff(&actual.pixels, &expected.pixels, i);
             s.compared += 1;
             if d == 0 {
@@ -175,7 +195,17 @@ fn run(cases: Vec<Case>) {
                     .render(gl_scene, case.width, case.height, gl_model)
                     .unwrap_or_else(|e| panic!("{}: OpenGL: {e}", case.name));
                 let actual = render(renderer, &case.scene, case.width, case.height, model);
-                let s = compare(&actual, &expected);
+                let ties: Vec<bool> = if case.skip_ties {
+                    let cpu =
+                        shadelab::reference::render(&case.scene, case.width, case.height, model);
+                    cpu.sampling_margin
+                        .iter()
+                        .map(|&m| m < TIE_MARGIN)
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                let s = compare(&actual, &expected, &ties);
                 let label = format!("{model} vs {gl_model}");
                 eprintln!(
                     "{:<28} {label:<30} compared {:>6}  max {:>3} at {:?}  within 1: {:>8.4} %  over 2: {}  coverage: {}",
@@ -188,7 +218,7 @@ fn run(cases: Vec<Case>) {
                     s.coverage
                 );
                 per_model.entry(label).or_default().add(&s);
-                if !s.passes(case.empty) || std::env::var_os("CONFORMANCE_SAVE").is_some() {
+                if !s.passes(case) || std::env::var_os("CONFORMANCE_SAVE").is_some() {
                     let dir = format!("opengl_conformance/{}-{model}", case.name);
                     let (w, h) = (case.width, case.height);
                     save(&dir, "actual.png", w, h, &actual.pixels);
@@ -278,6 +308,9 @@ fn case(name: &'static str, scene: Scene, models: &[ShadingModel]) -> Case {
         width: 96,
         height: 80,
         models: models.to_vec(),
+        max_diff: MAX_DIFF,
+        within_one: WITHIN_ONE,
+        skip_ties: false,
     }
 }
 
@@ -528,14 +561,9 @@ fn spot_boundary() -> Case {
     scene.objects[0].transform = Mat4::from_scale(Vec3::splat(3.0));
     scene.camera.fov_y_degrees = 60.0;
     Case {
-        name: "spot_boundary",
-        scene,
-        gl_scene: None,
-        gl_light_w: 1.0,
-        empty: false,
         width: 33,
         height: 33,
-        models: ALL_GL.to_vec(),
+        ..case("spot_boundary", scene, &ALL_GL)
     }
 }
 
@@ -1003,6 +1031,49 @@ fn shadelab_renders_what_opengl_renders() {
     cases.extend(transform_lists(&mut opengl));
     drop(opengl);
     run(cases);
+}
+
+/// The textured scenes of tests/textured (which tests/reference_textures.rs
+/// checks the CPU reference on) as Case values for [`run`]: magnified ones
+/// under the suite's tolerance, mipmapped ones under the minified
+/// tolerance tests/reference_textures.rs states (at most 4 levels, 90 %
+/// within 1: GL's level of detail is its own). sRGB scenes are left out:
+/// shadelab's `--srgb` also encodes the output, which GL 2.1's framebuffer
+/// here does not.
+fn textured_cases() -> Vec<Case> {
+    let mut cases = textured::magnified();
+    cases.extend(textured::minified());
+    cases.extend(textured::wrap_and_transform());
+    cases.extend(textured::lighting_rule());
+    cases
+        .into_iter()
+        .filter(|c| !c.srgb)
+        .map(|c| {
+            let (max_diff, within_one) = match c.kind {
+                textured::Kind::Magnified => (MAX_DIFF, WITHIN_ONE),
+                textured::Kind::Minified => (4, 0.90),
+            };
+            Case {
+                width: 128,
+                height: 128,
+                max_diff,
+                within_one,
+                skip_ties: true,
+                ..case(c.name, c.scene, &c.models)
+            }
+        })
+        .collect()
+}
+
+/// Textured scenes, the Vulkan renderer against OpenGL. Ignored until the
+/// Vulkan pipelines draw textures (the texgpu branch): a renderer that
+/// ignores textures fails every scene here. To enable after merging,
+/// delete the `#[ignore]` line; `cargo test --test opengl_conformance
+/// -- --ignored` runs it before then.
+#[test]
+#[ignore = "the Vulkan renderer does not draw textures on this branch yet; enable after merging the GPU textures"]
+fn shadelab_textures_render_what_opengl_renders() {
+    run(textured_cases());
 }
 
 /// A known deviation of Mesa's fixed function from the GL specification,
