@@ -455,6 +455,22 @@ mod tests {
     }
 
     #[test]
+    fn a_texel_scales_the_primary_colour_only() {
+        let lit = LitColour {
+            primary: DVec4::new(0.5, 0.4, 1.0, 0.8),
+            secondary: DVec3::new(0.6, 0.0, 0.1),
+        };
+        let c = lit.textured(DVec4::new(0.2, 1.0, 0.5, 0.5), DVec3::new(0.1, 0.3, 0.0));
+        // r: 0.2 * 0.5 + 0.1 + 0.6; g: 0.4 + 0.3; b: 0.5 + 0.1; a: 0.5 * 0.8.
+        let expected = DVec4::new(0.8, 0.7, 0.6, 0.4);
+        assert!((c - expected).abs().max_element() < 1e-12, "{c}");
+        // The sum clamps; untextured it is the colour sum.
+        let bright = lit.textured(DVec4::ONE, DVec3::ONE);
+        assert_eq!(bright.truncate(), DVec3::ONE);
+        assert_eq!(lit.textured(DVec4::ONE, DVec3::ZERO), lit.combined());
+    }
+
+    #[test]
     fn zero_to_the_zero_is_one_as_in_gl() {
         assert_eq!(power_as_gl(0.0, 0.0), 1.0);
         assert_eq!(power_as_gl(0.0, 3.0), 0.0);

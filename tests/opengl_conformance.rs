@@ -20,6 +20,13 @@
 //! from the ring, a pixel covered in one image and not the other counts as
 //! a failure (`coverage`).
 //!
+//! Textured scenes (tests/textured, the ones tests/reference_textures.rs
+//! checks the CPU reference on) run in
+//! `shadelab_textures_render_what_opengl_renders`, ignored until the
+//! Vulkan renderer draws textures; there the pixels the CPU reference
+//! finds at a sampling tie are left out too, and mipmapped scenes have
+//! their own tolerance (see `textured_cases`).
+//!
 //! On a failure the scene's actual (Vulkan), expected (OpenGL) and
 //! difference (x16) PNGs are written under `target/test-output/
 //! opengl_conformance/<scene>-<model>/`. `cargo test --test

@@ -12,6 +12,14 @@
 //! shadelab's own lighting code ([`crate::lighting`], `shaders/`) is used,
 //! so a mistake there cannot hide in the reference.
 //!
+//! Textures go to GL as a GL 2.1 program gives them (docs/textures.md,
+//! "How the references sample"): `glTexImage2D` with `GL_GENERATE_MIPMAP`,
+//! the base colour on unit 0 with `GL_MODULATE`, the emissive texture
+//! (texels premultiplied by Ke, the material's emission set to 0) on unit 1
+//! with `GL_ADD`, the transform as each unit's texture matrix, the
+//! coordinate set as each unit's coordinate array; the GLSL program reads
+//! the same units with `texture2D`.
+//!
 //! The context comes from EGL on Mesa's surfaceless platform
 //! (`EGL_PLATFORM_SURFACELESS_MESA`), which replaced OSMesa (gone from Mesa
 //! 25.1 on), and draws into a framebuffer object. `libEGL.so.1` is opened

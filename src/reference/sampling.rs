@@ -28,7 +28,10 @@
 //!   position; for even sizes that is exactly the 2x2 box average. The
 //!   result is stored as 8 bits, rounded to nearest, as the blit writes
 //!   UNORM (or SRGB) memory; level n + 1 is built from those rounded
-//!   bytes, as the GPU's next blit reads them. Level sizes are
+//!   bytes, as the GPU's next blit reads them. UNORM levels are filtered
+//!   in units of the stored bytes, so a box average ending in exactly .5
+//!   (a quarter of all texels) rounds up; a GPU's float blit may round
+//!   such a texel either way, one level apart. Level sizes are
 //!   max(1, size >> n), down to 1x1.
 //! - **sRGB**: when the render decodes textures as sRGB
 //!   (`R8G8B8A8_SRGB`), every texel (the colour channels; alpha is linear)
@@ -155,8 +158,23 @@ impl MipChain {
                 // position in the source level.
                 let u = (f64::from(i) + 0.5) / f64::from(width);
                 let v = (f64::from(j) + 0.5) / f64::from(height);
-                let c = self.bilinear(level, DVec2::new(u, v), [Wrap::ClampToEdge; 2]);
-                rgba8.push(self.encode(c));
+                let uv = DVec2::new(u, v);
+                let wrap = [Wrap::ClampToEdge; 2];
+                let texel = if self.srgb {
+                    self.encode(self.bilinear(level, uv, wrap))
+                } else {
+                    // UNORM filtered in units of the stored bytes, where
+                    // the weights of a 2x2 box (halves) are exact: an
+                    // average ending in .5 rounds up, not wherever the
+                    // error of dividing by 255 puts it.
+                    let bytes = self.bilinear_of(level, uv, wrap, |x, y| {
+                        let t = self.levels[level].rgba8
+                            [y as usize * self.levels[level].width as usize + x as usize];
+                        DVec4::from_array(t.map(f64::from))
+                    });
+                    bytes.to_array().map(|b| b.round().clamp(0.0, 255.0) as u8)
+                };
+                rgba8.push(texel);
             }
         }
         Some(Level {
@@ -211,15 +229,26 @@ impl MipChain {
 
     /// The bilinear blend of the four texels of `level` around `uv`.
     fn bilinear(&self, level: usize, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {
+        self.bilinear_of(level, uv, wrap, |x, y| self.texel(level, x, y))
+    }
+
+    /// The bilinear blend of `texel` (a texel of `level` by wrapped index)
+    /// at the four texels around `uv`.
+    fn bilinear_of(
+        &self,
+        level: usize,
+        uv: DVec2,
+        wrap: [Wrap; 2],
+        texel: impl Fn(u32, u32) -> DVec4,
+    ) -> DVec4 {
         let l = &self.levels[level];
         let p = uv * self.size(level) - DVec2::splat(0.5);
         let i0 = p.floor();
         let a = p - i0;
         let x = [i0.x, i0.x + 1.0].map(|i| wrap_index(i, l.width, wrap[0]));
         let y = [i0.y, i0.y + 1.0].map(|i| wrap_index(i, l.height, wrap[1]));
-        let top = self.texel(level, x[0], y[0]) * (1.0 - a.x) + self.texel(level, x[1], y[0]) * a.x;
-        let bottom =
-            self.texel(level, x[0], y[1]) * (1.0 - a.x) + self.texel(level, x[1], y[1]) * a.x;
+        let top = texel(x[0], y[0]) * (1.0 - a.x) + texel(x[1], y[0]) * a.x;
+        let bottom = texel(x[0], y[1]) * (1.0 - a.x) + texel(x[1], y[1]) * a.x;
         top * (1.0 - a.y) + bottom * a.y
     }
 

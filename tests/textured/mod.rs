@@ -508,6 +508,19 @@ pub fn lighting_rule() -> Vec<TexturedCase> {
         ))],
     );
     translucent.objects[0].material.alpha = 0.8;
+    // The back of a plane under two-sided lighting: the same textures on
+    // the back material (GL binds textures, not per-face ones), the back's
+    // own diffuse colour, the emissive texture added there too.
+    let mut back = emissive(true);
+    back.objects[0].transform = Mat4::from_rotation_y(2.7);
+    back.objects[0].back_material = Material {
+        diffuse: Vec3::new(0.3, 0.7, 0.5),
+        ..back.objects[0].material
+    };
+    back.options.two_sided = true;
+    back.lights[0].kind = LightKind::Directional {
+        direction: Vec3::new(0.3, 0.5, -1.0),
+    };
     vec![
         case(
             "separate-specular-dark",
@@ -550,5 +563,6 @@ pub fn lighting_rule() -> Vec<TexturedCase> {
             Kind::Magnified,
         ),
         case("texel-alpha", translucent, &ALL_GL, Kind::Magnified),
+        case("two-sided-back", back, &ALL_GL, Kind::Magnified),
     ]
 }
