@@ -604,6 +604,11 @@ fn bind_textures(
     ];
     for (unit, texture, environment) in units {
         let Some(texture) = texture else { continue };
+        // A validated scene gives a textured mesh coordinates; without
+        // them there would be no array to point unit `unit` at.
+        if texcoords.is_empty() {
+            continue;
+        }
         let pixels = if unit == EMISSIVE_UNIT {
             premultiplied(&texture.image.rgba8, emission, srgb)
         } else {

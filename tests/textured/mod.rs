@@ -392,10 +392,8 @@ pub fn wrap_and_transform() -> Vec<TexturedCase> {
 
 /// sRGB textures (decoded before filtering), magnified and mipmapped.
 pub fn srgb() -> Vec<TexturedCase> {
-    let magnified = texture(
-        labelled(8, 8),
-        sampler(Filter::Linear, Filter::Linear, None, Wrap::Repeat),
-    );
+    let linear = sampler(Filter::Linear, Filter::Linear, None, Wrap::Repeat);
+    let magnified = texture(labelled(8, 8), linear);
     let mut minified = texture(
         detailed(64),
         sampler(
@@ -423,7 +421,40 @@ pub fn srgb() -> Vec<TexturedCase> {
             &SMOOTH_AND_PHONG,
             Kind::Minified,
         )),
+        srgb(case(
+            // Ke * E in linear terms: the emissive texel decoded, then
+            // scaled (GL's premultiplied texels are encoded again).
+            "srgb-emissive",
+            {
+                let mut s = scene(
+                    plane(4),
+                    Mat4::from_rotation_y(0.3),
+                    vec![
+                        Some(texture(labelled(8, 8), linear)),
+                        Some(texture(glow(), linear)),
+                    ],
+                );
+                s.objects[0].material.emission = Vec3::new(0.8, 0.6, 0.4);
+                s.objects[0].material.diffuse = Vec3::splat(0.5);
+                s
+            },
+            &ALL_GL,
+            Kind::Magnified,
+        )),
     ]
+}
+
+/// An emissive pattern with bright spots on a dim ground.
+fn glow() -> TextureImage {
+    image("glow", 8, 8, |x, y| {
+        let on = (x + y) % 3 == 0;
+        [
+            if on { 250 } else { 20 },
+            40 + 20 * x as u8,
+            30 * y as u8,
+            255,
+        ]
+    })
 }
 
 /// The combination rule of docs/textures.md in the scenes it is about.
@@ -448,15 +479,7 @@ pub fn lighting_rule() -> Vec<TexturedCase> {
     };
     // An emissive texture, with and without a base texture: Ke * E added
     // after the modulation, Ke out of the primary colour.
-    let glow = image("glow", 8, 8, |x, y| {
-        let on = (x + y) % 3 == 0;
-        [
-            if on { 250 } else { 20 },
-            40 + 20 * x as u8,
-            30 * y as u8,
-            255,
-        ]
-    });
+    let glow = glow();
     let emissive = |base: bool| {
         let mut s = scene(
             plane(4),
