@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::api::*;
 use super::GlError;
-use crate::scene::texture::{Filter, Texture, Wrap};
+use crate::scene::texture::{Filter, Texture, TextureTransform, Wrap};
 use crate::scene::{
     ColourMaterial, CullFace, FrontFace, LightKind, LightSpace, Material, NormalMode, Object,
     Projection, Scene, SpecularModel,
@@ -582,7 +582,7 @@ fn premultiplied(rgba8: &[u8], ke: Vec3, srgb: bool) -> Vec<u8> {
 /// t = 0 is the image's top row, glTF's convention), the sampler by
 /// `glTexParameteri` with `GL_GENERATE_MIPMAP` for the mipmapped ones,
 /// the environment (`GL_MODULATE`, `GL_ADD`), the transform as the unit's
-/// texture matrix by `glTranslatef`, `glRotatef` and `glScalef`
+/// texture matrix by `glTranslatef`, the rotation and `glScalef`
 /// (`KHR_texture_transform`'s T * R * S), and the coordinate set as the
 /// unit's texture coordinate array. Returns the texture objects.
 fn bind_textures(
@@ -616,6 +616,22 @@ fn bind_textures(
         };
         let internal = if srgb { GL_SRGB8_ALPHA8 } else { GL_RGBA8 };
         let t = texture.transform;
+        // The rotation's direction is the model's (TextureTransform::matrix,
+        // whose sense the glTF loader checks against a sample's markers);
+        // the order of offset, rotation and scale and their application to
+        // the coordinates are GL's own.
+        let r = TextureTransform {
+            rotation: t.rotation,
+            ..TextureTransform::default()
+        }
+        .matrix();
+        #[rustfmt::skip]
+        let rotation: [f32; 16] = [
+            r.x_axis.x, r.x_axis.y, 0.0, 0.0,
+            r.y_axis.x, r.y_axis.y, 0.0, 0.0,
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+        ];
         let mut name = 0;
         // SAFETY: a current context (draw_scene's caller); `pixels` holds
         // width * height RGBA8 texels at unpack alignment 1, what
@@ -673,7 +689,7 @@ fn bind_textures(
             (gl.glMatrixMode)(GL_TEXTURE);
             (gl.glLoadIdentity)();
             (gl.glTranslatef)(t.offset.x, t.offset.y, 0.0);
-            (gl.glRotatef)(t.rotation.to_degrees(), 0.0, 0.0, 1.0);
+            (gl.glMultMatrixf)(rotation.as_ptr());
             (gl.glScalef)(t.scale.x, t.scale.y, 1.0);
             (gl.glMatrixMode)(GL_MODELVIEW);
             (gl.glClientActiveTexture)(GL_TEXTURE0 + unit);
