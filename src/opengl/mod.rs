@@ -645,6 +645,39 @@ mod tests {
     use super::*;
 
     #[test]
+    fn emissive_textures_gl_cannot_express_are_refused_by_object() {
+        use crate::scene::{
+            texture::TextureImage, Camera, ColourMaterial, LightingOptions, Material, MeshSpec,
+            Object, Texture,
+        };
+        let mut mesh = MeshSpec::Plane { subdivisions: 1 }.build().expect("plane");
+        mesh.texcoords[0] = vec![glam::Vec2::ZERO; mesh.positions.len()];
+        let mut object = Object::new(mesh, Material::default());
+        object.material.emission = Vec3::splat(0.5);
+        object.textures.emissive = Some(Texture::new(TextureImage::solid("glow", 2, 2, [255; 4])));
+        let mut scene = Scene {
+            camera: Camera::default(),
+            lights: vec![],
+            options: LightingOptions::default(),
+            objects: vec![object],
+            background: glam::Vec4::ZERO,
+        };
+        assert!(check_scene(&scene, GlModel::Smooth).is_ok());
+        scene.options.two_sided = true;
+        scene.objects[0].back_material.emission = Vec3::splat(0.2);
+        let message = check_scene(&scene, GlModel::PerFragment)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("object 1") && message.contains("emissive"),
+            "{message}"
+        );
+        scene.options.two_sided = false;
+        scene.options.colour_material = ColourMaterial::Emission;
+        assert!(check_scene(&scene, GlModel::Smooth).is_err());
+    }
+
+    #[test]
     fn a_missing_opengl_names_the_packages_to_install() {
         let message =
             GlError::NotInstalled("libEGL.so.1: cannot open shared object file".into()).to_string();
