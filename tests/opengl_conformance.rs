@@ -22,10 +22,9 @@
 //!
 //! Textured scenes (tests/textured, the ones tests/reference_textures.rs
 //! checks the CPU reference on) run in
-//! `shadelab_textures_render_what_opengl_renders`, ignored until the
-//! Vulkan renderer draws textures; there the pixels the CPU reference
-//! finds at a sampling tie are left out too, and mipmapped scenes have
-//! their own tolerance (see `textured_cases`).
+//! `shadelab_textures_render_what_opengl_renders`; there the pixels the
+//! CPU reference finds at a sampling tie are left out too, and the
+//! textured scenes have their own tolerances (see `textured_cases`).
 //!
 //! On a failure the scene's actual (Vulkan), expected (OpenGL) and
 //! difference (x16) PNGs are written under `target/test-output/
@@ -1076,13 +1075,8 @@ fn textured_cases() -> Vec<Case> {
         .collect()
 }
 
-/// Textured scenes, the Vulkan renderer against OpenGL. Ignored until the
-/// Vulkan pipelines draw textures (the texgpu branch): a renderer that
-/// ignores textures fails every scene here. To enable after merging,
-/// delete the `#[ignore]` line; `cargo test --test opengl_conformance
-/// -- --ignored` runs it before then.
+/// Textured scenes, the Vulkan renderer against OpenGL.
 #[test]
-#[ignore = "the Vulkan renderer does not draw textures on this branch yet; enable after merging the GPU textures"]
 fn shadelab_textures_render_what_opengl_renders() {
     run(textured_cases());
 }

@@ -48,8 +48,8 @@
 mod common;
 mod textured;
 
-use common::{diff_image, save};
-use shadelab::gpu::RenderedImage;
+use common::{diff_image, save, with_renderer};
+use shadelab::gpu::{RenderSettings, RenderedImage};
 use shadelab::opengl::{GlModel, OpenGl};
 use shadelab::reference::{self, ReferenceImage, ReferenceOptions};
 use textured::{Kind, TexturedCase};
@@ -282,4 +282,102 @@ fn flat_shading_keeps_the_texture_per_pixel() {
         );
         panic!("flat's texture is off OpenGL's: {s:?}; images in target/test-output/{dir}");
     }
+}
+
+/// The Vulkan renderer against the CPU reference on the same textured
+/// scenes, in every model the scene lists plus the notes' flat (which has
+/// no OpenGL counterpart), sRGB renders included (there the GPU encodes
+/// the output and the reference's colours are encoded as an sRGB target
+/// stores them, `ReferenceImage::to_srgb8`). Same comparison and
+/// tolerances as against OpenGL (measured: at most 3 levels, on the
+/// mipmapped scenes, where 92 % are within 1; elsewhere at most 2 and
+/// 99.97 % within 1; sRGB renders no worse).
+#[test]
+fn the_gpu_matches_the_cpu_reference_on_textured_scenes() {
+    let mut cases = textured::magnified();
+    cases.extend(textured::minified());
+    cases.extend(textured::wrap_and_transform());
+    cases.extend(textured::srgb());
+    cases.extend(textured::lighting_rule());
+    let mut failures = Vec::new();
+    with_renderer(|renderer| {
+        for case in &cases {
+            let mut models = case.models.clone();
+            models.push(shadelab::shading::ShadingModel::Flat);
+            for model in models {
+                let (w, h) = (128, 128);
+                let settings = RenderSettings {
+                    width: w,
+                    height: h,
+                    srgb: case.srgb,
+                    shading: model,
+                    ..RenderSettings::default()
+                };
+                let gpu = renderer
+                    .render(&case.scene, &settings)
+                    .unwrap_or_else(|e| panic!("{}: {e}", case.name))
+                    .0;
+                let cpu = reference::render_with(
+                    &case.scene,
+                    w,
+                    h,
+                    model,
+                    ReferenceOptions { srgb: case.srgb },
+                );
+                let expected = RenderedImage {
+                    width: w,
+                    height: h,
+                    pixels: if case.srgb {
+                        cpu.to_srgb8()
+                    } else {
+                        cpu.to_rgba8()
+                    },
+                };
+                let s = compare(&cpu, &gpu, &expected);
+                let share = s.within_one as f64 / s.compared.max(1) as f64;
+                eprintln!(
+                    "gpu {:<26} {model:<14} compared {:>6}  max {:>3} at {:?}  within 1: {:>8.4} %  ties {}  coverage {}",
+                    case.name,
+                    s.compared,
+                    s.max_diff,
+                    s.max_at,
+                    100.0 * share,
+                    s.ties,
+                    s.coverage
+                );
+                let t = match case.kind {
+                    Kind::Magnified => MAGNIFIED,
+                    Kind::Minified => MINIFIED,
+                };
+                let pass = s.compared > 2000
+                    && s.coverage == 0
+                    && s.max_diff <= t.max
+                    && share >= t.within_one;
+                if !pass || std::env::var_os("TEXTURES_SAVE").is_some() {
+                    let dir = format!("reference_textures/gpu-{}-{model}", case.name);
+                    save(&dir, "actual.png", w, h, &gpu.pixels);
+                    save(&dir, "expected.png", w, h, &expected.pixels);
+                    let p = save(
+                        &dir,
+                        "diff.png",
+                        w,
+                        h,
+                        &diff_image(&gpu.pixels, &expected.pixels),
+                    );
+                    if !pass {
+                        failures.push(format!(
+                            "{} ({model}): {s:?} against {t:?}; images in {}",
+                            case.name,
+                            p.display()
+                        ));
+                    }
+                }
+            }
+        }
+    });
+    assert!(
+        failures.is_empty(),
+        "the GPU's textures are off the CPU reference's:\n{}",
+        failures.join("\n")
+    );
 }
