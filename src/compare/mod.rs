@@ -26,6 +26,7 @@ pub mod figures;
 pub mod flip;
 pub mod html;
 pub mod metrics;
+pub mod plot_text;
 pub mod profile;
 pub mod run;
 pub mod sweep;

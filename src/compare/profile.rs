@@ -12,7 +12,11 @@ use std::str::FromStr;
 
 use plotters::prelude::*;
 
-use super::text::{ensure_font, FAMILY};
+use super::plot_text::{
+    self, axis_room, draw_legend, height_of, labels_that_fit, legend_height, width_of, LegendEntry,
+    Plot,
+};
+use super::text::FAMILY;
 use super::truth::{sphere_at_pixels, Sphere};
 use super::{CompareError, RgbImage, RgbaImage};
 use crate::scene::{Material, Scene};
@@ -234,26 +238,31 @@ impl Profile {
 
     /// The plot as an RGB image of `width` x `height`.
     pub fn plot_png(&self, width: u32, height: u32) -> Result<RgbImage, CompareError> {
-        ensure_font()?;
-        let mut image = RgbImage::new(width, height);
-        {
-            let area =
-                BitMapBackend::with_buffer(image.as_mut(), (width, height)).into_drawing_area();
-            self.plot_on(area).map_err(plot_error)?;
-        }
-        Ok(image)
+        Ok(plot_text::png(self, width, height)?.0)
     }
 
     /// The plot as an SVG document.
     pub fn plot_svg(&self, width: u32, height: u32) -> Result<String, CompareError> {
-        ensure_font()?;
-        let mut svg = String::new();
-        {
-            let area = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-            self.plot_on(area).map_err(plot_error)?;
-        }
-        Ok(svg)
+        Ok(plot_text::svg(self, width, height)?.0)
     }
+
+    /// Whether series `k` is the analytic sphere (drawn thin and dark).
+    fn is_truth(&self, k: usize) -> bool {
+        k + 1 == self.series.len() && self.series[k].label == "analytic sphere"
+    }
+
+    /// The colour and stroke width of series `k`.
+    fn style_of(&self, k: usize) -> (RGBColor, u32) {
+        if self.is_truth(k) {
+            (RGBColor(40, 40, 40), 1)
+        } else {
+            (SERIES[k % SERIES.len()], 2)
+        }
+    }
+}
+
+impl Plot for Profile {
+    const WHAT: &'static str = "the profile plot";
 
     fn plot_on<DB: DrawingBackend>(
         &self,
@@ -263,40 +272,78 @@ impl Profile {
         DB::ErrorType: 'static,
     {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let c = |e: CompareError| e.to_string();
         area.fill(&WHITE).map_err(e)?;
         let (w, _) = area.dim_in_pixel();
         // Text scales with the plot so a panel-sized plot stays legible.
-        let text = |px: u32| (FAMILY, (f64::from(px) * f64::from(w) / 640.0).max(11.0));
+        let size = |px: f64| (px * f64::from(w) / 640.0).max(11.0);
+        let (caption_px, label_px, desc_px, legend_px) =
+            (size(22.0), size(14.0), size(15.0), size(15.0));
         let n = self.pixels.len().max(2) as f64;
         let caption = match self.line {
             ProfileLine::Row(y) => format!("Intensity along row {y}"),
             line => format!("Intensity along {line}"),
         };
-        let mut chart = ChartBuilder::on(&area)
-            .caption(caption, text(22))
-            .margin(w / 40 + 4)
-            .x_label_area_size(w / 14 + 20)
-            .y_label_area_size(w / 12 + 24)
-            .build_cartesian_2d(0.0..n - 1.0, 0.0..1.02)
+        let body = area.titled(&caption, (FAMILY, caption_px)).map_err(e)?;
+        // The legend gets a strip of its own between the caption and the
+        // plot, so it never covers a curve (at panel sizes it used to).
+        let entries: Vec<LegendEntry> = self
+            .series
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let (colour, stroke) = self.style_of(k);
+                LegendEntry {
+                    label: s.label.clone(),
+                    colour,
+                    stroke,
+                }
+            })
+            .collect();
+        let pad = w / 40 + 4;
+        let strip_h = legend_height(&entries, legend_px, w.saturating_sub(2 * pad)).map_err(c)?;
+        let (strip, body) = body.split_vertically(strip_h);
+        draw_legend(&strip.margin(0, 0, pad, pad), &entries, legend_px)?;
+
+        let tick = 3;
+        let (left, bottom) = axis_room(label_px, desc_px, "0.0", tick).map_err(c)?;
+        let widest_x = width_of(&format!("{:.0}", n - 1.0), label_px);
+        let (bw, bh) = body.dim_in_pixel();
+        // The last x label is centred on the right end of the axis, the
+        // top y label on its top: the margins hold their halves.
+        let right = pad.max(widest_x / 2 + 2);
+        let top = pad.max(height_of(label_px) / 2 + 2);
+        let plot_w = bw.saturating_sub(left + right + pad);
+        let plot_h = bh.saturating_sub(bottom + top + pad);
+        // Luma 0 sits a little above the x axis, so that the "0.0" label
+        // (centred on it) clears the x labels under the axis.
+        let clear = (f64::from(height_of(label_px)) / 2.0 - f64::from(2 * tick) + 2.0).max(0.0);
+        let y_low = -1.02 * clear / f64::from(plot_h.max(1));
+        let mut chart = ChartBuilder::on(&body)
+            .margin_top(top)
+            .margin_bottom(pad)
+            .margin_left(pad)
+            .margin_right(right)
+            .x_label_area_size(bottom)
+            .y_label_area_size(left)
+            .build_cartesian_2d(0.0..n - 1.0, y_low..1.02)
             .map_err(e)?;
         chart
             .configure_mesh()
             .x_desc("pixel along the line")
             .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.1}"))
+            .x_labels(labels_that_fit(plot_w, widest_x as f32))
+            .y_labels(labels_that_fit(plot_h, height_of(label_px) as f32).min(6))
             .y_desc("luma, 0 to 1")
-            .label_style(text(14))
-            .axis_desc_style(text(15))
+            .label_style((FAMILY, label_px))
+            .axis_desc_style((FAMILY, desc_px))
+            .set_all_tick_mark_size(tick)
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(e)?;
         for (k, series) in self.series.iter().enumerate() {
-            let truth = k + 1 == self.series.len() && series.label == "analytic sphere";
-            let colour = if truth {
-                RGBColor(40, 40, 40)
-            } else {
-                SERIES[k % SERIES.len()]
-            };
-            let width = if truth { 1 } else { 2 };
+            let (colour, width) = self.style_of(k);
             // Runs of pixels with a surface, each its own line: background
             // gaps stay gaps instead of being bridged.
             let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
@@ -310,27 +357,12 @@ impl Profile {
                     None => {}
                 }
             }
-            let mut first = true;
             for run in runs.into_iter().filter(|r| !r.is_empty()) {
-                let drawn = chart
+                chart
                     .draw_series(LineSeries::new(run, colour.stroke_width(width)))
                     .map_err(e)?;
-                if first {
-                    drawn.label(series.label.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
-                    });
-                    first = false;
-                }
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(text(15))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(e)?;
         area.present().map_err(e)
     }
 }
@@ -342,13 +374,6 @@ pub const SERIES: [RGBColor; 4] = [
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
 ];
-
-fn plot_error(message: String) -> CompareError {
-    CompareError::Draw {
-        what: "the profile plot",
-        message,
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -5,7 +5,10 @@
 use plotters::prelude::*;
 use serde::Serialize;
 
-use super::text::{ensure_font, FAMILY};
+use super::plot_text::{
+    self, axis_room, draw_legend, height_of, legend_height, width_of, LegendEntry, Plot,
+};
+use super::text::FAMILY;
 use super::truth::TruthImage;
 use super::{CompareError, RgbImage, RgbaImage};
 
@@ -132,109 +135,147 @@ const SERIES: [RGBColor; 4] = [
     RGBColor(204, 121, 167),
 ];
 
-fn plot_on<DB: DrawingBackend>(
-    area: DrawingArea<DB, plotters::coord::Shift>,
-    rows: &[SweepRow],
-) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    area.fill(&WHITE).map_err(e)?;
-    let mut models: Vec<&str> = Vec::new();
-    for r in rows {
-        if !models.contains(&r.model.as_str()) {
-            models.push(&r.model);
-        }
+/// The sweep's rows as a plot: error against triangle count, log-log.
+pub struct SweepPlot<'a>(pub &'a [SweepRow]);
+
+/// A log-scale tick value as a short label: whole numbers plain, small
+/// ones to three significant digits without float noise.
+fn log_label(v: f64) -> String {
+    if v >= 1.0 {
+        format!("{v:.0}")
+    } else {
+        let digits = (-v.log10().floor()) as usize + 2;
+        let text = format!("{v:.digits$}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
     }
-    let positive = |v: f64| v.max(1e-3);
-    let (t_min, t_max) = rows.iter().fold((f64::MAX, 1.0f64), |(lo, hi), r| {
-        (lo.min(r.triangles as f64), hi.max(r.triangles as f64))
-    });
-    let (e_min, e_max) = rows.iter().fold((f64::MAX, 1e-3f64), |(lo, hi), r| {
-        (
-            lo.min(positive(r.error.rmse)),
-            hi.max(positive(r.error.rmse)),
-        )
-    });
-    let t_min = if t_min == f64::MAX { 1.0 } else { t_min };
-    let e_min = if e_min == f64::MAX { 1e-3 } else { e_min };
-    let mut chart = ChartBuilder::on(&area)
-        .caption("Shading error against the analytic sphere", (FAMILY, 26))
-        .margin(16)
-        .x_label_area_size(52)
-        .y_label_area_size(72)
-        .build_cartesian_2d(
-            (t_min / 1.3..t_max * 1.3).log_scale(),
-            (e_min / 1.5..e_max * 1.5).log_scale(),
-        )
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v}"))
-        .x_desc("triangles in the UV sphere (log scale)")
-        .y_desc("RMSE, 8-bit levels (log scale)")
-        .label_style((FAMILY, 16))
-        .axis_desc_style((FAMILY, 18))
-        .draw()
-        .map_err(e)?;
-    for (k, model) in models.iter().enumerate() {
-        let colour = SERIES[k % SERIES.len()];
-        let points: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| r.model == *model)
-            .map(|r| (r.triangles as f64, positive(r.error.rmse)))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(3)))
-            .map_err(e)?
-            .label(*model)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
-            });
-        chart
-            .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
-            .map_err(e)?;
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FAMILY, 18))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(e)?;
-    area.present().map_err(e)
 }
 
-fn plot_error(message: String) -> CompareError {
-    CompareError::Draw {
-        what: "the sweep plot",
-        message,
+impl Plot for SweepPlot<'_> {
+    const WHAT: &'static str = "the sweep plot";
+
+    fn plot_on<DB: DrawingBackend>(
+        &self,
+        area: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let rows = self.0;
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let c = |e: CompareError| e.to_string();
+        area.fill(&WHITE).map_err(e)?;
+        let mut models: Vec<&str> = Vec::new();
+        for r in rows {
+            if !models.contains(&r.model.as_str()) {
+                models.push(&r.model);
+            }
+        }
+        let positive = |v: f64| v.max(1e-3);
+        let (t_min, t_max) = rows.iter().fold((f64::MAX, 1.0f64), |(lo, hi), r| {
+            (lo.min(r.triangles as f64), hi.max(r.triangles as f64))
+        });
+        let (e_min, e_max) = rows.iter().fold((f64::MAX, 1e-3f64), |(lo, hi), r| {
+            (
+                lo.min(positive(r.error.rmse)),
+                hi.max(positive(r.error.rmse)),
+            )
+        });
+        let t_min = if t_min == f64::MAX { 1.0 } else { t_min };
+        let e_min = if e_min == f64::MAX { 1e-3 } else { e_min };
+        let (x_range, y_range) = (t_min / 1.3..t_max * 1.3, e_min / 1.5..e_max * 1.5);
+
+        let (w, _) = area.dim_in_pixel();
+        let size = |px: f64| (px * f64::from(w) / 960.0).max(11.0);
+        let (caption_px, label_px, desc_px, legend_px) =
+            (size(26.0), size(16.0), size(18.0), size(18.0));
+        let body = area
+            .titled(
+                "Shading error against the analytic sphere",
+                (FAMILY, caption_px),
+            )
+            .map_err(e)?;
+        let entries: Vec<LegendEntry> = models
+            .iter()
+            .enumerate()
+            .map(|(k, m)| LegendEntry {
+                label: m.to_string(),
+                colour: SERIES[k % SERIES.len()],
+                stroke: 3,
+            })
+            .collect();
+        let pad = 16.min(w / 40 + 4);
+        let strip_h = legend_height(&entries, legend_px, w.saturating_sub(2 * pad)).map_err(c)?;
+        let (strip, body) = body.split_vertically(strip_h);
+        draw_legend(&strip.margin(0, 0, pad, pad), &entries, legend_px)?;
+
+        // The widest label a log axis over the range can get: its 1, 2
+        // and 5 multiples of each decade.
+        let widest = |lo: f64, hi: f64| {
+            let mut widest = String::from("0");
+            let mut decade = 10f64.powf(lo.log10().floor());
+            while decade <= hi * 10.0 {
+                for m in [1.0, 2.0, 5.0] {
+                    let label = log_label(m * decade);
+                    if width_of(&label, label_px) > width_of(&widest, label_px) {
+                        widest = label;
+                    }
+                }
+                decade *= 10.0;
+            }
+            widest
+        };
+        let widest_y = widest(y_range.start, y_range.end);
+        let widest_x = width_of(&widest(x_range.start, x_range.end), label_px);
+        let tick = 4;
+        let (left, bottom) = axis_room(label_px, desc_px, &widest_y, tick).map_err(c)?;
+        let right = pad.max(widest_x / 2 + 2);
+        let top = pad.max(height_of(label_px) / 2 + 2);
+        let mut chart = ChartBuilder::on(&body)
+            .margin_top(top)
+            .margin_bottom(pad)
+            .margin_left(pad)
+            .margin_right(right)
+            .x_label_area_size(bottom)
+            .y_label_area_size(left)
+            .build_cartesian_2d(x_range.log_scale(), y_range.log_scale())
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| log_label(*v))
+            .y_label_formatter(&|v| log_label(*v))
+            .x_desc("triangles in the UV sphere (log scale)")
+            .y_desc("RMSE, 8-bit levels (log scale)")
+            .label_style((FAMILY, label_px))
+            .axis_desc_style((FAMILY, desc_px))
+            .set_all_tick_mark_size(tick)
+            .draw()
+            .map_err(e)?;
+        for (k, model) in models.iter().enumerate() {
+            let colour = SERIES[k % SERIES.len()];
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.model == *model)
+                .map(|r| (r.triangles as f64, positive(r.error.rmse)))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points.clone(), colour.stroke_width(3)))
+                .map_err(e)?;
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+                .map_err(e)?;
+        }
+        area.present().map_err(e)
     }
 }
 
 /// The plot as an RGB image of `width` x `height`.
 pub fn plot_png(rows: &[SweepRow], width: u32, height: u32) -> Result<RgbImage, CompareError> {
-    ensure_font()?;
-    let mut image = RgbImage::new(width, height);
-    {
-        let area = BitMapBackend::with_buffer(image.as_mut(), (width, height)).into_drawing_area();
-        plot_on(area, rows).map_err(plot_error)?;
-    }
-    Ok(image)
+    Ok(plot_text::png(&SweepPlot(rows), width, height)?.0)
 }
 
 /// The plot as an SVG document.
 pub fn plot_svg(rows: &[SweepRow], width: u32, height: u32) -> Result<String, CompareError> {
-    ensure_font()?;
-    let mut svg = String::new();
-    {
-        let area = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-        plot_on(area, rows).map_err(plot_error)?;
-    }
-    Ok(svg)
+    Ok(plot_text::svg(&SweepPlot(rows), width, height)?.0)
 }
 
 #[cfg(test)]

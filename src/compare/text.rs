@@ -1,37 +1,25 @@
 //! Text on images, in DejaVu Sans embedded in the binary (see
 //! `assets/fonts/`), so labels look the same on every machine and no font
-//! needs to be installed. Labels are laid out here with ab_glyph; `plotters`
-//! draws the sweep plot with the same font registered.
+//! needs to be installed. Every label shadelab draws is laid out here with
+//! ab_glyph: figure titles and panel labels directly, and the text inside
+//! the sweep and profile plots through [`super::plot_text`], the plotting
+//! backend that hands plotters' text calls to this module. The font is not
+//! registered with plotters, so plotters' own text path has no font and
+//! fails instead of drawing.
 
 use std::sync::OnceLock;
 
 use ab_glyph::{point, Font, FontRef, GlyphId, ScaleFont};
-use plotters::style::{FontFamily, FontStyle};
+use plotters::style::FontFamily;
 
 use super::{CompareError, RgbImage};
 
 /// DejaVu Sans, from Debian's fonts-dejavu-core (licence beside it).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-/// The family name under which the font is registered with plotters: its
-/// generic sans-serif, so plot code can name `FontFamily::SansSerif`.
-pub const FAMILY: FontFamily<'static> = FontFamily::SansSerif;
-
-/// Registers the embedded font with plotters once per process.
-pub fn ensure_font() -> Result<(), CompareError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FAMILY.as_str(), FontStyle::Normal, FONT).is_ok()
-    });
-    if ok {
-        Ok(())
-    } else {
-        Err(CompareError::Draw {
-            what: "text",
-            message: "the embedded DejaVu Sans font did not load".into(),
-        })
-    }
-}
+/// The family named in plot text styles. It only reaches SVG plots (as
+/// the `font-family` of their text); bitmap plots are drawn here.
+pub const FAMILY: FontFamily<'static> = FontFamily::Name("DejaVu Sans, sans-serif");
 
 /// The embedded font, parsed once.
 fn font() -> Result<&'static FontRef<'static>, CompareError> {
@@ -74,9 +62,61 @@ fn layout(
 pub fn measure(text: &str, size: f64) -> Result<(u32, u32), CompareError> {
     let font = font()?.as_scaled(size as f32);
     let (_, width) = layout(&font, text);
-    // The height keeps plotters' em box (size / 1.24) that the figure
-    // layouts were made with.
+    // The height keeps the em box (size / 1.24) that the figure layouts
+    // were made with.
     Ok((width.ceil().max(0.0) as u32, (size / 1.24) as u32))
+}
+
+/// The vertical metrics of a line of text at `size` pixels: the ascent
+/// above the baseline and the descent below it (positive), in pixels.
+/// Their sum is `size`: ab_glyph's pixel scale is the ascent-to-descent
+/// height.
+pub fn line_metrics(size: f64) -> Result<(f32, f32), CompareError> {
+    let font = font()?.as_scaled(size as f32);
+    Ok((font.ascent(), -font.descent()))
+}
+
+/// The em of the font in pixels at `size` (which is the ascent-to-descent
+/// height, a little more than the em).
+pub fn em(size: f64) -> Result<f64, CompareError> {
+    let font = font()?;
+    let per_em = font.units_per_em().unwrap_or(2048.0);
+    Ok(size * f64::from(per_em) / f64::from(font.height_unscaled()))
+}
+
+/// The advance width of `text` at `size` pixels in fractional pixels.
+pub fn advance(text: &str, size: f64) -> Result<f32, CompareError> {
+    let font = font()?.as_scaled(size as f32);
+    Ok(layout(&font, text).1)
+}
+
+/// Calls `paint(x, y, coverage)` for every pixel the glyphs of `text`
+/// (`size` pixels, one line) cover, with the pen starting at `origin`
+/// (left end of the baseline, fractional pixels). Pixels come in whole
+/// coordinates, which may lie outside any image; coverage is 0 to 1.
+pub fn rasterise(
+    text: &str,
+    size: f64,
+    origin: (f32, f32),
+    mut paint: impl FnMut(i64, i64, f32),
+) -> Result<(), CompareError> {
+    let font = font()?.as_scaled(size as f32);
+    let (glyphs, _) = layout(&font, text);
+    for (id, pen) in glyphs {
+        let glyph = id.with_scale_and_position(size as f32, point(origin.0 + pen, origin.1));
+        let Some(outline) = font.outline_glyph(glyph) else {
+            continue; // a space
+        };
+        let bounds = outline.px_bounds();
+        outline.draw(|gx, gy, coverage| {
+            paint(
+                bounds.min.x as i64 + i64::from(gx),
+                bounds.min.y as i64 + i64::from(gy),
+                coverage.clamp(0.0, 1.0),
+            );
+        });
+    }
+    Ok(())
 }
 
 /// Draws `text` with its top-left corner at `at`, `size` pixels high.
@@ -87,33 +127,20 @@ pub fn draw(
     size: f64,
     colour: [u8; 3],
 ) -> Result<(), CompareError> {
-    let font = font()?.as_scaled(size as f32);
-    let (glyphs, _) = layout(&font, text);
     // The baseline sits half the size below the top, where plotters put
-    // it, so labels stay where the layouts expect them.
+    // it, so labels stay where the figure layouts expect them.
     let baseline = at.1 as f32 + size as f32 / 2.0;
-    let (w, h) = (image.width() as i64, image.height() as i64);
-    for (id, pen) in glyphs {
-        let glyph = id.with_scale_and_position(size as f32, point(at.0 as f32 + pen, baseline));
-        let Some(outline) = font.outline_glyph(glyph) else {
-            continue; // a space
-        };
-        let bounds = outline.px_bounds();
-        outline.draw(|gx, gy, coverage| {
-            let x = bounds.min.x as i64 + gx as i64;
-            let y = bounds.min.y as i64 + gy as i64;
-            if x < 0 || y < 0 || x >= w || y >= h {
-                return;
-            }
-            let c = coverage.clamp(0.0, 1.0);
-            let pixel = image.get_pixel_mut(x as u32, y as u32);
-            for (channel, target) in pixel.0.iter_mut().zip(colour) {
-                let blended = *channel as f32 * (1.0 - c) + target as f32 * c;
-                *channel = blended.round() as u8;
-            }
-        });
-    }
-    Ok(())
+    let (w, h) = (i64::from(image.width()), i64::from(image.height()));
+    rasterise(text, size, (at.0 as f32, baseline), |x, y, c| {
+        if x < 0 || y < 0 || x >= w || y >= h {
+            return;
+        }
+        let pixel = image.get_pixel_mut(x as u32, y as u32);
+        for (channel, target) in pixel.0.iter_mut().zip(colour) {
+            let blended = *channel as f32 * (1.0 - c) + target as f32 * c;
+            *channel = blended.round() as u8;
+        }
+    })
 }
 
 /// Draws `text` centred horizontally on `centre_x`, top at `top`.

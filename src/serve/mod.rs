@@ -28,6 +28,7 @@ use crate::compare::composite::with_colour_bar;
 use crate::compare::difference::{difference_map, DiffScale};
 use crate::compare::flip::FlipStats;
 use crate::compare::metrics::{measure, Mask, Metrics};
+use crate::compare::profile::{Profile, ProfileLine};
 use crate::compare::run::{
     background_rgba8, compare, render_contenders, Closeup, CompareOptions, Contender,
 };
@@ -561,6 +562,43 @@ struct PanelJson {
     png: String,
 }
 
+/// The live scanline profile: one row of the plain renders (and of the
+/// analytic sphere where the scene is the unit sphere), as
+/// `shadelab compare --profile row:Y` measures it; values are luma 0 to 1
+/// rounded to 5 decimals (as compare's profile.csv), `null` off the
+/// surface.
+#[derive(Serialize)]
+struct ProfileJson {
+    row: u32,
+    series: Vec<SeriesJson>,
+}
+
+#[derive(Serialize)]
+struct SeriesJson {
+    label: String,
+    values: Vec<Option<f64>>,
+}
+
+impl ProfileJson {
+    fn new(row: u32, profile: &Profile) -> ProfileJson {
+        ProfileJson {
+            row,
+            series: profile
+                .series
+                .iter()
+                .map(|s| SeriesJson {
+                    label: s.label.clone(),
+                    values: s
+                        .values
+                        .iter()
+                        .map(|v| v.map(|v| (v * 1e5).round() / 1e5))
+                        .collect(),
+                })
+                .collect(),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct FrameJson {
     panels: Vec<PanelJson>,
@@ -568,8 +606,10 @@ struct FrameJson {
     reference: &'static str,
     difference_png: String,
     metrics: Metrics,
+    profile: ProfileJson,
     triangles: usize,
     render_ms: f64,
+    encode_ms: f64,
     total_ms: f64,
     command: String,
 }
@@ -681,6 +721,16 @@ fn run_job(
             let map = difference_map(a, b, &mask, DiffScale::Log);
             let map =
                 with_colour_bar(&map, &DiffScale::Log.colour_bar()).map_err(|e| e.to_string())?;
+            let row = view.profile_row();
+            let plain: Vec<(&str, &RgbaImage)> = view
+                .models
+                .iter()
+                .zip(&rendered[..count])
+                .map(|(m, r)| (m.name(), &r.image))
+                .collect();
+            let profile = Profile::measure(ProfileLine::Row(row), &plain, background, Some(&scene))
+                .map_err(|e| e.to_string())?;
+            let measured = Instant::now();
             let shown = if rendered.len() > count {
                 &rendered[count..]
             } else {
@@ -696,14 +746,17 @@ fn run_job(
                     })
                 })
                 .collect::<Result<Vec<_>, String>>()?;
+            let difference_png = png_rgb(&map)?;
             let json = FrameJson {
                 panels,
                 test: view.pair.0.name(),
                 reference: view.pair.1.name(),
-                difference_png: png_rgb(&map)?,
+                difference_png,
                 metrics,
+                profile: ProfileJson::new(row, &profile),
                 triangles,
                 render_ms,
+                encode_ms: measured.elapsed().as_secs_f64() * 1e3,
                 total_ms: start.elapsed().as_secs_f64() * 1e3,
                 command,
             };

@@ -92,6 +92,9 @@ pub struct View {
     pub size: u32,
     /// Overlays on the panels.
     pub overlay: Overlay,
+    /// The pixel row of the live scanline profile; `None` is the middle
+    /// row (it follows the size).
+    pub row: Option<u32>,
 }
 
 impl Default for View {
@@ -116,6 +119,7 @@ impl Default for View {
             two_sided: false,
             size: 512,
             overlay: Overlay::NONE,
+            row: None,
         }
     }
 }
@@ -141,6 +145,7 @@ pub const KEYS: &[&str] = &[
     "twosided",
     "size",
     "overlay",
+    "row",
     "client",
 ];
 
@@ -360,6 +365,7 @@ impl View {
                 "twosided" => view.two_sided = flag("twosided", v)?,
                 "size" => view.size = whole("size", v, SIZE_RANGE)?,
                 "overlay" => view.overlay = v.parse()?,
+                "row" => view.row = Some(whole("row", v, (0, SIZE_RANGE.1 - 1))?),
                 "client" => {
                     if v.is_empty() || v.len() > 64 || !v.bytes().all(|b| b.is_ascii_alphanumeric())
                     {
@@ -375,6 +381,15 @@ impl View {
             "icosphere" => MeshChoice::Icosphere { subdivisions },
             _ => MeshChoice::UvSphere { slices, stacks },
         };
+        if let Some(row) = view.row {
+            if row >= view.size {
+                return Err(format!(
+                    "row must be between 0 and {} (the image is {} pixels high), got {row}",
+                    view.size - 1,
+                    view.size
+                ));
+            }
+        }
         view.pair = match pair {
             Some(p) => p,
             // The first model against the last, as compare measures.
@@ -386,6 +401,11 @@ impl View {
             }
         }
         Ok((view, client))
+    }
+
+    /// The row the live profile runs along.
+    pub fn profile_row(&self) -> u32 {
+        self.row.unwrap_or(self.size / 2)
     }
 
     /// Unit vector toward the light from the two angles.
@@ -520,6 +540,7 @@ impl View {
         if !self.overlay.is_none() {
             let _ = write!(c, " --overlay {}", self.overlay);
         }
+        let _ = write!(c, " --profile row:{}", self.profile_row());
         c
     }
 
@@ -547,7 +568,7 @@ mod tests {
         let (view, client) = View::from_query(
             "models=flat,gouraud,phong&pair=flat,phong&light=spot&az=10&el=-5&dist=4&cutoff=15\
              &exponent=2&shininess=0.5&specular=phong&components=diffuse,specular&mesh=icosphere\
-             &subdivisions=2&local=1&twosided=1&size=256&overlay=wireframe&client=abc1",
+             &subdivisions=2&local=1&twosided=1&size=256&overlay=wireframe&row=40&client=abc1",
         )
         .unwrap();
         assert_eq!(view.models.len(), 3);
@@ -557,6 +578,8 @@ mod tests {
         assert!(view
             .command(None)
             .contains("--mesh icosphere:subdivisions=2"));
+        assert!(view.command(None).ends_with(" --profile row:40"));
+        assert_eq!(View::default().profile_row(), 256);
     }
 
     #[test]
@@ -581,6 +604,9 @@ mod tests {
             ("subdivisions=7", "subdivisions must be between 0 and 6"),
             ("local=yes", "local must be 0 or 1"),
             ("overlay=normals", "unknown overlay"),
+            ("size=256&row=256", "row must be between 0 and 255"),
+            ("row=-1", "row must be a whole number"),
+            ("row=5000", "row must be between 0 and 1023"),
             ("client=a%20b", "client must be"),
             ("az=%zz", "malformed %-escape"),
             ("az=%ff", "not UTF-8"),
