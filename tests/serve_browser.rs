@@ -65,11 +65,13 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
     let before = browser.eval(PANELS);
     move_control(&mut browser, "az", "60");
     browser.wait_for("window.shadelabFrames() >= 2", 60);
+    move_control(&mut browser, "row", "100");
+    browser.wait_for("window.shadelabFrames() >= 3", 60);
     let after = browser.eval(PANELS);
     assert_ne!(before, after, "the images did not change");
     let search = browser.eval("location.search");
     assert!(
-        search.as_str().unwrap().contains("az=60"),
+        search.as_str().unwrap().contains("az=60") && search.as_str().unwrap().contains("row=100"),
         "the address does not hold the state: {search}"
     );
 
@@ -100,6 +102,46 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
         "difference",
         &decode(diff.as_str().unwrap()),
         &out.join("diff-gouraud-phong.png"),
+    );
+    // The live profile is compare's profile.csv for the same row, and the
+    // page drew it: the canvas holds the curves' colours.
+    let profile = browser.eval("window.shadelabProfile");
+    assert_eq!(profile["row"].as_u64(), Some(100));
+    let csv = std::fs::read_to_string(out.join("profile.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let series = profile["series"].as_array().unwrap();
+    assert_eq!(header.len(), 3 + series.len(), "{header:?}");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 256);
+    for (k, s) in series.iter().enumerate() {
+        assert_eq!(s["label"].as_str(), Some(header[3 + k]));
+        for (i, v) in s["values"].as_array().unwrap().iter().enumerate() {
+            let cell = rows[i][3 + k];
+            match (v.as_f64(), cell.parse::<f64>()) {
+                (None, Err(_)) if cell.is_empty() => {}
+                (Some(v), Ok(c)) => assert!(
+                    (v - c).abs() <= 1.5e-5,
+                    "{}: pixel {i}: page {v}, compare {c}",
+                    header[3 + k]
+                ),
+                other => panic!(
+                    "{}: pixel {i}: page {v}, compare '{cell}' ({other:?})",
+                    header[3 + k]
+                ),
+            }
+        }
+    }
+    let painted = browser.eval(
+        "(() => { const c = document.getElementById('profile'); \
+         const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data; \
+         let n = 0; for (let i = 0; i < d.length; i += 4) \
+         if (d[i + 3] > 200 && Math.abs(d[i] - 0xd5) < 40 && Math.abs(d[i + 1] - 0x5e) < 40 && d[i + 2] < 50) n++; \
+         return n; })()",
+    );
+    assert!(
+        painted.as_u64().unwrap() > 100,
+        "the profile canvas shows no gouraud curve: {painted}"
     );
     let report: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
@@ -183,4 +225,42 @@ fn latency_benchmark_control_change_to_painted_panels() {
         ms[0],
         ms[ms.len() - 1]
     );
+}
+
+/// The README's screenshot of the explorer, taken in real time (not a
+/// headless `--screenshot` run on virtual time, whose page clock made the
+/// status line read less than the server's own time): a few changes
+/// first, so the status shows a warm frame. Writes
+/// target/test-output/serve-browser/serve.png; copy it to
+/// assets/readme/serve.png.
+#[test]
+#[ignore = "makes the README screenshot: run with --ignored"]
+fn readme_screenshot() {
+    let server = Served::start(&[]);
+    let dir = common::command::scratch("serve-browser", "screenshot");
+    let mut browser = Browser::open(
+        &server.url("/?size=384&overlay=wireframe,vertices&shininess=80&el=30&row=150"),
+        dir.join("chromium-profile"),
+        (1500, 1500),
+    );
+    browser.wait_for(
+        "typeof window.shadelabFrames === 'function' && window.shadelabFrames() >= 1",
+        90,
+    );
+    for az in ["-24", "-22", "-20"] {
+        let frames = browser.eval("window.shadelabFrames()").as_u64().unwrap();
+        move_control(&mut browser, "az", az);
+        browser.wait_for(&format!("window.shadelabFrames() > {frames}"), 60);
+    }
+    let shot = browser.call(
+        "Page.captureScreenshot",
+        serde_json::json!({"format": "png"}),
+    );
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(shot["data"].as_str().expect("a screenshot"))
+        .unwrap();
+    let file = common::output_dir("serve-browser").join("serve.png");
+    std::fs::write(&file, bytes).unwrap();
+    let status = browser.eval("document.getElementById('status').textContent");
+    println!("wrote {} (status: {status})", file.display());
 }

@@ -105,6 +105,14 @@ fn hostile_requests_get_a_clear_refusal_and_the_server_keeps_serving() {
             "twosided must be 0 or 1",
         ),
         ("/frame?overlay=normals".into(), 400, "unknown overlay"),
+        (
+            "/frame?size=128&row=128".into(),
+            400,
+            "row must be between 0 and 127",
+        ),
+        ("/frame?row=-3".into(), 400, "row must be a whole number"),
+        ("/frame?row=1e3".into(), 400, "row must be a whole number"),
+        ("/frame?row=4&row=5".into(), 400, "more than once"),
         ("/frame?client=../../x".into(), 400, "client must be"),
         (
             "/frame?path=/etc/passwd".into(),
@@ -236,6 +244,102 @@ fn a_bounded_number_is_served_at_once_and_the_rest_get_503() {
         assert!(Instant::now() < deadline, "the server did not recover");
         std::thread::sleep(Duration::from_millis(50));
     }
+    server.assert_healthy();
+}
+
+/// Rec. 709 luma of an 8-bit RGB pixel, 0 to 1 (written here, apart from
+/// the profile code it checks).
+fn luma(p: [u8; 4]) -> f64 {
+    (0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])) / 255.0
+}
+
+/// The live profile is the chosen row of the very panels the frame
+/// carries: each model's value at pixel i is the luma of that panel's
+/// pixel (i, row), `null` where it shows the background; the analytic
+/// sphere (the built-in scene is the unit sphere) comes last and Phong
+/// follows it closely. The reference is the decoded panel PNGs.
+#[test]
+fn a_frame_carries_the_scanline_profile_of_its_row() {
+    use base64::Engine as _;
+    let mut server = Served::start(&[]);
+    let (size, row) = (128u32, 52u32);
+    let (status, body) = server.get(&format!(
+        "/frame?size={size}&row={row}&slices=16&stacks=8&overlay=wireframe"
+    ));
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let profile = &json["profile"];
+    assert_eq!(profile["row"].as_u64(), Some(u64::from(row)));
+    let series = profile["series"].as_array().unwrap();
+    let labels: Vec<&str> = series
+        .iter()
+        .map(|s| s["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, ["gouraud", "phong", "analytic sphere"]);
+    assert!(json["command"]
+        .as_str()
+        .unwrap()
+        .ends_with(&format!("--profile row:{row}")));
+    // Without the overlay the panels are the plain renders the profile
+    // measures.
+    let (status, plain) = server.get(&format!("/frame?size={size}&row={row}&slices=16&stacks=8"));
+    assert_eq!(status, 200, "{}", text(&plain));
+    let plain: serde_json::Value = serde_json::from_slice(&plain).unwrap();
+    assert_eq!(
+        plain["profile"], json["profile"],
+        "the overlay changed the profile"
+    );
+    for (k, panel) in plain["panels"].as_array().unwrap().iter().enumerate() {
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(panel["png"].as_str().unwrap())
+            .unwrap();
+        let image = image::load_from_memory(&bytes).unwrap().to_rgba8();
+        let background = image.get_pixel(0, 0).0;
+        let values = series[k]["values"].as_array().unwrap();
+        assert_eq!(values.len(), size as usize);
+        let mut surface = 0;
+        for (x, v) in values.iter().enumerate() {
+            let p = image.get_pixel(x as u32, row).0;
+            if p == background {
+                assert!(
+                    v.is_null(),
+                    "{}: pixel {x} is background, got {v}",
+                    labels[k]
+                );
+            } else {
+                let v = v
+                    .as_f64()
+                    .unwrap_or_else(|| panic!("{}: pixel {x} has no value", labels[k]));
+                assert!(
+                    (v - luma(p)).abs() <= 1e-5,
+                    "{}: pixel {x}: {v} against {}",
+                    labels[k],
+                    luma(p)
+                );
+                surface += 1;
+            }
+        }
+        assert!(
+            surface > size / 3,
+            "{}: {surface} surface pixels on row {row}",
+            labels[k]
+        );
+    }
+    let (phong, truth) = (
+        series[1]["values"].as_array().unwrap(),
+        series[2]["values"].as_array().unwrap(),
+    );
+    let both: Vec<f64> = phong
+        .iter()
+        .zip(truth)
+        .filter_map(|(p, t)| Some((p.as_f64()? - t.as_f64()?).abs()))
+        .collect();
+    assert!(both.len() > (size / 3) as usize);
+    let mean = both.iter().sum::<f64>() / both.len() as f64;
+    assert!(
+        mean < 0.05,
+        "phong is {mean} from the analytic sphere on average"
+    );
     server.assert_healthy();
 }
 

@@ -9,7 +9,12 @@ const DEFAULTS = {
   dist: '5', cutoff: '20', exponent: '10', shininess: '40', specular: 'blinn',
   components: 'ambient,diffuse,specular,emission', mesh: 'uv-sphere', slices: '12', stacks: '8',
   subdivisions: '3', local: '0', twosided: '0', size: '512', overlay: 'none',
+  // The profile's row; empty: the middle row, whatever the size.
+  row: '',
 };
+// Curve colours of the profile, as shadelab's plots draw the models.
+const SERIES = ['#d55e00', '#0072b2', '#009e73', '#cc79a7'];
+const TRUTH = '#e0e0e0';
 const KEYS = Object.keys(DEFAULTS);
 const client = Math.random().toString(36).slice(2, 12).replace(/[^a-z0-9]/g, '') || 'page';
 const $ = (id) => document.getElementById(id);
@@ -44,6 +49,10 @@ function fillPairSelects() {
   }
 }
 
+function profileRow() {
+  return state.row === '' ? Math.floor(+state.size / 2) : +state.row;
+}
+
 function stateToControls() {
   for (const id of ['az', 'el', 'dist', 'cutoff', 'exponent', 'slices', 'stacks', 'subdivisions']) $(id).value = state[id];
   $('shininess').value = shininessToSlider(parseFloat(state.shininess) || 40);
@@ -55,6 +64,8 @@ function stateToControls() {
   set('model', state.models.split(','));
   set('component', state.components.split(','));
   set('overlay', state.overlay.split(','));
+  $('row').max = String(+state.size - 1);
+  $('row').value = String(profileRow());
   fillPairSelects();
   showOutputs();
 }
@@ -62,7 +73,7 @@ function stateToControls() {
 function showOutputs() {
   document.querySelectorAll('output').forEach((o) => {
     const id = o.htmlFor.value;
-    o.textContent = id === 'shininess' ? state.shininess : $(id).value;
+    o.textContent = id === 'shininess' ? state.shininess : id === 'row' ? profileRow() : $(id).value;
   });
 }
 
@@ -83,6 +94,8 @@ function controlsToState() {
   if (components.length) state.components = components.join(',');
   const overlay = checked('overlay');
   state.overlay = overlay.length ? overlay.join(',') : 'none';
+  // A row beyond a smaller image moves to its last row.
+  if (state.row !== '' && +state.row >= +state.size) state.row = String(+state.size - 1);
 }
 
 function query() {
@@ -91,7 +104,9 @@ function query() {
   return q.toString();
 }
 
-function changed() {
+function changed(event) {
+  if (event && event.target && event.target.id === 'row') state.row = $('row').value;
+  if (event && event.target && event.target.id === 'follow') return;
   controlsToState();
   stateToControls();
   history.replaceState(null, '', query() ? '?' + query() : location.pathname);
@@ -116,8 +131,7 @@ async function request() {
       window.shadelabMetrics = body.metrics;
       const ms = performance.now() - started;
       window.shadelabLatencies.push(ms);
-      $('status').textContent = 'updated in ' + ms.toFixed(0) + ' ms (render ' + body.render_ms.toFixed(0) +
-        ' ms, server ' + body.total_ms.toFixed(0) + ' ms), ' + body.triangles + ' triangles';
+      $('status').textContent = statusLine(body, ms);
       $('error').textContent = '';
     } else if (response.status !== 409) {
       $('error').textContent = 'The server refused the view: ' + body;
@@ -129,20 +143,39 @@ async function request() {
   if (pending) request();
 }
 
+// The server's own clock gives render, measure-and-encode and total time.
+// The page's clock gives the time to the painted panels, but only a real
+// clock does: under a headless browser's virtual time (a scripted
+// screenshot) it can read less than the server's own total, so it is
+// shown only when it is at least that.
+function statusLine(frame, pageMs) {
+  const server = 'server ' + frame.total_ms.toFixed(0) + ' ms (render ' + frame.render_ms.toFixed(0) +
+    ', measure and encode ' + frame.encode_ms.toFixed(0) + ')';
+  const page = pageMs >= frame.total_ms ? 'updated in ' + pageMs.toFixed(0) + ' ms, ' : '';
+  return page + server + ', ' + frame.panels.length + ' panels of ' + frame.triangles + ' triangles at ' +
+    state.size + 'x' + state.size;
+}
+
 async function show(frame) {
   const panels = $('panels');
   while (panels.children.length > frame.panels.length) panels.lastChild.remove();
   while (panels.children.length < frame.panels.length) {
     const figure = document.createElement('figure');
-    figure.append(document.createElement('figcaption'), document.createElement('img'));
-    attachDrag(figure.lastChild);
+    const frameBox = document.createElement('div');
+    frameBox.className = 'frame';
+    const img = document.createElement('img');
+    const marker = document.createElement('div');
+    marker.className = 'marker';
+    frameBox.append(img, marker);
+    figure.append(document.createElement('figcaption'), frameBox);
+    attachDrag(img);
     panels.append(figure);
   }
   const images = [];
   frame.panels.forEach((p, i) => {
     const figure = panels.children[i];
-    figure.firstChild.textContent = p.model;
-    images.push([figure.lastChild, 'data:image/png;base64,' + p.png]);
+    figure.querySelector('figcaption').textContent = p.model;
+    images.push([figure.querySelector('img'), 'data:image/png;base64,' + p.png]);
   });
   images.push([$('diff'), 'data:image/png;base64,' + frame.difference_png]);
   // Decode off-screen first, then swap every image at once.
@@ -153,7 +186,13 @@ async function show(frame) {
     return [img, src];
   }));
   for (const [img, src] of decoded) { img.src = src; img.dataset.model = ''; }
-  frame.panels.forEach((p, i) => { panels.children[i].lastChild.dataset.model = p.model; });
+  frame.panels.forEach((p, i) => { panels.children[i].querySelector('img').dataset.model = p.model; });
+  const size = +state.size;
+  panels.querySelectorAll('.marker').forEach((m) => {
+    m.style.top = (100 * (frame.profile.row + 0.5) / size) + '%';
+  });
+  window.shadelabProfile = frame.profile;
+  drawProfile(frame.profile);
   $('pair').textContent = 'difference ' + frame.test + ' against ' + frame.reference + ' (log scale)';
   const m = frame.metrics;
   const rows = [['max difference', m.max_difference], ['mean abs', m.mean_absolute_error.toFixed(3)],
@@ -167,6 +206,60 @@ async function show(frame) {
     tr.insertCell().textContent = v;
   }
   $('command').textContent = frame.command;
+}
+
+// The live profile: luma 0 to 1 along the row, one curve per model (gaps
+// where there is no surface) and the analytic sphere where the scene is the
+// unit sphere, as `shadelab compare --profile` plots it.
+function drawProfile(profile) {
+  const canvas = $('profile');
+  const ctx = canvas.getContext('2d');
+  const [w, h] = [canvas.width, canvas.height];
+  const box = { left: 46, right: w - 14, top: 12, bottom: h - 34 };
+  ctx.clearRect(0, 0, w, h);
+  ctx.font = '12px system-ui, sans-serif';
+  ctx.lineWidth = 1;
+  const n = Math.max(2, profile.series.length ? profile.series[0].values.length : 2);
+  const xOf = (i) => box.left + (box.right - box.left) * i / (n - 1);
+  const yOf = (v) => box.bottom - (box.bottom - box.top) * v;
+  ctx.strokeStyle = '#3a3d45';
+  ctx.fillStyle = '#9aa';
+  ctx.textAlign = 'right';
+  ctx.textBaseline = 'middle';
+  for (let k = 0; k <= 4; k++) {
+    const y = yOf(k / 4);
+    ctx.beginPath(); ctx.moveTo(box.left, y); ctx.lineTo(box.right, y); ctx.stroke();
+    ctx.fillText((k / 4).toFixed(2), box.left - 6, y);
+  }
+  ctx.textAlign = 'center';
+  ctx.textBaseline = 'top';
+  for (let k = 0; k <= 4; k++) {
+    const i = Math.round((n - 1) * k / 4);
+    ctx.beginPath(); ctx.moveTo(xOf(i), box.bottom); ctx.lineTo(xOf(i), box.bottom + 4); ctx.stroke();
+    ctx.fillText(String(i), xOf(i), box.bottom + 6);
+  }
+  ctx.fillText('pixel along row ' + profile.row + ' (luma, 0 to 1)', (box.left + box.right) / 2, box.bottom + 20);
+  const legend = $('profile-legend');
+  legend.innerHTML = '';
+  profile.series.forEach((s, k) => {
+    const truth = s.label === 'analytic sphere';
+    const colour = truth ? TRUTH : SERIES[k % SERIES.length];
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = truth ? 1 : 2;
+    ctx.beginPath();
+    let drawing = false;
+    s.values.forEach((v, i) => {
+      if (v === null) { drawing = false; return; }
+      if (drawing) ctx.lineTo(xOf(i), yOf(v)); else ctx.moveTo(xOf(i), yOf(v));
+      drawing = true;
+    });
+    ctx.stroke();
+    const item = document.createElement('span');
+    item.textContent = s.label;
+    item.style.setProperty('--colour', colour);
+    legend.append(item);
+  });
+  $('profile-caption').textContent = 'intensity along row ' + profile.row;
 }
 
 function attachDrag(img) {
@@ -184,7 +277,14 @@ function attachDrag(img) {
     changed();
   };
   img.addEventListener('pointerdown', (e) => { dragging = true; img.setPointerCapture(e.pointerId); move(e); });
-  img.addEventListener('pointermove', (e) => { if (dragging) move(e); });
+  img.addEventListener('pointermove', (e) => {
+    if (dragging) { move(e); return; }
+    if (!$('follow').checked) return;
+    const r = img.getBoundingClientRect();
+    const size = +state.size;
+    const row = Math.max(0, Math.min(size - 1, Math.floor(size * (e.clientY - r.top) / r.height)));
+    if (row !== profileRow()) { $('row').value = String(row); state.row = String(row); changed(); }
+  });
   img.addEventListener('pointerup', () => { dragging = false; });
   img.addEventListener('dragstart', (e) => e.preventDefault());
 }
