@@ -216,6 +216,41 @@ fn latency_benchmark_control_change_to_painted_panels() {
     ms.sort_by(f64::total_cmp);
     let at = |p: f64| ms[((ms.len() - 1) as f64 * p).round() as usize];
     let status = browser.eval("document.getElementById('status').textContent");
+    // Where the time goes: the server's parts, and what is left for the
+    // transfer, decoding and painting in the browser.
+    let timings = browser.eval("window.shadelabTimings");
+    let timings = &timings.as_array().unwrap()[first..];
+    let median_of = |key: &str| {
+        let mut v: Vec<f64> = timings.iter().map(|t| t[key].as_f64().unwrap()).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut browser_side: Vec<f64> = timings
+        .iter()
+        .map(|t| t["page"].as_f64().unwrap() - t["server"].as_f64().unwrap())
+        .collect();
+    browser_side.sort_by(f64::total_cmp);
+    println!(
+        "medians: server {:.1} ms (prepare {:.1}, render {:.1}, measure {:.1}, encode {:.1}), \
+         page minus server {:.1} ms; in the page: head {:.1}, body {:.1}, JSON {:.1}, \
+         decode {:.1}, update {:.1}, paint {:.1} ms; response {:.0} KiB; load average {}",
+        median_of("server"),
+        median_of("prepare"),
+        median_of("render"),
+        median_of("measure"),
+        median_of("encode"),
+        browser_side[browser_side.len() / 2],
+        median_of("head"),
+        median_of("body"),
+        median_of("json"),
+        median_of("decode"),
+        median_of("update"),
+        median_of("paint"),
+        median_of("bytes") / 1024.0,
+        std::fs::read_to_string("/proc/loadavg")
+            .unwrap_or_default()
+            .trim()
+    );
     println!(
         "explorer latency, {} changes, gouraud+phong at 512x512, icosphere:6 (81920 triangles): \
          median {:.1} ms, p95 {:.1} ms, min {:.1} ms, max {:.1} ms (last: {status})",

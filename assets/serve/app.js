@@ -26,8 +26,11 @@ let inFlight = false;
 let pending = false;
 let changedAt = 0;
 let frames = 0;
+let decodedAt = 0;
 // Control change to updated panels, in ms (read by the benchmark).
 window.shadelabLatencies = [];
+// The server's breakdown of each of those frames.
+window.shadelabTimings = [];
 window.shadelabFrames = () => frames;
 
 function readUrl() {
@@ -122,15 +125,28 @@ async function request() {
   try {
     const q = query();
     const response = await fetch('/frame?' + q + (q ? '&' : '') + 'client=' + client);
-    const body = response.ok ? await response.json() : await response.text();
+    const headers = performance.now();
+    const raw = await response.text();
+    const received = performance.now();
+    const bodyBytes = raw.length;
+    const body = response.ok ? JSON.parse(raw) : raw;
     if (response.ok) {
+      const parsed = performance.now();
       await show(body);
+      const shown = performance.now();
       // Updated means painted: wait for the frame that shows the new images.
       await new Promise((resolve) => requestAnimationFrame(() => resolve()));
       frames += 1;
       window.shadelabMetrics = body.metrics;
       const ms = performance.now() - started;
       window.shadelabLatencies.push(ms);
+      // Page-side steps: to the response head (server time and the
+      // request's way there), the body, JSON, decoding the images, the
+      // rest of the page update, and the wait for the painted frame.
+      window.shadelabTimings.push({ page: ms, prepare: body.prepare_ms, render: body.render_ms,
+        measure: body.measure_ms, encode: body.encode_ms, server: body.total_ms, bytes: bodyBytes,
+        head: headers - started, body: received - headers, json: parsed - received,
+        decode: decodedAt - parsed, update: shown - decodedAt, paint: started + ms - shown });
       $('status').textContent = statusLine(body, ms);
       $('error').textContent = '';
     } else if (response.status !== 409) {
@@ -150,7 +166,7 @@ async function request() {
 // shown only when it is at least that.
 function statusLine(frame, pageMs) {
   const server = 'server ' + frame.total_ms.toFixed(0) + ' ms (render ' + frame.render_ms.toFixed(0) +
-    ', measure and encode ' + frame.encode_ms.toFixed(0) + ')';
+    ', measure ' + frame.measure_ms.toFixed(0) + ', encode ' + frame.encode_ms.toFixed(0) + ')';
   const page = pageMs >= frame.total_ms ? 'updated in ' + pageMs.toFixed(0) + ' ms, ' : '';
   return page + server + ', ' + frame.panels.length + ' panels of ' + frame.triangles + ' triangles at ' +
     state.size + 'x' + state.size;
@@ -185,6 +201,7 @@ async function show(frame) {
     await next.decode();
     return [img, src];
   }));
+  decodedAt = performance.now();
   for (const [img, src] of decoded) { img.src = src; img.dataset.model = ''; }
   frame.panels.forEach((p, i) => { panels.children[i].querySelector('img').dataset.model = p.model; });
   const size = +state.size;

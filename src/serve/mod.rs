@@ -608,7 +608,12 @@ struct FrameJson {
     metrics: Metrics,
     profile: ProfileJson,
     triangles: usize,
+    /// Server time in milliseconds: the scene built and checked, the
+    /// panels rendered and read back, metrics, difference map and profile
+    /// measured, the PNGs encoded, and all of it.
+    prepare_ms: f64,
     render_ms: f64,
+    measure_ms: f64,
     encode_ms: f64,
     total_ms: f64,
     command: String,
@@ -630,6 +635,11 @@ struct SaveJson {
     renders: Vec<PanelJson>,
     side_by_side_png: String,
     pairs: Vec<SavedPair>,
+}
+
+/// Milliseconds from `from` to `to`.
+fn ms(from: Instant, to: Instant) -> f64 {
+    to.duration_since(from).as_secs_f64() * 1e3
 }
 
 fn run_job(
@@ -707,8 +717,9 @@ fn run_job(
             if !view.overlay.is_none() {
                 jobs.extend(contenders(view.overlay));
             }
+            let prepared = Instant::now();
             let rendered = render_contenders(renderer, &scene, jobs).map_err(|e| e.to_string())?;
-            let render_ms = start.elapsed().as_secs_f64() * 1e3;
+            let rendered_at = Instant::now();
             let test = view
                 .models
                 .iter()
@@ -755,9 +766,11 @@ fn run_job(
                 metrics,
                 profile: ProfileJson::new(row, &profile),
                 triangles,
-                render_ms,
-                encode_ms: measured.elapsed().as_secs_f64() * 1e3,
-                total_ms: start.elapsed().as_secs_f64() * 1e3,
+                prepare_ms: ms(start, prepared),
+                render_ms: ms(prepared, rendered_at),
+                measure_ms: ms(rendered_at, measured),
+                encode_ms: ms(measured, Instant::now()),
+                total_ms: ms(start, Instant::now()),
                 command,
             };
             serde_json::to_string(&json).map_err(|e| e.to_string())
