@@ -74,6 +74,12 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
         search.as_str().unwrap().contains("az=60") && search.as_str().unwrap().contains("row=100"),
         "the address does not hold the state: {search}"
     );
+    // Moving one control leaves the others as they were (the shininess
+    // used to drift from 40 to the slider's rounded 39.89).
+    assert!(
+        !search.as_str().unwrap().contains("shininess"),
+        "a control that was not touched changed: {search}"
+    );
 
     // The same parameters through `shadelab compare`.
     let command = browser.eval("document.getElementById('command').textContent");
@@ -276,7 +282,7 @@ fn readme_screenshot() {
     let mut browser = Browser::open(
         &server.url("/?size=384&overlay=wireframe,vertices&shininess=80&el=30&row=150"),
         dir.join("chromium-profile"),
-        (1500, 1500),
+        (1500, 1100),
     );
     browser.wait_for(
         "typeof window.shadelabFrames === 'function' && window.shadelabFrames() >= 1",

@@ -82,7 +82,6 @@ function showOutputs() {
 
 function controlsToState() {
   for (const id of ['az', 'el', 'dist', 'cutoff', 'exponent', 'slices', 'stacks', 'subdivisions', 'light', 'specular', 'mesh', 'size']) state[id] = $(id).value;
-  state.shininess = String(sliderToShininess(+$('shininess').value));
   state.local = $('local').checked ? '1' : '0';
   state.twosided = $('twosided').checked ? '1' : '0';
   const models = checked('model');
@@ -109,6 +108,11 @@ function query() {
 
 function changed(event) {
   if (event && event.target && event.target.id === 'row') state.row = $('row').value;
+  // Only the slider itself changes the shininess: read back from its
+  // rounded position it would drift (80 became 80.23).
+  if (event && event.target && event.target.id === 'shininess') {
+    state.shininess = String(sliderToShininess(+$('shininess').value));
+  }
   if (event && event.target && event.target.id === 'follow') return;
   controlsToState();
   stateToControls();
