@@ -231,6 +231,34 @@ fn latency_benchmark_control_change_to_painted_panels() {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    // The renderer's own stages, summed over the frame's renders.
+    let median_sum = |key: &str| {
+        let mut v: Vec<f64> = timings
+            .iter()
+            .map(|t| {
+                t[key]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .filter_map(Value::as_f64)
+                    .sum()
+            })
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "server, from the parsed request to the answer ready to send: {:.1} ms (the job {:.1})",
+        median_of("handled"),
+        median_of("server")
+    );
+    println!(
+        "renderer, summed over the renders of a frame: draw {:.1} ms (on the device's clock {:.1}), \
+         readback {:.1} ms",
+        median_sum("draws"),
+        median_sum("devices"),
+        median_sum("readbacks")
+    );
     let mut browser_side: Vec<f64> = timings
         .iter()
         .map(|t| t["page"].as_f64().unwrap() - t["server"].as_f64().unwrap())

@@ -130,6 +130,7 @@ async function request() {
     const q = query();
     const response = await fetch('/frame?' + q + (q ? '&' : '') + 'client=' + client);
     const headers = performance.now();
+    const timing = /handled;dur=([0-9.]+)/.exec(response.headers.get('Server-Timing') || '');
     const raw = await response.text();
     const received = performance.now();
     const bodyBytes = raw.length;
@@ -149,6 +150,8 @@ async function request() {
       // rest of the page update, and the wait for the painted frame.
       window.shadelabTimings.push({ page: ms, prepare: body.prepare_ms, render: body.render_ms,
         measure: body.measure_ms, encode: body.encode_ms, server: body.total_ms, bytes: bodyBytes,
+        draws: body.renders.map((r) => r.draw_ms), devices: body.renders.map((r) => r.device_draw_ms),
+        readbacks: body.renders.map((r) => r.readback_ms), handled: timing ? +timing[1] : null,
         head: headers - started, body: received - headers, json: parsed - received,
         decode: decodedAt - parsed, update: shown - decodedAt, paint: started + ms - shown });
       $('status').textContent = statusLine(body, ms);

@@ -19,7 +19,7 @@ use super::flip::{flip, FlipMap, FlipStats};
 use super::metrics::{measure, Mask, Metrics};
 use super::{from_render, CompareError, RgbImage, RgbaImage};
 use crate::animation::Frames;
-use crate::gpu::{Overlay, RenderSettings, Renderer};
+use crate::gpu::{Overlay, RenderSettings, Renderer, Timings};
 use crate::scene::Scene;
 
 /// One entry of a comparison.
@@ -236,6 +236,16 @@ pub fn render_contenders(
     scene: &Scene,
     contenders: Vec<Contender>,
 ) -> Result<Vec<Render>, CompareError> {
+    Ok(render_contenders_timed(renderer, scene, contenders)?.0)
+}
+
+/// [`render_contenders`], with the renderer's timings of each render in
+/// the batch (in the renders' order; passed-through images have none).
+pub fn render_contenders_timed(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    contenders: Vec<Contender>,
+) -> Result<(Vec<Render>, Vec<Timings>), CompareError> {
     let jobs: Vec<(usize, RenderSettings)> = contenders
         .iter()
         .enumerate()
@@ -245,14 +255,16 @@ pub fn render_contenders(
         })
         .collect();
     let mut rendered: Vec<Option<RgbaImage>> = vec![None; contenders.len()];
+    let mut timings = vec![Timings::default(); jobs.len()];
     renderer.render_many(
         jobs.iter().map(|(_, s)| (scene, *s)),
-        |index, image, _| -> Result<(), CompareError> {
+        |index, image, frame_timings| -> Result<(), CompareError> {
             rendered[jobs[index].0] = Some(from_render(image));
+            timings[index] = frame_timings;
             Ok(())
         },
     )?;
-    Ok(contenders
+    let renders = contenders
         .into_iter()
         .zip(rendered)
         .map(|(contender, image)| match contender {
@@ -263,7 +275,8 @@ pub fn render_contenders(
             },
             Contender::Image { name, image } => Render { name, image },
         })
-        .collect())
+        .collect();
+    Ok((renders, timings))
 }
 
 /// Measures every image against `options.reference`: metrics, difference

@@ -30,7 +30,7 @@ use crate::compare::flip::FlipStats;
 use crate::compare::metrics::{measure, Mask, Metrics};
 use crate::compare::profile::{Profile, ProfileLine};
 use crate::compare::run::{
-    background_rgba8, compare, render_contenders, Closeup, CompareOptions, Contender,
+    background_rgba8, compare, render_contenders_timed, Closeup, CompareOptions, Contender,
 };
 use crate::compare::{RgbImage, RgbaImage};
 use crate::gpu::{Context, ContextOptions, Overlay, Renderer};
@@ -342,6 +342,18 @@ fn respond(
     body: &[u8],
     head_only: bool,
 ) -> std::io::Result<()> {
+    respond_with(stream, status, content_type, body, head_only, "")
+}
+
+/// [`respond`] with `extra` header lines (each ending in CRLF).
+fn respond_with(
+    stream: &mut TcpStream,
+    status: u16,
+    content_type: &str,
+    body: &[u8],
+    head_only: bool,
+    extra: &str,
+) -> std::io::Result<()> {
     let allow = if status == 405 {
         "Allow: GET, HEAD\r\n"
     } else {
@@ -349,14 +361,20 @@ fn respond(
     };
     let head = format!(
         "HTTP/1.1 {status} {}\r\nContent-Type: {content_type}\r\nContent-Length: {}\r\n\
-         Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n{allow}Connection: close\r\n\r\n",
+         Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n{allow}{extra}Connection: close\r\n\r\n",
         reason(status),
         body.len()
     );
-    stream.write_all(head.as_bytes())?;
+    // One write of head and body, with Nagle's algorithm off: written in
+    // two parts, the last partial segment of a frame could wait for the
+    // browser's delayed acknowledgement of the first.
+    let _ = stream.set_nodelay(true);
+    let mut message = Vec::with_capacity(head.len() + if head_only { 0 } else { body.len() });
+    message.extend_from_slice(head.as_bytes());
     if !head_only {
-        stream.write_all(body)?;
+        message.extend_from_slice(body);
     }
+    stream.write_all(&message)?;
     stream.flush()
 }
 
@@ -416,8 +434,22 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
                     return respond(stream, 400, text, format!("{why}\n").as_bytes(), head_only)
                 }
             };
+            let received = Instant::now();
             match submit(shared, kind, client, view) {
-                Ok(json) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
+                // The time from the parsed request to the answer ready to
+                // send (waiting for the renderer, the job, its JSON), for
+                // the page's breakdown of where a frame's time goes.
+                Ok(json) => respond_with(
+                    stream,
+                    200,
+                    "application/json",
+                    json.as_bytes(),
+                    head_only,
+                    &format!(
+                        "Server-Timing: handled;dur={:.2}\r\n",
+                        received.elapsed().as_secs_f64() * 1e3
+                    ),
+                ),
                 Err(JobError::Superseded) => respond(
                     stream,
                     409,
@@ -599,6 +631,15 @@ impl ProfileJson {
     }
 }
 
+/// One render's stages as the renderer measured them (in a batch the
+/// draw of one overlaps the readback of the one before).
+#[derive(Serialize)]
+struct RenderTiming {
+    draw_ms: f64,
+    readback_ms: f64,
+    device_draw_ms: Option<f64>,
+}
+
 #[derive(Serialize)]
 struct FrameJson {
     panels: Vec<PanelJson>,
@@ -615,6 +656,8 @@ struct FrameJson {
     render_ms: f64,
     measure_ms: f64,
     encode_ms: f64,
+    /// The renderer's own timings of each render in the batch.
+    renders: Vec<RenderTiming>,
     total_ms: f64,
     command: String,
 }
@@ -718,7 +761,8 @@ fn run_job(
                 jobs.extend(contenders(view.overlay));
             }
             let prepared = Instant::now();
-            let rendered = render_contenders(renderer, &scene, jobs).map_err(|e| e.to_string())?;
+            let (rendered, timings) =
+                render_contenders_timed(renderer, &scene, jobs).map_err(|e| e.to_string())?;
             let rendered_at = Instant::now();
             let test = view
                 .models
@@ -770,6 +814,14 @@ fn run_job(
                 render_ms: ms(prepared, rendered_at),
                 measure_ms: ms(rendered_at, measured),
                 encode_ms: ms(measured, Instant::now()),
+                renders: timings
+                    .iter()
+                    .map(|t| RenderTiming {
+                        draw_ms: t.draw.as_secs_f64() * 1e3,
+                        readback_ms: t.readback.as_secs_f64() * 1e3,
+                        device_draw_ms: t.gpu_draw.map(|d| d.as_secs_f64() * 1e3),
+                    })
+                    .collect(),
                 total_ms: ms(start, Instant::now()),
                 command,
             };
