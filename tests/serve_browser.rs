@@ -175,6 +175,26 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
     assert_eq!(saved["pairs"][0]["metrics"], report["pairs"][0]["metrics"]);
     assert_eq!(saved["pairs"][0]["flip"], report["pairs"][0]["flip"]);
 
+    // With "row follows the pointer", moving over a panel (no button
+    // pressed) profiles the row under the pointer.
+    let frames = browser.eval("window.shadelabFrames()").as_u64().unwrap();
+    browser.eval(
+        "(() => { document.getElementById('follow').click(); \
+         const img = document.querySelector('#panels img'); const r = img.getBoundingClientRect(); \
+         img.dispatchEvent(new PointerEvent('pointermove', {bubbles: true, \
+           clientX: r.left + r.width / 2, clientY: r.top + r.height * 200.5 / 256})); \
+         return true; })()",
+    );
+    browser.wait_for(&format!("window.shadelabFrames() > {frames}"), 60);
+    let profile = browser.eval("window.shadelabProfile");
+    assert_eq!(
+        profile["row"].as_u64(),
+        Some(200),
+        "the row under the pointer"
+    );
+    let search = browser.eval("location.search");
+    assert!(search.as_str().unwrap().contains("row=200"), "{search}");
+
     let problems: Vec<&String> = browser
         .console
         .iter()
