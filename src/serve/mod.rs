@@ -28,8 +28,9 @@ use crate::compare::composite::with_colour_bar;
 use crate::compare::difference::{difference_map, DiffScale};
 use crate::compare::flip::FlipStats;
 use crate::compare::metrics::{measure, Mask, Metrics};
+use crate::compare::profile::{Profile, ProfileLine};
 use crate::compare::run::{
-    background_rgba8, compare, render_contenders, Closeup, CompareOptions, Contender,
+    background_rgba8, compare, render_contenders_timed, Closeup, CompareOptions, Contender,
 };
 use crate::compare::{RgbImage, RgbaImage};
 use crate::gpu::{Context, ContextOptions, Overlay, Renderer};
@@ -341,6 +342,18 @@ fn respond(
     body: &[u8],
     head_only: bool,
 ) -> std::io::Result<()> {
+    respond_with(stream, status, content_type, body, head_only, "")
+}
+
+/// [`respond`] with `extra` header lines (each ending in CRLF).
+fn respond_with(
+    stream: &mut TcpStream,
+    status: u16,
+    content_type: &str,
+    body: &[u8],
+    head_only: bool,
+    extra: &str,
+) -> std::io::Result<()> {
     let allow = if status == 405 {
         "Allow: GET, HEAD\r\n"
     } else {
@@ -348,14 +361,20 @@ fn respond(
     };
     let head = format!(
         "HTTP/1.1 {status} {}\r\nContent-Type: {content_type}\r\nContent-Length: {}\r\n\
-         Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n{allow}Connection: close\r\n\r\n",
+         Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n{allow}{extra}Connection: close\r\n\r\n",
         reason(status),
         body.len()
     );
-    stream.write_all(head.as_bytes())?;
+    // One write of head and body, with Nagle's algorithm off: written in
+    // two parts, the last partial segment of a frame could wait for the
+    // browser's delayed acknowledgement of the first.
+    let _ = stream.set_nodelay(true);
+    let mut message = Vec::with_capacity(head.len() + if head_only { 0 } else { body.len() });
+    message.extend_from_slice(head.as_bytes());
     if !head_only {
-        stream.write_all(body)?;
+        message.extend_from_slice(body);
     }
+    stream.write_all(&message)?;
     stream.flush()
 }
 
@@ -415,8 +434,22 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
                     return respond(stream, 400, text, format!("{why}\n").as_bytes(), head_only)
                 }
             };
+            let received = Instant::now();
             match submit(shared, kind, client, view) {
-                Ok(json) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
+                // The time from the parsed request to the answer ready to
+                // send (waiting for the renderer, the job, its JSON), for
+                // the page's breakdown of where a frame's time goes.
+                Ok(json) => respond_with(
+                    stream,
+                    200,
+                    "application/json",
+                    json.as_bytes(),
+                    head_only,
+                    &format!(
+                        "Server-Timing: handled;dur={:.2}\r\n",
+                        received.elapsed().as_secs_f64() * 1e3
+                    ),
+                ),
                 Err(JobError::Superseded) => respond(
                     stream,
                     409,
@@ -561,6 +594,52 @@ struct PanelJson {
     png: String,
 }
 
+/// The live scanline profile: one row of the plain renders (and of the
+/// analytic sphere where the scene is the unit sphere), as
+/// `shadelab compare --profile row:Y` measures it; values are luma 0 to 1
+/// rounded to 5 decimals (as compare's profile.csv), `null` off the
+/// surface.
+#[derive(Serialize)]
+struct ProfileJson {
+    row: u32,
+    series: Vec<SeriesJson>,
+}
+
+#[derive(Serialize)]
+struct SeriesJson {
+    label: String,
+    values: Vec<Option<f64>>,
+}
+
+impl ProfileJson {
+    fn new(row: u32, profile: &Profile) -> ProfileJson {
+        ProfileJson {
+            row,
+            series: profile
+                .series
+                .iter()
+                .map(|s| SeriesJson {
+                    label: s.label.clone(),
+                    values: s
+                        .values
+                        .iter()
+                        .map(|v| v.map(|v| (v * 1e5).round() / 1e5))
+                        .collect(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// One render's stages as the renderer measured them (in a batch the
+/// draw of one overlaps the readback of the one before).
+#[derive(Serialize)]
+struct RenderTiming {
+    draw_ms: f64,
+    readback_ms: f64,
+    device_draw_ms: Option<f64>,
+}
+
 #[derive(Serialize)]
 struct FrameJson {
     panels: Vec<PanelJson>,
@@ -568,8 +647,17 @@ struct FrameJson {
     reference: &'static str,
     difference_png: String,
     metrics: Metrics,
+    profile: ProfileJson,
     triangles: usize,
+    /// Server time in milliseconds: the scene built and checked, the
+    /// panels rendered and read back, metrics, difference map and profile
+    /// measured, the PNGs encoded, and all of it.
+    prepare_ms: f64,
     render_ms: f64,
+    measure_ms: f64,
+    encode_ms: f64,
+    /// The renderer's own timings of each render in the batch.
+    renders: Vec<RenderTiming>,
     total_ms: f64,
     command: String,
 }
@@ -590,6 +678,11 @@ struct SaveJson {
     renders: Vec<PanelJson>,
     side_by_side_png: String,
     pairs: Vec<SavedPair>,
+}
+
+/// Milliseconds from `from` to `to`.
+fn ms(from: Instant, to: Instant) -> f64 {
+    to.duration_since(from).as_secs_f64() * 1e3
 }
 
 fn run_job(
@@ -667,8 +760,10 @@ fn run_job(
             if !view.overlay.is_none() {
                 jobs.extend(contenders(view.overlay));
             }
-            let rendered = render_contenders(renderer, &scene, jobs).map_err(|e| e.to_string())?;
-            let render_ms = start.elapsed().as_secs_f64() * 1e3;
+            let prepared = Instant::now();
+            let (rendered, timings) =
+                render_contenders_timed(renderer, &scene, jobs).map_err(|e| e.to_string())?;
+            let rendered_at = Instant::now();
             let test = view
                 .models
                 .iter()
@@ -681,6 +776,16 @@ fn run_job(
             let map = difference_map(a, b, &mask, DiffScale::Log);
             let map =
                 with_colour_bar(&map, &DiffScale::Log.colour_bar()).map_err(|e| e.to_string())?;
+            let row = view.profile_row();
+            let plain: Vec<(&str, &RgbaImage)> = view
+                .models
+                .iter()
+                .zip(&rendered[..count])
+                .map(|(m, r)| (m.name(), &r.image))
+                .collect();
+            let profile = Profile::measure(ProfileLine::Row(row), &plain, background, Some(&scene))
+                .map_err(|e| e.to_string())?;
+            let measured = Instant::now();
             let shown = if rendered.len() > count {
                 &rendered[count..]
             } else {
@@ -696,15 +801,28 @@ fn run_job(
                     })
                 })
                 .collect::<Result<Vec<_>, String>>()?;
+            let difference_png = png_rgb(&map)?;
             let json = FrameJson {
                 panels,
                 test: view.pair.0.name(),
                 reference: view.pair.1.name(),
-                difference_png: png_rgb(&map)?,
+                difference_png,
                 metrics,
+                profile: ProfileJson::new(row, &profile),
                 triangles,
-                render_ms,
-                total_ms: start.elapsed().as_secs_f64() * 1e3,
+                prepare_ms: ms(start, prepared),
+                render_ms: ms(prepared, rendered_at),
+                measure_ms: ms(rendered_at, measured),
+                encode_ms: ms(measured, Instant::now()),
+                renders: timings
+                    .iter()
+                    .map(|t| RenderTiming {
+                        draw_ms: t.draw.as_secs_f64() * 1e3,
+                        readback_ms: t.readback.as_secs_f64() * 1e3,
+                        device_draw_ms: t.gpu_draw.map(|d| d.as_secs_f64() * 1e3),
+                    })
+                    .collect(),
+                total_ms: ms(start, Instant::now()),
                 command,
             };
             serde_json::to_string(&json).map_err(|e| e.to_string())
