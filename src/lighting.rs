@@ -94,6 +94,27 @@ impl EyeMaterial {
     }
 }
 
+impl EyeMaterial {
+    /// The material split for an emissive texture (docs/textures.md): the
+    /// material the equation evaluates, with Ke removed, and the Ke the
+    /// emissive texel scales (zero where the scene's components leave
+    /// emission out, as the equation would).
+    pub fn without_emission(&self, components: Components) -> (EyeMaterial, DVec3) {
+        let ke = if components.emission {
+            self.emission
+        } else {
+            DVec3::ZERO
+        };
+        (
+            EyeMaterial {
+                emission: DVec3::ZERO,
+                ..*self
+            },
+            ke,
+        )
+    }
+}
+
 impl From<&Material> for EyeMaterial {
     fn from(m: &Material) -> Self {
         EyeMaterial {
@@ -159,6 +180,24 @@ impl LitColour {
         (self.primary.truncate() + self.secondary)
             .clamp(DVec3::ZERO, DVec3::ONE)
             .extend(self.primary.w)
+    }
+
+    /// The fragment colour with textures, docs/textures.md's rule (GL's
+    /// `GL_MODULATE` texture environment, a second unit adding the
+    /// emissive texture, then the colour sum):
+    ///
+    /// ```text
+    /// rgb = min(T.rgb * P.rgb + emission + S.rgb, 1),  a = T.a * P.a
+    /// ```
+    ///
+    /// with `texel` the base-colour texel T ((1, 1, 1, 1) without a base
+    /// texture) and `emission` the emissive texture's Ke * E (zero without
+    /// one; then Ke is in P as usual, else the caller left it out of P).
+    /// With T = 1 and no emission this is [`LitColour::combined`].
+    pub fn textured(&self, texel: DVec4, emission: DVec3) -> DVec4 {
+        (texel.truncate() * self.primary.truncate() + emission + self.secondary)
+            .clamp(DVec3::ZERO, DVec3::ONE)
+            .extend(texel.w * self.primary.w)
     }
 
     /// Linear blend with weights `w` of three results (interpolation of
@@ -413,6 +452,22 @@ mod tests {
             shininess,
             alpha: 1.0,
         }
+    }
+
+    #[test]
+    fn a_texel_scales_the_primary_colour_only() {
+        let lit = LitColour {
+            primary: DVec4::new(0.5, 0.4, 1.0, 0.8),
+            secondary: DVec3::new(0.6, 0.0, 0.1),
+        };
+        let c = lit.textured(DVec4::new(0.2, 1.0, 0.5, 0.5), DVec3::new(0.1, 0.3, 0.0));
+        // r: 0.2 * 0.5 + 0.1 + 0.6; g: 0.4 + 0.3; b: 0.5 + 0.1; a: 0.5 * 0.8.
+        let expected = DVec4::new(0.8, 0.7, 0.6, 0.4);
+        assert!((c - expected).abs().max_element() < 1e-12, "{c}");
+        // The sum clamps; untextured it is the colour sum.
+        let bright = lit.textured(DVec4::ONE, DVec3::ONE);
+        assert_eq!(bright.truncate(), DVec3::ONE);
+        assert_eq!(lit.textured(DVec4::ONE, DVec3::ZERO), lit.combined());
     }
 
     #[test]

@@ -12,6 +12,14 @@
 //! shadelab's own lighting code ([`crate::lighting`], `shaders/`) is used,
 //! so a mistake there cannot hide in the reference.
 //!
+//! Textures go to GL as a GL 2.1 program gives them (docs/textures.md,
+//! "How the references sample"): `glTexImage2D` with `GL_GENERATE_MIPMAP`,
+//! the base colour on unit 0 with `GL_MODULATE`, the emissive texture
+//! (texels premultiplied by Ke, the material's emission set to 0) on unit 1
+//! with `GL_ADD`, the transform as each unit's texture matrix, the
+//! coordinate set as each unit's coordinate array; the GLSL program reads
+//! the same units with `texture2D`.
+//!
 //! The context comes from EGL on Mesa's surfaceless platform
 //! (`EGL_PLATFORM_SURFACELESS_MESA`), which replaced OSMesa (gone from Mesa
 //! 25.1 on), and draws into a framebuffer object. `libEGL.so.1` is opened
@@ -208,6 +216,8 @@ pub struct OpenGl {
     renderer: String,
     /// The w each positional light's `GL_POSITION` is given with.
     light_w: f32,
+    /// Textures uploaded as `GL_SRGB8_ALPHA8` (see `set_srgb_textures`).
+    srgb_textures: bool,
 }
 
 /// A framebuffer object with an RGBA8 colour and a 32-bit float depth
@@ -334,6 +344,7 @@ impl OpenGl {
             program: None,
             renderer: String::new(),
             light_w: 1.0,
+            srgb_textures: false,
         };
         opengl.make_current()?;
         opengl.renderer = format!(
@@ -344,7 +355,6 @@ impl OpenGl {
         Ok(opengl)
     }
 
-    /// The GL renderer and version strings, for reports ("llvmpipe ...").
     /// Gives every positional light's `GL_POSITION` as the homogeneous
     /// (w·x, w·y, w·z, w) instead of (x, y, z, 1) (w finite and non-zero;
     /// 1 by default). By GL 2.1 section 2.14.1 that is the same light, so
@@ -361,6 +371,18 @@ impl OpenGl {
         Ok(())
     }
 
+    /// Uploads colour textures as `GL_SRGB8_ALPHA8` (decoded to linear
+    /// before filtering, as shadelab's `--srgb` reads them) instead of
+    /// `GL_RGBA8`. The framebuffer stays RGBA8 without an sRGB encode (GL
+    /// 2.1's default), so the image holds the linear result: compare it
+    /// with the CPU reference's linear colours
+    /// ([`crate::reference::ReferenceImage::to_rgba8`] of a render with
+    /// `srgb` textures).
+    pub fn set_srgb_textures(&mut self, on: bool) {
+        self.srgb_textures = on;
+    }
+
+    /// The GL renderer and version strings, for reports ("llvmpipe ...").
     pub fn renderer(&self) -> &str {
         &self.renderer
     }
@@ -420,17 +442,27 @@ impl OpenGl {
         draw::check_expressible(scene, model)?;
         self.make_current()?;
         self.bind_framebuffer(width, height)?;
-        if model == GlModel::PerFragment {
+        let program = if model == GlModel::PerFragment {
             let program = self.program()?;
             // SAFETY: a current context and a linked program of it.
             unsafe { (self.gl.glUseProgram)(program) };
             draw::set_program_uniforms(self.gl, program, scene);
+            Some(program)
         } else {
             // SAFETY: program 0 selects the fixed function.
             unsafe { (self.gl.glUseProgram)(0) };
-        }
+            None
+        };
         self.check("selecting the program")?;
-        draw::draw_scene(self.gl, scene, width, height, model, self.light_w);
+        draw::draw_scene(
+            self.gl,
+            scene,
+            (width, height),
+            model,
+            self.light_w,
+            program,
+            self.srgb_textures,
+        );
         self.check("drawing the scene")?;
         let image = self.read_pixels(width, height);
         self.check("reading the pixels back")?;
@@ -611,6 +643,39 @@ impl Drop for OpenGl {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn emissive_textures_gl_cannot_express_are_refused_by_object() {
+        use crate::scene::{
+            texture::TextureImage, Camera, ColourMaterial, LightingOptions, Material, MeshSpec,
+            Object, Texture,
+        };
+        let mut mesh = MeshSpec::Plane { subdivisions: 1 }.build().expect("plane");
+        mesh.texcoords[0] = vec![glam::Vec2::ZERO; mesh.positions.len()];
+        let mut object = Object::new(mesh, Material::default());
+        object.material.emission = Vec3::splat(0.5);
+        object.textures.emissive = Some(Texture::new(TextureImage::solid("glow", 2, 2, [255; 4])));
+        let mut scene = Scene {
+            camera: Camera::default(),
+            lights: vec![],
+            options: LightingOptions::default(),
+            objects: vec![object],
+            background: glam::Vec4::ZERO,
+        };
+        assert!(check_scene(&scene, GlModel::Smooth).is_ok());
+        scene.options.two_sided = true;
+        scene.objects[0].back_material.emission = Vec3::splat(0.2);
+        let message = check_scene(&scene, GlModel::PerFragment)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("object 1") && message.contains("emissive"),
+            "{message}"
+        );
+        scene.options.two_sided = false;
+        scene.options.colour_material = ColourMaterial::Emission;
+        assert!(check_scene(&scene, GlModel::Smooth).is_err());
+    }
 
     #[test]
     fn a_missing_opengl_names_the_packages_to_install() {
