@@ -353,3 +353,30 @@ fn gltf_rows_time_each_input_by_stage() {
     assert_eq!(missing.status.code(), Some(1));
     assert!(text(&missing.stderr).contains("nowhere.glb"));
 }
+
+/// `bench --gltf textured-sphere`: the built-in textured row, whose
+/// texture upload (a 2048x2048 image with its mipmaps) is a time, not
+/// zero, and which has no file to read.
+#[test]
+fn the_textured_sphere_row_times_its_texture_upload() {
+    let dir = scratch("bench", "gltf_textured");
+    let out = shadelab_ok(&dir, &["bench", "--gltf", "textured-sphere", "--runs", "1"]);
+    let stdout = text(&out.stdout);
+    let header: Vec<&str> = stdout
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .split("  ")
+        .collect();
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("textured-sphere"))
+        .unwrap_or_else(|| panic!("a textured-sphere row: {stdout}"));
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    // input, triangles, read, load, load cpu, upload, texture up, draw.
+    assert_eq!(cells.len(), 8, "{header:?} {row}");
+    assert_eq!(cells[1], "100352", "the 100k sphere: {row}");
+    assert_eq!(cells[2], "-", "nothing is read: {row}");
+    let texture_ms: f64 = cells[6].parse().expect("a time");
+    assert!(texture_ms > 0.0, "the texture upload is timed: {row}");
+}

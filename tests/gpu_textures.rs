@@ -22,13 +22,16 @@
 mod common;
 
 use std::sync::Arc;
+use std::time::Duration;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use shadelab::gpu::{RenderSettings, RenderedImage, Renderer};
+use shadelab::gpu::{
+    RenderSettings, RenderedImage, Renderer, TEXTURE_BUDGET_BYTES, TEXTURE_MAX_IMAGES,
+};
 use shadelab::scene::texture::{Filter, Sampler, TextureTransform, Wrap};
 use shadelab::scene::{
-    Camera, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object, ObjectTextures,
-    Projection, Scene, Texture, TextureImage,
+    Camera, ColourMaterial, Light, LightKind, LightingOptions, Material, Mesh, MeshSpec, Object,
+    ObjectTextures, Projection, Scene, Texture, TextureImage,
 };
 use shadelab::shading::ShadingModel;
 
@@ -337,6 +340,376 @@ fn wrap_modes_repeat_clamp_and_mirror_outside_zero_to_one() {
                 assert_image(&format!("wrap_{wrap:?}_{model}"), &actual, &expected, 0);
             }
         }
+    });
+}
+
+#[test]
+fn mirrored_repeat_holds_under_flat_shading() {
+    // The wrap test above runs the smooth models; flat and gl-flat draw
+    // through their own pipelines (per-triangle colours), whose texture
+    // coordinates must still be interpolated per fragment and mirrored.
+    // Same 2x2 image, coordinates -1..2, P = Ke = 1: tolerance 0.
+    let image = Arc::new(TextureImage {
+        name: "2x2".into(),
+        width: 2,
+        height: 2,
+        rgba8: vec![
+            255, 0, 0, 255, /**/ 0, 255, 0, 255, //
+            0, 0, 255, 255, /**/ 255, 255, 255, 255,
+        ],
+    });
+    let side = 96;
+    let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
+    let wrap = Wrap::MirroredRepeat;
+    let scene = plane_scene(
+        plane(0, uv0, uv1, None),
+        emissive(Vec3::ONE),
+        ObjectTextures {
+            base_colour: Some(texture(&image, nearest(wrap))),
+            emissive: None,
+        },
+    );
+    let expected = expected_over_plane(side, uv0, uv1, |uv| {
+        image.texel(nearest_index(uv.x, 2, wrap), nearest_index(uv.y, 2, wrap))
+    });
+    with_renderer(|r| {
+        for model in [ShadingModel::Flat, ShadingModel::GlFlat] {
+            let actual = r
+                .render(&scene, &settings(model, side, false))
+                .expect("render")
+                .0;
+            assert_image(&format!("mirrored_flat_{model}"), &actual, &expected, 0);
+        }
+    });
+}
+
+#[test]
+fn texture_transform_rotation_follows_the_extension_matrix() {
+    // KHR_texture_transform (its README's GLSL): uv' = T * R * S * uv with
+    // R = mat3(cos, sin, 0, -sin, cos, 0, 0, 0, 1), columns in GLSL, so
+    //   u' = cos * sx * u - sin * sy * v + ox
+    //   v' = sin * sx * u + cos * sy * v + oy,
+    // written out here, not taken from TextureTransform. Rotation 90
+    // degrees, scale (1, 0.5), offset (1, 0.25): u' = 1 - 0.5 v,
+    // v' = u + 0.25. Rotating the other way, or scaling after rotating,
+    // gives other texels. No pixel centre lands within 1/64 texel of an
+    // edge, so cos(pi/2) not being exactly 0 in f32 does not matter:
+    // tolerance 0.
+    let image = Arc::new(pattern_4x4());
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let (rotation, scale, offset) = (
+        std::f32::consts::FRAC_PI_2,
+        Vec2::new(1.0, 0.5),
+        Vec2::new(1.0, 0.25),
+    );
+    let mut base = texture(&image, nearest(Wrap::Repeat));
+    base.transform = TextureTransform {
+        offset,
+        rotation,
+        scale,
+    };
+    let scene = plane_scene(
+        plane(0, uv0, uv1, None),
+        emissive(Vec3::ONE),
+        ObjectTextures {
+            base_colour: Some(base),
+            emissive: None,
+        },
+    );
+    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let (c, s) = (f64::from(rotation).cos(), f64::from(rotation).sin());
+        let (u, v) = (f64::from(uv.x), f64::from(uv.y));
+        let (sx, sy) = (f64::from(scale.x), f64::from(scale.y));
+        let u2 = c * sx * u - s * sy * v + f64::from(offset.x);
+        let v2 = s * sx * u + c * sy * v + f64::from(offset.y);
+        image.texel(
+            nearest_index(u2 as f32, 4, Wrap::Repeat),
+            nearest_index(v2 as f32, 4, Wrap::Repeat),
+        )
+    });
+    // The hand-worked form of the same numbers, to catch a slip above.
+    let hand = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        image.texel(
+            nearest_index(1.0 - 0.5 * uv.y, 4, Wrap::Repeat),
+            nearest_index(uv.x + 0.25, 4, Wrap::Repeat),
+        )
+    });
+    assert_eq!(expected, hand, "the matrix and the hand-worked form agree");
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &scene, model, false);
+            assert_image(
+                &format!("transform_rotation_{model}"),
+                &actual,
+                &expected,
+                0,
+            );
+        }
+    });
+}
+
+/// The plane with every vertex coloured `colour`.
+fn coloured_plane(colour: Vec3) -> Mesh {
+    let mut mesh = plane(0, Vec2::ZERO, Vec2::ONE, None);
+    mesh.colours = vec![colour; mesh.positions.len()];
+    mesh
+}
+
+#[test]
+fn a_vertex_colour_and_a_texel_multiply_under_colour_material_multiply() {
+    // glTF's rule (ColourMaterial::Multiply): the vertex colour C scales Ka
+    // and Kd; with Ka = 1 under global ambient 1, no lights and Ke = 0,
+    // P = C exactly, so rgb = T * C. Every vertex has the same C, so no
+    // model's interpolation changes it. Under ColourMaterial::None the
+    // colour is ignored and rgb = T. Tolerance 1 (T * C rounded to 8 bits).
+    let image = Arc::new(pattern_4x4());
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let colour = Vec3::new(1.0, 0.5, 0.25);
+    let material = Material {
+        ambient: Vec3::ONE,
+        ..emissive(Vec3::ZERO)
+    };
+    let mut scene = plane_scene(
+        coloured_plane(colour),
+        material,
+        ObjectTextures {
+            base_colour: Some(texture(&image, nearest(Wrap::Repeat))),
+            emissive: None,
+        },
+    );
+    scene.options.global_ambient = Vec3::ONE;
+    let texel_at = |uv: Vec2| {
+        image.texel(
+            nearest_index(uv.x, 4, Wrap::Repeat),
+            nearest_index(uv.y, 4, Wrap::Repeat),
+        )
+    };
+    let multiplied = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let t = texel_at(uv);
+        let c = colour.to_array();
+        let level = |i: usize| unorm(f32::from(t[i]) / 255.0 * c[i]);
+        [level(0), level(1), level(2), t[3]]
+    });
+    let ignored = expected_over_plane(SIDE, uv0, uv1, texel_at);
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            scene.options.colour_material = ColourMaterial::Multiply;
+            let actual = draw(r, &scene, model, false);
+            assert_image(
+                &format!("vertex_colour_multiply_{model}"),
+                &actual,
+                &multiplied,
+                1,
+            );
+            scene.options.colour_material = ColourMaterial::None;
+            let actual = draw(r, &scene, model, false);
+            assert_image(&format!("vertex_colour_none_{model}"), &actual, &ignored, 1);
+        }
+    });
+}
+
+#[test]
+fn colour_material_emission_replaces_ke_that_the_emissive_texture_scales() {
+    // glColorMaterial(GL_EMISSION): the vertex colour C replaces Ke, and
+    // with an emissive texture Ke is added per fragment times E
+    // (docs/textures.md): rgb = T * P + C * E with P = Ka * Ia,global =
+    // 0.5 (Ke left out of P). The material's own Ke, (0.1, 0.9, 0.3), must
+    // show nowhere; were it used, or C added to P, the colours differ.
+    // Tolerance 1 (a product and a sum rounded to 8 bits).
+    let base = Arc::new(pattern_4x4());
+    let glow = Arc::new(TextureImage {
+        name: "glow".into(),
+        width: 4,
+        height: 4,
+        rgba8: (0..16u8)
+            .flat_map(|i| [15 * i, 200 - 7 * i, 40 + 5 * i, 255])
+            .collect(),
+    });
+    let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
+    let colour = Vec3::new(1.0, 0.5, 0.25);
+    let material = Material {
+        ambient: Vec3::splat(0.5),
+        ..emissive(Vec3::new(0.1, 0.9, 0.3))
+    };
+    let mut scene = plane_scene(
+        coloured_plane(colour),
+        material,
+        ObjectTextures {
+            base_colour: Some(texture(&base, nearest(Wrap::Repeat))),
+            emissive: Some(texture(&glow, nearest(Wrap::Repeat))),
+        },
+    );
+    scene.options.global_ambient = Vec3::ONE;
+    scene.options.colour_material = ColourMaterial::Emission;
+    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
+        let i = |c: f32| nearest_index(c, 4, Wrap::Repeat);
+        let (t, e) = (base.texel(i(uv.x), i(uv.y)), glow.texel(i(uv.x), i(uv.y)));
+        let c = colour.to_array();
+        let level =
+            |k: usize| unorm(f32::from(t[k]) / 255.0 * 0.5 + c[k] * f32::from(e[k]) / 255.0);
+        [level(0), level(1), level(2), t[3]]
+    });
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, &scene, model, false);
+            assert_image(
+                &format!("colour_material_emission_{model}"),
+                &actual,
+                &expected,
+                1,
+            );
+        }
+    });
+}
+
+#[test]
+fn the_texture_cache_stays_within_its_image_count_and_evicts_the_oldest() {
+    // More distinct images than the cache keeps, drawn one scene after
+    // another while every image stays alive (so none is freed as dead):
+    // the cache's own accounting (Renderer::texture_cache_usage) never
+    // exceeds TEXTURE_MAX_IMAGES, each frame still shows its own image
+    // (a solid colour, P = Ke = 1, tolerance 0), a recently drawn image is
+    // not uploaded again, and the first one, evicted long ago, is.
+    let count = TEXTURE_MAX_IMAGES + 4;
+    let images: Vec<Arc<TextureImage>> = (0..count)
+        .map(|i| {
+            let level = (i * 7 % 256) as u8;
+            Arc::new(TextureImage::solid(
+                &format!("solid {i}"),
+                8,
+                8,
+                [level, 255 - level, 100, 255],
+            ))
+        })
+        .collect();
+    let scene_of = |image: &Arc<TextureImage>| {
+        plane_scene(
+            plane(0, Vec2::ZERO, Vec2::ONE, None),
+            emissive(Vec3::ONE),
+            ObjectTextures {
+                base_colour: Some(texture(image, nearest(Wrap::Repeat))),
+                emissive: None,
+            },
+        )
+    };
+    let side = 16;
+    with_renderer(|r| {
+        let mut most = 0;
+        for image in &images {
+            let (actual, timings) = r
+                .render(
+                    &scene_of(image),
+                    &settings(ShadingModel::Gouraud, side, false),
+                )
+                .expect("render");
+            let expected: Vec<u8> = (0..side * side).flat_map(|_| image.texel(0, 0)).collect();
+            assert_image("texture_cache_frames", &actual, &expected, 0);
+            assert!(
+                timings.texture_upload > Duration::ZERO,
+                "a new image uploads"
+            );
+            let usage = r.texture_cache_usage();
+            assert!(usage.bytes <= TEXTURE_BUDGET_BYTES, "{usage:?}");
+            most = most.max(usage.images);
+        }
+        assert_eq!(
+            most, TEXTURE_MAX_IMAGES,
+            "the cache filled up, and no further"
+        );
+        let (_, again) = r
+            .render(
+                &scene_of(&images[count - 1]),
+                &settings(ShadingModel::Gouraud, side, false),
+            )
+            .expect("render");
+        assert_eq!(again.texture_upload, Duration::ZERO, "the newest is kept");
+        let (actual, first) = r
+            .render(
+                &scene_of(&images[0]),
+                &settings(ShadingModel::Gouraud, side, false),
+            )
+            .expect("render");
+        assert!(
+            first.texture_upload > Duration::ZERO,
+            "the oldest was evicted"
+        );
+        let expected: Vec<u8> = (0..side * side)
+            .flat_map(|_| images[0].texel(0, 0))
+            .collect();
+        assert_image("texture_cache_reupload", &actual, &expected, 0);
+        assert_eq!(r.texture_cache_usage().images, TEXTURE_MAX_IMAGES);
+    });
+}
+
+#[test]
+fn one_scene_with_more_images_than_the_cache_keeps_still_draws() {
+    // The images of the scene being drawn are never evicted for it: a
+    // scene of TEXTURE_MAX_IMAGES + 2 textured strips draws each strip in
+    // its own colour (P = Ke = 1, tolerance 0), the cache holding them all
+    // for that frame; a following one-image scene shrinks it back.
+    let count = TEXTURE_MAX_IMAGES + 2;
+    let side = count as u32 * 4;
+    let images: Vec<Arc<TextureImage>> = (0..count)
+        .map(|i| {
+            let level = (i * 5 % 256) as u8;
+            Arc::new(TextureImage::solid(
+                &format!("strip {i}"),
+                4,
+                4,
+                [level, 50, 255 - level, 255],
+            ))
+        })
+        .collect();
+    let mut scene = plane_scene(
+        plane(0, Vec2::ZERO, Vec2::ONE, None),
+        emissive(Vec3::ONE),
+        ObjectTextures::default(),
+    );
+    let template = scene.objects.pop().expect("the plane");
+    for (i, image) in images.iter().enumerate() {
+        // Strip i covers columns 4i..4i+4 of the image: the plane squeezed
+        // to 2/count of the view's width and moved into place.
+        let width = 2.0 / count as f32;
+        let x = -1.0 + width * (i as f32 + 0.5);
+        let mut object = template.clone();
+        object.transform = Mat4::from_translation(Vec3::new(x, 0.0, 0.0))
+            * Mat4::from_scale(Vec3::new(width / 2.0, 1.0, 1.0));
+        object.textures.base_colour = Some(texture(image, nearest(Wrap::Repeat)));
+        scene.objects.push(object);
+    }
+    let mut expected = Vec::new();
+    for _y in 0..side {
+        for x in 0..side {
+            expected.extend_from_slice(&images[(x / 4) as usize].texel(0, 0));
+        }
+    }
+    with_renderer(|r| {
+        let actual = r
+            .render(&scene, &settings(ShadingModel::Phong, side, false))
+            .expect("render")
+            .0;
+        assert_image("texture_cache_big_scene", &actual, &expected, 0);
+        assert_eq!(r.texture_cache_usage().images, count);
+        let small = plane_scene(
+            plane(0, Vec2::ZERO, Vec2::ONE, None),
+            emissive(Vec3::ONE),
+            ObjectTextures {
+                base_colour: Some(texture(&images[0], nearest(Wrap::Repeat))),
+                emissive: None,
+            },
+        );
+        // The next scene, though its one image is cached, takes the cache
+        // back to its count (the big scene's oldest two go); one with a
+        // new image (a fresh Arc) keeps it there.
+        r.render(&small, &settings(ShadingModel::Phong, 16, false))
+            .expect("render");
+        assert_eq!(r.texture_cache_usage().images, TEXTURE_MAX_IMAGES);
+        let fresh = Arc::new(TextureImage::solid("fresh", 4, 4, [1, 2, 3, 255]));
+        let mut other = small.clone();
+        other.objects[0].textures.base_colour = Some(texture(&fresh, nearest(Wrap::Repeat)));
+        r.render(&other, &settings(ShadingModel::Phong, 16, false))
+            .expect("render");
+        assert_eq!(r.texture_cache_usage().images, TEXTURE_MAX_IMAGES);
     });
 }
 

@@ -4,15 +4,21 @@
 //! upload and the draw are reported apart.
 //!
 //! The million-triangle input is a `.glb` written from the built-in UV
-//! sphere ([`sphere_glb`]), kept under `target/` rather than in git.
+//! sphere ([`sphere_glb`]), kept under `target/` rather than in git. The
+//! textured input is built in code ([`textured_sphere_scene`]): a sphere
+//! with a generated 2048x2048 texture, so that texture upload has a number
+//! before the glTF loader reads textures.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+use glam::Vec2;
 
 use crate::gpu::{Context, ContextOptions, GpuError, RenderSettings, Renderer};
 use crate::scene::gltf::write::{glb, WrittenMaterial};
 use crate::scene::load::{model_scene, LoadOptions};
-use crate::scene::MeshSpec;
+use crate::scene::{MeshSpec, Scene, Texture, TextureImage};
 use crate::shading::ShadingModel;
 
 /// The UV sphere of the million-triangle inputs (and of bench/peers/run.sh):
@@ -37,31 +43,98 @@ pub fn sphere_glb(dir: &Path) -> std::io::Result<PathBuf> {
     Ok(path)
 }
 
+/// The sphere of the textured row: the matrix's 100k-triangle one.
+pub const TEXTURED_SPHERE: MeshSpec = MeshSpec::UvSphere {
+    slices: 224,
+    stacks: 225,
+};
+
+/// The side of the textured row's generated texture (issue 11 names a
+/// 2048x2048 texture's upload with its mipmaps).
+pub const TEXTURE_SIDE: u32 = 2048;
+
+/// The name of the textured row, which `bench --gltf` accepts in place of
+/// a file.
+pub const TEXTURED_SPHERE_NAME: &str = "textured-sphere";
+
+/// The textured row's scene, built here rather than loaded: the default
+/// scene's lit sphere as [`TEXTURED_SPHERE`], with longitude/latitude
+/// texture coordinates and a generated [`TEXTURE_SIDE`]² base-colour
+/// texture read through the default (trilinear, mipmapped) sampler. Until
+/// the built-in meshes carry coordinates and the glTF loader reads
+/// textures (issue 11), this is the input whose texture upload the bench
+/// can time.
+pub fn textured_sphere_scene() -> Scene {
+    let mut mesh = TEXTURED_SPHERE
+        .build()
+        .expect("the textured sphere's parameters are valid");
+    // The sphere is centred on the origin: u runs once round the y axis,
+    // v from the top pole (row 0 of the image) to the bottom.
+    mesh.texcoords[0] = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let p = p.normalize_or_zero();
+            let u = 0.5 + p.z.atan2(p.x) / std::f32::consts::TAU;
+            let v = p.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+            Vec2::new(u, v)
+        })
+        .collect();
+    let side = TEXTURE_SIDE;
+    let mut rgba8 = Vec::with_capacity((side * side * 4) as usize);
+    for y in 0..side {
+        for x in 0..side {
+            // Checks of 64 texels over a gradient: detail at every level.
+            let check = ((x / 64 + y / 64) % 2) as u8;
+            rgba8.extend_from_slice(&[
+                (x * 255 / side) as u8 | (check * 64),
+                (y * 255 / side) as u8,
+                128 + check * 100,
+                255,
+            ]);
+        }
+    }
+    let image = TextureImage {
+        name: format!("generated {side}x{side}"),
+        width: side,
+        height: side,
+        rgba8,
+    };
+    let mut scene = Scene::default_scene();
+    let object = &mut scene.objects[0];
+    object.mesh = Arc::new(mesh);
+    object.textures.base_colour = Some(Texture::new(image));
+    scene
+}
+
 /// One input's times, medians over the runs.
 #[derive(Clone, Debug)]
 pub struct GltfRow {
-    /// The file.
-    pub path: PathBuf,
+    /// The file's name, or [`TEXTURED_SPHERE_NAME`].
+    pub name: String,
     /// Triangles drawn.
     pub triangles: usize,
-    /// Reading the file's bytes alone.
-    pub read: Duration,
-    /// Reading, parsing and converting into a scene, ready to upload.
+    /// Reading the file's bytes alone (`None` for a built scene).
+    pub read: Option<Duration>,
+    /// Reading, parsing and converting into a scene, ready to upload (for
+    /// a built scene, building it).
     pub load: Duration,
     /// The CPU time of that (this thread's time on a CPU, from Linux's
     /// schedstat), which a machine busy with other work does not inflate;
     /// `None` where the kernel does not say.
     pub load_cpu: Option<Duration>,
-    /// Mesh preparation and geometry upload (first frame).
+    /// Mesh preparation and geometry upload (a loaded scene's first frame).
     pub upload: Duration,
-    /// Texture decode and upload, when the model has textures.
+    /// Texture upload with mipmaps (`Timings::texture_upload` of that
+    /// frame); zero when the scene has no textures.
     pub texture_upload: Duration,
-    /// The draw, wall clock (median of the frames after the first).
+    /// The draw, wall clock (the frame after that, which reuses every
+    /// upload).
     pub draw: Duration,
 }
 
-/// Loads `path` `runs` times, then renders it `runs + 1` times at
-/// `settings` on one renderer.
+/// Loads `path` `runs` times and renders each load twice at `settings`
+/// on one renderer (see [`measure_scenes`]).
 pub fn measure(
     path: &Path,
     runs: u32,
@@ -69,41 +142,85 @@ pub fn measure(
     context: &ContextOptions,
 ) -> Result<GltfRow, String> {
     let options = LoadOptions::default();
-    let mut reads = Vec::new();
-    let mut loads = Vec::new();
-    let mut cpus = Vec::new();
-    let mut scene = None;
-    for _ in 0..runs.max(1) {
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let read = || -> Result<Option<Duration>, String> {
         let start = Instant::now();
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        reads.push(start.elapsed());
+        let elapsed = start.elapsed();
         drop(bytes);
+        Ok(Some(elapsed))
+    };
+    let load = || {
+        model_scene(path, &options)
+            .map(|loaded| loaded.scene)
+            .map_err(|e| e.to_string())
+    };
+    measure_scenes(name, runs, read, load, settings, context)
+}
+
+/// Builds [`textured_sphere_scene`] `runs` times and renders each twice.
+pub fn measure_textured_sphere(
+    runs: u32,
+    settings: &RenderSettings,
+    context: &ContextOptions,
+) -> Result<GltfRow, String> {
+    measure_scenes(
+        TEXTURED_SPHERE_NAME.to_string(),
+        runs,
+        || Ok(None),
+        || Ok(textured_sphere_scene()),
+        settings,
+        context,
+    )
+}
+
+/// `runs` times: `read` (timed by itself), `load` (timed), then two frames
+/// of the scene on one renderer: the first uploads the scene's fresh
+/// meshes and images (every load makes new ones) and gives `upload` and
+/// `texture_upload`, the second reuses them and gives `draw`. The
+/// renderer's first frame also makes its pipelines, timed apart and not
+/// reported. Medians over the runs.
+fn measure_scenes(
+    name: String,
+    runs: u32,
+    mut read: impl FnMut() -> Result<Option<Duration>, String>,
+    mut load: impl FnMut() -> Result<Scene, String>,
+    settings: &RenderSettings,
+    context: &ContextOptions,
+) -> Result<GltfRow, String> {
+    let gpu = |e: GpuError| e.to_string();
+    let mut renderer = Renderer::new(Context::new(context).map_err(gpu)?).map_err(gpu)?;
+    let (mut reads, mut loads, mut cpus) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut uploads, mut texture_uploads, mut draws) = (Vec::new(), Vec::new(), Vec::new());
+    let mut triangles = 0;
+    for _ in 0..runs.max(1) {
+        if let Some(time) = read()? {
+            reads.push(time);
+        }
         let (start, cpu_start) = (Instant::now(), thread_cpu_time());
-        let loaded = model_scene(path, &options).map_err(|e| e.to_string())?;
+        let scene = load()?;
         loads.push(start.elapsed());
         if let (Some(a), Some(b)) = (cpu_start, thread_cpu_time()) {
             cpus.push(b.saturating_sub(a));
         }
-        scene = Some(loaded.scene);
-    }
-    let scene = scene.ok_or("no run")?;
-    let triangles = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
-    let gpu = |e: GpuError| e.to_string();
-    let mut renderer = Renderer::new(Context::new(context).map_err(gpu)?).map_err(gpu)?;
-    let (_, first) = renderer.render(&scene, settings).map_err(gpu)?;
-    let mut draws = Vec::new();
-    for _ in 0..runs.max(1) {
-        let (_, timings) = renderer.render(&scene, settings).map_err(gpu)?;
-        draws.push(timings.draw);
+        triangles = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
+        let (_, first) = renderer.render(&scene, settings).map_err(gpu)?;
+        uploads.push(first.prepare + first.upload);
+        texture_uploads.push(first.texture_upload);
+        let (_, again) = renderer.render(&scene, settings).map_err(gpu)?;
+        draws.push(again.draw);
     }
     Ok(GltfRow {
-        path: path.to_path_buf(),
+        name,
         triangles,
-        read: mid(&mut reads),
+        read: (!reads.is_empty()).then(|| mid(&mut reads)),
         load: mid(&mut loads),
         load_cpu: (!cpus.is_empty()).then(|| mid(&mut cpus)),
-        upload: first.prepare + first.upload,
-        texture_upload: first.texture_upload,
+        upload: mid(&mut uploads),
+        texture_upload: mid(&mut texture_uploads),
         draw: mid(&mut draws),
     })
 }
@@ -147,15 +264,11 @@ pub fn table(rows: &[GltfRow]) -> String {
         "draw ms"
     );
     for r in rows {
-        let name = r.path.file_name().map_or_else(
-            || r.path.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
         out.push_str(&format!(
             "{:<28} {:>10} {:>8} {:>8} {:>12} {:>10} {:>14} {:>9}\n",
-            name,
+            r.name,
             r.triangles,
-            ms(r.read),
+            r.read.map_or("-".to_string(), ms),
             ms(r.load),
             r.load_cpu.map_or("-".to_string(), ms),
             ms(r.upload),

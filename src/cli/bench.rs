@@ -222,14 +222,18 @@ fn run_gltf(args: &BenchArgs, files: &[std::path::PathBuf]) -> Result<ExitCode> 
                 inputs.push(samples.join(model));
             }
         }
+        inputs.push(gltf_bench::TEXTURED_SPHERE_NAME.into());
     }
     let settings = gltf_bench::settings(shadelab::shading::ShadingModel::Gouraud);
     let mut rows = Vec::new();
     for path in &inputs {
         eprintln!("shadelab bench: {} x{}", path.display(), args.runs);
-        let row = gltf_bench::measure(path, args.runs, &settings, &args.device.options())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        rows.push(row);
+        let row = if path.as_os_str() == gltf_bench::TEXTURED_SPHERE_NAME && !path.exists() {
+            gltf_bench::measure_textured_sphere(args.runs, &settings, &args.device.options())
+        } else {
+            gltf_bench::measure(path, args.runs, &settings, &args.device.options())
+        };
+        rows.push(row.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?);
     }
     print!("{}", gltf_bench::table(&rows));
     Ok(ExitCode::SUCCESS)

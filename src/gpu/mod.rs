@@ -30,6 +30,9 @@ pub use conv::VulkanCode;
 pub use debug::ValidationCounts;
 pub use overlay::Overlay;
 pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
+pub use textures::{
+    TextureCacheUsage, BUDGET_BYTES as TEXTURE_BUDGET_BYTES, MAX_IMAGES as TEXTURE_MAX_IMAGES,
+};
 
 use ash::vk;
 

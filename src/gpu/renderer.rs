@@ -16,7 +16,7 @@ use super::pipelines::{
     Faces, PipelineKey, PipelineKind, Pipelines, TextureVariant, TEXCOORD_BINDING,
 };
 use super::target::Target;
-use super::textures::TextureCache;
+use super::textures::{TextureCache, TextureCacheUsage};
 use super::uniforms::{LightingVariant, ObjectBlock, SceneBlock};
 use super::{conv, Context, GpuError, VkContext};
 use crate::lighting::{EyeLighting, EyeMaterial, ObjectTransforms};
@@ -274,6 +274,14 @@ impl Renderer {
         &self.ctx
     }
 
+    /// What this renderer's texture cache holds now: images kept for later
+    /// frames, within [`crate::gpu::TEXTURE_BUDGET_BYTES`] and
+    /// [`crate::gpu::TEXTURE_MAX_IMAGES`] (except while a single scene
+    /// needs more). For tests and diagnostics.
+    pub fn texture_cache_usage(&self) -> TextureCacheUsage {
+        self.textures.usage()
+    }
+
     /// Checks the size and sample count against the device's limits.
     pub fn check_settings(&self, settings: &RenderSettings) -> Result<(), GpuError> {
         self.checked_samples(settings).map(drop)
@@ -459,9 +467,10 @@ impl Renderer {
     }
 
     /// Each object's texture descriptor set (`None` when untextured),
-    /// uploading images on first use. Entries whose images were dropped
-    /// are freed first, after finishing every frame in flight (any of them
-    /// may sample them).
+    /// uploading images on first use. Entries whose images were dropped,
+    /// and the least recently used ones when the new images would take the
+    /// cache past its budget (src/gpu/textures.rs), are freed first, after
+    /// finishing every frame in flight (any of them may sample them).
     fn texture_sets<E: From<GpuError>>(
         &mut self,
         scene: &Scene,
@@ -469,9 +478,10 @@ impl Renderer {
         timings: &mut Timings,
         on_frame: &mut impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
     ) -> Result<Vec<Option<vk::DescriptorSet>>, E> {
-        if self.textures.has_dead() {
+        self.textures.begin_frame();
+        if self.textures.must_evict_for(scene, srgb) {
             self.deliver_all(on_frame)?;
-            self.textures.evict_dead();
+            self.textures.evict_for(scene, srgb);
         }
         let uploader = Uploader {
             device: &self.ctx.device,

@@ -8,6 +8,14 @@
 //! (decoded to linear before filtering, mipmaps included), mipmaps made on
 //! upload by halving each level into the next with a linear blit (a 2x2 box
 //! filter) when the sampler reads them, and glTF's filters and wrap modes.
+//!
+//! Like the geometry cache (src/gpu/geometry.rs), the images are kept
+//! within a budget: a turntable of one model reuses everything, but a batch
+//! of many models would otherwise keep every texture it ever drew. Past
+//! [`BUDGET_BYTES`] or [`MAX_IMAGES`], the least recently drawn images go
+//! first, once no frame in flight can sample them; the images of the scene
+//! being drawn are never evicted for it, so one scene bigger than the
+//! budget still draws (and the cache holds just that scene's images).
 
 use std::collections::HashMap;
 use std::sync::{Arc, Weak};
@@ -19,8 +27,29 @@ use super::geometry::Submitter;
 use super::memory::ResourceSet;
 use super::{Context, GpuError, VkContext};
 use crate::scene::texture::{Filter, Sampler, Texture, TextureImage, Wrap};
-use crate::scene::ObjectTextures;
+use crate::scene::{ObjectTextures, Scene};
 use crate::shared_constants::{BINDING_BASE_COLOUR_TEXTURE, BINDING_EMISSIVE_TEXTURE};
+
+/// Uploaded images are kept while their device memory stays under this
+/// total: ten 2048x2048 textures with their mipmaps (22 MiB each) fit
+/// twice over, small next to any device's memory.
+pub const BUDGET_BYTES: u64 = 512 << 20;
+
+/// At most this many uploaded images are kept (besides a 1x1 placeholder):
+/// every sample model in ../shared/gltf-samples uses fewer than ten.
+pub const MAX_IMAGES: usize = 32;
+
+/// What the texture cache holds now, for tests and diagnostics
+/// ([`crate::gpu::Renderer::texture_cache_usage`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TextureCacheUsage {
+    /// Uploaded images (the placeholder not counted).
+    pub images: usize,
+    /// Their device memory in bytes, mipmaps included.
+    pub bytes: u64,
+    /// Descriptor sets binding an object's textures.
+    pub bindings: usize,
+}
 
 /// How an image is uploaded: the same `TextureImage` read with and without
 /// `--srgb`, or with and without mipmaps, is a different Vulkan image.
@@ -49,8 +78,16 @@ struct UploadedImage {
     key: ImageKey,
     levels: u32,
     view: vk::ImageView,
+    /// The cache's clock when a frame last bound it.
+    last_used: u64,
     // Owns the image, its view and memory.
-    _resources: ResourceSet,
+    resources: ResourceSet,
+}
+
+impl UploadedImage {
+    fn is(&self, image: &Arc<TextureImage>, key: ImageKey) -> bool {
+        self.key == key && std::ptr::eq(self.source.as_ptr(), Arc::as_ptr(image))
+    }
 }
 
 /// A descriptor set (set TEXTURE_SET) holding one object's textures.
@@ -87,6 +124,61 @@ impl TextureBinding {
     fn is_dead(&self) -> bool {
         !alive(&self.base) || !alive(&self.emissive)
     }
+
+    /// Whether this set binds `image` (under any key: an over-approximation
+    /// that only costs a set made again).
+    fn uses(&self, image: *const TextureImage) -> bool {
+        [&self.base, &self.emissive]
+            .into_iter()
+            .flatten()
+            .any(|(i, _)| std::ptr::eq(i.as_ptr(), image))
+    }
+}
+
+/// An image's part in an eviction decision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Held {
+    bytes: u64,
+    last_used: u64,
+    /// Bound by the scene about to be drawn: never evicted for it.
+    wanted: bool,
+}
+
+/// The indices into `held` to evict, least recently used first, so that
+/// `incoming` more images of `incoming_bytes` fit within `budget` bytes and
+/// `max` images; as many as can go when the wanted ones alone are over.
+fn evictions(
+    held: &[Held],
+    incoming: usize,
+    incoming_bytes: u64,
+    budget: u64,
+    max: usize,
+) -> Vec<usize> {
+    let mut count = held.len() + incoming;
+    let mut bytes = held.iter().map(|h| h.bytes).sum::<u64>() + incoming_bytes;
+    let mut candidates: Vec<usize> = (0..held.len()).filter(|&i| !held[i].wanted).collect();
+    candidates.sort_by_key(|&i| held[i].last_used);
+    let mut out = Vec::new();
+    for i in candidates {
+        if count <= max && bytes <= budget {
+            break;
+        }
+        count -= 1;
+        bytes -= held[i].bytes;
+        out.push(i);
+    }
+    out
+}
+
+/// The device memory an upload of `image` as `key` will take, about: the
+/// texels, and a third more for a mip chain (the driver may pad a little).
+fn upload_bytes(image: &TextureImage, key: ImageKey) -> u64 {
+    let base = image.width as u64 * image.height as u64 * 4;
+    if key.mipmapped {
+        base + base / 3
+    } else {
+        base
+    }
 }
 
 /// The uploaded images, samplers and bindings of a renderer.
@@ -99,7 +191,10 @@ pub(crate) struct TextureCache {
     /// A 1x1 image bound where an object has no texture of a kind: never
     /// sampled (the pipeline does not declare that binding), but some
     /// drivers (lavapipe) read every descriptor of a set when it is bound.
-    placeholder: Option<(Arc<TextureImage>, vk::ImageView, vk::Sampler)>,
+    /// Kept apart from `images`, so that it is never evicted.
+    placeholder: Option<(Arc<TextureImage>, UploadedImage, vk::Sampler)>,
+    /// Advanced once per frame ([`TextureCache::begin_frame`]).
+    clock: u64,
     /// Owns every sampler above; made with the first, guarded by the
     /// upload fence (the renderer waits for the device before dropping it).
     sampler_set: Option<ResourceSet>,
@@ -119,6 +214,97 @@ impl TextureCache {
     pub fn evict_dead(&mut self) {
         self.bindings.retain(|b| !b.is_dead());
         self.images.retain(|i| i.source.strong_count() > 0);
+    }
+
+    /// Starts a frame: what it binds counts as used from now on.
+    pub fn begin_frame(&mut self) {
+        self.clock += 1;
+    }
+
+    /// The images `scene` samples under `srgb`, each once, and whether
+    /// each is uploaded already.
+    fn scene_images<'s>(
+        &self,
+        scene: &'s Scene,
+        srgb: bool,
+    ) -> Vec<(&'s Arc<TextureImage>, ImageKey, bool)> {
+        let mut out: Vec<(&Arc<TextureImage>, ImageKey, bool)> = Vec::new();
+        let textures = scene
+            .objects
+            .iter()
+            .flat_map(|o| [&o.textures.base_colour, &o.textures.emissive])
+            .flatten();
+        for texture in textures {
+            let key = ImageKey {
+                srgb,
+                mipmapped: texture.sampler.mipmap.is_some(),
+            };
+            let image = &texture.image;
+            if !out
+                .iter()
+                .any(|&(i, k, _)| k == key && Arc::ptr_eq(i, image))
+            {
+                let cached = self.images.iter().any(|u| u.is(image, key));
+                out.push((image, key, cached));
+            }
+        }
+        out
+    }
+
+    /// What to evict before drawing `scene`: indices into `images`.
+    fn evictions_for(&self, scene: &Scene, srgb: bool) -> Vec<usize> {
+        let wanted = self.scene_images(scene, srgb);
+        let (incoming, incoming_bytes) = wanted
+            .iter()
+            .filter(|(_, _, cached)| !cached)
+            .fold((0, 0), |(n, b), (image, key, _)| {
+                (n + 1, b + upload_bytes(image, *key))
+            });
+        let held: Vec<Held> = self
+            .images
+            .iter()
+            .map(|i| Held {
+                bytes: i.resources.bytes(),
+                last_used: i.last_used,
+                wanted: wanted.iter().any(|&(image, key, _)| i.is(image, key)),
+            })
+            .collect();
+        evictions(&held, incoming, incoming_bytes, BUDGET_BYTES, MAX_IMAGES)
+    }
+
+    /// Whether drawing `scene` must first free something: some image is
+    /// gone, or its new images would take the cache past its budget. The
+    /// caller must then finish every frame in flight (any may sample any
+    /// image) before [`TextureCache::evict_for`].
+    pub fn must_evict_for(&self, scene: &Scene, srgb: bool) -> bool {
+        self.has_dead() || !self.evictions_for(scene, srgb).is_empty()
+    }
+
+    /// Frees what is gone, then the least recently used images (and the
+    /// sets binding them) until `scene`'s new images fit. No frame in
+    /// flight may use the cache (see [`TextureCache::must_evict_for`]).
+    pub fn evict_for(&mut self, scene: &Scene, srgb: bool) {
+        self.evict_dead();
+        let mut evicted = self.evictions_for(scene, srgb);
+        // Highest index first, so swap_remove leaves the others in place.
+        evicted.sort_unstable_by(|a, b| b.cmp(a));
+        for index in evicted {
+            let image = self.images.swap_remove(index);
+            let source = image.source.as_ptr();
+            self.bindings.retain(|b| !b.uses(source));
+            // No frame in flight samples it (the caller's promise), so this
+            // frees the image without waiting.
+            drop(image);
+        }
+    }
+
+    /// What the cache holds now.
+    pub fn usage(&self) -> TextureCacheUsage {
+        TextureCacheUsage {
+            images: self.images.len(),
+            bytes: self.images.iter().map(|i| i.resources.bytes()).sum(),
+            bindings: self.bindings.len(),
+        }
     }
 
     /// Drops everything (the device must be idle).
@@ -142,7 +328,9 @@ impl TextureCache {
         submitter: &dyn Submitter,
     ) -> Result<(vk::DescriptorSet, Duration), GpuError> {
         if let Some(b) = self.bindings.iter().find(|b| b.matches(textures, srgb)) {
-            return Ok((b.set, Duration::ZERO));
+            let set = b.set;
+            self.touch(textures, srgb);
+            return Ok((set, Duration::ZERO));
         }
         let mut uploading = Duration::ZERO;
         let mut infos = Vec::new();
@@ -219,21 +407,39 @@ impl TextureCache {
         Ok((set, uploading))
     }
 
+    /// Marks the images of `textures` as used by this frame.
+    fn touch(&mut self, textures: &ObjectTextures, srgb: bool) {
+        let clock = self.clock;
+        for texture in [&textures.base_colour, &textures.emissive]
+            .into_iter()
+            .flatten()
+        {
+            let key = ImageKey {
+                srgb,
+                mipmapped: texture.sampler.mipmap.is_some(),
+            };
+            if let Some(i) = self.images.iter_mut().find(|i| i.is(&texture.image, key)) {
+                i.last_used = clock;
+            }
+        }
+    }
+
     /// The placeholder's view and sampler, made on first use.
     fn placeholder(
         &mut self,
         ctx: &Context,
         submitter: &dyn Submitter,
     ) -> Result<(vk::ImageView, vk::Sampler), GpuError> {
-        if let Some((_, view, sampler)) = &self.placeholder {
-            return Ok((*view, *sampler));
+        if let Some((_, uploaded, sampler)) = &self.placeholder {
+            return Ok((uploaded.view, *sampler));
         }
         let image = Arc::new(TextureImage::solid("placeholder", 1, 1, [255; 4]));
         let key = ImageKey {
             srgb: false,
             mipmapped: false,
         };
-        let (view, levels) = self.image(ctx, &image, key, submitter)?;
+        let uploaded = upload(ctx, &image, key, submitter)?;
+        let (view, levels) = (uploaded.view, uploaded.levels);
         let state = Sampler {
             mag_filter: Filter::Nearest,
             min_filter: Filter::Nearest,
@@ -242,7 +448,7 @@ impl TextureCache {
             wrap_t: Wrap::Repeat,
         };
         let sampler = self.sampler(ctx, state, levels, submitter.fence())?;
-        self.placeholder = Some((image, view, sampler));
+        self.placeholder = Some((image, uploaded, sampler));
         Ok((view, sampler))
     }
 
@@ -254,14 +460,13 @@ impl TextureCache {
         key: ImageKey,
         submitter: &dyn Submitter,
     ) -> Result<(vk::ImageView, u32), GpuError> {
-        if let Some(found) = self
-            .images
-            .iter()
-            .find(|i| i.key == key && std::ptr::eq(i.source.as_ptr(), Arc::as_ptr(image)))
-        {
+        let clock = self.clock;
+        if let Some(found) = self.images.iter_mut().find(|i| i.is(image, key)) {
+            found.last_used = clock;
             return Ok((found.view, found.levels));
         }
-        let uploaded = upload(ctx, image, key, submitter)?;
+        let mut uploaded = upload(ctx, image, key, submitter)?;
+        uploaded.last_used = clock;
         let result = (uploaded.view, uploaded.levels);
         self.images.push(uploaded);
         Ok(result)
@@ -563,13 +768,45 @@ fn upload(
         key,
         levels,
         view: device_image.view,
-        _resources: resources,
+        last_used: 0,
+        resources,
     })
 }
 
 #[cfg(test)]
 mod tests {
-    use super::mip_levels;
+    use super::{evictions, mip_levels, Held};
+
+    fn held(bytes: u64, last_used: u64, wanted: bool) -> Held {
+        Held {
+            bytes,
+            last_used,
+            wanted,
+        }
+    }
+
+    #[test]
+    fn nothing_is_evicted_while_everything_fits() {
+        let cache = [held(10, 1, false), held(10, 2, false)];
+        assert!(evictions(&cache, 1, 10, 30, 3).is_empty());
+        assert!(evictions(&[], 5, 1000, 1000, 5).is_empty());
+    }
+
+    #[test]
+    fn the_least_recently_used_go_first_until_the_new_images_fit() {
+        // Budget 30 bytes: 3 held of 10, one of 15 coming needs 15 freed.
+        let cache = [held(10, 5, false), held(10, 2, false), held(10, 9, false)];
+        assert_eq!(evictions(&cache, 1, 15, 30, 8), [1, 0]);
+        // The count alone: at most 3 images, 2 coming.
+        assert_eq!(evictions(&cache, 2, 0, 1000, 3), [1, 0]);
+    }
+
+    #[test]
+    fn images_the_scene_draws_stay_even_over_the_budget() {
+        let cache = [held(10, 1, true), held(10, 2, false), held(10, 3, true)];
+        assert_eq!(evictions(&cache, 1, 100, 30, 8), [1]);
+        assert!(evictions(&[held(50, 1, true)], 0, 0, 30, 8).is_empty());
+    }
 
     #[test]
     fn a_mip_chain_halves_down_to_one_texel() {
