@@ -598,7 +598,7 @@ fn the_texture_cache_stays_within_its_image_count_and_evicts_the_oldest() {
         for image in &images {
             let (actual, timings) = r
                 .render(
-                    &scene_of(image),
+                    scene_of(image),
                     &settings(ShadingModel::Gouraud, side, false),
                 )
                 .expect("render");
@@ -618,14 +618,14 @@ fn the_texture_cache_stays_within_its_image_count_and_evicts_the_oldest() {
         );
         let (_, again) = r
             .render(
-                &scene_of(&images[count - 1]),
+                scene_of(&images[count - 1]),
                 &settings(ShadingModel::Gouraud, side, false),
             )
             .expect("render");
         assert_eq!(again.texture_upload, Duration::ZERO, "the newest is kept");
         let (actual, first) = r
             .render(
-                &scene_of(&images[0]),
+                scene_of(&images[0]),
                 &settings(ShadingModel::Gouraud, side, false),
             )
             .expect("render");
