@@ -13,12 +13,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 
 use crate::gpu::{Context, ContextOptions, GpuError, RenderSettings, Renderer};
 use crate::scene::gltf::write::{glb, WrittenMaterial};
 use crate::scene::load::{model_scene, LoadOptions};
-use crate::scene::{MeshSpec, Scene, Texture, TextureImage};
+use crate::scene::{Material, MeshSpec, Scene, Texture, TextureImage};
 use crate::shading::ShadingModel;
 
 /// The UV sphere of the million-triangle inputs (and of bench/peers/run.sh):
@@ -58,7 +58,7 @@ pub const TEXTURE_SIDE: u32 = 2048;
 pub const TEXTURED_SPHERE_NAME: &str = "textured-sphere";
 
 /// The textured row's scene, built here rather than loaded: the default
-/// scene's lit sphere as [`TEXTURED_SPHERE`], with longitude/latitude
+/// scene's lit sphere as [`TEXTURED_SPHERE`] in white plastic, with longitude/latitude
 /// texture coordinates and a generated [`TEXTURE_SIDE`]² base-colour
 /// texture read through the default (trilinear, mipmapped) sampler. Until
 /// the built-in meshes carry coordinates and the glTF loader reads
@@ -87,9 +87,9 @@ pub fn textured_sphere_scene() -> Scene {
             // Checks of 64 texels over a gradient: detail at every level.
             let check = ((x / 64 + y / 64) % 2) as u8;
             rgba8.extend_from_slice(&[
-                (x * 255 / side) as u8 | (check * 64),
-                (y * 255 / side) as u8,
-                128 + check * 100,
+                (x * 191 / side) as u8 + check * 64,
+                (y * 191 / side) as u8 + check * 64,
+                96 + check * 100,
                 255,
             ]);
         }
@@ -103,6 +103,8 @@ pub fn textured_sphere_scene() -> Scene {
     let mut scene = Scene::default_scene();
     let object = &mut scene.objects[0];
     object.mesh = Arc::new(mesh);
+    // A white plastic, so that the picture shows the texture's colours.
+    object.material = Material::plastic(Vec3::splat(0.9), 40.0);
     object.textures.base_colour = Some(Texture::new(image));
     scene
 }
