@@ -206,9 +206,9 @@ fn every_sample_model_renders_or_fails_as_documented() {
 /// the silhouette.
 #[test]
 fn quantized_duck_matches_the_binary_duck() {
-    let Some(folder) = samples_folder() else {
-        return;
-    };
+    // The two Ducks are also kept in the repository (tests/data/samples),
+    // so this runs where the shared corpus is absent.
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/samples");
     let load = |path: &str| {
         model_scene(&folder.join(path), &options())
             .unwrap_or_else(|e| panic!("{path}: {e}"))

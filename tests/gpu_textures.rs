@@ -385,16 +385,19 @@ fn mirrored_repeat_holds_under_flat_shading() {
 
 #[test]
 fn texture_transform_rotation_follows_the_extension_matrix() {
-    // KHR_texture_transform (its README's GLSL): uv' = T * R * S * uv with
-    // R = mat3(cos, sin, 0, -sin, cos, 0, 0, 0, 1), columns in GLSL, so
-    //   u' = cos * sx * u - sin * sy * v + ox
-    //   v' = sin * sx * u + cos * sy * v + oy,
-    // written out here, not taken from TextureTransform. Rotation 90
-    // degrees, scale (1, 0.5), offset (1, 0.25): u' = 1 - 0.5 v,
-    // v' = u + 0.25. Rotating the other way, or scaling after rotating,
-    // gives other texels. No pixel centre lands within 1/64 texel of an
-    // edge, so cos(pi/2) not being exactly 0 in f32 does not matter:
-    // tolerance 0.
+    // KHR_texture_transform as the Khronos sample TextureTransformTest
+    // shows it (its arrow points at the green marker, docs/gltf.md;
+    // tests/texture_loading.rs checks the sample): uv' = T * R * S * uv with
+    //   u' = cos * sx * u + sin * sy * v + ox
+    //   v' = -sin * sx * u + cos * sy * v + oy,
+    // written out here, not taken from TextureTransform. (The GLSL snippet
+    // in the extension's README reads as the transpose of this rotation;
+    // the sample model, which viewers are tested against, decides.)
+    // Rotation 90 degrees, scale (1, 0.5), offset (1, 0.25):
+    // u' = 0.5 v + 1, v' = 0.25 - u. Rotating the other way, or scaling
+    // after rotating, gives other texels. No pixel centre lands within
+    // 1/64 texel of an edge, so cos(pi/2) not being exactly 0 in f32 does
+    // not matter: tolerance 0.
     let image = Arc::new(pattern_4x4());
     let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
     let (rotation, scale, offset) = (
@@ -420,8 +423,8 @@ fn texture_transform_rotation_follows_the_extension_matrix() {
         let (c, s) = (f64::from(rotation).cos(), f64::from(rotation).sin());
         let (u, v) = (f64::from(uv.x), f64::from(uv.y));
         let (sx, sy) = (f64::from(scale.x), f64::from(scale.y));
-        let u2 = c * sx * u - s * sy * v + f64::from(offset.x);
-        let v2 = s * sx * u + c * sy * v + f64::from(offset.y);
+        let u2 = c * sx * u + s * sy * v + f64::from(offset.x);
+        let v2 = -s * sx * u + c * sy * v + f64::from(offset.y);
         image.texel(
             nearest_index(u2 as f32, 4, Wrap::Repeat),
             nearest_index(v2 as f32, 4, Wrap::Repeat),
@@ -430,8 +433,8 @@ fn texture_transform_rotation_follows_the_extension_matrix() {
     // The hand-worked form of the same numbers, to catch a slip above.
     let hand = expected_over_plane(SIDE, uv0, uv1, |uv| {
         image.texel(
-            nearest_index(1.0 - 0.5 * uv.y, 4, Wrap::Repeat),
-            nearest_index(uv.x + 0.25, 4, Wrap::Repeat),
+            nearest_index(0.5 * uv.y + 1.0, 4, Wrap::Repeat),
+            nearest_index(0.25 - uv.x, 4, Wrap::Repeat),
         )
     });
     assert_eq!(expected, hand, "the matrix and the hand-worked form agree");

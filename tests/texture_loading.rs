@@ -384,9 +384,7 @@ fn base_texture(scene: &Scene) -> &Texture {
 
 #[test]
 fn the_duck_is_yellow_and_the_avocado_green_and_brown() {
-    let Some(folder) = samples_folder() else {
-        return;
-    };
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/samples");
     let duck = load(&folder, "Duck/glTF-Binary/Duck.glb");
     let m = mean_colour(&base_texture(&duck.scene).image);
     // Yellow: red and green high and close, blue far below.
@@ -589,9 +587,9 @@ fn a_corrupt_embedded_image_names_its_index() {
 /// `KHR_texture_transform`, and the direction of its rotation.
 #[test]
 fn texture_transforms_arrive_and_rotate_the_way_the_sample_says() {
-    let Some(folder) = samples_folder() else {
-        return;
-    };
+    // Kept in the repository too (tests/data/samples), so the rotation's
+    // direction is checked wherever the tests run.
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/samples");
     let model = gltf::load(
         &folder.join("TextureTransformTest/glTF/TextureTransformTest.gltf"),
         &GltfOptions::default(),
