@@ -393,7 +393,7 @@ fn links(html: &str) -> Vec<String> {
 }
 
 #[test]
-fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_gouraud() {
+fn figures_writes_every_file_its_gallery_lists_and_shows_what_gouraud_misses() {
     let dir = scratch("figures");
     shadelab_ok(&dir, &["figures", "--size", "160x160", "--samples", "1"]);
     let figures = dir.join("figures");
@@ -436,6 +436,121 @@ fn figures_writes_every_file_its_gallery_lists_and_the_spotlight_is_missed_by_go
     let phong = pixel("spotlight-2-phong.png");
     assert_eq!(&gouraud[..3], &[0, 0, 0], "gouraud: black at the spot");
     assert!(phong[0] > 150, "phong: lit at the spot, got {phong:?}");
+    texture_highlight_is_hidden_by_single_colour(&figures, &catalogue, 160);
+}
+
+/// `figures --help` names every figure the command writes, in order.
+#[test]
+fn figures_help_lists_every_figure() {
+    let out = shadelab_ok(&scratch("figures-help"), &["figures", "--help"]);
+    let help = text(&out.stdout);
+    let listed: Vec<&str> = help
+        .lines()
+        .skip_while(|l| !l.contains("one FIGURE for each of:"))
+        .skip(1)
+        // A figure's line starts with its name; a description's second
+        // line is indented further.
+        .filter_map(|l| l.strip_prefix("  ").filter(|rest| !rest.starts_with(' ')))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    let names: Vec<&str> = shadelab::compare::figures::catalogue(32, 32)
+        .iter()
+        .map(|f| f.name)
+        .collect();
+    assert_eq!(listed, names, "{help}");
+}
+
+/// `texture-highlight`: at the centre of the highlight, where the figure
+/// puts a dark texel, the rendered panels follow docs/textures.md's rule
+/// rgb = min(T.P + S, 1), evaluated here by hand from the scene's numbers
+/// (no renderer code): under single colour P holds the specular term and
+/// clamps to 1, so Phong draws the texel itself, and Gouraud, whose
+/// interpolated P falls short of the peak, differs from it by little;
+/// under separate specular S = Ks.Is = 1 is added after the texture, so
+/// Phong is white and Gouraud, missing most of S, is far from it.
+fn texture_highlight_is_hidden_by_single_colour(
+    figures: &Path,
+    catalogue: &[shadelab::compare::figures::Figure],
+    size: u32,
+) {
+    use shadelab::compare::figures::{texture_highlight, Source};
+    use shadelab::scene::LightKind;
+    let figure = catalogue
+        .iter()
+        .find(|f| f.name == "texture-highlight")
+        .unwrap();
+    let Source::Render { scene, .. } = &figure.panels[1].source else {
+        panic!("the texture-highlight figure is rendered");
+    };
+    let LightKind::Directional { direction } = scene.lights[0].kind else {
+        panic!("a directional light");
+    };
+    // The camera looks down -Z at the unit sphere (a view without
+    // rotation), so with an infinite viewer the highlight is where the
+    // normal is the half vector between the light and +Z.
+    assert_eq!(
+        scene.camera.view().transform_vector3(glam::Vec3::Z),
+        glam::Vec3::Z
+    );
+    let h = (direction.normalize() + glam::Vec3::Z).normalize();
+    let clip = scene.camera.projection(1.0) * scene.camera.view() * h.extend(1.0);
+    let x = ((clip.x / clip.w + 1.0) * 0.5 * size as f32) as u32;
+    let y = ((clip.y / clip.w + 1.0) * 0.5 * size as f32) as u32;
+    // P at the spot before clamping: global ambient, diffuse and specular
+    // (n.h = 1) of a white light; it must reach 1 for the check below.
+    let material = &scene.objects[0].material;
+    let p = material.ambient * scene.options.global_ambient
+        + material.diffuse * h.dot(direction.normalize())
+        + material.specular;
+    assert!(p.min_element() >= 1.0, "P at the spot {p}");
+    let pixel = |i: usize| {
+        let file = figure.panel_file(i);
+        image::open(figures.join("panels").join(&file))
+            .unwrap_or_else(|e| panic!("{file}: {e}"))
+            .to_rgba8()
+            .get_pixel(x, y)
+            .0
+    };
+    let files: Vec<String> = (0..4).map(|i| figure.panel_file(i)).collect();
+    assert_eq!(
+        files,
+        [
+            "texture-highlight-1-single-gouraud.png",
+            "texture-highlight-2-single-phong.png",
+            "texture-highlight-3-separate-gouraud.png",
+            "texture-highlight-4-separate-phong.png",
+        ]
+    );
+    let [single_gouraud, single_phong, separate_gouraud, separate_phong] = [0, 1, 2, 3].map(pixel);
+    let dark = texture_highlight::DARK_TEXEL;
+    // Measured at 160x160, pixel (95, 61): single colour gouraud
+    // [31, 40, 74], phong [38, 50, 92] (the texel); separate specular
+    // gouraud [84, 91, 114], phong white.
+    let panels = figures.join("panels");
+    let panels = panels.display();
+    let off = |a: [u8; 4], b: [u8; 4]| (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap();
+    // The pixel centre is within a pixel of the spot's centre: the
+    // specular term there is still above 0.95 (shininess 30), which keeps
+    // P above 1 and S within 13 levels of white.
+    assert!(
+        off(single_phong, dark) <= 2,
+        "single phong {single_phong:?} vs the texel {dark:?} ({panels})"
+    );
+    assert!(
+        separate_phong[..3].iter().all(|&c| c >= 242),
+        "separate phong {separate_phong:?} ({panels})"
+    );
+    let hidden = off(single_gouraud, single_phong);
+    let shown = off(separate_gouraud, separate_phong);
+    assert!(
+        shown >= 64,
+        "gouraud's error under separate specular: {shown} levels ({panels})"
+    );
+    assert!(
+        4 * hidden <= shown,
+        "gouraud's error under single colour ({hidden} levels) is not hidden beside \
+         separate specular's ({shown}; {panels})"
+    );
 }
 
 #[test]

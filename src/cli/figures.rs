@@ -23,7 +23,22 @@ Examples:
 
 Writes FIGURE.png (labelled composite), panels/FIGURE-N-LABEL.png (each panel
 alone, for the page's sliders) and index.html (captions, sliders) into
---out-dir.";
+--out-dir, one FIGURE for each of:
+  diffuse-ambient              diffuse, ambient, and their sum
+  shininess                    the shininess exponent from 0.5 to 160
+  components                   ambient + diffuse + specular = final
+  flat-snowman                 flat shading
+  mach-bands                   Mach bands, wide and narrow steps
+  interpolation-vs-gouraud     interpolation versus Gouraud shading
+  gouraud-vs-phong             Gouraud versus Phong shading
+  gouraud-vs-phong-wireframe   the same, with the mesh drawn over it
+  scanline-profile             intensity along the row through the highlight
+  highlight-closeup            close-up of the highlight
+  texture-highlight            a checker texture hides Gouraud's highlight under
+                               single colour; separate specular shows it
+  spotlight                    a spotlight that misses every vertex
+  blinn-vs-phong               Blinn's half vector versus Phong's reflection vector
+  flat-vs-gl-flat              the notes' flat shading versus OpenGL's GL_FLAT";
 
 pub fn run(args: FiguresArgs) -> Result<ExitCode> {
     let start = Instant::now();

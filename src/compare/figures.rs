@@ -18,6 +18,8 @@ use crate::scene::{
 };
 use crate::shading::ShadingModel;
 
+pub mod texture_highlight;
+
 /// Where a panel's pixels come from.
 #[derive(Clone, Debug)]
 pub enum Source {
@@ -472,6 +474,8 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         closeup: Some(4),
     });
 
+    figures.push(texture_highlight::figure());
+
     let grey = Material {
         ambient: Vec3::ZERO,
         ..Material::plastic(Vec3::splat(0.8), 20.0)
@@ -601,11 +605,11 @@ mod tests {
     #[test]
     fn every_figure_is_valid_and_named_uniquely() {
         let figures = catalogue(64, 64);
-        assert_eq!(figures.len(), 13);
+        assert_eq!(figures.len(), 14);
         let mut names: Vec<_> = figures.iter().map(|f| f.name).collect();
         names.sort();
         names.dedup();
-        assert_eq!(names.len(), 13);
+        assert_eq!(names.len(), 14);
         for f in &figures {
             assert!(!f.panels.is_empty());
             assert!(!f.comparison || f.panels.len() >= 2, "{}", f.name);
