@@ -14,8 +14,11 @@ mod common;
 use common::devtools::Browser;
 use common::serve::Served;
 
-const PANELS: &str =
-    "Array.from(document.querySelectorAll('#panels img')).map((i) => [i.dataset.model, i.src])";
+/// Each panel's model and its pixels as shown: the page paints raw pixels
+/// on canvases, and a canvas's PNG is exactly what it holds (the panels are
+/// opaque, so the canvas's premultiplied storage loses nothing).
+const PANELS: &str = "Array.from(document.querySelectorAll('#panels canvas')).map((c) => \
+     [c.dataset.model, c.toDataURL('image/png')])";
 
 fn move_control(browser: &mut Browser, id: &str, value: &str) {
     browser.eval(&format!(
@@ -103,7 +106,7 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
         let shown = decode(panel[1].as_str().unwrap());
         assert_same(model, &shown, &out.join(format!("{model}.png")));
     }
-    let diff = browser.eval("document.getElementById('diff').src");
+    let diff = browser.eval("document.getElementById('diff').toDataURL('image/png')");
     assert_same(
         "difference",
         &decode(diff.as_str().unwrap()),
@@ -180,7 +183,7 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
     let frames = browser.eval("window.shadelabFrames()").as_u64().unwrap();
     browser.eval(
         "(() => { document.getElementById('follow').click(); \
-         const img = document.querySelector('#panels img'); const r = img.getBoundingClientRect(); \
+         const img = document.querySelector('#panels canvas'); const r = img.getBoundingClientRect(); \
          img.dispatchEvent(new PointerEvent('pointermove', {bubbles: true, \
            clientX: r.left + r.width / 2, clientY: r.top + r.height * 200.5 / 256})); \
          return true; })()",

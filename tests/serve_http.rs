@@ -459,3 +459,77 @@ fn load_several_clients_dragging_for_a_fixed_time() {
     );
     server.assert_healthy();
 }
+
+/// `/frame.raw` carries the same frame as `/frame` with the images as raw
+/// RGBA pixels: its JSON's length, the JSON, then the pixel block. The
+/// reference is `/frame`'s PNGs decoded by the `image` crate (both come
+/// from the same renders; this checks the binary layout the page reads).
+/// The second request differs only in the profile row, so its panels are
+/// the kept renders: they must equal the first's, and a changed light
+/// must change them.
+#[test]
+fn a_raw_frame_carries_the_panels_and_difference_map_as_pixels() {
+    use base64::Engine as _;
+    let mut server = Served::start(&[]);
+    let query = "size=96&slices=16&stacks=8";
+    let (status, body) = server.get(&format!("/frame?{query}"));
+    assert_eq!(status, 200, "{}", text(&body));
+    let png: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let unpack = |body: &[u8]| -> (serde_json::Value, Vec<u8>) {
+        let length = u32::from_le_bytes(body[..4].try_into().unwrap()) as usize;
+        let json = serde_json::from_slice(&body[4..4 + length]).unwrap();
+        (json, body[4 + length..].to_vec())
+    };
+    let pixels_of = |at: &serde_json::Value, block: &[u8]| -> image::RgbaImage {
+        let (w, h) = (
+            at["width"].as_u64().unwrap() as u32,
+            at["height"].as_u64().unwrap() as u32,
+        );
+        let offset = at["offset"].as_u64().unwrap() as usize;
+        let bytes = block[offset..offset + (w * h * 4) as usize].to_vec();
+        image::RgbaImage::from_raw(w, h, bytes).unwrap()
+    };
+    let decoded = |b64: &serde_json::Value| {
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(b64.as_str().unwrap())
+            .unwrap();
+        image::load_from_memory(&bytes).unwrap().to_rgba8()
+    };
+    let mut first = Vec::new();
+    for extra in ["", "&row=10"] {
+        let (status, body) = server.get(&format!("/frame.raw?{query}{extra}"));
+        assert_eq!(status, 200, "{}", text(&body));
+        let (json, block) = unpack(&body);
+        assert_eq!(json["metrics"], png["metrics"]);
+        let panels = json["panels"].as_array().unwrap();
+        assert_eq!(panels.len(), 2);
+        let mut shown = Vec::new();
+        for (k, panel) in panels.iter().enumerate() {
+            assert_eq!(panel["model"], png["panels"][k]["model"]);
+            let image = pixels_of(&panel["pixels"], &block);
+            assert!(
+                image == decoded(&png["panels"][k]["png"]),
+                "panel {k} of /frame.raw{extra} differs from /frame's"
+            );
+            shown.push(image);
+        }
+        assert!(
+            pixels_of(&json["difference_pixels"], &block) == decoded(&png["difference_png"]),
+            "the difference map of /frame.raw{extra} differs from /frame's"
+        );
+        if extra.is_empty() {
+            first = shown;
+        } else {
+            assert!(shown == first, "a row change changed the panels");
+            assert_eq!(json["profile"]["row"].as_u64(), Some(10));
+        }
+    }
+    let (status, body) = server.get(&format!("/frame.raw?{query}&row=10&az=40"));
+    assert_eq!(status, 200, "{}", text(&body));
+    let (json, block) = unpack(&body);
+    assert!(
+        pixels_of(&json["panels"][0]["pixels"], &block) != first[0],
+        "a light change left the panel as it was"
+    );
+    server.assert_healthy();
+}

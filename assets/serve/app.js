@@ -1,7 +1,8 @@
 // The explorer's page: controls <-> the URL's query (bookmarkable), one
 // request in flight at a time (a change while it runs is sent when it
-// returns, so a drag never queues stale frames), images swapped in when
-// all of them have decoded.
+// returns, so a drag never queues stale frames). Frames come from
+// /frame.raw as raw RGBA pixels (docs/serve.md, "Frames on the wire") and
+// are put on canvases all at once: nothing to decode.
 'use strict';
 
 const DEFAULTS = {
@@ -128,16 +129,17 @@ async function request() {
   const started = changedAt;
   try {
     const q = query();
-    const response = await fetch('/frame?' + q + (q ? '&' : '') + 'client=' + client);
+    const response = await fetch('/frame.raw?' + q + (q ? '&' : '') + 'client=' + client);
     const headers = performance.now();
     const timing = /handled;dur=([0-9.]+)/.exec(response.headers.get('Server-Timing') || '');
-    const raw = await response.text();
+    const raw = response.ok ? await response.arrayBuffer() : await response.text();
     const received = performance.now();
-    const bodyBytes = raw.length;
-    const body = response.ok ? JSON.parse(raw) : raw;
+    const bodyBytes = response.ok ? raw.byteLength : raw.length;
+    const frame = response.ok ? parseFrame(raw) : null;
+    const body = response.ok ? frame.json : raw;
     if (response.ok) {
       const parsed = performance.now();
-      await show(body);
+      show(body, frame.pixels);
       const shown = performance.now();
       // Updated means painted: wait for the frame that shows the new images.
       await new Promise((resolve) => requestAnimationFrame(() => resolve()));
@@ -179,38 +181,49 @@ function statusLine(frame, pageMs) {
     state.size + 'x' + state.size;
 }
 
-async function show(frame) {
+// A binary frame: the JSON's length (u32, little-endian), the JSON, then
+// the pixel block its images point into.
+function parseFrame(buffer) {
+  const length = new DataView(buffer).getUint32(0, true);
+  const json = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, length)));
+  return { json, pixels: new Uint8ClampedArray(buffer, 4 + length) };
+}
+
+function imageData(pixels, at) {
+  const bytes = at.width * at.height * 4;
+  return new ImageData(pixels.subarray(at.offset, at.offset + bytes), at.width, at.height);
+}
+
+function paint(canvas, image) {
+  if (canvas.width !== image.width) canvas.width = image.width;
+  if (canvas.height !== image.height) canvas.height = image.height;
+  canvas.getContext('2d').putImageData(image, 0, 0);
+}
+
+function show(frame, pixels) {
   const panels = $('panels');
   while (panels.children.length > frame.panels.length) panels.lastChild.remove();
   while (panels.children.length < frame.panels.length) {
     const figure = document.createElement('figure');
     const frameBox = document.createElement('div');
     frameBox.className = 'frame';
-    const img = document.createElement('img');
+    const canvas = document.createElement('canvas');
     const marker = document.createElement('div');
     marker.className = 'marker';
-    frameBox.append(img, marker);
+    frameBox.append(canvas, marker);
     figure.append(document.createElement('figcaption'), frameBox);
-    attachDrag(img);
+    attachDrag(canvas);
     panels.append(figure);
   }
-  const images = [];
+  const images = frame.panels.map((p, i) => [panels.children[i].querySelector('canvas'), imageData(pixels, p.pixels)]);
+  images.push([$('diff'), imageData(pixels, frame.difference_pixels)]);
+  decodedAt = performance.now();
+  for (const [canvas, image] of images) paint(canvas, image);
   frame.panels.forEach((p, i) => {
     const figure = panels.children[i];
     figure.querySelector('figcaption').textContent = p.model;
-    images.push([figure.querySelector('img'), 'data:image/png;base64,' + p.png]);
+    figure.querySelector('canvas').dataset.model = p.model;
   });
-  images.push([$('diff'), 'data:image/png;base64,' + frame.difference_png]);
-  // Decode off-screen first, then swap every image at once.
-  const decoded = await Promise.all(images.map(async ([img, src]) => {
-    const next = new Image();
-    next.src = src;
-    await next.decode();
-    return [img, src];
-  }));
-  decodedAt = performance.now();
-  for (const [img, src] of decoded) { img.src = src; img.dataset.model = ''; }
-  frame.panels.forEach((p, i) => { panels.children[i].querySelector('img').dataset.model = p.model; });
   const size = +state.size;
   panels.querySelectorAll('.marker').forEach((m) => {
     m.style.top = (100 * (frame.profile.row + 0.5) / size) + '%';
@@ -286,10 +299,10 @@ function drawProfile(profile) {
   $('profile-caption').textContent = 'intensity along row ' + profile.row;
 }
 
-function attachDrag(img) {
+function attachDrag(canvas) {
   let dragging = false;
   const move = (e) => {
-    const r = img.getBoundingClientRect();
+    const r = canvas.getBoundingClientRect();
     const x = 2 * (e.clientX - r.left) / r.width - 1;
     const y = 1 - 2 * (e.clientY - r.top) / r.height;
     const d = Math.min(1, Math.hypot(x, y));
@@ -300,17 +313,17 @@ function attachDrag(img) {
     $('el').value = Math.round(Math.asin(Math.max(-1, Math.min(1, py))) * 180 / Math.PI);
     changed();
   };
-  img.addEventListener('pointerdown', (e) => { dragging = true; img.setPointerCapture(e.pointerId); move(e); });
-  img.addEventListener('pointermove', (e) => {
+  canvas.addEventListener('pointerdown', (e) => { dragging = true; canvas.setPointerCapture(e.pointerId); move(e); });
+  canvas.addEventListener('pointermove', (e) => {
     if (dragging) { move(e); return; }
     if (!$('follow').checked) return;
-    const r = img.getBoundingClientRect();
+    const r = canvas.getBoundingClientRect();
     const size = +state.size;
     const row = Math.max(0, Math.min(size - 1, Math.floor(size * (e.clientY - r.top) / r.height)));
     if (row !== profileRow()) { $('row').value = String(row); state.row = String(row); changed(); }
   });
-  img.addEventListener('pointerup', () => { dragging = false; });
-  img.addEventListener('dragstart', (e) => e.preventDefault());
+  canvas.addEventListener('pointerup', () => { dragging = false; });
+  canvas.addEventListener('dragstart', (e) => e.preventDefault());
 }
 
 async function save() {

@@ -30,10 +30,10 @@ use crate::compare::flip::FlipStats;
 use crate::compare::metrics::{measure, Mask, Metrics};
 use crate::compare::profile::{Profile, ProfileLine};
 use crate::compare::run::{
-    background_rgba8, compare, render_contenders_timed, Closeup, CompareOptions, Contender,
+    background_rgba8, compare, render_contenders_timed, Closeup, CompareOptions, Contender, Render,
 };
 use crate::compare::{RgbImage, RgbaImage};
-use crate::gpu::{Context, ContextOptions, Overlay, Renderer};
+use crate::gpu::{Context, ContextOptions, Overlay, RenderSettings, Renderer};
 use crate::scene::{Mesh, Scene};
 use view::{MeshChoice, View};
 
@@ -108,9 +108,12 @@ enum JobKind {
 
 struct Job {
     kind: JobKind,
+    /// A frame's images as raw pixels in a binary answer (`/frame.raw`)
+    /// rather than PNGs in JSON (`/frame`).
+    raw: bool,
     client: Option<String>,
     view: View,
-    reply: mpsc::Sender<Result<String, JobError>>,
+    reply: mpsc::Sender<Result<Vec<u8>, JobError>>,
 }
 
 enum JobError {
@@ -422,12 +425,13 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
             STYLE_CSS.as_bytes(),
             head_only,
         ),
-        "/frame" | "/save" => {
-            let kind = if request.path == "/frame" {
-                JobKind::Frame
-            } else {
+        "/frame" | "/frame.raw" | "/save" => {
+            let kind = if request.path == "/save" {
                 JobKind::Save
+            } else {
+                JobKind::Frame
             };
+            let raw = request.path == "/frame.raw";
             let (view, client) = match View::from_query(&request.query) {
                 Ok(v) => v,
                 Err(why) => {
@@ -435,15 +439,19 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
                 }
             };
             let received = Instant::now();
-            match submit(shared, kind, client, view) {
+            match submit(shared, kind, raw, client, view) {
                 // The time from the parsed request to the answer ready to
                 // send (waiting for the renderer, the job, its JSON), for
                 // the page's breakdown of where a frame's time goes.
-                Ok(json) => respond_with(
+                Ok(body) => respond_with(
                     stream,
                     200,
-                    "application/json",
-                    json.as_bytes(),
+                    if raw {
+                        "application/octet-stream"
+                    } else {
+                        "application/json"
+                    },
+                    &body,
                     head_only,
                     &format!(
                         "Server-Timing: handled;dur={:.2}\r\n",
@@ -469,12 +477,14 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
 fn submit(
     shared: &Shared,
     kind: JobKind,
+    raw: bool,
     client: Option<String>,
     view: View,
-) -> Result<String, JobError> {
+) -> Result<Vec<u8>, JobError> {
     let (reply, answer) = mpsc::channel();
     let job = Job {
         kind,
+        raw,
         client,
         view,
         reply,
@@ -531,8 +541,78 @@ impl MeshCache {
     }
 }
 
+/// The last frame's renders, so that a change which leaves a panel's
+/// image as it was (the profile row, the pair, adding a model) renders only
+/// the panels that change. A render depends on the view's scene (every
+/// field but the models, the pair and the row) and its own settings; the
+/// renderer is deterministic, so a kept image is the one a new render
+/// would give (the browser test checks the panels against compare's).
+#[derive(Default)]
+struct PanelCache {
+    /// The view the images were rendered for, with the fields that do not
+    /// change a render set to their defaults.
+    scene: Option<View>,
+    images: Vec<(RenderSettings, RgbaImage)>,
+}
+
+impl PanelCache {
+    /// The view with every field that does not change a render set to its
+    /// default.
+    fn scene_of(view: &View) -> View {
+        let default = View::default();
+        View {
+            models: default.models,
+            pair: default.pair,
+            row: default.row,
+            ..view.clone()
+        }
+    }
+
+    /// `jobs` with each render this cache holds replaced by its image.
+    fn reuse(&self, view: &View, jobs: Vec<Contender>) -> Vec<Contender> {
+        if self.scene.as_ref() != Some(&PanelCache::scene_of(view)) {
+            return jobs;
+        }
+        jobs.into_iter()
+            .map(|job| match job {
+                Contender::Render { name, settings } => {
+                    match self.images.iter().find(|(s, _)| *s == settings) {
+                        Some((_, image)) => Contender::Image {
+                            name,
+                            image: image.clone(),
+                        },
+                        None => Contender::Render { name, settings },
+                    }
+                }
+                image => image,
+            })
+            .collect()
+    }
+
+    /// Keeps this frame's renders (in the order of `view`'s jobs) in place
+    /// of the last frame's.
+    fn keep(&mut self, view: &View, rendered: &[Render]) {
+        let settings = view
+            .models
+            .iter()
+            .map(|&m| view.settings(m, Overlay::NONE))
+            .chain(
+                (!view.overlay.is_none())
+                    .then(|| view.models.iter().map(|&m| view.settings(m, view.overlay)))
+                    .into_iter()
+                    .flatten(),
+            );
+        self.scene = Some(PanelCache::scene_of(view));
+        self.images = settings
+            .zip(rendered)
+            .map(|(s, r)| (s, r.image.clone()))
+            .collect();
+    }
+}
+
 fn render_loop(mut renderer: Renderer, shared: &Shared, base: &Scene, scene_file: Option<&str>) {
     let mut meshes = MeshCache(Vec::new());
+    let mut panels = PanelCache::default();
     loop {
         let job = {
             let Ok(mut jobs) = shared.jobs.lock() else {
@@ -548,7 +628,14 @@ fn render_loop(mut renderer: Renderer, shared: &Shared, base: &Scene, scene_file
                 };
             }
         };
-        let result = run_job(&mut renderer, &mut meshes, base, scene_file, &job);
+        let result = run_job(
+            &mut renderer,
+            &mut meshes,
+            &mut panels,
+            base,
+            scene_file,
+            &job,
+        );
         let _ = job.reply.send(result.map_err(JobError::Failed));
     }
 }
@@ -586,6 +673,89 @@ fn encode(
         .write_image(raw, width, height, colour)
         .map_err(|e| format!("cannot encode a PNG: {e}"))?;
     Ok(base64::engine::general_purpose::STANDARD.encode(bytes))
+}
+
+/// An image of a frame in either encoding.
+enum ImageRef<'a> {
+    Rgba(&'a RgbaImage),
+    Rgb(&'a RgbImage),
+}
+
+/// Where one image of a binary frame lies in its pixel block: `width` x
+/// `height` RGBA8 pixels, rows top to bottom, from byte `offset` (what the
+/// page's `ImageData` takes as it is, no decoding).
+#[derive(Serialize)]
+struct RawImageJson {
+    width: u32,
+    height: u32,
+    offset: usize,
+}
+
+/// A frame's image: a base64 PNG (`/frame`) or raw pixels (`/frame.raw`).
+#[derive(Serialize)]
+enum FrameImage {
+    #[serde(rename = "png")]
+    Png(String),
+    #[serde(rename = "pixels")]
+    Raw(RawImageJson),
+}
+
+impl FrameImage {
+    /// Encodes `image` as a PNG, or appends its pixels (as RGBA) to `pixels`.
+    fn new(raw: bool, pixels: &mut Vec<u8>, image: ImageRef) -> Result<FrameImage, String> {
+        if !raw {
+            return Ok(FrameImage::Png(match image {
+                ImageRef::Rgba(i) => png_rgba(i)?,
+                ImageRef::Rgb(i) => png_rgb(i)?,
+            }));
+        }
+        let offset = pixels.len();
+        let (width, height) = match image {
+            ImageRef::Rgba(i) => {
+                pixels.extend_from_slice(i.as_raw());
+                i.dimensions()
+            }
+            ImageRef::Rgb(i) => {
+                pixels.reserve(i.as_raw().len() / 3 * 4);
+                for p in i.as_raw().chunks_exact(3) {
+                    pixels.extend_from_slice(&[p[0], p[1], p[2], 255]);
+                }
+                i.dimensions()
+            }
+        };
+        Ok(FrameImage::Raw(RawImageJson {
+            width,
+            height,
+            offset,
+        }))
+    }
+}
+
+/// The difference map, as `difference_png` or `difference_pixels`.
+#[derive(Serialize)]
+enum DifferenceJson {
+    #[serde(rename = "difference_png")]
+    Png(String),
+    #[serde(rename = "difference_pixels")]
+    Raw(RawImageJson),
+}
+
+impl From<FrameImage> for DifferenceJson {
+    fn from(image: FrameImage) -> DifferenceJson {
+        match image {
+            FrameImage::Png(p) => DifferenceJson::Png(p),
+            FrameImage::Raw(r) => DifferenceJson::Raw(r),
+        }
+    }
+}
+
+/// A panel of a frame: the model and its image, which serialises as
+/// `png` or `pixels` beside `model`.
+#[derive(Serialize)]
+struct FramePanelJson {
+    model: &'static str,
+    #[serde(flatten)]
+    image: FrameImage,
 }
 
 #[derive(Serialize)]
@@ -642,10 +812,12 @@ struct RenderTiming {
 
 #[derive(Serialize)]
 struct FrameJson {
-    panels: Vec<PanelJson>,
+    panels: Vec<FramePanelJson>,
     test: &'static str,
     reference: &'static str,
-    difference_png: String,
+    /// The difference map: `difference_png` or `difference_pixels`.
+    #[serde(flatten)]
+    difference: DifferenceJson,
     metrics: Metrics,
     profile: ProfileJson,
     triangles: usize,
@@ -688,10 +860,11 @@ fn ms(from: Instant, to: Instant) -> f64 {
 fn run_job(
     renderer: &mut Renderer,
     meshes: &mut MeshCache,
+    panels_cache: &mut PanelCache,
     base: &Scene,
     scene_file: Option<&str>,
     job: &Job,
-) -> Result<String, String> {
+) -> Result<Vec<u8>, String> {
     let start = Instant::now();
     let view = &job.view;
     let mesh = meshes.get(view.mesh, view)?;
@@ -752,7 +925,7 @@ fn run_job(
                 side_by_side_png: png_rgb(&result.side_by_side)?,
                 pairs,
             };
-            serde_json::to_string(&json).map_err(|e| e.to_string())
+            serde_json::to_vec(&json).map_err(|e| e.to_string())
         }
         JobKind::Frame => {
             let mut jobs = contenders(Overlay::NONE);
@@ -760,10 +933,12 @@ fn run_job(
             if !view.overlay.is_none() {
                 jobs.extend(contenders(view.overlay));
             }
+            let jobs = panels_cache.reuse(view, jobs);
             let prepared = Instant::now();
             let (rendered, timings) =
                 render_contenders_timed(renderer, &scene, jobs).map_err(|e| e.to_string())?;
             let rendered_at = Instant::now();
+            panels_cache.keep(view, &rendered);
             let test = view
                 .models
                 .iter()
@@ -791,22 +966,20 @@ fn run_job(
             } else {
                 &rendered[..]
             };
-            let panels = shown
-                .iter()
-                .zip(&view.models)
-                .map(|(r, m)| {
-                    Ok(PanelJson {
-                        model: m.name(),
-                        png: png_rgba(&r.image)?,
-                    })
-                })
-                .collect::<Result<Vec<_>, String>>()?;
-            let difference_png = png_rgb(&map)?;
+            let mut pixels = Vec::new();
+            let mut panels = Vec::with_capacity(shown.len());
+            for (r, m) in shown.iter().zip(&view.models) {
+                panels.push(FramePanelJson {
+                    model: m.name(),
+                    image: FrameImage::new(job.raw, &mut pixels, ImageRef::Rgba(&r.image))?,
+                });
+            }
+            let difference = FrameImage::new(job.raw, &mut pixels, ImageRef::Rgb(&map))?;
             let json = FrameJson {
                 panels,
                 test: view.pair.0.name(),
                 reference: view.pair.1.name(),
-                difference_png,
+                difference: difference.into(),
                 metrics,
                 profile: ProfileJson::new(row, &profile),
                 triangles,
@@ -825,7 +998,18 @@ fn run_job(
                 total_ms: ms(start, Instant::now()),
                 command,
             };
-            serde_json::to_string(&json).map_err(|e| e.to_string())
+            let json = serde_json::to_vec(&json).map_err(|e| e.to_string())?;
+            if !job.raw {
+                return Ok(json);
+            }
+            // The binary frame: the JSON's length (u32, little-endian), the
+            // JSON, then the pixel block its `pixels` entries point into.
+            let length = u32::try_from(json.len()).map_err(|_| "the frame's JSON is too long")?;
+            let mut body = Vec::with_capacity(4 + json.len() + pixels.len());
+            body.extend_from_slice(&length.to_le_bytes());
+            body.extend_from_slice(&json);
+            body.extend_from_slice(&pixels);
+            Ok(body)
         }
     }
 }
