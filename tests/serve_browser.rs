@@ -249,8 +249,13 @@ fn latency_benchmark_control_change_to_painted_panels() {
     // transfer, decoding and painting in the browser.
     let timings = browser.eval("window.shadelabTimings");
     let timings = &timings.as_array().unwrap()[first..];
+    // A step the browser did not time (Resource Timing can leave one
+    // out) counts as NaN, printed as such.
     let median_of = |key: &str| {
-        let mut v: Vec<f64> = timings.iter().map(|t| t[key].as_f64().unwrap()).collect();
+        let mut v: Vec<f64> = timings
+            .iter()
+            .map(|t| t[key].as_f64().unwrap_or(f64::NAN))
+            .collect();
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
@@ -289,8 +294,9 @@ fn latency_benchmark_control_change_to_painted_panels() {
     browser_side.sort_by(f64::total_cmp);
     println!(
         "medians: server {:.1} ms (prepare {:.1}, render {:.1}, measure {:.1}, encode {:.1}), \
-         page minus server {:.1} ms; in the page: head {:.1}, body {:.1}, JSON {:.1}, \
-         decode {:.1}, update {:.1}, paint {:.1} ms; response {:.0} KiB; load average {}",
+         page minus server {:.1} ms; in the page: head {:.1} (request sent after {:.1}, \
+         first byte {:.1} later), body {:.1}, JSON {:.1}, decode {:.1}, update {:.1}, \
+         paint {:.1} ms; response {:.0} KiB; load average {}",
         median_of("server"),
         median_of("prepare"),
         median_of("render"),
@@ -298,6 +304,8 @@ fn latency_benchmark_control_change_to_painted_panels() {
         median_of("encode"),
         browser_side[browser_side.len() / 2],
         median_of("head"),
+        median_of("sent"),
+        median_of("waited"),
         median_of("body"),
         median_of("json"),
         median_of("decode"),

@@ -461,7 +461,7 @@ fn load_several_clients_dragging_for_a_fixed_time() {
 }
 
 /// `/frame.raw` carries the same frame as `/frame` with the images as raw
-/// RGBA pixels: its JSON's length, the JSON, then the pixel block. The
+/// RGBA pixels: the pixel block's length, the block, then the JSON. The
 /// reference is `/frame`'s PNGs decoded by the `image` crate (both come
 /// from the same renders; this checks the binary layout the page reads).
 /// The second request differs only in the profile row, so its panels are
@@ -477,8 +477,8 @@ fn a_raw_frame_carries_the_panels_and_difference_map_as_pixels() {
     let png: serde_json::Value = serde_json::from_slice(&body).unwrap();
     let unpack = |body: &[u8]| -> (serde_json::Value, Vec<u8>) {
         let length = u32::from_le_bytes(body[..4].try_into().unwrap()) as usize;
-        let json = serde_json::from_slice(&body[4..4 + length]).unwrap();
-        (json, body[4 + length..].to_vec())
+        let json = serde_json::from_slice(&body[4 + length..]).unwrap();
+        (json, body[4..4 + length].to_vec())
     };
     let pixels_of = |at: &serde_json::Value, block: &[u8]| -> image::RgbaImage {
         let (w, h) = (

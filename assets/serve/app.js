@@ -129,7 +129,8 @@ async function request() {
   const started = changedAt;
   try {
     const q = query();
-    const response = await fetch('/frame.raw?' + q + (q ? '&' : '') + 'client=' + client);
+    const url = new URL('/frame.raw?' + q + (q ? '&' : '') + 'client=' + client, location.href).href;
+    const response = await fetch(url);
     const headers = performance.now();
     const timing = /handled;dur=([0-9.]+)/.exec(response.headers.get('Server-Timing') || '');
     const raw = response.ok ? await response.arrayBuffer() : await response.text();
@@ -154,7 +155,7 @@ async function request() {
         measure: body.measure_ms, encode: body.encode_ms, server: body.total_ms, bytes: bodyBytes,
         draws: body.renders.map((r) => r.draw_ms), devices: body.renders.map((r) => r.device_draw_ms),
         readbacks: body.renders.map((r) => r.readback_ms), handled: timing ? +timing[1] : null,
-        head: headers - started, body: received - headers, json: parsed - received,
+        head: headers - started, ...requestTiming(url, started), body: received - headers, json: parsed - received,
         decode: decodedAt - parsed, update: shown - decodedAt, paint: started + ms - shown });
       $('status').textContent = statusLine(body, ms);
       $('error').textContent = '';
@@ -181,12 +182,24 @@ function statusLine(frame, pageMs) {
     state.size + 'x' + state.size;
 }
 
-// A binary frame: the JSON's length (u32, little-endian), the JSON, then
-// the pixel block its images point into.
+// The browser's own timing of the request (Resource Timing): from the
+// control change to the request sent (connection set up), and from there
+// to the response's first byte (the server's time and the loopback trip).
+function requestTiming(url, started) {
+  const entries = performance.getEntriesByName(url);
+  const entry = entries[entries.length - 1];
+  // The buffer holds a few hundred entries; a long drag would fill it.
+  performance.clearResourceTimings();
+  if (!entry || !entry.requestStart) return { sent: null, waited: null };
+  return { sent: entry.requestStart - started, waited: entry.responseStart - entry.requestStart };
+}
+
+// A binary frame: the pixel block's length (u32, little-endian), the block
+// (the images' RGBA pixels), then the JSON that points into it.
 function parseFrame(buffer) {
   const length = new DataView(buffer).getUint32(0, true);
-  const json = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, length)));
-  return { json, pixels: new Uint8ClampedArray(buffer, 4 + length) };
+  const json = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4 + length)));
+  return { json, pixels: new Uint8ClampedArray(buffer, 4, length) };
 }
 
 function imageData(pixels, at) {

@@ -368,16 +368,15 @@ fn respond_with(
         reason(status),
         body.len()
     );
-    // One write of head and body, with Nagle's algorithm off: written in
-    // two parts, the last partial segment of a frame could wait for the
-    // browser's delayed acknowledgement of the first.
+    // Nagle's algorithm off: with it, the last partial segment of a frame
+    // could wait for the browser's delayed acknowledgement of the head.
+    // Head and body are written one after the other, not joined: a frame's
+    // megabytes of pixels are not copied once more.
     let _ = stream.set_nodelay(true);
-    let mut message = Vec::with_capacity(head.len() + if head_only { 0 } else { body.len() });
-    message.extend_from_slice(head.as_bytes());
+    stream.write_all(head.as_bytes())?;
     if !head_only {
-        message.extend_from_slice(body);
+        stream.write_all(body)?;
     }
-    stream.write_all(&message)?;
     stream.flush()
 }
 
@@ -681,6 +680,9 @@ enum ImageRef<'a> {
     Rgb(&'a RgbImage),
 }
 
+/// Where a binary frame's pixel block starts: after its length.
+const PIXEL_BLOCK_START: usize = 4;
+
 /// Where one image of a binary frame lies in its pixel block: `width` x
 /// `height` RGBA8 pixels, rows top to bottom, from byte `offset` (what the
 /// page's `ImageData` takes as it is, no decoding).
@@ -701,7 +703,9 @@ enum FrameImage {
 }
 
 impl FrameImage {
-    /// Encodes `image` as a PNG, or appends its pixels (as RGBA) to `pixels`.
+    /// Encodes `image` as a PNG, or appends its pixels (as RGBA) to
+    /// `pixels`, a binary frame being built (offsets count from its pixel
+    /// block, after the block's length).
     fn new(raw: bool, pixels: &mut Vec<u8>, image: ImageRef) -> Result<FrameImage, String> {
         if !raw {
             return Ok(FrameImage::Png(match image {
@@ -709,7 +713,7 @@ impl FrameImage {
                 ImageRef::Rgb(i) => png_rgb(i)?,
             }));
         }
-        let offset = pixels.len();
+        let offset = pixels.len() - PIXEL_BLOCK_START;
         let (width, height) = match image {
             ImageRef::Rgba(i) => {
                 pixels.extend_from_slice(i.as_raw());
@@ -966,7 +970,15 @@ fn run_job(
             } else {
                 &rendered[..]
             };
+            // The binary frame is built in place: a u32 (little-endian) for
+            // the pixel block's length, the block, then the JSON; the
+            // pixels are copied once, straight from the renders.
             let mut pixels = Vec::new();
+            if job.raw {
+                let (w, h) = (view.size as usize, view.size as usize);
+                pixels.reserve(PIXEL_BLOCK_START + 4 * w * h * (shown.len() + 2));
+                pixels.resize(PIXEL_BLOCK_START, 0);
+            }
             let mut panels = Vec::with_capacity(shown.len());
             for (r, m) in shown.iter().zip(&view.models) {
                 panels.push(FramePanelJson {
@@ -998,18 +1010,14 @@ fn run_job(
                 total_ms: ms(start, Instant::now()),
                 command,
             };
-            let json = serde_json::to_vec(&json).map_err(|e| e.to_string())?;
             if !job.raw {
-                return Ok(json);
+                return serde_json::to_vec(&json).map_err(|e| e.to_string());
             }
-            // The binary frame: the JSON's length (u32, little-endian), the
-            // JSON, then the pixel block its `pixels` entries point into.
-            let length = u32::try_from(json.len()).map_err(|_| "the frame's JSON is too long")?;
-            let mut body = Vec::with_capacity(4 + json.len() + pixels.len());
-            body.extend_from_slice(&length.to_le_bytes());
-            body.extend_from_slice(&json);
-            body.extend_from_slice(&pixels);
-            Ok(body)
+            let length = u32::try_from(pixels.len() - PIXEL_BLOCK_START)
+                .map_err(|_| "the frame's pixels are too many")?;
+            pixels[..PIXEL_BLOCK_START].copy_from_slice(&length.to_le_bytes());
+            serde_json::to_writer(&mut pixels, &json).map_err(|e| e.to_string())?;
+            Ok(pixels)
         }
     }
 }
