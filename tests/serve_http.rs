@@ -480,14 +480,29 @@ fn a_raw_frame_carries_the_panels_and_difference_map_as_pixels() {
         let json = serde_json::from_slice(&body[4 + length..]).unwrap();
         (json, body[4..4 + length].to_vec())
     };
+    // The layout of docs/serve.md: the fill colour, a row table of spans
+    // (first column, column after the last) and the spans' pixels.
     let pixels_of = |at: &serde_json::Value, block: &[u8]| -> image::RgbaImage {
-        let (w, h) = (
-            at["width"].as_u64().unwrap() as u32,
-            at["height"].as_u64().unwrap() as u32,
-        );
-        let offset = at["offset"].as_u64().unwrap() as usize;
-        let bytes = block[offset..offset + (w * h * 4) as usize].to_vec();
-        image::RgbaImage::from_raw(w, h, bytes).unwrap()
+        let number = |key: &str| at[key].as_u64().unwrap() as usize;
+        let (w, h) = (number("width"), number("height"));
+        let fill: Vec<u8> = at["fill"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap() as u8)
+            .collect();
+        let mut bytes = fill.repeat(w * h);
+        let (rows, mut from) = (number("rows"), number("offset"));
+        for y in 0..h {
+            let at = |k: usize| u16::from_le_bytes([block[k], block[k + 1]]) as usize;
+            let (first, end) = (at(rows + 4 * y), at(rows + 4 * y + 2));
+            if end > first {
+                let n = 4 * (end - first);
+                bytes[4 * (y * w + first)..][..n].copy_from_slice(&block[from..from + n]);
+                from += n;
+            }
+        }
+        image::RgbaImage::from_raw(w as u32, h as u32, bytes).unwrap()
     };
     let decoded = |b64: &serde_json::Value| {
         let bytes = base64::engine::general_purpose::STANDARD

@@ -202,15 +202,35 @@ function parseFrame(buffer) {
   return { json, pixels: new Uint8ClampedArray(buffer, 4, length) };
 }
 
+// An image of the frame: the fill colour everywhere, then each row's
+// span of pixels copied in.
 function imageData(pixels, at) {
-  const bytes = at.width * at.height * 4;
-  return new ImageData(pixels.subarray(at.offset, at.offset + bytes), at.width, at.height);
+  const { width, height } = at;
+  const out = new Uint8ClampedArray(width * height * 4);
+  const [r, g, b, a] = at.fill;
+  // The 32-bit view is little-endian on every platform a browser runs on
+  // here (x86, ARM): red is the lowest byte.
+  new Uint32Array(out.buffer).fill((r | (g << 8) | (b << 16) | (a << 24)) >>> 0);
+  const rows = new Uint16Array(pixels.buffer, pixels.byteOffset + at.rows, 2 * height);
+  let from = at.offset;
+  for (let y = 0; y < height; y++) {
+    const [first, end] = [rows[2 * y], rows[2 * y + 1]];
+    if (end <= first) continue;
+    const bytes = 4 * (end - first);
+    out.set(pixels.subarray(from, from + bytes), 4 * (y * width + first));
+    from += bytes;
+  }
+  return new ImageData(out, width, height);
 }
 
 function paint(canvas, image) {
   if (canvas.width !== image.width) canvas.width = image.width;
   if (canvas.height !== image.height) canvas.height = image.height;
-  canvas.getContext('2d').putImageData(image, 0, 0);
+  // A canvas kept in memory: an accelerated one would hand every frame to
+  // the browser's GPU process, which in a headless browser (and on any
+  // machine without a GPU) is a software rasterizer competing with
+  // lavapipe for the CPU.
+  canvas.getContext('2d', { willReadFrequently: true }).putImageData(image, 0, 0);
 }
 
 function show(frame, pixels) {

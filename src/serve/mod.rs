@@ -684,12 +684,20 @@ enum ImageRef<'a> {
 const PIXEL_BLOCK_START: usize = 4;
 
 /// Where one image of a binary frame lies in its pixel block: `width` x
-/// `height` RGBA8 pixels, rows top to bottom, from byte `offset` (what the
-/// page's `ImageData` takes as it is, no decoding).
+/// `height` RGBA8 pixels, rows top to bottom, as a fill colour and one
+/// span of pixels per row (docs/serve.md, "Frames on the wire"); the page
+/// copies the spans into an `ImageData`, nothing to decode.
 #[derive(Serialize)]
 struct RawImageJson {
     width: u32,
     height: u32,
+    /// The colour of every pixel outside the rows' spans (RGBA).
+    fill: [u8; 4],
+    /// Where the row table lies: per row, its span's first column and the
+    /// column after its last (u16 each, little-endian); an empty span is
+    /// a row of `fill` only.
+    rows: usize,
+    /// Where the spans' pixels lie, row after row.
     offset: usize,
 }
 
@@ -703,9 +711,13 @@ enum FrameImage {
 }
 
 impl FrameImage {
-    /// Encodes `image` as a PNG, or appends its pixels (as RGBA) to
-    /// `pixels`, a binary frame being built (offsets count from its pixel
-    /// block, after the block's length).
+    /// Encodes `image` as a PNG, or appends it as raw pixels to `pixels`,
+    /// a binary frame being built (offsets count from its pixel block,
+    /// after the block's length). Raw: the colour of the top left pixel
+    /// fills the image, and each row carries only the span from its first
+    /// to its last pixel of another colour; the panels' background is
+    /// about half of every row, and this halves the bytes the browser
+    /// takes in, losslessly.
     fn new(raw: bool, pixels: &mut Vec<u8>, image: ImageRef) -> Result<FrameImage, String> {
         if !raw {
             return Ok(FrameImage::Png(match image {
@@ -713,23 +725,49 @@ impl FrameImage {
                 ImageRef::Rgb(i) => png_rgb(i)?,
             }));
         }
-        let offset = pixels.len() - PIXEL_BLOCK_START;
-        let (width, height) = match image {
-            ImageRef::Rgba(i) => {
-                pixels.extend_from_slice(i.as_raw());
-                i.dimensions()
-            }
+        let (rgba, (width, height)) = match image {
+            ImageRef::Rgba(i) => (
+                std::borrow::Cow::Borrowed(i.as_raw().as_slice()),
+                i.dimensions(),
+            ),
             ImageRef::Rgb(i) => {
-                pixels.reserve(i.as_raw().len() / 3 * 4);
+                let mut expanded = Vec::with_capacity(i.as_raw().len() / 3 * 4);
                 for p in i.as_raw().chunks_exact(3) {
-                    pixels.extend_from_slice(&[p[0], p[1], p[2], 255]);
+                    expanded.extend_from_slice(&[p[0], p[1], p[2], 255]);
                 }
-                i.dimensions()
+                (std::borrow::Cow::Owned(expanded), i.dimensions())
             }
         };
+        let row_bytes = width as usize * 4;
+        let fill: [u8; 4] = rgba[..4].try_into().map_err(|_| "an empty image")?;
+        let rows = pixels.len() - PIXEL_BLOCK_START;
+        let mut spans = Vec::with_capacity(height as usize);
+        for row in rgba.chunks_exact(row_bytes) {
+            let other = |p: &[u8]| p != fill;
+            let first = row.chunks_exact(4).position(other);
+            let span = match first {
+                Some(first) => {
+                    let last = row.chunks_exact(4).rposition(other).unwrap_or(first);
+                    (first, last + 1)
+                }
+                None => (0, 0),
+            };
+            for column in [span.0, span.1] {
+                let column =
+                    u16::try_from(column).map_err(|_| "an image too wide for a raw frame")?;
+                pixels.extend_from_slice(&column.to_le_bytes());
+            }
+            spans.push(span);
+        }
+        let offset = pixels.len() - PIXEL_BLOCK_START;
+        for (row, (first, end)) in rgba.chunks_exact(row_bytes).zip(spans) {
+            pixels.extend_from_slice(&row[4 * first..4 * end]);
+        }
         Ok(FrameImage::Raw(RawImageJson {
             width,
             height,
+            fill,
+            rows,
             offset,
         }))
     }
