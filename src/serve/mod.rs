@@ -865,7 +865,8 @@ struct FrameJson {
     triangles: usize,
     /// Server time in milliseconds: the scene built and checked, the
     /// panels rendered and read back, metrics, difference map and profile
-    /// measured, the PNGs encoded, and all of it.
+    /// measured, the images encoded (PNGs, or packed raw), and all of it;
+    /// `renders` lists only the renders done (kept ones are not redone).
     prepare_ms: f64,
     render_ms: f64,
     measure_ms: f64,
