@@ -14,8 +14,11 @@ mod common;
 use common::devtools::Browser;
 use common::serve::Served;
 
-const PANELS: &str =
-    "Array.from(document.querySelectorAll('#panels img')).map((i) => [i.dataset.model, i.src])";
+/// Each panel's model and its pixels as shown: the page paints raw pixels
+/// on canvases, and a canvas's PNG is exactly what it holds (the panels are
+/// opaque, so the canvas's premultiplied storage loses nothing).
+const PANELS: &str = "Array.from(document.querySelectorAll('#panels canvas')).map((c) => \
+     [c.dataset.model, c.toDataURL('image/png')])";
 
 fn move_control(browser: &mut Browser, id: &str, value: &str) {
     browser.eval(&format!(
@@ -103,7 +106,7 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
         let shown = decode(panel[1].as_str().unwrap());
         assert_same(model, &shown, &out.join(format!("{model}.png")));
     }
-    let diff = browser.eval("document.getElementById('diff').src");
+    let diff = browser.eval("document.getElementById('diff').toDataURL('image/png')");
     assert_same(
         "difference",
         &decode(diff.as_str().unwrap()),
@@ -180,7 +183,7 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
     let frames = browser.eval("window.shadelabFrames()").as_u64().unwrap();
     browser.eval(
         "(() => { document.getElementById('follow').click(); \
-         const img = document.querySelector('#panels img'); const r = img.getBoundingClientRect(); \
+         const img = document.querySelector('#panels canvas'); const r = img.getBoundingClientRect(); \
          img.dispatchEvent(new PointerEvent('pointermove', {bubbles: true, \
            clientX: r.left + r.width / 2, clientY: r.top + r.height * 200.5 / 256})); \
          return true; })()",
@@ -246,8 +249,13 @@ fn latency_benchmark_control_change_to_painted_panels() {
     // transfer, decoding and painting in the browser.
     let timings = browser.eval("window.shadelabTimings");
     let timings = &timings.as_array().unwrap()[first..];
+    // A step the browser did not time (Resource Timing can leave one
+    // out) counts as NaN, printed as such.
     let median_of = |key: &str| {
-        let mut v: Vec<f64> = timings.iter().map(|t| t[key].as_f64().unwrap()).collect();
+        let mut v: Vec<f64> = timings
+            .iter()
+            .map(|t| t[key].as_f64().unwrap_or(f64::NAN))
+            .collect();
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
@@ -286,8 +294,9 @@ fn latency_benchmark_control_change_to_painted_panels() {
     browser_side.sort_by(f64::total_cmp);
     println!(
         "medians: server {:.1} ms (prepare {:.1}, render {:.1}, measure {:.1}, encode {:.1}), \
-         page minus server {:.1} ms; in the page: head {:.1}, body {:.1}, JSON {:.1}, \
-         decode {:.1}, update {:.1}, paint {:.1} ms; response {:.0} KiB; load average {}",
+         page minus server {:.1} ms; in the page: head {:.1} (request sent after {:.1}, \
+         first byte {:.1} later), body {:.1}, JSON {:.1}, decode {:.1}, update {:.1}, \
+         paint {:.1} ms; response {:.0} KiB; load average {}",
         median_of("server"),
         median_of("prepare"),
         median_of("render"),
@@ -295,6 +304,8 @@ fn latency_benchmark_control_change_to_painted_panels() {
         median_of("encode"),
         browser_side[browser_side.len() / 2],
         median_of("head"),
+        median_of("sent"),
+        median_of("waited"),
         median_of("body"),
         median_of("json"),
         median_of("decode"),

@@ -1,7 +1,8 @@
 // The explorer's page: controls <-> the URL's query (bookmarkable), one
 // request in flight at a time (a change while it runs is sent when it
-// returns, so a drag never queues stale frames), images swapped in when
-// all of them have decoded.
+// returns, so a drag never queues stale frames). Frames come from
+// /frame.raw as raw RGBA pixels (docs/serve.md, "Frames on the wire") and
+// are put on canvases all at once: nothing to decode.
 'use strict';
 
 const DEFAULTS = {
@@ -128,16 +129,18 @@ async function request() {
   const started = changedAt;
   try {
     const q = query();
-    const response = await fetch('/frame?' + q + (q ? '&' : '') + 'client=' + client);
+    const url = new URL('/frame.raw?' + q + (q ? '&' : '') + 'client=' + client, location.href).href;
+    const response = await fetch(url);
     const headers = performance.now();
     const timing = /handled;dur=([0-9.]+)/.exec(response.headers.get('Server-Timing') || '');
-    const raw = await response.text();
+    const raw = response.ok ? await response.arrayBuffer() : await response.text();
     const received = performance.now();
-    const bodyBytes = raw.length;
-    const body = response.ok ? JSON.parse(raw) : raw;
+    const bodyBytes = response.ok ? raw.byteLength : raw.length;
+    const frame = response.ok ? parseFrame(raw) : null;
+    const body = response.ok ? frame.json : raw;
     if (response.ok) {
       const parsed = performance.now();
-      await show(body);
+      show(body, frame.pixels);
       const shown = performance.now();
       // Updated means painted: wait for the frame that shows the new images.
       await new Promise((resolve) => requestAnimationFrame(() => resolve()));
@@ -152,7 +155,7 @@ async function request() {
         measure: body.measure_ms, encode: body.encode_ms, server: body.total_ms, bytes: bodyBytes,
         draws: body.renders.map((r) => r.draw_ms), devices: body.renders.map((r) => r.device_draw_ms),
         readbacks: body.renders.map((r) => r.readback_ms), handled: timing ? +timing[1] : null,
-        head: headers - started, body: received - headers, json: parsed - received,
+        head: headers - started, ...requestTiming(url, started), body: received - headers, json: parsed - received,
         decode: decodedAt - parsed, update: shown - decodedAt, paint: started + ms - shown });
       $('status').textContent = statusLine(body, ms);
       $('error').textContent = '';
@@ -179,38 +182,81 @@ function statusLine(frame, pageMs) {
     state.size + 'x' + state.size;
 }
 
-async function show(frame) {
+// The browser's own timing of the request (Resource Timing): from the
+// control change to the request sent (connection set up), and from there
+// to the response's first byte (the server's time and the loopback trip).
+function requestTiming(url, started) {
+  const entries = performance.getEntriesByName(url);
+  const entry = entries[entries.length - 1];
+  // The buffer holds a few hundred entries; a long drag would fill it.
+  performance.clearResourceTimings();
+  if (!entry || !entry.requestStart) return { sent: null, waited: null };
+  return { sent: entry.requestStart - started, waited: entry.responseStart - entry.requestStart };
+}
+
+// A binary frame: the pixel block's length (u32, little-endian), the block
+// (the images' RGBA pixels), then the JSON that points into it.
+function parseFrame(buffer) {
+  const length = new DataView(buffer).getUint32(0, true);
+  const json = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4 + length)));
+  return { json, pixels: new Uint8ClampedArray(buffer, 4, length) };
+}
+
+// An image of the frame: the fill colour everywhere, then each row's
+// span of pixels copied in.
+function imageData(pixels, at) {
+  const { width, height } = at;
+  const out = new Uint8ClampedArray(width * height * 4);
+  const [r, g, b, a] = at.fill;
+  // The 32-bit view is little-endian on every platform a browser runs on
+  // here (x86, ARM): red is the lowest byte.
+  new Uint32Array(out.buffer).fill((r | (g << 8) | (b << 16) | (a << 24)) >>> 0);
+  const rows = new Uint16Array(pixels.buffer, pixels.byteOffset + at.rows, 2 * height);
+  let from = at.offset;
+  for (let y = 0; y < height; y++) {
+    const [first, end] = [rows[2 * y], rows[2 * y + 1]];
+    if (end <= first) continue;
+    const bytes = 4 * (end - first);
+    out.set(pixels.subarray(from, from + bytes), 4 * (y * width + first));
+    from += bytes;
+  }
+  return new ImageData(out, width, height);
+}
+
+function paint(canvas, image) {
+  if (canvas.width !== image.width) canvas.width = image.width;
+  if (canvas.height !== image.height) canvas.height = image.height;
+  // A canvas kept in memory: an accelerated one would hand every frame to
+  // the browser's GPU process, which in a headless browser (and on any
+  // machine without a GPU) is a software rasterizer competing with
+  // lavapipe for the CPU.
+  canvas.getContext('2d', { willReadFrequently: true }).putImageData(image, 0, 0);
+}
+
+function show(frame, pixels) {
   const panels = $('panels');
   while (panels.children.length > frame.panels.length) panels.lastChild.remove();
   while (panels.children.length < frame.panels.length) {
     const figure = document.createElement('figure');
     const frameBox = document.createElement('div');
     frameBox.className = 'frame';
-    const img = document.createElement('img');
+    const canvas = document.createElement('canvas');
     const marker = document.createElement('div');
     marker.className = 'marker';
-    frameBox.append(img, marker);
+    frameBox.append(canvas, marker);
     figure.append(document.createElement('figcaption'), frameBox);
-    attachDrag(img);
+    attachDrag(canvas);
     panels.append(figure);
   }
-  const images = [];
+  const images = frame.panels.map((p, i) => [panels.children[i].querySelector('canvas'), imageData(pixels, p.pixels)]);
+  images.push([$('diff'), imageData(pixels, frame.difference_pixels)]);
+  decodedAt = performance.now();
+  for (const [canvas, image] of images) paint(canvas, image);
   frame.panels.forEach((p, i) => {
     const figure = panels.children[i];
     figure.querySelector('figcaption').textContent = p.model;
-    images.push([figure.querySelector('img'), 'data:image/png;base64,' + p.png]);
+    figure.querySelector('canvas').dataset.model = p.model;
   });
-  images.push([$('diff'), 'data:image/png;base64,' + frame.difference_png]);
-  // Decode off-screen first, then swap every image at once.
-  const decoded = await Promise.all(images.map(async ([img, src]) => {
-    const next = new Image();
-    next.src = src;
-    await next.decode();
-    return [img, src];
-  }));
-  decodedAt = performance.now();
-  for (const [img, src] of decoded) { img.src = src; img.dataset.model = ''; }
-  frame.panels.forEach((p, i) => { panels.children[i].querySelector('img').dataset.model = p.model; });
   const size = +state.size;
   panels.querySelectorAll('.marker').forEach((m) => {
     m.style.top = (100 * (frame.profile.row + 0.5) / size) + '%';
@@ -286,10 +332,10 @@ function drawProfile(profile) {
   $('profile-caption').textContent = 'intensity along row ' + profile.row;
 }
 
-function attachDrag(img) {
+function attachDrag(canvas) {
   let dragging = false;
   const move = (e) => {
-    const r = img.getBoundingClientRect();
+    const r = canvas.getBoundingClientRect();
     const x = 2 * (e.clientX - r.left) / r.width - 1;
     const y = 1 - 2 * (e.clientY - r.top) / r.height;
     const d = Math.min(1, Math.hypot(x, y));
@@ -300,17 +346,17 @@ function attachDrag(img) {
     $('el').value = Math.round(Math.asin(Math.max(-1, Math.min(1, py))) * 180 / Math.PI);
     changed();
   };
-  img.addEventListener('pointerdown', (e) => { dragging = true; img.setPointerCapture(e.pointerId); move(e); });
-  img.addEventListener('pointermove', (e) => {
+  canvas.addEventListener('pointerdown', (e) => { dragging = true; canvas.setPointerCapture(e.pointerId); move(e); });
+  canvas.addEventListener('pointermove', (e) => {
     if (dragging) { move(e); return; }
     if (!$('follow').checked) return;
-    const r = img.getBoundingClientRect();
+    const r = canvas.getBoundingClientRect();
     const size = +state.size;
     const row = Math.max(0, Math.min(size - 1, Math.floor(size * (e.clientY - r.top) / r.height)));
     if (row !== profileRow()) { $('row').value = String(row); state.row = String(row); changed(); }
   });
-  img.addEventListener('pointerup', () => { dragging = false; });
-  img.addEventListener('dragstart', (e) => e.preventDefault());
+  canvas.addEventListener('pointerup', () => { dragging = false; });
+  canvas.addEventListener('dragstart', (e) => e.preventDefault());
 }
 
 async function save() {

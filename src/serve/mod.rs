@@ -30,10 +30,10 @@ use crate::compare::flip::FlipStats;
 use crate::compare::metrics::{measure, Mask, Metrics};
 use crate::compare::profile::{Profile, ProfileLine};
 use crate::compare::run::{
-    background_rgba8, compare, render_contenders_timed, Closeup, CompareOptions, Contender,
+    background_rgba8, compare, render_contenders_timed, Closeup, CompareOptions, Contender, Render,
 };
 use crate::compare::{RgbImage, RgbaImage};
-use crate::gpu::{Context, ContextOptions, Overlay, Renderer};
+use crate::gpu::{Context, ContextOptions, Overlay, RenderSettings, Renderer};
 use crate::scene::{Mesh, Scene};
 use view::{MeshChoice, View};
 
@@ -108,9 +108,12 @@ enum JobKind {
 
 struct Job {
     kind: JobKind,
+    /// A frame's images as raw pixels in a binary answer (`/frame.raw`)
+    /// rather than PNGs in JSON (`/frame`).
+    raw: bool,
     client: Option<String>,
     view: View,
-    reply: mpsc::Sender<Result<String, JobError>>,
+    reply: mpsc::Sender<Result<Vec<u8>, JobError>>,
 }
 
 enum JobError {
@@ -365,16 +368,15 @@ fn respond_with(
         reason(status),
         body.len()
     );
-    // One write of head and body, with Nagle's algorithm off: written in
-    // two parts, the last partial segment of a frame could wait for the
-    // browser's delayed acknowledgement of the first.
+    // Nagle's algorithm off: with it, the last partial segment of a frame
+    // could wait for the browser's delayed acknowledgement of the head.
+    // Head and body are written one after the other, not joined: a frame's
+    // megabytes of pixels are not copied once more.
     let _ = stream.set_nodelay(true);
-    let mut message = Vec::with_capacity(head.len() + if head_only { 0 } else { body.len() });
-    message.extend_from_slice(head.as_bytes());
+    stream.write_all(head.as_bytes())?;
     if !head_only {
-        message.extend_from_slice(body);
+        stream.write_all(body)?;
     }
-    stream.write_all(&message)?;
     stream.flush()
 }
 
@@ -422,12 +424,13 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
             STYLE_CSS.as_bytes(),
             head_only,
         ),
-        "/frame" | "/save" => {
-            let kind = if request.path == "/frame" {
-                JobKind::Frame
-            } else {
+        "/frame" | "/frame.raw" | "/save" => {
+            let kind = if request.path == "/save" {
                 JobKind::Save
+            } else {
+                JobKind::Frame
             };
+            let raw = request.path == "/frame.raw";
             let (view, client) = match View::from_query(&request.query) {
                 Ok(v) => v,
                 Err(why) => {
@@ -435,15 +438,19 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
                 }
             };
             let received = Instant::now();
-            match submit(shared, kind, client, view) {
+            match submit(shared, kind, raw, client, view) {
                 // The time from the parsed request to the answer ready to
                 // send (waiting for the renderer, the job, its JSON), for
                 // the page's breakdown of where a frame's time goes.
-                Ok(json) => respond_with(
+                Ok(body) => respond_with(
                     stream,
                     200,
-                    "application/json",
-                    json.as_bytes(),
+                    if raw {
+                        "application/octet-stream"
+                    } else {
+                        "application/json"
+                    },
+                    &body,
                     head_only,
                     &format!(
                         "Server-Timing: handled;dur={:.2}\r\n",
@@ -469,12 +476,14 @@ fn handle(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
 fn submit(
     shared: &Shared,
     kind: JobKind,
+    raw: bool,
     client: Option<String>,
     view: View,
-) -> Result<String, JobError> {
+) -> Result<Vec<u8>, JobError> {
     let (reply, answer) = mpsc::channel();
     let job = Job {
         kind,
+        raw,
         client,
         view,
         reply,
@@ -531,8 +540,78 @@ impl MeshCache {
     }
 }
 
+/// The last frame's renders, so that a change which leaves a panel's
+/// image as it was (the profile row, the pair, adding a model) renders only
+/// the panels that change. A render depends on the view's scene (every
+/// field but the models, the pair and the row) and its own settings; the
+/// renderer is deterministic, so a kept image is the one a new render
+/// would give (the browser test checks the panels against compare's).
+#[derive(Default)]
+struct PanelCache {
+    /// The view the images were rendered for, with the fields that do not
+    /// change a render set to their defaults.
+    scene: Option<View>,
+    images: Vec<(RenderSettings, RgbaImage)>,
+}
+
+impl PanelCache {
+    /// The view with every field that does not change a render set to its
+    /// default.
+    fn scene_of(view: &View) -> View {
+        let default = View::default();
+        View {
+            models: default.models,
+            pair: default.pair,
+            row: default.row,
+            ..view.clone()
+        }
+    }
+
+    /// `jobs` with each render this cache holds replaced by its image.
+    fn reuse(&self, view: &View, jobs: Vec<Contender>) -> Vec<Contender> {
+        if self.scene.as_ref() != Some(&PanelCache::scene_of(view)) {
+            return jobs;
+        }
+        jobs.into_iter()
+            .map(|job| match job {
+                Contender::Render { name, settings } => {
+                    match self.images.iter().find(|(s, _)| *s == settings) {
+                        Some((_, image)) => Contender::Image {
+                            name,
+                            image: image.clone(),
+                        },
+                        None => Contender::Render { name, settings },
+                    }
+                }
+                image => image,
+            })
+            .collect()
+    }
+
+    /// Keeps this frame's renders (in the order of `view`'s jobs) in place
+    /// of the last frame's.
+    fn keep(&mut self, view: &View, rendered: &[Render]) {
+        let settings = view
+            .models
+            .iter()
+            .map(|&m| view.settings(m, Overlay::NONE))
+            .chain(
+                (!view.overlay.is_none())
+                    .then(|| view.models.iter().map(|&m| view.settings(m, view.overlay)))
+                    .into_iter()
+                    .flatten(),
+            );
+        self.scene = Some(PanelCache::scene_of(view));
+        self.images = settings
+            .zip(rendered)
+            .map(|(s, r)| (s, r.image.clone()))
+            .collect();
+    }
+}
+
 fn render_loop(mut renderer: Renderer, shared: &Shared, base: &Scene, scene_file: Option<&str>) {
     let mut meshes = MeshCache(Vec::new());
+    let mut panels = PanelCache::default();
     loop {
         let job = {
             let Ok(mut jobs) = shared.jobs.lock() else {
@@ -548,7 +627,14 @@ fn render_loop(mut renderer: Renderer, shared: &Shared, base: &Scene, scene_file
                 };
             }
         };
-        let result = run_job(&mut renderer, &mut meshes, base, scene_file, &job);
+        let result = run_job(
+            &mut renderer,
+            &mut meshes,
+            &mut panels,
+            base,
+            scene_file,
+            &job,
+        );
         let _ = job.reply.send(result.map_err(JobError::Failed));
     }
 }
@@ -586,6 +672,132 @@ fn encode(
         .write_image(raw, width, height, colour)
         .map_err(|e| format!("cannot encode a PNG: {e}"))?;
     Ok(base64::engine::general_purpose::STANDARD.encode(bytes))
+}
+
+/// An image of a frame in either encoding.
+enum ImageRef<'a> {
+    Rgba(&'a RgbaImage),
+    Rgb(&'a RgbImage),
+}
+
+/// Where a binary frame's pixel block starts: after its length.
+const PIXEL_BLOCK_START: usize = 4;
+
+/// Where one image of a binary frame lies in its pixel block: `width` x
+/// `height` RGBA8 pixels, rows top to bottom, as a fill colour and one
+/// span of pixels per row (docs/serve.md, "Frames on the wire"); the page
+/// copies the spans into an `ImageData`, nothing to decode.
+#[derive(Serialize)]
+struct RawImageJson {
+    width: u32,
+    height: u32,
+    /// The colour of every pixel outside the rows' spans (RGBA).
+    fill: [u8; 4],
+    /// Where the row table lies: per row, its span's first column and the
+    /// column after its last (u16 each, little-endian); an empty span is
+    /// a row of `fill` only.
+    rows: usize,
+    /// Where the spans' pixels lie, row after row.
+    offset: usize,
+}
+
+/// A frame's image: a base64 PNG (`/frame`) or raw pixels (`/frame.raw`).
+#[derive(Serialize)]
+enum FrameImage {
+    #[serde(rename = "png")]
+    Png(String),
+    #[serde(rename = "pixels")]
+    Raw(RawImageJson),
+}
+
+impl FrameImage {
+    /// Encodes `image` as a PNG, or appends it as raw pixels to `pixels`,
+    /// a binary frame being built (offsets count from its pixel block,
+    /// after the block's length). Raw: the colour of the top left pixel
+    /// fills the image, and each row carries only the span from its first
+    /// to its last pixel of another colour; the panels' background is
+    /// about half of every row, and this halves the bytes the browser
+    /// takes in, losslessly.
+    fn new(raw: bool, pixels: &mut Vec<u8>, image: ImageRef) -> Result<FrameImage, String> {
+        if !raw {
+            return Ok(FrameImage::Png(match image {
+                ImageRef::Rgba(i) => png_rgba(i)?,
+                ImageRef::Rgb(i) => png_rgb(i)?,
+            }));
+        }
+        let (rgba, (width, height)) = match image {
+            ImageRef::Rgba(i) => (
+                std::borrow::Cow::Borrowed(i.as_raw().as_slice()),
+                i.dimensions(),
+            ),
+            ImageRef::Rgb(i) => {
+                let mut expanded = Vec::with_capacity(i.as_raw().len() / 3 * 4);
+                for p in i.as_raw().chunks_exact(3) {
+                    expanded.extend_from_slice(&[p[0], p[1], p[2], 255]);
+                }
+                (std::borrow::Cow::Owned(expanded), i.dimensions())
+            }
+        };
+        let row_bytes = width as usize * 4;
+        let fill: [u8; 4] = rgba[..4].try_into().map_err(|_| "an empty image")?;
+        let rows = pixels.len() - PIXEL_BLOCK_START;
+        let mut spans = Vec::with_capacity(height as usize);
+        for row in rgba.chunks_exact(row_bytes) {
+            let other = |p: &[u8]| p != fill;
+            let first = row.chunks_exact(4).position(other);
+            let span = match first {
+                Some(first) => {
+                    let last = row.chunks_exact(4).rposition(other).unwrap_or(first);
+                    (first, last + 1)
+                }
+                None => (0, 0),
+            };
+            for column in [span.0, span.1] {
+                let column =
+                    u16::try_from(column).map_err(|_| "an image too wide for a raw frame")?;
+                pixels.extend_from_slice(&column.to_le_bytes());
+            }
+            spans.push(span);
+        }
+        let offset = pixels.len() - PIXEL_BLOCK_START;
+        for (row, (first, end)) in rgba.chunks_exact(row_bytes).zip(spans) {
+            pixels.extend_from_slice(&row[4 * first..4 * end]);
+        }
+        Ok(FrameImage::Raw(RawImageJson {
+            width,
+            height,
+            fill,
+            rows,
+            offset,
+        }))
+    }
+}
+
+/// The difference map, as `difference_png` or `difference_pixels`.
+#[derive(Serialize)]
+enum DifferenceJson {
+    #[serde(rename = "difference_png")]
+    Png(String),
+    #[serde(rename = "difference_pixels")]
+    Raw(RawImageJson),
+}
+
+impl From<FrameImage> for DifferenceJson {
+    fn from(image: FrameImage) -> DifferenceJson {
+        match image {
+            FrameImage::Png(p) => DifferenceJson::Png(p),
+            FrameImage::Raw(r) => DifferenceJson::Raw(r),
+        }
+    }
+}
+
+/// A panel of a frame: the model and its image, which serialises as
+/// `png` or `pixels` beside `model`.
+#[derive(Serialize)]
+struct FramePanelJson {
+    model: &'static str,
+    #[serde(flatten)]
+    image: FrameImage,
 }
 
 #[derive(Serialize)]
@@ -642,16 +854,19 @@ struct RenderTiming {
 
 #[derive(Serialize)]
 struct FrameJson {
-    panels: Vec<PanelJson>,
+    panels: Vec<FramePanelJson>,
     test: &'static str,
     reference: &'static str,
-    difference_png: String,
+    /// The difference map: `difference_png` or `difference_pixels`.
+    #[serde(flatten)]
+    difference: DifferenceJson,
     metrics: Metrics,
     profile: ProfileJson,
     triangles: usize,
     /// Server time in milliseconds: the scene built and checked, the
     /// panels rendered and read back, metrics, difference map and profile
-    /// measured, the PNGs encoded, and all of it.
+    /// measured, the images encoded (PNGs, or packed raw), and all of it;
+    /// `renders` lists only the renders done (kept ones are not redone).
     prepare_ms: f64,
     render_ms: f64,
     measure_ms: f64,
@@ -688,10 +903,11 @@ fn ms(from: Instant, to: Instant) -> f64 {
 fn run_job(
     renderer: &mut Renderer,
     meshes: &mut MeshCache,
+    panels_cache: &mut PanelCache,
     base: &Scene,
     scene_file: Option<&str>,
     job: &Job,
-) -> Result<String, String> {
+) -> Result<Vec<u8>, String> {
     let start = Instant::now();
     let view = &job.view;
     let mesh = meshes.get(view.mesh, view)?;
@@ -752,7 +968,7 @@ fn run_job(
                 side_by_side_png: png_rgb(&result.side_by_side)?,
                 pairs,
             };
-            serde_json::to_string(&json).map_err(|e| e.to_string())
+            serde_json::to_vec(&json).map_err(|e| e.to_string())
         }
         JobKind::Frame => {
             let mut jobs = contenders(Overlay::NONE);
@@ -760,10 +976,12 @@ fn run_job(
             if !view.overlay.is_none() {
                 jobs.extend(contenders(view.overlay));
             }
+            let jobs = panels_cache.reuse(view, jobs);
             let prepared = Instant::now();
             let (rendered, timings) =
                 render_contenders_timed(renderer, &scene, jobs).map_err(|e| e.to_string())?;
             let rendered_at = Instant::now();
+            panels_cache.keep(view, &rendered);
             let test = view
                 .models
                 .iter()
@@ -791,22 +1009,28 @@ fn run_job(
             } else {
                 &rendered[..]
             };
-            let panels = shown
-                .iter()
-                .zip(&view.models)
-                .map(|(r, m)| {
-                    Ok(PanelJson {
-                        model: m.name(),
-                        png: png_rgba(&r.image)?,
-                    })
-                })
-                .collect::<Result<Vec<_>, String>>()?;
-            let difference_png = png_rgb(&map)?;
+            // The binary frame is built in place: a u32 (little-endian) for
+            // the pixel block's length, the block, then the JSON; the
+            // pixels are copied once, straight from the renders.
+            let mut pixels = Vec::new();
+            if job.raw {
+                let (w, h) = (view.size as usize, view.size as usize);
+                pixels.reserve(PIXEL_BLOCK_START + 4 * w * h * (shown.len() + 2));
+                pixels.resize(PIXEL_BLOCK_START, 0);
+            }
+            let mut panels = Vec::with_capacity(shown.len());
+            for (r, m) in shown.iter().zip(&view.models) {
+                panels.push(FramePanelJson {
+                    model: m.name(),
+                    image: FrameImage::new(job.raw, &mut pixels, ImageRef::Rgba(&r.image))?,
+                });
+            }
+            let difference = FrameImage::new(job.raw, &mut pixels, ImageRef::Rgb(&map))?;
             let json = FrameJson {
                 panels,
                 test: view.pair.0.name(),
                 reference: view.pair.1.name(),
-                difference_png,
+                difference: difference.into(),
                 metrics,
                 profile: ProfileJson::new(row, &profile),
                 triangles,
@@ -825,7 +1049,14 @@ fn run_job(
                 total_ms: ms(start, Instant::now()),
                 command,
             };
-            serde_json::to_string(&json).map_err(|e| e.to_string())
+            if !job.raw {
+                return serde_json::to_vec(&json).map_err(|e| e.to_string());
+            }
+            let length = u32::try_from(pixels.len() - PIXEL_BLOCK_START)
+                .map_err(|_| "the frame's pixels are too many")?;
+            pixels[..PIXEL_BLOCK_START].copy_from_slice(&length.to_le_bytes());
+            serde_json::to_writer(&mut pixels, &json).map_err(|e| e.to_string())?;
+            Ok(pixels)
         }
     }
 }
