@@ -48,6 +48,11 @@ pub fn opaque(image: &RgbImage) -> RgbaImage {
     })
 }
 
+/// The smallest size labels shrink to so that they fit their panels.
+const MIN_LABEL_SIZE: f64 = 9.0;
+/// Pixels a label keeps clear of its panel's width (half on each side).
+const LABEL_MARGIN: u32 = 4;
+
 /// Label size in pixels for panels of the given size: readable on a
 /// projector at any size from 128 to 1024 pixels.
 fn label_size(panel_width: u32) -> f64 {
@@ -71,30 +76,49 @@ pub fn arrange(
 ) -> Result<RgbImage, CompareError> {
     let widest = panels.iter().map(|p| p.image.width()).max().unwrap_or(1);
     let tallest = panels.iter().map(|p| p.image.height()).max().unwrap_or(1);
-    let size = label_size(match layout {
+    let mut size = label_size(match layout {
         Layout::Row => widest,
         Layout::Column => widest.min(480),
     });
+    // A label wider than its panel would run into its neighbour's: all the
+    // labels of a figure shrink together until the widest fits (one size
+    // reads better than a mix), down to a size still legible.
+    for panel in panels {
+        let (w, _) = text::measure(panel.label, size)?;
+        let room = panel.image.width().saturating_sub(LABEL_MARGIN).max(1);
+        if w > room {
+            size = (size * f64::from(room) / f64::from(w)).max(MIN_LABEL_SIZE);
+        }
+    }
     let label_height = (size * 1.5).ceil() as u32;
-    let title_size = size * 1.15;
+    let width = match layout {
+        Layout::Row => PAD + panels.iter().map(|p| p.image.width() + PAD).sum::<u32>(),
+        Layout::Column => PAD + widest + PAD,
+    };
+    // The title, too, shrinks to the figure's width rather than be cut off
+    // at both sides.
+    let mut title_size = size * 1.15;
+    if let Some(title) = title {
+        let (w, _) = text::measure(title, title_size)?;
+        let room = width.saturating_sub(2 * PAD).max(1);
+        if w > room {
+            title_size = (title_size * f64::from(room) / f64::from(w)).max(MIN_LABEL_SIZE);
+        }
+    }
     let title_height = if title.is_some() {
         (title_size * 1.6).ceil() as u32
     } else {
         0
     };
-    let (width, height) = match layout {
-        Layout::Row => (
-            PAD + panels.iter().map(|p| p.image.width() + PAD).sum::<u32>(),
-            PAD + title_height + label_height + tallest + PAD,
-        ),
-        Layout::Column => (
-            PAD + widest + PAD,
+    let height = match layout {
+        Layout::Row => PAD + title_height + label_height + tallest + PAD,
+        Layout::Column => {
             PAD + title_height
                 + panels
                     .iter()
                     .map(|p| label_height + p.image.height() + PAD)
-                    .sum::<u32>(),
-        ),
+                    .sum::<u32>()
+        }
     };
     let mut out = RgbImage::from_pixel(width, height, Rgb(BACKDROP));
     if let Some(title) = title {
@@ -171,6 +195,58 @@ pub fn with_colour_bar(map: &RgbImage, bar: &ColourBar) -> Result<RgbImage, Comp
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_labels_shrink_to_stay_over_their_own_panel() {
+        let side = 90;
+        let grey = RgbaImage::from_pixel(side, 40, image::Rgba([90, 90, 90, 255]));
+        let labels = ["separate: gouraud", "untextured: gouraud", "a"];
+        // At the size panels this wide get, the first two overrun them by
+        // more than the padding between panels.
+        let size = label_size(side);
+        for label in &labels[..2] {
+            let (w, _) = text::measure(label, size).unwrap();
+            assert!(w > side + PAD, "{label}: {w} px at {size}");
+        }
+        let panels: Vec<Panel<'_>> = labels
+            .iter()
+            .map(|label| Panel {
+                label,
+                image: &grey,
+            })
+            .collect();
+        let out = arrange(&panels, Layout::Row, None).unwrap();
+        // Text is light on the dark backdrop; the padding between panels,
+        // in the label row, must hold none of it.
+        let label_rows = 0..(out.height() - PAD - 40);
+        for gap in 0..=labels.len() as u32 {
+            let x0 = gap * (side + PAD);
+            for x in x0..x0 + PAD {
+                for y in label_rows.clone() {
+                    assert!(
+                        out.get_pixel(x, y).0[1] < 120,
+                        "label text in the gap at ({x}, {y})"
+                    );
+                }
+            }
+        }
+        // A title longer than the figure is wide stays inside it.
+        let titled = arrange(&panels[2..], Layout::Row, Some(labels[1])).unwrap();
+        for y in 0..titled.height() {
+            for x in (0..PAD / 2).chain(titled.width() - PAD / 2..titled.width()) {
+                assert!(
+                    titled.get_pixel(x, y).0[1] < 120,
+                    "title text at the edge ({x}, {y})"
+                );
+            }
+        }
+        // And the labels are still drawn.
+        let lit = (0..out.width())
+            .flat_map(|x| label_rows.clone().map(move |y| (x, y)))
+            .filter(|&(x, y)| out.get_pixel(x, y).0[1] > 150)
+            .count();
+        assert!(lit > 50, "{lit}");
+    }
 
     #[test]
     fn a_row_places_panels_left_to_right_below_their_labels() {
