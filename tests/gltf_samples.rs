@@ -6,8 +6,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use common::corpus::{load_options, models, samples_folder};
 use glam::{Vec3, Vec4Swizzles};
 use shadelab::gpu::RenderSettings;
 use shadelab::scene::file::FramingOptions;
@@ -19,56 +20,12 @@ use shadelab::shading::ShadingModel;
 
 const SIZE: u32 = 96;
 
-fn samples_folder() -> Option<PathBuf> {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
-    if folder.is_dir() {
-        Some(folder)
-    } else {
-        println!(
-            "note: {} is absent; the sample-corpus tests are skipped",
-            folder.display()
-        );
-        None
-    }
-}
-
-/// Every .gltf and .glb under `folder`, sorted.
-fn models(folder: &Path) -> Vec<PathBuf> {
-    let mut found = Vec::new();
-    let mut stack = vec![folder.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).expect("readable corpus").flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if matches!(
-                path.extension().and_then(|e| e.to_str()),
-                Some("gltf" | "glb")
-            ) {
-                found.push(path);
-            }
-        }
-    }
-    found.sort();
-    found
-}
-
 /// The required extension a sample is documented (INDEX.md) to need, if it
 /// is one shadelab refuses.
 fn refused_extension(path: &Path) -> Option<&'static str> {
     let text = path.to_string_lossy();
     text.contains("glTF-Draco")
         .then_some("KHR_draco_mesh_compression")
-}
-
-fn options() -> LoadOptions {
-    LoadOptions {
-        framing: FramingOptions {
-            aspect: Some(1.0),
-            ..Default::default()
-        },
-        ..Default::default()
-    }
 }
 
 /// The pixel rectangle (x0, y0, x1, y1) that every vertex of the scene
@@ -106,7 +63,7 @@ fn every_sample_model_renders_or_fails_as_documented() {
     common::with_renderer(|renderer| {
         for path in &all {
             let name = path.strip_prefix(&folder).unwrap().display().to_string();
-            let loaded = model_scene(path, &options());
+            let loaded = model_scene(path, &load_options());
             if let Some(extension) = refused_extension(path) {
                 let error = loaded.expect_err(&name);
                 assert!(
@@ -210,7 +167,7 @@ fn quantized_duck_matches_the_binary_duck() {
     // so this runs where the shared corpus is absent.
     let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/samples");
     let load = |path: &str| {
-        model_scene(&folder.join(path), &options())
+        model_scene(&folder.join(path), &load_options())
             .unwrap_or_else(|e| panic!("{path}: {e}"))
             .scene
     };
@@ -320,7 +277,7 @@ fn the_orthographic_camera_of_cameras_gltf_renders() {
         &folder.join("Cameras/glTF-Embedded/Cameras.gltf"),
         &LoadOptions {
             camera_index: Some(1),
-            ..options()
+            ..load_options()
         },
     )
     .expect("camera 1 loads");
@@ -363,7 +320,7 @@ fn non_triangle_primitives_are_skipped_with_one_warning_naming_them() {
         return;
     };
     let path = folder.join("MeshPrimitiveModes/glTF-Embedded/MeshPrimitiveModes.gltf");
-    let loaded = model_scene(&path, &options()).unwrap();
+    let loaded = model_scene(&path, &load_options()).unwrap();
     let warnings: Vec<&String> = loaded
         .warnings
         .iter()
@@ -382,7 +339,7 @@ fn sample_features_arrive_in_the_scene() {
     let Some(folder) = samples_folder() else {
         return;
     };
-    let load = |p: &str| model_scene(&folder.join(p), &options()).unwrap();
+    let load = |p: &str| model_scene(&folder.join(p), &load_options()).unwrap();
     // Two nodes instance one mesh: drawn twice.
     assert_eq!(
         load("SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf")
@@ -394,12 +351,12 @@ fn sample_features_arrive_in_the_scene() {
     // The default scene is scene 1 here (a square, 2 triangles); scene 0
     // holds the triangle.
     let multiple = folder.join("MultipleScenes/glTF/MultipleScenes.gltf");
-    let first = model_scene(&multiple, &options()).unwrap();
+    let first = model_scene(&multiple, &load_options()).unwrap();
     let second = model_scene(
         &multiple,
         &LoadOptions {
             gltf_scene: Some(0),
-            ..options()
+            ..load_options()
         },
     )
     .unwrap();
@@ -409,7 +366,7 @@ fn sample_features_arrive_in_the_scene() {
         &multiple,
         &LoadOptions {
             gltf_scene: Some(2),
-            ..options()
+            ..load_options()
         },
     )
     .unwrap_err();
@@ -430,14 +387,14 @@ fn sample_features_arrive_in_the_scene() {
     );
     // The file's first camera (perspective) is used; camera 1 is orthographic.
     let cameras = folder.join("Cameras/glTF-Embedded/Cameras.gltf");
-    let with_camera = model_scene(&cameras, &options()).unwrap();
+    let with_camera = model_scene(&cameras, &load_options()).unwrap();
     assert_ne!(with_camera.scene.camera.eye, Vec3::ZERO);
     assert!(!with_camera.scene.camera.is_orthographic());
     let ortho = model_scene(
         &cameras,
         &LoadOptions {
             camera_index: Some(1),
-            ..options()
+            ..load_options()
         },
     )
     .unwrap();
@@ -449,7 +406,7 @@ fn sample_features_arrive_in_the_scene() {
         &cameras,
         &LoadOptions {
             camera_index: Some(7),
-            ..options()
+            ..load_options()
         },
     )
     .unwrap_err();
@@ -499,14 +456,14 @@ fn negative_scale_flips_the_winding_so_faces_still_face_out() {
     assert!(m.objects[0].mesh.normals.iter().all(|&n| n == Vec3::Z));
     let first = |g: &gltf::GltfModel| g.objects[0].mesh.triangle(0);
     assert_ne!(first(&m), first(&p), "winding flipped");
-    let scene = model_scene(&mirrored, &options()).unwrap().scene;
+    let scene = model_scene(&mirrored, &load_options()).unwrap().scene;
     assert_outward_winding(&scene, "mirrored.gltf");
     let Some(folder) = samples_folder() else {
         return;
     };
     let scene = model_scene(
         &folder.join("NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb"),
-        &options(),
+        &load_options(),
     )
     .unwrap()
     .scene;
@@ -520,7 +477,7 @@ fn negative_scale_flips_the_winding_so_faces_still_face_out() {
 #[test]
 fn strips_fans_colours_sparse_cameras_and_lights_of_a_small_file() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/features.gltf");
-    let loaded = model_scene(&path, &options()).unwrap();
+    let loaded = model_scene(&path, &load_options()).unwrap();
     let scene = &loaded.scene;
     assert_eq!(scene.objects.len(), 2);
     // A 4-vertex strip and a 4-vertex fan: two triangles each.
@@ -561,7 +518,7 @@ fn models_without_a_camera_are_seen_from_three_quarters() {
     };
     let path = folder.join("Box/glTF/Box.gltf");
     let colours = |view: Option<View>| {
-        let mut options = options();
+        let mut options = load_options();
         options.framing.view = view;
         let scene = model_scene(&path, &options).expect("Box loads").scene;
         let settings = RenderSettings {
@@ -608,7 +565,7 @@ fn a_white_model_without_lights_shows_shading_and_a_highlight() {
         gltf::write::glb(&sphere, &gltf::write::WrittenMaterial::default()),
     )
     .expect("write glb");
-    let scene = model_scene(&path, &options()).expect("loads").scene;
+    let scene = model_scene(&path, &load_options()).expect("loads").scene;
     let settings = RenderSettings {
         width: SIZE,
         height: SIZE,

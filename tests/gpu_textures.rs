@@ -35,7 +35,7 @@ use shadelab::scene::{
 };
 use shadelab::shading::ShadingModel;
 
-use common::{diff_image, save, with_renderer};
+use common::{sampler, save, save_comparison, with_renderer};
 
 /// Image side of the plane tests: 4 texels of 16 pixels, or 2 of 32.
 const SIDE: u32 = 64;
@@ -115,15 +115,33 @@ fn pattern_4x4() -> TextureImage {
     }
 }
 
+/// A 4x4 image named "glow" whose texel i (row-major) is `texel(i)`: the
+/// emissive textures, each a pattern other than [`pattern_4x4`].
+fn glow_4x4(texel: impl Fn(u8) -> [u8; 4]) -> TextureImage {
+    TextureImage {
+        name: "glow".into(),
+        width: 4,
+        height: 4,
+        rgba8: (0..16u8).flat_map(texel).collect(),
+    }
+}
+
+/// A 2x2 image: red, green over blue, white.
+fn pattern_2x2() -> TextureImage {
+    TextureImage {
+        name: "2x2".into(),
+        width: 2,
+        height: 2,
+        rgba8: vec![
+            255, 0, 0, 255, /**/ 0, 255, 0, 255, //
+            0, 0, 255, 255, /**/ 255, 255, 255, 255,
+        ],
+    }
+}
+
 /// Nearest filtering, no mipmaps, the given wrap modes.
 fn nearest(wrap: Wrap) -> Sampler {
-    Sampler {
-        mag_filter: Filter::Nearest,
-        min_filter: Filter::Nearest,
-        mipmap: None,
-        wrap_s: wrap,
-        wrap_t: wrap,
-    }
+    sampler(Filter::Nearest, Filter::Nearest, None, wrap)
 }
 
 fn texture(image: &Arc<TextureImage>, sampler: Sampler) -> Texture {
@@ -147,10 +165,24 @@ fn settings(model: ShadingModel, side: u32, srgb: bool) -> RenderSettings {
 }
 
 fn draw(renderer: &mut Renderer, scene: &Scene, model: ShadingModel, srgb: bool) -> RenderedImage {
-    renderer
-        .render(scene, &settings(model, SIDE, srgb))
-        .expect("render")
-        .0
+    draw_sized(renderer, scene, &settings(model, SIDE, srgb))
+}
+
+fn draw_sized(renderer: &mut Renderer, scene: &Scene, settings: &RenderSettings) -> RenderedImage {
+    renderer.render(scene, settings).expect("render").0
+}
+
+/// The plane with coordinates `uv0`..`uv1` in set 0 emitting `ke`, its
+/// only texture `base` (so P = Ke).
+fn base_textured_plane(uv0: Vec2, uv1: Vec2, ke: Vec3, base: Texture) -> Scene {
+    plane_scene(
+        plane(0, uv0, uv1, None),
+        emissive(ke),
+        ObjectTextures {
+            base_colour: Some(base),
+            emissive: None,
+        },
+    )
 }
 
 /// The (u, v) at the centre of pixel (x, y) of a square image of `side`
@@ -158,6 +190,14 @@ fn draw(renderer: &mut Renderer, scene: &Scene, model: ShadingModel, srgb: bool)
 fn uv_at(x: u32, y: u32, side: u32, uv0: Vec2, uv1: Vec2) -> Vec2 {
     let t = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / side as f32;
     uv0 + (uv1 - uv0) * t
+}
+
+/// GL_NEAREST's texel of `image` at `uv`, both axes wrapped by `wrap`.
+fn nearest_texel(image: &TextureImage, uv: Vec2, wrap: Wrap) -> [u8; 4] {
+    image.texel(
+        nearest_index(uv.x, image.width, wrap),
+        nearest_index(uv.y, image.height, wrap),
+    )
 }
 
 /// GL_NEAREST's texel index along one axis of `n` texels, after wrapping.
@@ -191,15 +231,7 @@ fn assert_image(test: &str, actual: &RenderedImage, expected: &[u8], tolerance: 
     }
     if worst.0 > tolerance {
         let (w, h) = (actual.width, actual.height);
-        save(test, "actual.png", w, h, &actual.pixels);
-        save(test, "expected.png", w, h, expected);
-        let path = save(
-            test,
-            "diff.png",
-            w,
-            h,
-            &diff_image(&actual.pixels, expected),
-        );
+        let path = save_comparison(test, w, h, &actual.pixels, expected);
         let pixel = worst.1 / 4;
         let (x, y) = (pixel as u32 % w, pixel as u32 / w);
         panic!(
@@ -212,6 +244,17 @@ fn assert_image(test: &str, actual: &RenderedImage, expected: &[u8], tolerance: 
             path.display()
         );
     }
+}
+
+/// Draws `scene` in every shading model and compares each image with
+/// `expected` (see [`assert_image`]), naming them `<test>_<model>`.
+fn assert_in_every_model(test: &str, scene: &Scene, expected: &[u8], tolerance: u8) {
+    with_renderer(|r| {
+        for model in ShadingModel::EVERY {
+            let actual = draw(r, scene, model, false);
+            assert_image(&format!("{test}_{model}"), &actual, expected, tolerance);
+        }
+    });
 }
 
 /// The expected image of a plane whose every pixel is `colour(u, v)`.
@@ -240,26 +283,10 @@ fn nearest_texels_land_where_the_coordinates_say_in_every_model() {
     // T * 1 is exact, tolerance 0.
     let image = Arc::new(pattern_4x4());
     let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
-    let scene = plane_scene(
-        plane(0, uv0, uv1, None),
-        emissive(Vec3::ONE),
-        ObjectTextures {
-            base_colour: Some(texture(&image, nearest(Wrap::Repeat))),
-            emissive: None,
-        },
-    );
-    let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
-        image.texel(
-            nearest_index(uv.x, 4, Wrap::Repeat),
-            nearest_index(uv.y, 4, Wrap::Repeat),
-        )
-    });
-    with_renderer(|r| {
-        for model in ShadingModel::EVERY {
-            let actual = draw(r, &scene, model, false);
-            assert_image(&format!("nearest_texels_{model}"), &actual, &expected, 0);
-        }
-    });
+    let scene = base_textured_plane(uv0, uv1, Vec3::ONE, texture(&image, nearest(Wrap::Repeat)));
+    let expected =
+        expected_over_plane(SIDE, uv0, uv1, |uv| nearest_texel(&image, uv, Wrap::Repeat));
+    assert_in_every_model("nearest_texels", &scene, &expected, 0);
 }
 
 #[test]
@@ -285,58 +312,26 @@ fn base_colour_reads_texcoord_1_through_its_transform() {
         },
     );
     let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
-        let (u, v) = (0.5 * uv.x + 0.5, 0.5 * uv.y + 0.25);
-        image.texel(
-            nearest_index(u, 4, Wrap::Repeat),
-            nearest_index(v, 4, Wrap::Repeat),
-        )
+        let uv = Vec2::new(0.5 * uv.x + 0.5, 0.5 * uv.y + 0.25);
+        nearest_texel(&image, uv, Wrap::Repeat)
     });
-    with_renderer(|r| {
-        for model in ShadingModel::EVERY {
-            let actual = draw(r, &scene, model, false);
-            assert_image(
-                &format!("texcoord_1_transform_{model}"),
-                &actual,
-                &expected,
-                0,
-            );
-        }
-    });
+    assert_in_every_model("texcoord_1_transform", &scene, &expected, 0);
 }
 
 #[test]
 fn wrap_modes_repeat_clamp_and_mirror_outside_zero_to_one() {
     // Coordinates from -1 to 2: three tiles of a 2x2 image across the
     // plane, 32 pixels a tile, 16 a texel. s and t take the same mode.
-    let image = Arc::new(TextureImage {
-        name: "2x2".into(),
-        width: 2,
-        height: 2,
-        rgba8: vec![
-            255, 0, 0, 255, /**/ 0, 255, 0, 255, //
-            0, 0, 255, 255, /**/ 255, 255, 255, 255,
-        ],
-    });
+    let image = Arc::new(pattern_2x2());
     let side = 96;
     let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
     with_renderer(|r| {
         for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
-            let scene = plane_scene(
-                plane(0, uv0, uv1, None),
-                emissive(Vec3::ONE),
-                ObjectTextures {
-                    base_colour: Some(texture(&image, nearest(wrap))),
-                    emissive: None,
-                },
-            );
-            let expected = expected_over_plane(side, uv0, uv1, |uv| {
-                image.texel(nearest_index(uv.x, 2, wrap), nearest_index(uv.y, 2, wrap))
-            });
+            let scene = base_textured_plane(uv0, uv1, Vec3::ONE, texture(&image, nearest(wrap)));
+            let expected =
+                expected_over_plane(side, uv0, uv1, |uv| nearest_texel(&image, uv, wrap));
             for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
-                let actual = r
-                    .render(&scene, &settings(model, side, false))
-                    .expect("render")
-                    .0;
+                let actual = draw_sized(r, &scene, &settings(model, side, false));
                 assert_image(&format!("wrap_{wrap:?}_{model}"), &actual, &expected, 0);
             }
         }
@@ -349,35 +344,15 @@ fn mirrored_repeat_holds_under_flat_shading() {
     // through their own pipelines (per-triangle colours), whose texture
     // coordinates must still be interpolated per fragment and mirrored.
     // Same 2x2 image, coordinates -1..2, P = Ke = 1: tolerance 0.
-    let image = Arc::new(TextureImage {
-        name: "2x2".into(),
-        width: 2,
-        height: 2,
-        rgba8: vec![
-            255, 0, 0, 255, /**/ 0, 255, 0, 255, //
-            0, 0, 255, 255, /**/ 255, 255, 255, 255,
-        ],
-    });
+    let image = Arc::new(pattern_2x2());
     let side = 96;
     let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
     let wrap = Wrap::MirroredRepeat;
-    let scene = plane_scene(
-        plane(0, uv0, uv1, None),
-        emissive(Vec3::ONE),
-        ObjectTextures {
-            base_colour: Some(texture(&image, nearest(wrap))),
-            emissive: None,
-        },
-    );
-    let expected = expected_over_plane(side, uv0, uv1, |uv| {
-        image.texel(nearest_index(uv.x, 2, wrap), nearest_index(uv.y, 2, wrap))
-    });
+    let scene = base_textured_plane(uv0, uv1, Vec3::ONE, texture(&image, nearest(wrap)));
+    let expected = expected_over_plane(side, uv0, uv1, |uv| nearest_texel(&image, uv, wrap));
     with_renderer(|r| {
         for model in [ShadingModel::Flat, ShadingModel::GlFlat] {
-            let actual = r
-                .render(&scene, &settings(model, side, false))
-                .expect("render")
-                .0;
+            let actual = draw_sized(r, &scene, &settings(model, side, false));
             assert_image(&format!("mirrored_flat_{model}"), &actual, &expected, 0);
         }
     });
@@ -411,44 +386,25 @@ fn texture_transform_rotation_follows_the_extension_matrix() {
         rotation,
         scale,
     };
-    let scene = plane_scene(
-        plane(0, uv0, uv1, None),
-        emissive(Vec3::ONE),
-        ObjectTextures {
-            base_colour: Some(base),
-            emissive: None,
-        },
-    );
+    let scene = base_textured_plane(uv0, uv1, Vec3::ONE, base);
     let expected = expected_over_plane(SIDE, uv0, uv1, |uv| {
         let (c, s) = (f64::from(rotation).cos(), f64::from(rotation).sin());
         let (u, v) = (f64::from(uv.x), f64::from(uv.y));
         let (sx, sy) = (f64::from(scale.x), f64::from(scale.y));
         let u2 = c * sx * u + s * sy * v + f64::from(offset.x);
         let v2 = -s * sx * u + c * sy * v + f64::from(offset.y);
-        image.texel(
-            nearest_index(u2 as f32, 4, Wrap::Repeat),
-            nearest_index(v2 as f32, 4, Wrap::Repeat),
-        )
+        nearest_texel(&image, Vec2::new(u2 as f32, v2 as f32), Wrap::Repeat)
     });
     // The hand-worked form of the same numbers, to catch a slip above.
     let hand = expected_over_plane(SIDE, uv0, uv1, |uv| {
-        image.texel(
-            nearest_index(0.5 * uv.y + 1.0, 4, Wrap::Repeat),
-            nearest_index(0.25 - uv.x, 4, Wrap::Repeat),
+        nearest_texel(
+            &image,
+            Vec2::new(0.5 * uv.y + 1.0, 0.25 - uv.x),
+            Wrap::Repeat,
         )
     });
     assert_eq!(expected, hand, "the matrix and the hand-worked form agree");
-    with_renderer(|r| {
-        for model in ShadingModel::EVERY {
-            let actual = draw(r, &scene, model, false);
-            assert_image(
-                &format!("transform_rotation_{model}"),
-                &actual,
-                &expected,
-                0,
-            );
-        }
-    });
+    assert_in_every_model("transform_rotation", &scene, &expected, 0);
 }
 
 /// The plane with every vertex coloured `colour`.
@@ -481,12 +437,7 @@ fn a_vertex_colour_and_a_texel_multiply_under_colour_material_multiply() {
         },
     );
     scene.options.global_ambient = Vec3::ONE;
-    let texel_at = |uv: Vec2| {
-        image.texel(
-            nearest_index(uv.x, 4, Wrap::Repeat),
-            nearest_index(uv.y, 4, Wrap::Repeat),
-        )
-    };
+    let texel_at = |uv: Vec2| nearest_texel(&image, uv, Wrap::Repeat);
     let multiplied = expected_over_plane(SIDE, uv0, uv1, |uv| {
         let t = texel_at(uv);
         let c = colour.to_array();
@@ -520,14 +471,7 @@ fn colour_material_emission_replaces_ke_that_the_emissive_texture_scales() {
     // show nowhere; were it used, or C added to P, the colours differ.
     // Tolerance 1 (a product and a sum rounded to 8 bits).
     let base = Arc::new(pattern_4x4());
-    let glow = Arc::new(TextureImage {
-        name: "glow".into(),
-        width: 4,
-        height: 4,
-        rgba8: (0..16u8)
-            .flat_map(|i| [15 * i, 200 - 7 * i, 40 + 5 * i, 255])
-            .collect(),
-    });
+    let glow = Arc::new(glow_4x4(|i| [15 * i, 200 - 7 * i, 40 + 5 * i, 255]));
     let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
     let colour = Vec3::new(1.0, 0.5, 0.25);
     let material = Material {
@@ -552,17 +496,7 @@ fn colour_material_emission_replaces_ke_that_the_emissive_texture_scales() {
             |k: usize| unorm(f32::from(t[k]) / 255.0 * 0.5 + c[k] * f32::from(e[k]) / 255.0);
         [level(0), level(1), level(2), t[3]]
     });
-    with_renderer(|r| {
-        for model in ShadingModel::EVERY {
-            let actual = draw(r, &scene, model, false);
-            assert_image(
-                &format!("colour_material_emission_{model}"),
-                &actual,
-                &expected,
-                1,
-            );
-        }
-    });
+    assert_in_every_model("colour_material_emission", &scene, &expected, 1);
 }
 
 #[test]
@@ -586,26 +520,23 @@ fn the_texture_cache_stays_within_its_image_count_and_evicts_the_oldest() {
         })
         .collect();
     let scene_of = |image: &Arc<TextureImage>| {
-        plane_scene(
-            plane(0, Vec2::ZERO, Vec2::ONE, None),
-            emissive(Vec3::ONE),
-            ObjectTextures {
-                base_colour: Some(texture(image, nearest(Wrap::Repeat))),
-                emissive: None,
-            },
+        base_textured_plane(
+            Vec2::ZERO,
+            Vec2::ONE,
+            Vec3::ONE,
+            texture(image, nearest(Wrap::Repeat)),
         )
     };
     let side = 16;
+    let gouraud = settings(ShadingModel::Gouraud, side, false);
+    let solid = |image: &TextureImage| -> Vec<u8> {
+        (0..side * side).flat_map(|_| image.texel(0, 0)).collect()
+    };
     with_renderer(|r| {
         let mut most = 0;
         for image in &images {
-            let (actual, timings) = r
-                .render(
-                    scene_of(image),
-                    &settings(ShadingModel::Gouraud, side, false),
-                )
-                .expect("render");
-            let expected: Vec<u8> = (0..side * side).flat_map(|_| image.texel(0, 0)).collect();
+            let (actual, timings) = r.render(scene_of(image), &gouraud).expect("render");
+            let expected = solid(image);
             assert_image("texture_cache_frames", &actual, &expected, 0);
             assert!(
                 timings.texture_upload > Duration::ZERO,
@@ -620,26 +551,15 @@ fn the_texture_cache_stays_within_its_image_count_and_evicts_the_oldest() {
             "the cache filled up, and no further"
         );
         let (_, again) = r
-            .render(
-                scene_of(&images[count - 1]),
-                &settings(ShadingModel::Gouraud, side, false),
-            )
+            .render(scene_of(&images[count - 1]), &gouraud)
             .expect("render");
         assert_eq!(again.texture_upload, Duration::ZERO, "the newest is kept");
-        let (actual, first) = r
-            .render(
-                scene_of(&images[0]),
-                &settings(ShadingModel::Gouraud, side, false),
-            )
-            .expect("render");
+        let (actual, first) = r.render(scene_of(&images[0]), &gouraud).expect("render");
         assert!(
             first.texture_upload > Duration::ZERO,
             "the oldest was evicted"
         );
-        let expected: Vec<u8> = (0..side * side)
-            .flat_map(|_| images[0].texel(0, 0))
-            .collect();
-        assert_image("texture_cache_reupload", &actual, &expected, 0);
+        assert_image("texture_cache_reupload", &actual, &solid(&images[0]), 0);
         assert_eq!(r.texture_cache_usage().images, TEXTURE_MAX_IMAGES);
     });
 }
@@ -687,19 +607,14 @@ fn one_scene_with_more_images_than_the_cache_keeps_still_draws() {
         }
     }
     with_renderer(|r| {
-        let actual = r
-            .render(&scene, &settings(ShadingModel::Phong, side, false))
-            .expect("render")
-            .0;
+        let actual = draw_sized(r, &scene, &settings(ShadingModel::Phong, side, false));
         assert_image("texture_cache_big_scene", &actual, &expected, 0);
         assert_eq!(r.texture_cache_usage().images, count);
-        let small = plane_scene(
-            plane(0, Vec2::ZERO, Vec2::ONE, None),
-            emissive(Vec3::ONE),
-            ObjectTextures {
-                base_colour: Some(texture(&images[0], nearest(Wrap::Repeat))),
-                emissive: None,
-            },
+        let small = base_textured_plane(
+            Vec2::ZERO,
+            Vec2::ONE,
+            Vec3::ONE,
+            texture(&images[0], nearest(Wrap::Repeat)),
         );
         // The next scene, though its one image is cached, takes the cache
         // back to its count (the big scene's oldest two go); one with a
@@ -724,14 +639,7 @@ fn an_emissive_texture_scales_ke_and_adds_after_the_modulated_primary() {
     // image is a different 4x4 pattern, read from set 0 while the base
     // colour reads set 1 mirrored in u, so a swapped texture or set shows.
     let base = Arc::new(pattern_4x4());
-    let emission = Arc::new(TextureImage {
-        name: "glow".into(),
-        width: 4,
-        height: 4,
-        rgba8: (0..16u8)
-            .flat_map(|i| [4 * i, 90 - 5 * i, 3 * i * (i % 3), 255])
-            .collect(),
-    });
+    let emission = Arc::new(glow_4x4(|i| [4 * i, 90 - 5 * i, 3 * i * (i % 3), 255]));
     let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
     let mut mesh = plane(0, uv0, uv1, None);
     mesh.texcoords[1] = mesh.texcoords[0]
@@ -761,12 +669,7 @@ fn an_emissive_texture_scales_ke_and_adds_after_the_modulated_primary() {
         let level = |c: usize| unorm(f32::from(t[c]) / 255.0 * 0.5 + f32::from(e[c]) / 255.0);
         [level(0), level(1), level(2), t[3]]
     });
-    with_renderer(|r| {
-        for model in ShadingModel::EVERY {
-            let actual = draw(r, &scene, model, false);
-            assert_image(&format!("emissive_texture_{model}"), &actual, &expected, 1);
-        }
-    });
+    assert_in_every_model("emissive_texture", &scene, &expected, 1);
 }
 
 #[test]
@@ -777,14 +680,7 @@ fn back_faces_under_two_sided_lighting_add_the_back_emission_times_the_texel() {
     // both textures reading set 0. The front material would give other
     // colours (Ka 0, Ke 0).
     let base = Arc::new(pattern_4x4());
-    let glow = Arc::new(TextureImage {
-        name: "glow".into(),
-        width: 4,
-        height: 4,
-        rgba8: (0..16u8)
-            .flat_map(|i| [200 - 9 * i, 12 * i, 100, 255])
-            .collect(),
-    });
+    let glow = Arc::new(glow_4x4(|i| [200 - 9 * i, 12 * i, 100, 255]));
     let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
     let back = Material {
         ambient: Vec3::splat(0.25),
@@ -812,17 +708,7 @@ fn back_faces_under_two_sided_lighting_add_the_back_emission_times_the_texel() {
             |c: usize| unorm(f32::from(t[c]) / 255.0 * 0.25 + ke[c] * f32::from(e[c]) / 255.0);
         [level(0), level(1), level(2), t[3]]
     });
-    with_renderer(|r| {
-        for model in ShadingModel::EVERY {
-            let actual = draw(r, &scene, model, false);
-            assert_image(
-                &format!("two_sided_emissive_{model}"),
-                &actual,
-                &expected,
-                1,
-            );
-        }
-    });
+    assert_in_every_model("two_sided_emissive", &scene, &expected, 1);
 }
 
 #[test]
@@ -832,13 +718,11 @@ fn srgb_decodes_texels_before_lighting_and_encodes_the_result() {
     // linear and encoded again (the sRGB formulas of IEC 61966-2-1).
     let image = Arc::new(pattern_4x4());
     let (uv0, uv1) = (Vec2::ZERO, Vec2::ONE);
-    let scene = plane_scene(
-        plane(0, uv0, uv1, None),
-        emissive(Vec3::splat(0.5)),
-        ObjectTextures {
-            base_colour: Some(texture(&image, nearest(Wrap::Repeat))),
-            emissive: None,
-        },
+    let scene = base_textured_plane(
+        uv0,
+        uv1,
+        Vec3::splat(0.5),
+        texture(&image, nearest(Wrap::Repeat)),
     );
     let decode = |b: u8| {
         let c = f32::from(b) / 255.0;
@@ -855,12 +739,7 @@ fn srgb_decodes_texels_before_lighting_and_encodes_the_result() {
             1.055 * l.powf(1.0 / 2.4) - 0.055
         }
     };
-    let texel_at = |uv: Vec2| {
-        image.texel(
-            nearest_index(uv.x, 4, Wrap::Repeat),
-            nearest_index(uv.y, 4, Wrap::Repeat),
-        )
-    };
+    let texel_at = |uv: Vec2| nearest_texel(&image, uv, Wrap::Repeat);
     let plain = expected_over_plane(SIDE, uv0, uv1, |uv| {
         let t = texel_at(uv);
         let c = |i: usize| unorm(f32::from(t[i]) / 255.0 * 0.5);
@@ -912,23 +791,13 @@ fn mipmaps_average_a_checkerboard_to_grey_when_minified() {
     // the test can tell the two apart.
     let image = Arc::new(checkerboard());
     let (uv0, uv1) = (Vec2::ZERO, Vec2::splat(15.3));
-    let scene_with = |sampler: Sampler| {
-        plane_scene(
-            plane(0, uv0, uv1, None),
-            emissive(Vec3::ONE),
-            ObjectTextures {
-                base_colour: Some(texture(&image, sampler)),
-                emissive: None,
-            },
-        )
-    };
-    let mipmapped = scene_with(Sampler {
-        mag_filter: Filter::Linear,
-        min_filter: Filter::Linear,
-        mipmap: Some(Filter::Linear),
-        wrap_s: Wrap::Repeat,
-        wrap_t: Wrap::Repeat,
-    });
+    let scene_with = |s: Sampler| base_textured_plane(uv0, uv1, Vec3::ONE, texture(&image, s));
+    let mipmapped = scene_with(sampler(
+        Filter::Linear,
+        Filter::Linear,
+        Some(Filter::Linear),
+        Wrap::Repeat,
+    ));
     let plain = scene_with(Sampler {
         mipmap: None,
         ..nearest(Wrap::Repeat)

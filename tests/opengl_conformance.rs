@@ -37,7 +37,7 @@ mod textured;
 
 use std::collections::BTreeMap;
 
-use common::{diff_image, max_channel_diff, render, save, scene_with, with_renderer};
+use common::{max_channel_diff, render, save_comparison, scene_with, with_renderer};
 use glam::{Mat4, Vec3};
 use shadelab::gpu::RenderedImage;
 use shadelab::opengl::{GlModel, GlTransform, OpenGl};
@@ -227,15 +227,7 @@ fn run(cases: Vec<Case>) {
                 if !s.passes(case) || std::env::var_os("CONFORMANCE_SAVE").is_some() {
                     let dir = format!("opengl_conformance/{}-{model}", case.name);
                     let (w, h) = (case.width, case.height);
-                    save(&dir, "actual.png", w, h, &actual.pixels);
-                    save(&dir, "expected.png", w, h, &expected.pixels);
-                    let p = save(
-                        &dir,
-                        "diff.png",
-                        w,
-                        h,
-                        &diff_image(&actual.pixels, &expected.pixels),
-                    );
+                    let p = save_comparison(&dir, w, h, &actual.pixels, &expected.pixels);
                     failures.push(format!(
                         "{} ({model}): {s:?}; images in {}",
                         case.name,

@@ -48,10 +48,11 @@
 mod common;
 mod textured;
 
-use common::{diff_image, save, with_renderer};
+use common::{save_comparison, with_renderer};
 use shadelab::gpu::{RenderSettings, RenderedImage};
 use shadelab::opengl::{GlModel, OpenGl};
 use shadelab::reference::{self, ReferenceImage, ReferenceOptions};
+use shadelab::shading::ShadingModel;
 use textured::{Kind, TexturedCase};
 
 /// Pixels closer than this to an edge of the reference's triangle are
@@ -93,6 +94,68 @@ struct Stats {
     coverage: usize,
     /// Left out for a sampling tie.
     ties: usize,
+}
+
+impl Stats {
+    /// The share of the compared pixels within 1 level (0 when none was
+    /// compared).
+    fn share_within_one(&self) -> f64 {
+        self.within_one as f64 / self.compared.max(1) as f64
+    }
+}
+
+/// Prints one comparison's numbers under `label`, judges them by the
+/// tolerance of the case's kind (enough pixels compared, coverage alike,
+/// the maximum and the share within 1), and saves the images under `dir`
+/// on a failure or with `TEXTURES_SAVE=1`. Returns the failure's line.
+fn judge(
+    case: &TexturedCase,
+    model: ShadingModel,
+    label: &str,
+    dir: &str,
+    s: Stats,
+    actual: &RenderedImage,
+    expected: &RenderedImage,
+) -> Option<String> {
+    let share = s.share_within_one();
+    eprintln!(
+        "{label:<30} {model:<14} compared {:>6}  max {:>3} at {:?}  within 1: {:>8.4} %  ties {}  coverage {}",
+        s.compared,
+        s.max_diff,
+        s.max_at,
+        100.0 * share,
+        s.ties,
+        s.coverage
+    );
+    let t = match case.kind {
+        Kind::Magnified => MAGNIFIED,
+        Kind::Minified => MINIFIED,
+    };
+    let pass = s.compared > 2000 && s.coverage == 0 && s.max_diff <= t.max && share >= t.within_one;
+    if pass && std::env::var_os("TEXTURES_SAVE").is_none() {
+        return None;
+    }
+    let (w, h) = (actual.width, actual.height);
+    let p = save_comparison(dir, w, h, &actual.pixels, &expected.pixels);
+    (!pass).then(|| {
+        format!(
+            "{} ({model}): {s:?} against {t:?}; images in {}",
+            case.name,
+            p.display()
+        )
+    })
+}
+
+/// The CPU reference's render of `case` in `model`, with the case's
+/// sRGB setting.
+fn reference_of(case: &TexturedCase, w: u32, h: u32, model: ShadingModel) -> ReferenceImage {
+    reference::render_with(
+        &case.scene,
+        w,
+        h,
+        model,
+        ReferenceOptions { srgb: case.srgb },
+    )
 }
 
 fn covered(image: &RenderedImage, x: i64, y: i64) -> bool {
@@ -151,57 +214,22 @@ fn run(cases: Vec<TexturedCase>) {
             let expected = opengl
                 .render(&case.scene, w, h, gl_model)
                 .unwrap_or_else(|e| panic!("{}: OpenGL: {e}", case.name));
-            let cpu = reference::render_with(
-                &case.scene,
-                w,
-                h,
-                model,
-                ReferenceOptions { srgb: case.srgb },
-            );
+            let cpu = reference_of(case, w, h, model);
             let actual = RenderedImage {
                 width: w,
                 height: h,
                 pixels: cpu.to_rgba8(),
             };
             let s = compare(&cpu, &actual, &expected);
-            let share = s.within_one as f64 / s.compared.max(1) as f64;
-            eprintln!(
-                "{:<30} {model:<14} compared {:>6}  max {:>3} at {:?}  within 1: {:>8.4} %  ties {}  coverage {}",
-                case.name,
-                s.compared,
-                s.max_diff,
-                s.max_at,
-                100.0 * share,
-                s.ties,
-                s.coverage
-            );
-            let t = match case.kind {
-                Kind::Magnified => MAGNIFIED,
-                Kind::Minified => MINIFIED,
-            };
-            let pass = s.compared > 2000
-                && s.coverage == 0
-                && s.max_diff <= t.max
-                && share >= t.within_one;
-            if !pass || std::env::var_os("TEXTURES_SAVE").is_some() {
-                let dir = format!("reference_textures/{}-{model}", case.name);
-                save(&dir, "actual.png", w, h, &actual.pixels);
-                save(&dir, "expected.png", w, h, &expected.pixels);
-                let p = save(
-                    &dir,
-                    "diff.png",
-                    w,
-                    h,
-                    &diff_image(&actual.pixels, &expected.pixels),
-                );
-                if !pass {
-                    failures.push(format!(
-                        "{} ({model}): {s:?} against {t:?}; images in {}",
-                        case.name,
-                        p.display()
-                    ));
-                }
-            }
+            failures.extend(judge(
+                case,
+                model,
+                &case.name,
+                &format!("reference_textures/{}-{model}", case.name),
+                s,
+                &actual,
+                &expected,
+            ));
         }
     }
     assert!(
@@ -260,7 +288,7 @@ fn flat_shading_keeps_the_texture_per_pixel() {
     let expected = opengl
         .render(&scene, w, h, GlModel::Smooth)
         .expect("OpenGL");
-    let cpu = reference::render(&scene, w, h, shadelab::shading::ShadingModel::Flat);
+    let cpu = reference::render(&scene, w, h, ShadingModel::Flat);
     let actual = RenderedImage {
         width: w,
         height: h,
@@ -268,18 +296,10 @@ fn flat_shading_keeps_the_texture_per_pixel() {
     };
     let s = compare(&cpu, &actual, &expected);
     eprintln!("flat vs opengl: {s:?}");
-    let share = s.within_one as f64 / s.compared.max(1) as f64;
+    let share = s.share_within_one();
     if s.max_diff > MAGNIFIED.max || share < MAGNIFIED.within_one || s.compared < 2000 {
         let dir = "reference_textures/flat-vs-opengl";
-        save(dir, "actual.png", w, h, &actual.pixels);
-        save(dir, "expected.png", w, h, &expected.pixels);
-        save(
-            dir,
-            "diff.png",
-            w,
-            h,
-            &diff_image(&actual.pixels, &expected.pixels),
-        );
+        save_comparison(dir, w, h, &actual.pixels, &expected.pixels);
         panic!("flat's texture is off OpenGL's: {s:?}; images in target/test-output/{dir}");
     }
 }
@@ -303,7 +323,7 @@ fn the_gpu_matches_the_cpu_reference_on_textured_scenes() {
     with_renderer(|renderer| {
         for case in &cases {
             let mut models = case.models.clone();
-            models.push(shadelab::shading::ShadingModel::Flat);
+            models.push(ShadingModel::Flat);
             for model in models {
                 let (w, h) = (128, 128);
                 let settings = RenderSettings {
@@ -317,13 +337,7 @@ fn the_gpu_matches_the_cpu_reference_on_textured_scenes() {
                     .render(&case.scene, &settings)
                     .unwrap_or_else(|e| panic!("{}: {e}", case.name))
                     .0;
-                let cpu = reference::render_with(
-                    &case.scene,
-                    w,
-                    h,
-                    model,
-                    ReferenceOptions { srgb: case.srgb },
-                );
+                let cpu = reference_of(case, w, h, model);
                 let expected = RenderedImage {
                     width: w,
                     height: h,
@@ -334,44 +348,15 @@ fn the_gpu_matches_the_cpu_reference_on_textured_scenes() {
                     },
                 };
                 let s = compare(&cpu, &gpu, &expected);
-                let share = s.within_one as f64 / s.compared.max(1) as f64;
-                eprintln!(
-                    "gpu {:<26} {model:<14} compared {:>6}  max {:>3} at {:?}  within 1: {:>8.4} %  ties {}  coverage {}",
-                    case.name,
-                    s.compared,
-                    s.max_diff,
-                    s.max_at,
-                    100.0 * share,
-                    s.ties,
-                    s.coverage
-                );
-                let t = match case.kind {
-                    Kind::Magnified => MAGNIFIED,
-                    Kind::Minified => MINIFIED,
-                };
-                let pass = s.compared > 2000
-                    && s.coverage == 0
-                    && s.max_diff <= t.max
-                    && share >= t.within_one;
-                if !pass || std::env::var_os("TEXTURES_SAVE").is_some() {
-                    let dir = format!("reference_textures/gpu-{}-{model}", case.name);
-                    save(&dir, "actual.png", w, h, &gpu.pixels);
-                    save(&dir, "expected.png", w, h, &expected.pixels);
-                    let p = save(
-                        &dir,
-                        "diff.png",
-                        w,
-                        h,
-                        &diff_image(&gpu.pixels, &expected.pixels),
-                    );
-                    if !pass {
-                        failures.push(format!(
-                            "{} ({model}): {s:?} against {t:?}; images in {}",
-                            case.name,
-                            p.display()
-                        ));
-                    }
-                }
+                failures.extend(judge(
+                    case,
+                    model,
+                    &format!("gpu {}", case.name),
+                    &format!("reference_textures/gpu-{}-{model}", case.name),
+                    s,
+                    &gpu,
+                    &expected,
+                ));
             }
         }
     });

@@ -17,11 +17,13 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use common::corpus::{self, load_options, samples_folder};
+use common::sampler;
 use glam::{Vec2, Vec3};
 use shadelab::gpu::RenderSettings;
 use shadelab::scene::file::FramingOptions;
 use shadelab::scene::gltf::{self, GltfOptions};
-use shadelab::scene::load::{model_scene, LoadOptions};
+use shadelab::scene::load::model_scene;
 use shadelab::scene::texture::{Filter, Sampler, Texture, TextureImage, Wrap};
 use shadelab::scene::{Object, Scene};
 use shadelab::shading::ShadingModel;
@@ -35,45 +37,13 @@ fn render(scene: &Scene, settings: &RenderSettings) -> shadelab::gpu::RenderedIm
     common::with_renderer(|r| r.render(scene, settings).expect("renders").0)
 }
 
-fn samples_folder() -> Option<PathBuf> {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
-    if folder.is_dir() {
-        Some(folder)
-    } else {
-        println!(
-            "note: {} is absent; the sample-corpus tests are skipped",
-            folder.display()
-        );
-        None
-    }
-}
-
-fn options() -> LoadOptions {
-    LoadOptions {
-        framing: FramingOptions {
-            aspect: Some(1.0),
-            ..Default::default()
-        },
-        ..Default::default()
-    }
-}
-
 fn load(folder: &Path, path: &str) -> shadelab::scene::load::Loaded {
-    model_scene(&folder.join(path), &options()).unwrap_or_else(|e| panic!("{path}: {e}"))
+    model_scene(&folder.join(path), &load_options()).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// glTF's sampler numbers: 9728 NEAREST, 9729 LINEAR, 9986
-/// NEAREST_MIPMAP_LINEAR, 9987 LINEAR_MIPMAP_LINEAR; 33071 CLAMP_TO_EDGE,
-/// 10497 REPEAT.
-fn sampler(mag: Filter, min: Filter, mipmap: Option<Filter>, wrap: Wrap) -> Sampler {
-    Sampler {
-        mag_filter: mag,
-        min_filter: min,
-        mipmap,
-        wrap_s: wrap,
-        wrap_t: wrap,
-    }
-}
+// glTF's sampler numbers, as the samplers below read them: 9728 NEAREST,
+// 9729 LINEAR, 9986 NEAREST_MIPMAP_LINEAR, 9987 LINEAR_MIPMAP_LINEAR;
+// 33071 CLAMP_TO_EDGE, 10497 REPEAT.
 
 /// 9729 / 9986 / REPEAT, the Cesium exports' sampler.
 fn nearest_mipmap_linear() -> Sampler {
@@ -275,24 +245,14 @@ fn transform_test_sampler() -> Sampler {
     sampler(Filter::Linear, Filter::Linear, None, Wrap::ClampToEdge)
 }
 
-/// Every .gltf and .glb under `folder` but the Draco ones (refused).
+/// Every .gltf and .glb under `folder` but the Draco ones (refused), as
+/// paths relative to `folder`, sorted.
 fn models(folder: &Path) -> Vec<String> {
-    let mut found = Vec::new();
-    let mut stack = vec![folder.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).expect("readable corpus").flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if matches!(
-                path.extension().and_then(|e| e.to_str()),
-                Some("gltf" | "glb")
-            ) && !path.to_string_lossy().contains("glTF-Draco")
-            {
-                found.push(path.strip_prefix(folder).unwrap().display().to_string());
-            }
-        }
-    }
+    let mut found: Vec<String> = corpus::models(folder)
+        .iter()
+        .filter(|path| !path.to_string_lossy().contains("glTF-Draco"))
+        .map(|path| path.strip_prefix(folder).unwrap().display().to_string())
+        .collect();
     found.sort();
     found
 }
@@ -498,7 +458,7 @@ fn scratch_copy(folder: &Path, sample: &str, test: &str) -> PathBuf {
 /// containing `why`, no texture, and still renders: the base colour factor
 /// alone (white for BoxTextured) lights the box.
 fn assert_drawn_without(model: &Path, image: &str, why: &str) {
-    let loaded = model_scene(model, &options()).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = model_scene(model, &load_options()).unwrap_or_else(|e| panic!("{e}"));
     let named: Vec<&String> = loaded
         .warnings
         .iter()
@@ -968,7 +928,7 @@ fn decode_timing() {
         }
     });
     let load = best(&|| {
-        model_scene(&path, &options()).unwrap();
+        model_scene(&path, &load_options()).unwrap();
     });
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     println!(

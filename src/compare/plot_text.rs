@@ -435,6 +435,75 @@ where
     Ok(())
 }
 
+/// Splits the strip that [`draw_legend`] fills (for a plot `width` wide,
+/// the legend `pad` in from either side) off the top of `body`, draws the
+/// legend there and returns the rest of `body` for the chart.
+pub fn legend_above<DB: DrawingBackend>(
+    body: DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[LegendEntry],
+    size: f64,
+    width: u32,
+    pad: u32,
+) -> Result<DrawingArea<DB, plotters::coord::Shift>, String>
+where
+    DB::ErrorType: 'static,
+{
+    let strip_h =
+        legend_height(entries, size, width.saturating_sub(2 * pad)).map_err(|e| e.to_string())?;
+    let (strip, body) = body.split_vertically(strip_h);
+    draw_legend(&strip.margin(0, 0, pad, pad), entries, size)?;
+    Ok(body)
+}
+
+/// Where a chart sits in its area: the axes' label areas and the margins
+/// outside them, in pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct ChartFrame {
+    /// The y axis' label area (tick labels and title).
+    pub left: u32,
+    /// The x axis' label area.
+    pub bottom: u32,
+    /// Right of the plot: the last x label is centred on the right end of
+    /// the axis, so this holds its half.
+    pub right: u32,
+    /// Above the plot: the top y label is centred on the axis' top.
+    pub top: u32,
+    /// The margin left of the label area and under it.
+    pub pad: u32,
+}
+
+impl ChartFrame {
+    /// The frame for label areas of `room` (from [`axis_room`]), x labels
+    /// at most `widest_x` pixels wide, tick labels of `label` pixels and
+    /// at least `pad` all round.
+    pub fn new(room: (u32, u32), widest_x: u32, label: f64, pad: u32) -> Self {
+        let (left, bottom) = room;
+        ChartFrame {
+            left,
+            bottom,
+            right: pad.max(widest_x / 2 + 2),
+            top: pad.max(height_of(label) / 2 + 2),
+            pad,
+        }
+    }
+
+    /// A chart builder on `body` with this frame's margins and label areas.
+    pub fn builder<'a, 'b, DB: DrawingBackend>(
+        &self,
+        body: &'a DrawingArea<DB, plotters::coord::Shift>,
+    ) -> ChartBuilder<'a, 'b, DB> {
+        let mut builder = ChartBuilder::on(body);
+        builder
+            .margin_top(self.top)
+            .margin_bottom(self.pad)
+            .margin_left(self.pad)
+            .margin_right(self.right)
+            .x_label_area_size(self.bottom)
+            .y_label_area_size(self.left);
+        builder
+    }
+}
+
 /// Room the axes' label areas need so that tick labels and axis titles
 /// neither overlap nor get clipped: (left area width, bottom area
 /// height), for tick labels of `label` pixels (the widest y label

@@ -13,7 +13,7 @@ use std::str::FromStr;
 use plotters::prelude::*;
 
 use super::plot_text::{
-    self, axis_room, draw_legend, height_of, labels_that_fit, legend_height, width_of, LegendEntry,
+    self, axis_room, height_of, labels_that_fit, legend_above, width_of, ChartFrame, LegendEntry,
     Plot,
 };
 use super::text::FAMILY;
@@ -301,31 +301,21 @@ impl Plot for Profile {
             })
             .collect();
         let pad = w / 40 + 4;
-        let strip_h = legend_height(&entries, legend_px, w.saturating_sub(2 * pad)).map_err(c)?;
-        let (strip, body) = body.split_vertically(strip_h);
-        draw_legend(&strip.margin(0, 0, pad, pad), &entries, legend_px)?;
+        let body = legend_above(body, &entries, legend_px, w, pad)?;
 
         let tick = 3;
-        let (left, bottom) = axis_room(label_px, desc_px, "0.0", tick).map_err(c)?;
+        let room = axis_room(label_px, desc_px, "0.0", tick).map_err(c)?;
         let widest_x = width_of(&format!("{:.0}", n - 1.0), label_px);
+        let frame = ChartFrame::new(room, widest_x, label_px, pad);
         let (bw, bh) = body.dim_in_pixel();
-        // The last x label is centred on the right end of the axis, the
-        // top y label on its top: the margins hold their halves.
-        let right = pad.max(widest_x / 2 + 2);
-        let top = pad.max(height_of(label_px) / 2 + 2);
-        let plot_w = bw.saturating_sub(left + right + pad);
-        let plot_h = bh.saturating_sub(bottom + top + pad);
+        let plot_w = bw.saturating_sub(frame.left + frame.right + pad);
+        let plot_h = bh.saturating_sub(frame.bottom + frame.top + pad);
         // Luma 0 sits a little above the x axis, so that the "0.0" label
         // (centred on it) clears the x labels under the axis.
         let clear = (f64::from(height_of(label_px)) / 2.0 - f64::from(2 * tick) + 2.0).max(0.0);
         let y_low = -1.02 * clear / f64::from(plot_h.max(1));
-        let mut chart = ChartBuilder::on(&body)
-            .margin_top(top)
-            .margin_bottom(pad)
-            .margin_left(pad)
-            .margin_right(right)
-            .x_label_area_size(bottom)
-            .y_label_area_size(left)
+        let mut chart = frame
+            .builder(&body)
             .build_cartesian_2d(0.0..n - 1.0, y_low..1.02)
             .map_err(e)?;
         chart

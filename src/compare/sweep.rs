@@ -5,9 +5,7 @@
 use plotters::prelude::*;
 use serde::Serialize;
 
-use super::plot_text::{
-    self, axis_room, draw_legend, height_of, legend_height, width_of, LegendEntry, Plot,
-};
+use super::plot_text::{self, axis_room, legend_above, width_of, ChartFrame, LegendEntry, Plot};
 use super::text::FAMILY;
 use super::truth::TruthImage;
 use super::{CompareError, RgbImage, RgbaImage};
@@ -204,9 +202,7 @@ impl Plot for SweepPlot<'_> {
             })
             .collect();
         let pad = 16.min(w / 40 + 4);
-        let strip_h = legend_height(&entries, legend_px, w.saturating_sub(2 * pad)).map_err(c)?;
-        let (strip, body) = body.split_vertically(strip_h);
-        draw_legend(&strip.margin(0, 0, pad, pad), &entries, legend_px)?;
+        let body = legend_above(body, &entries, legend_px, w, pad)?;
 
         // The widest label a log axis over the range can get: its 1, 2
         // and 5 multiples of each decade.
@@ -227,16 +223,9 @@ impl Plot for SweepPlot<'_> {
         let widest_y = widest(y_range.start, y_range.end);
         let widest_x = width_of(&widest(x_range.start, x_range.end), label_px);
         let tick = 4;
-        let (left, bottom) = axis_room(label_px, desc_px, &widest_y, tick).map_err(c)?;
-        let right = pad.max(widest_x / 2 + 2);
-        let top = pad.max(height_of(label_px) / 2 + 2);
-        let mut chart = ChartBuilder::on(&body)
-            .margin_top(top)
-            .margin_bottom(pad)
-            .margin_left(pad)
-            .margin_right(right)
-            .x_label_area_size(bottom)
-            .y_label_area_size(left)
+        let room = axis_room(label_px, desc_px, &widest_y, tick).map_err(c)?;
+        let mut chart = ChartFrame::new(room, widest_x, label_px, pad)
+            .builder(&body)
             .build_cartesian_2d(x_range.log_scale(), y_range.log_scale())
             .map_err(e)?;
         chart

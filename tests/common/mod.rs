@@ -5,6 +5,7 @@
 #![allow(dead_code)] // each test binary uses a different subset
 
 pub mod command;
+pub mod corpus;
 pub mod devtools;
 pub mod serve;
 
@@ -14,6 +15,7 @@ use glam::{Mat4, Vec3, Vec4};
 use shadelab::gpu::{Context, ContextOptions, RenderSettings, RenderedImage, Renderer};
 use shadelab::output::write_png;
 use shadelab::reference::ReferenceImage;
+use shadelab::scene::texture::{Filter, Sampler, Wrap};
 use shadelab::scene::{Camera, Light, LightingOptions, Material, MeshSpec, Object, Scene};
 use shadelab::shading::ShadingModel;
 
@@ -105,6 +107,38 @@ pub fn save(test: &str, name: &str, width: u32, height: u32, pixels: &[u8]) -> P
     path
 }
 
+/// A sampler that wraps s and t alike.
+pub fn sampler(mag: Filter, min: Filter, mipmap: Option<Filter>, wrap: Wrap) -> Sampler {
+    Sampler {
+        mag_filter: mag,
+        min_filter: min,
+        mipmap,
+        wrap_s: wrap,
+        wrap_t: wrap,
+    }
+}
+
+/// Saves `actual`, `expected` and their difference image (all RGBA8 of
+/// `width` x `height`) in the test's output folder as actual.png,
+/// expected.png and diff.png; returns the difference image's path.
+pub fn save_comparison(
+    test: &str,
+    width: u32,
+    height: u32,
+    actual: &[u8],
+    expected: &[u8],
+) -> PathBuf {
+    save(test, "actual.png", width, height, actual);
+    save(test, "expected.png", width, height, expected);
+    save(
+        test,
+        "diff.png",
+        width,
+        height,
+        &diff_image(actual, expected),
+    )
+}
+
 /// The difference image: |a - b| per channel scaled by 16 so that one or two
 /// levels are visible, alpha opaque.
 pub fn diff_image(a: &[u8], b: &[u8]) -> Vec<u8> {
@@ -189,10 +223,7 @@ pub fn compare_with_reference(
         }
     }
     if comparison.max_diff > tolerance || comparison.coverage_mismatches > 0 {
-        let (w, h) = (gpu.width, gpu.height);
-        save(test, "actual.png", w, h, &gpu.pixels);
-        save(test, "expected.png", w, h, &expected);
-        let path = save(test, "diff.png", w, h, &diff_image(&gpu.pixels, &expected));
+        let path = save_comparison(test, gpu.width, gpu.height, &gpu.pixels, &expected);
         eprintln!("{test}: images written next to {}", path.display());
     }
     comparison

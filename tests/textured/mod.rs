@@ -92,15 +92,7 @@ pub fn detailed(size: u32) -> TextureImage {
     })
 }
 
-pub fn sampler(mag: Filter, min: Filter, mipmap: Option<Filter>, wrap: Wrap) -> Sampler {
-    Sampler {
-        mag_filter: mag,
-        min_filter: min,
-        mipmap,
-        wrap_s: wrap,
-        wrap_t: wrap,
-    }
-}
+pub use crate::common::sampler;
 
 pub fn texture(image: TextureImage, sampler: Sampler) -> Texture {
     Texture {

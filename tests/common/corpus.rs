@@ -1,0 +1,54 @@
+//! The shared sample corpus (`../shared/gltf-samples`, see its INDEX.md),
+//! which the corpus tests walk when it is there and skip when it is not.
+
+use std::path::{Path, PathBuf};
+
+use shadelab::scene::file::FramingOptions;
+use shadelab::scene::load::LoadOptions;
+
+/// The corpus folder, or `None` (with a note on stdout) where this
+/// checkout has none.
+pub fn samples_folder() -> Option<PathBuf> {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
+    if folder.is_dir() {
+        Some(folder)
+    } else {
+        println!(
+            "note: {} is absent; the sample-corpus tests are skipped",
+            folder.display()
+        );
+        None
+    }
+}
+
+/// Every .gltf and .glb under `folder`, sorted.
+pub fn models(folder: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut stack = vec![folder.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).expect("readable corpus").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("gltf" | "glb")
+            ) {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// How the corpus tests load a model: framed for a square image.
+pub fn load_options() -> LoadOptions {
+    LoadOptions {
+        framing: FramingOptions {
+            aspect: Some(1.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
