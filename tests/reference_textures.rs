@@ -224,7 +224,7 @@ fn run(cases: Vec<TexturedCase>) {
             failures.extend(judge(
                 case,
                 model,
-                &case.name,
+                case.name,
                 &format!("reference_textures/{}-{model}", case.name),
                 s,
                 &actual,
