@@ -323,19 +323,33 @@ fn wrap_modes_repeat_clamp_and_mirror_outside_zero_to_one() {
     // Coordinates from -1 to 2: three tiles of a 2x2 image across the
     // plane, 32 pixels a tile, 16 a texel. s and t take the same mode.
     let image = Arc::new(pattern_2x2());
-    let side = 96;
-    let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
     with_renderer(|r| {
         for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat] {
-            let scene = base_textured_plane(uv0, uv1, Vec3::ONE, texture(&image, nearest(wrap)));
-            let expected =
-                expected_over_plane(side, uv0, uv1, |uv| nearest_texel(&image, uv, wrap));
-            for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
-                let actual = draw_sized(r, &scene, &settings(model, side, false));
-                assert_image(&format!("wrap_{wrap:?}_{model}"), &actual, &expected, 0);
-            }
+            let models = [ShadingModel::Gouraud, ShadingModel::Phong];
+            assert_wrapped(r, &image, wrap, &models, &format!("wrap_{wrap:?}"));
         }
     });
+}
+
+/// Draws `image` (2 texels a side) across the plane at coordinates -1..2
+/// with `wrap` and P = Ke = 1 in each of `models`, 96 pixels square (16 a
+/// texel), and compares with the texels picked here, tolerance 0; the
+/// images are named `<test>_<model>`.
+fn assert_wrapped(
+    r: &mut Renderer,
+    image: &Arc<TextureImage>,
+    wrap: Wrap,
+    models: &[ShadingModel],
+    test: &str,
+) {
+    let side = 96;
+    let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
+    let scene = base_textured_plane(uv0, uv1, Vec3::ONE, texture(image, nearest(wrap)));
+    let expected = expected_over_plane(side, uv0, uv1, |uv| nearest_texel(image, uv, wrap));
+    for &model in models {
+        let actual = draw_sized(r, &scene, &settings(model, side, false));
+        assert_image(&format!("{test}_{model}"), &actual, &expected, 0);
+    }
 }
 
 #[test]
@@ -345,17 +359,8 @@ fn mirrored_repeat_holds_under_flat_shading() {
     // coordinates must still be interpolated per fragment and mirrored.
     // Same 2x2 image, coordinates -1..2, P = Ke = 1: tolerance 0.
     let image = Arc::new(pattern_2x2());
-    let side = 96;
-    let (uv0, uv1) = (Vec2::splat(-1.0), Vec2::splat(2.0));
-    let wrap = Wrap::MirroredRepeat;
-    let scene = base_textured_plane(uv0, uv1, Vec3::ONE, texture(&image, nearest(wrap)));
-    let expected = expected_over_plane(side, uv0, uv1, |uv| nearest_texel(&image, uv, wrap));
-    with_renderer(|r| {
-        for model in [ShadingModel::Flat, ShadingModel::GlFlat] {
-            let actual = draw_sized(r, &scene, &settings(model, side, false));
-            assert_image(&format!("mirrored_flat_{model}"), &actual, &expected, 0);
-        }
-    });
+    let models = [ShadingModel::Flat, ShadingModel::GlFlat];
+    with_renderer(|r| assert_wrapped(r, &image, Wrap::MirroredRepeat, &models, "mirrored_flat"));
 }
 
 #[test]
