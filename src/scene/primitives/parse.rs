@@ -137,6 +137,18 @@ fn set<T>(
     Ok(())
 }
 
+/// A `key=value` pair into its slot: the value parsed by `parse` (whose
+/// error names the mesh and key), then refused if the key was already set.
+fn set_parsed<T>(
+    slot: &mut Option<T>,
+    mesh: &'static str,
+    key: &'static str,
+    value: &str,
+    parse: fn(&'static str, &'static str, &str) -> Result<T, MeshError>,
+) -> Result<(), MeshError> {
+    set(slot, mesh, key, parse(mesh, key, value)?)
+}
+
 fn parse_u32(mesh: &'static str, key: &'static str, value: &str) -> Result<u32, MeshError> {
     value.parse().map_err(|_| MeshError::BadValue {
         mesh,
@@ -190,18 +202,8 @@ fn parse_uv_sphere(params: Option<&str>) -> Result<MeshSpec, MeshError> {
     for item in items(MESH, params)? {
         match item {
             Item::Pair(lower, key, value) => match lower.as_str() {
-                "slices" => set(
-                    &mut slices,
-                    MESH,
-                    "slices",
-                    parse_u32(MESH, "slices", value)?,
-                )?,
-                "stacks" => set(
-                    &mut stacks,
-                    MESH,
-                    "stacks",
-                    parse_u32(MESH, "stacks", value)?,
-                )?,
+                "slices" => set_parsed(&mut slices, MESH, "slices", value, parse_u32)?,
+                "stacks" => set_parsed(&mut stacks, MESH, "stacks", value, parse_u32)?,
                 _ => return Err(unknown_key(MESH, key, KNOWN)),
             },
             Item::Bare(item) => {
@@ -243,12 +245,9 @@ fn parse_subdivisions(
     for item in items(mesh, params)? {
         match item {
             Item::Pair(lower, key, value) => match lower.as_str() {
-                "subdivisions" => set(
-                    &mut subdivisions,
-                    mesh,
-                    "subdivisions",
-                    parse_u32(mesh, "subdivisions", value)?,
-                )?,
+                "subdivisions" => {
+                    set_parsed(&mut subdivisions, mesh, "subdivisions", value, parse_u32)?
+                }
                 _ => return Err(unknown_key(mesh, key, "subdivisions")),
             },
             Item::Bare(item) => {
@@ -272,23 +271,17 @@ fn parse_torus(params: Option<&str>) -> Result<MeshSpec, MeshError> {
         match item {
             Item::Pair(lower, key, value) => match lower.as_str() {
                 "major" | "major-segments" => {
-                    set(&mut major, MESH, "major", parse_u32(MESH, "major", value)?)?
+                    set_parsed(&mut major, MESH, "major", value, parse_u32)?
                 }
                 "minor" | "minor-segments" => {
-                    set(&mut minor, MESH, "minor", parse_u32(MESH, "minor", value)?)?
+                    set_parsed(&mut minor, MESH, "minor", value, parse_u32)?
                 }
-                "major-radius" => set(
-                    &mut major_radius,
-                    MESH,
-                    "major-radius",
-                    parse_f32(MESH, "major-radius", value)?,
-                )?,
-                "minor-radius" => set(
-                    &mut minor_radius,
-                    MESH,
-                    "minor-radius",
-                    parse_f32(MESH, "minor-radius", value)?,
-                )?,
+                "major-radius" => {
+                    set_parsed(&mut major_radius, MESH, "major-radius", value, parse_f32)?
+                }
+                "minor-radius" => {
+                    set_parsed(&mut minor_radius, MESH, "minor-radius", value, parse_f32)?
+                }
                 _ => return Err(unknown_key(MESH, key, KNOWN)),
             },
             Item::Bare(item) => {
