@@ -48,7 +48,7 @@ impl Default for FileAccess {
 
 /// A file's identity: the device and inode of the opened file, not its
 /// name, so that `a.bin`, `./a.bin` and a hard link to it are one file.
-type FileId = (u64, u64);
+pub type FileId = (u64, u64);
 
 /// The bytes of the files one run has read, shared by every clone of its
 /// [`FileAccess`] (like its [`Budget`]): four glTF buffers or two images
@@ -396,26 +396,6 @@ pub fn jpeg_truncated(bytes: &[u8]) -> bool {
     }
 }
 
-/// The file that `reference` (a path a model or scene file gives, relative
-/// to `folder`, the folder of the file that names it) stands for, once
-/// checked to stay inside `folder` or one of `access.extra_roots` after
-/// `..` and symbolic links are resolved. Absolute references are refused
-/// unless they fall under an extra root.
-///
-/// The check is on a path, and the file there may change before it is
-/// read: to read a referenced file use [`read_inside`] or
-/// [`read_prefix_inside`], which check the file they opened.
-pub fn resolve_inside(
-    folder: &Path,
-    reference: &Path,
-    access: &FileAccess,
-) -> Result<PathBuf, ReadError> {
-    let joined = folder.join(reference);
-    let resolved = fs::canonicalize(&joined).map_err(|source| ReadError::Io { source })?;
-    check_inside(folder, reference, &resolved, access)?;
-    Ok(resolved)
-}
-
 /// Fails unless `resolved` (where `reference`, relative to `folder`,
 /// leads) lies inside `folder` or one of the extra roots.
 fn check_inside(
@@ -507,6 +487,17 @@ pub fn read_inside(
     Ok((path, data))
 }
 
+/// A file read once per run (see [`read_inside_once`]).
+#[derive(Clone, Debug)]
+pub struct ReadInside {
+    /// Where the file opened really lies.
+    pub path: PathBuf,
+    /// Its device and inode: one key for every name it was given.
+    pub id: FileId,
+    /// Its bytes, shared with every other reference to it.
+    pub bytes: SharedBytes,
+}
+
 /// [`read_inside`], read once per run: a file already read through
 /// `access` (or a clone), whatever name it was given, is not read or
 /// charged again but shared.
@@ -514,7 +505,7 @@ pub fn read_inside_once(
     folder: &Path,
     reference: &Path,
     access: &FileAccess,
-) -> Result<(PathBuf, SharedBytes), ReadError> {
+) -> Result<ReadInside, ReadError> {
     read_prefix_inside_once(folder, reference, access.max_bytes, access)
 }
 
@@ -526,11 +517,11 @@ pub fn read_prefix_inside_once(
     reference: &Path,
     prefix: u64,
     access: &FileAccess,
-) -> Result<(PathBuf, SharedBytes), ReadError> {
+) -> Result<ReadInside, ReadError> {
     let (path, file, size, id) = open_inside(folder, reference, access)?;
     let take = prefix.min(access.max_bytes);
     if let Some(bytes) = access.read.get(id, take) {
-        return Ok((path, bytes));
+        return Ok(ReadInside { path, id, bytes });
     }
     let held = access.read.held(id);
     let limit = access.max_bytes;
@@ -548,7 +539,7 @@ pub fn read_prefix_inside_once(
     }
     let bytes = std::sync::Arc::new(data);
     access.read.keep(id, take, bytes.clone());
-    Ok((path, bytes))
+    Ok(ReadInside { path, id, bytes })
 }
 
 /// The first `prefix` bytes of the file `reference` names (see
@@ -666,19 +657,19 @@ mod tests {
         fs::write(dir.join("outside.bin"), b"o").unwrap();
         std::os::unix::fs::symlink(dir.join("outside.bin"), model.join("link.bin")).unwrap();
         let access = FileAccess::default();
-        assert!(resolve_inside(&model, Path::new("sub/a.bin"), &access).is_ok());
-        assert!(resolve_inside(&model, Path::new("sub/../sub/a.bin"), &access).is_ok());
+        assert!(read_inside(&model, Path::new("sub/a.bin"), &access).is_ok());
+        assert!(read_inside(&model, Path::new("sub/../sub/a.bin"), &access).is_ok());
         for bad in ["../outside.bin", "link.bin", "/etc/passwd"] {
-            let e = resolve_inside(&model, Path::new(bad), &access).unwrap_err();
+            let e = read_inside(&model, Path::new(bad), &access).unwrap_err();
             assert!(e.to_string().contains("--allow-files-under"), "{bad}: {e}");
         }
         let wider = FileAccess {
             extra_roots: vec![dir.clone()],
             ..FileAccess::default()
         };
-        assert!(resolve_inside(&model, Path::new("../outside.bin"), &wider).is_ok());
-        assert!(resolve_inside(&model, Path::new("link.bin"), &wider).is_ok());
-        assert!(resolve_inside(&model, Path::new("/etc/passwd"), &wider).is_err());
+        assert!(read_inside(&model, Path::new("../outside.bin"), &wider).is_ok());
+        assert!(read_inside(&model, Path::new("link.bin"), &wider).is_ok());
+        assert!(read_inside(&model, Path::new("/etc/passwd"), &wider).is_err());
         fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -1473,6 +1473,70 @@ fn a_file_named_twice_is_read_once() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn a_texture_named_through_two_paths_is_read_once() {
+    // One 1024x1024 image under two names, `tex.png` and a hard link to
+    // it: two paths, one file. Decoded once it fits a budget of 10 MiB
+    // (4 MiB kept, as much again for the decoder while it decodes); twice,
+    // it does not (see a_file_named_twice_is_read_once).
+    let dir = scratch("two-paths");
+    image::RgbaImage::from_pixel(1024, 1024, image::Rgba([40, 200, 40, 255]))
+        .save(dir.join("tex.png"))
+        .unwrap();
+    fs::hard_link(dir.join("tex.png"), dir.join("again.png")).unwrap();
+    let run = |model: &str, budget: &str| {
+        shadelab(
+            &dir,
+            &[
+                "render",
+                model,
+                "-s",
+                "16",
+                "--max-input-size",
+                budget,
+                "-o",
+                "out.png",
+            ],
+        )
+    };
+    // A scene file: two objects, one texture each.
+    textured_scene(&dir, "s.toml", &["tex.png", "again.png"]);
+    let out = run("s.toml", "10M");
+    assert!(
+        out.status.success(),
+        "scene file, two paths to one image: {}",
+        text(&out.stderr)
+    );
+    // The budget still holds: a second, different image of the same size
+    // does not fit.
+    image::RgbaImage::from_pixel(1024, 1024, image::Rgba([40, 40, 200, 255]))
+        .save(dir.join("other.png"))
+        .unwrap();
+    textured_scene(&dir, "s2.toml", &["tex.png", "other.png"]);
+    let out = run("s2.toml", "10M");
+    assert_error(&out, 1, &["other.png", "all its inputs together"]);
+    // An OBJ model whose two materials name the image by the two paths.
+    fs::write(
+        dir.join("m.mtl"),
+        "newmtl a\nKd 1 1 1\nmap_Kd tex.png\nnewmtl b\nKd 1 1 1\nmap_Kd again.png\n",
+    )
+    .unwrap();
+    fs::write(
+        dir.join("m.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\n\
+         usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 2/2 4/4 3/3\n",
+    )
+    .unwrap();
+    let out = run("m.obj", "10M");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        !text(&out.stderr).contains("untextured"),
+        "OBJ, two paths to one image: {}",
+        text(&out.stderr)
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `MemAvailable` of `/proc/meminfo`, in bytes.
 fn memory_available() -> Option<u64> {
     let text = fs::read_to_string("/proc/meminfo").ok()?;

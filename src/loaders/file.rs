@@ -49,7 +49,7 @@ where
 mod texture;
 
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
-use crate::input::{read_file, resolve_inside, FileAccess};
+use crate::input::{read_file, read_inside_once, FileAccess};
 use crate::scene::framing::{self, View};
 use crate::scene::normals::{NormalOptions, NormalWeighting};
 use crate::scene::{
@@ -1210,18 +1210,23 @@ impl Builder<'_> {
                 };
                 // The same rule as for a model's buffers: a scene file
                 // from elsewhere must not make shadelab read files outside
-                // its folder.
-                let path = resolve_inside(folder, relative, self.access).map_err(|e| {
+                // its folder. Opened first, then what was opened checked
+                // (docs/files.md, "Opened, then checked"): a file swapped
+                // for a link after a check is never read. Objects naming
+                // one file share one read of it.
+                let read = read_inside_once(folder, relative, self.access).map_err(|e| {
                     fail(format!(
                         "cannot read gltf = {:?}: {e}",
                         relative.display().to_string()
                     ))
                 })?;
+                let path = read.path;
                 let normals = self
                     .normals(t.normals.as_ref().and_then(ObjectNormals::generation))
                     .map_err(&fail)?;
-                let model = gltf_loader::load_with(
+                let model = gltf_loader::load_read(
                     &path,
+                    &read.bytes,
                     &GltfOptions {
                         scene: t.gltf_scene,
                         normals,

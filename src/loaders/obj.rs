@@ -38,7 +38,7 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use crate::input::{decode_image, read_file, read_inside, resolve_inside, FileAccess};
+use crate::input::{decode_image, read_file, read_inside, read_inside_once, FileAccess, FileId};
 use crate::scene::normals::{self, NormalOptions};
 use crate::scene::texture::{ObjectTextures, Sampler, Texture, TextureImage, MAX_TEXTURE_SIDE};
 use crate::scene::{Material, Mesh, Object};
@@ -402,7 +402,9 @@ fn object_mesh(
 /// Texture images read for one model, each file once.
 #[derive(Default)]
 struct TextureCache {
-    decoded: HashMap<PathBuf, Arc<TextureImage>>,
+    /// By the identity of the image file (device and inode): two names
+    /// for one file decode and charge it once.
+    decoded: HashMap<FileId, Arc<TextureImage>>,
     files: Vec<PathBuf>,
 }
 
@@ -502,22 +504,22 @@ fn texture_image(
     let ObjFiles::In { folder, access } = files else {
         return Err("files beside the model are not read here".into());
     };
-    let path = resolve_inside(folder, Path::new(name), access).map_err(|e| e.to_string())?;
-    if let Some(image) = cache.decoded.get(&path) {
+    // Opened, then checked to lie inside the folder (docs/files.md,
+    // "Opened, then checked"); a file read before under another name is
+    // shared, not read or charged again.
+    let read = read_inside_once(folder, Path::new(name), access).map_err(|e| e.to_string())?;
+    if let Some(image) = cache.decoded.get(&read.id) {
         return Ok(image.clone());
     }
-    // Read as opened and checked, not by the path checked above: the file
-    // there may have been swapped since.
-    let (_, bytes) = read_inside(folder, Path::new(name), access).map_err(|e| e.to_string())?;
-    let decoded = decode_image(&bytes, MAX_TEXTURE_SIDE, access).map_err(|e| e.to_string())?;
+    let decoded = decode_image(&read.bytes, MAX_TEXTURE_SIDE, access).map_err(|e| e.to_string())?;
     let image = Arc::new(TextureImage {
         name: name.to_string(),
         width: decoded.width,
         height: decoded.height,
         rgba8: decoded.rgba8,
     });
-    cache.decoded.insert(path.clone(), image.clone());
-    cache.files.push(path);
+    cache.decoded.insert(read.id, image.clone());
+    cache.files.push(read.path);
     Ok(image)
 }
 

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use glam::Vec2;
 use serde::Deserialize;
 
-use crate::input::{decode_image, read_inside, resolve_inside, FileAccess};
+use crate::input::{decode_image, read_inside_once, FileAccess, FileId};
 use crate::scene::texture::{
     BorderColour, Filter, Sampler, Texture, TextureImage, TextureTransform, Wrap,
     MAX_TEXCOORD_SETS, MAX_TEXTURE_SIDE,
@@ -165,8 +165,10 @@ pub(super) struct TextureImages<'a> {
     pub folder: Option<&'a Path>,
     /// Size limit and extra roots.
     pub access: &'a FileAccess,
-    /// Images already decoded, by resolved path.
-    pub decoded: HashMap<PathBuf, Arc<TextureImage>>,
+    /// Images already decoded, by the identity of their file (device and
+    /// inode), so that two names for one file (`a.png`, a hard link, a
+    /// link inside the folder) decode and charge it once.
+    pub decoded: HashMap<FileId, Arc<TextureImage>>,
     /// The image files read.
     pub files: Vec<PathBuf>,
 }
@@ -184,17 +186,16 @@ impl TextureImages<'_> {
         };
         let cannot = |e: String| format!("{key}: cannot use image = {shown:?}: {e}");
         // The rule of glTF models and buffers: nothing outside the scene
-        // file's folder (and the roots allowed) is read.
-        let path =
-            resolve_inside(folder, relative, self.access).map_err(|e| cannot(e.to_string()))?;
-        let image = match self.decoded.get(&path) {
+        // file's folder (and the roots allowed) is read, and the check is
+        // on the file opened, not on a path that may be swapped before the
+        // read (docs/files.md, "Opened, then checked"). A file read before
+        // under another name is shared, not read or charged again.
+        let read =
+            read_inside_once(folder, relative, self.access).map_err(|e| cannot(e.to_string()))?;
+        let image = match self.decoded.get(&read.id) {
             Some(image) => image.clone(),
             None => {
-                // Read as opened and checked, not by the path checked
-                // above: the file there may have been swapped since.
-                let (_, bytes) = read_inside(folder, relative, self.access)
-                    .map_err(|e| cannot(e.to_string()))?;
-                let decoded = decode_image(&bytes, MAX_TEXTURE_SIDE, self.access)
+                let decoded = decode_image(&read.bytes, MAX_TEXTURE_SIDE, self.access)
                     .map_err(|e| cannot(e.to_string()))?;
                 let image = Arc::new(TextureImage {
                     name: shown.clone(),
@@ -202,8 +203,8 @@ impl TextureImages<'_> {
                     height: decoded.height,
                     rgba8: decoded.rgba8,
                 });
-                self.decoded.insert(path.clone(), image.clone());
-                self.files.push(path);
+                self.decoded.insert(read.id, image.clone());
+                self.files.push(read.path);
                 image
             }
         };

@@ -175,7 +175,7 @@ impl std::ops::Deref for BufferBytes<'_> {
 /// `uri` is the buffer's URI, `None` for the `.glb`'s BIN chunk. A buffer
 /// shorter than it claims is an error; a longer one is cut (the spec allows
 /// padding). A file URI must be relative and stay inside the asset's folder
-/// (see [`crate::input::resolve_inside`]), so that a downloaded model
+/// (see [`crate::input::read_inside`]), so that a downloaded model
 /// cannot make shadelab read `/etc/passwd` or `../../secret`. The BIN
 /// chunk is borrowed, not copied: a 24 MB `.glb` is then read once.
 pub fn buffer_data<'b>(
@@ -217,10 +217,11 @@ pub fn buffer_data<'b>(
             // small buffer is not loaded in full. Opened, then checked to
             // lie inside the folder: never checked by path, then read.
             // Several buffers naming one file share one read of it.
-            let (path, data) =
+            let read =
                 read_prefix_inside_once(folder, Path::new(&name), byte_length as u64, access)
                     .map_err(|e| io(&folder.join(&name), e))?;
-            file = Some(path);
+            let data = read.bytes;
+            file = Some(read.path);
             let len = data.len();
             BufferBytes::Shared(data, len)
         }

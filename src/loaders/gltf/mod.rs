@@ -161,11 +161,28 @@ pub fn load_with(
             reason: e.to_string(),
         })
     })?;
+    load_read(path, &bytes, options, access)
+}
+
+/// Loads the glTF file at `path` from `bytes`, its content already read
+/// (by a caller that opened the file first and checked what it opened,
+/// as a scene file's `gltf =` is read), resolving external buffers
+/// relative to the folder of `path`.
+pub fn load_read(
+    path: &Path,
+    bytes: &[u8],
+    options: &GltfOptions,
+    access: &FileAccess,
+) -> Result<GltfModel, GltfError> {
+    let fail = |problem| GltfError {
+        file: path.to_path_buf(),
+        problem,
+    };
     let folder = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    load_bytes(&bytes, ExternalFiles::In { folder, access }, options).map_err(fail)
+    load_bytes(bytes, ExternalFiles::In { folder, access }, options).map_err(fail)
 }
 
 /// Loads a glTF asset from memory; `files` says where external buffers are

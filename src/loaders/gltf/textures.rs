@@ -194,9 +194,9 @@ fn image_bytes<'b>(
     let name = container::percent_decode(uri).ok_or("its uri has a malformed %-escape")?;
     // Opened, then checked to lie inside the folder (no gap between the
     // check and the read).
-    let (path, data) = read_inside_once(folder, std::path::Path::new(&name), access)
+    let read = read_inside_once(folder, std::path::Path::new(&name), access)
         .map_err(|e| format!("cannot read {}: {e}", folder.join(&name).display()))?;
-    Ok((Encoded::File(data), Some(path)))
+    Ok((Encoded::File(read.bytes), Some(read.path)))
 }
 
 /// An image's encoded bytes: from a buffer view or a `data:` URI, or a
