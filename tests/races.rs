@@ -42,6 +42,26 @@ fn identities(dir: &Path) -> Vec<(String, u64)> {
         .collect()
 }
 
+/// Exchanges the names `a` and `b` atomically (`renameat2` with
+/// `RENAME_EXCHANGE`): each path always names one of the two.
+fn exchange(a: &Path, b: &Path) {
+    use std::os::unix::ffi::OsStrExt as _;
+    let c = |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes()).unwrap();
+    let (a, b) = (c(a), c(b));
+    // SAFETY: both are NUL-terminated paths that outlive the call; the
+    // call reads them only.
+    let done = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            a.as_ptr(),
+            libc::AT_FDCWD,
+            b.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    assert_eq!(done, 0, "renameat2: {}", std::io::Error::last_os_error());
+}
+
 /// A thread flipping something until stopped; `stop` returns how many
 /// flips it made.
 struct Flipper {
@@ -72,10 +92,10 @@ impl Flipper {
     }
 }
 
-/// How long a flipper leaves the real folder or file in place between two
-/// flips: long enough for some runs to find it, short enough for many
-/// flips to fall inside each run.
-const HOLD: Duration = Duration::from_micros(300);
+/// How long a file flipper leaves the regular file in place after each
+/// flip: long enough for some runs to read it, short enough for many flips
+/// to fall inside each run.
+const HOLD: Duration = Duration::from_micros(100);
 
 /// Flips `file` between a regular file holding `inside` and a link to
 /// `target`, each time by renaming a fresh name over it, so that `file`
@@ -101,7 +121,8 @@ fn refused_as_outside(stderr: &str) -> bool {
 #[test]
 fn a_panels_folder_swapped_during_removal_leads_nowhere() {
     // While `figures` removes the panels of its last run, `o/panels` flips
-    // between the real folder and a link to `elsewhere`, which holds hard
+    // between the real folder and a link to `elsewhere` (exchanged
+    // atomically, so that it is always one or the other), which holds hard
     // links to the very same files (so that even their identity matches).
     // The names in `elsewhere` are the user's: no run may remove one.
     let dir = scratch("panels-swap");
@@ -109,6 +130,7 @@ fn a_panels_folder_swapped_during_removal_leads_nowhere() {
     shadelab_ok(&dir, &figures);
     let elsewhere = dir.join("elsewhere");
     fs::create_dir_all(&elsewhere).unwrap();
+    std::os::unix::fs::symlink("../elsewhere", dir.join("o/link")).unwrap();
     let deadline = Instant::now() + RACE;
     let (mut runs, mut failed, mut exercised, mut flips) = (0, 0, 0, 0);
     let mut lost = Vec::new();
@@ -120,25 +142,20 @@ fn a_panels_folder_swapped_during_removal_leads_nowhere() {
         let before = listing(&elsewhere);
         let written = identities(&dir.join("o/panels"));
         let flipper = {
-            let (panels, real) = (dir.join("o/panels"), dir.join("o/real"));
+            let (panels, link) = (dir.join("o/panels"), dir.join("o/link"));
             Flipper::start(move || {
-                if fs::rename(&panels, &real).is_ok() {
-                    let _ = std::os::unix::fs::symlink("../elsewhere", &panels);
-                    std::thread::yield_now();
-                    let _ = fs::remove_file(&panels);
-                    // Fails when the run made a new `panels` meanwhile;
-                    // mended after the run.
-                    let _ = fs::rename(&real, &panels);
-                }
-                std::thread::sleep(HOLD);
+                exchange(&panels, &link);
+                std::thread::yield_now();
             })
         };
         let out = shadelab(&dir, &figures);
         flips += flipper.stop();
-        if dir.join("o/real").exists() {
-            let panels = dir.join("o/panels");
-            let _ = fs::remove_file(&panels).or_else(|_| fs::remove_dir_all(&panels));
-            fs::rename(dir.join("o/real"), &panels).unwrap();
+        if fs::symlink_metadata(dir.join("o/panels"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+        {
+            exchange(&dir.join("o/panels"), &dir.join("o/link"));
         }
         runs += 1;
         failed += usize::from(!out.status.success());
