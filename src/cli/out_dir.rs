@@ -351,10 +351,7 @@ impl OutDir {
         let render = shadelab::gpu::RenderedImage {
             width: image.width(),
             height: image.height(),
-            pixels: image
-                .pixels()
-                .flat_map(|p| [p[0], p[1], p[2], 255])
-                .collect(),
+            pixels: shadelab::imaging::composite::opaque_pixels(image),
             encoding: Default::default(),
         };
         self.save_render(name, &render)

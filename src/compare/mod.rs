@@ -227,10 +227,7 @@ pub fn save_rgba(path: &Path, image: &RgbaImage) -> Result<(), CompareError> {
 
 /// Writes an RGB image as an opaque RGBA PNG, atomically.
 pub fn save_rgb(path: &Path, image: &RgbImage) -> Result<(), CompareError> {
-    let pixels = image
-        .pixels()
-        .flat_map(|p| [p[0], p[1], p[2], 255])
-        .collect();
+    let pixels = crate::imaging::composite::opaque_pixels(image);
     let render = RenderedImage {
         width: image.width(),
         height: image.height(),

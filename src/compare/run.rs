@@ -410,12 +410,23 @@ fn closeups(
     for render in renders {
         images.push((render.name.clone(), crop_zoom(&render.image, rect, zoom)?));
     }
+    // The difference map is per pixel, so the close-up's is the map of the
+    // cropped images: made from the rectangle alone, not the whole image.
+    let whole = Rect {
+        x: 0,
+        y: 0,
+        w: rect.w,
+        h: rect.h,
+    };
+    let reference_crop = crop_zoom(reference_image, rect, 1)?;
     for pair in pairs {
         let test = &renders[pair.test];
-        let map = difference_map(&test.image, reference_image, &pair.mask, options.diff_scale);
+        let mask = pair.mask.crop(rect.x, rect.y, rect.w, rect.h);
+        let test_crop = crop_zoom(&test.image, rect, 1)?;
+        let map = difference_map(&test_crop, &reference_crop, &mask, options.diff_scale);
         images.push((
             format!("diff {}-{reference_name}", test.name),
-            crop_zoom(&opaque(&map), rect, zoom)?,
+            crop_zoom(&opaque(&map), whole, zoom)?,
         ));
         if let Some(flip) = &pair.flip {
             images.push((

@@ -32,20 +32,34 @@ pub struct Panel<'a> {
 
 /// `image` blended over [`BACKDROP`] by its alpha.
 pub fn over_backdrop(image: &RgbaImage) -> RgbImage {
-    RgbImage::from_fn(image.width(), image.height(), |x, y| {
-        let p = image.get_pixel(x, y);
-        let a = f64::from(p[3]) / 255.0;
-        Rgb([0, 1, 2]
-            .map(|c| (f64::from(p[c]) * a + f64::from(BACKDROP[c]) * (1.0 - a)).round() as u8))
-    })
+    let mut out = RgbImage::new(image.width(), image.height());
+    for (p, o) in image.chunks_exact(4).zip(out.chunks_exact_mut(3)) {
+        let a = u32::from(p[3]);
+        for c in 0..3 {
+            // round((p a + B (255 - a)) / 255) in integers: the exact
+            // quotient is never halfway (its numerator is an integer), so
+            // this is the rounding of the real blend.
+            let blended = u32::from(p[c]) * a + u32::from(BACKDROP[c]) * (255 - a);
+            o[c] = ((blended + 127) / 255) as u8;
+        }
+    }
+    out
 }
 
 /// An opaque RGBA copy of an RGB image (to use a map as a panel).
 pub fn opaque(image: &RgbImage) -> RgbaImage {
-    RgbaImage::from_fn(image.width(), image.height(), |x, y| {
-        let p = image.get_pixel(x, y);
-        image::Rgba([p[0], p[1], p[2], 255])
-    })
+    RgbaImage::from_raw(image.width(), image.height(), opaque_pixels(image))
+        .unwrap_or_else(|| RgbaImage::new(image.width(), image.height()))
+}
+
+/// The RGBA8 bytes of an RGB image, alpha 255: one pass over the rows
+/// (an iterator of 4-byte arrays was a fifth of a compare run at 4200x4200).
+pub fn opaque_pixels(image: &RgbImage) -> Vec<u8> {
+    let mut pixels = vec![255u8; image.width() as usize * image.height() as usize * 4];
+    for (p, o) in image.chunks_exact(3).zip(pixels.chunks_exact_mut(4)) {
+        o[..3].copy_from_slice(p);
+    }
+    pixels
 }
 
 /// The smallest size labels shrink to so that they fit their panels.

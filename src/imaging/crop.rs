@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 use serde::Serialize;
 
-use super::metrics::{pixel_differences, Mask};
+use super::metrics::Mask;
 use super::{ImagingError, RgbaImage};
 
 /// A rectangle of pixels: left, top, width, height.
@@ -71,37 +71,46 @@ pub fn crop_zoom(image: &RgbaImage, rect: Rect, zoom: u32) -> Result<RgbaImage, 
 
 /// The `w` x `h` rectangle (clamped to the image) whose summed pixel
 /// difference between `a` and `b` is largest, over counted pixels; the
-/// first such rectangle row by row when several tie. Uses a summed-area
-/// table, so every position is tried in constant time each.
+/// first such rectangle row by row when several tie. Every position is
+/// tried in constant time each, from column sums over `h` rows that slide
+/// down one row at a time: memory for one row of sums, where a summed-area
+/// table of the whole image took 8 bytes a pixel (512 MiB at 8192x8192).
 pub fn largest_difference(a: &RgbaImage, b: &RgbaImage, mask: &Mask, w: u32, h: u32) -> Rect {
     let (width, height) = a.dimensions();
     let (w, h) = (w.clamp(1, width.max(1)), h.clamp(1, height.max(1)));
-    let stride = width as usize + 1;
-    // table[(y) * stride + x] = sum of differences above and left of (x, y).
-    let mut table = vec![0u64; stride * (height as usize + 1)];
-    let differences: Vec<u8> = pixel_differences(a, b).collect();
-    for y in 0..height as usize {
-        let mut row = 0u64;
-        for x in 0..width as usize {
-            let i = y * width as usize + x;
-            if mask.counts_index(i) {
-                row += u64::from(differences[i]);
-            }
-            table[(y + 1) * stride + x + 1] = table[y * stride + x + 1] + row;
+    let (cols, win) = (width as usize, w as usize);
+    // The counted difference of pixel (x, y); 0 outside the images.
+    let difference = |x: usize, y: usize| -> u64 {
+        let i = y * cols + x;
+        if y >= height as usize || !mask.counts_index(i) {
+            return 0;
         }
-    }
-    let sum = |x: usize, y: usize| {
-        let (x1, y1) = (x + w as usize, y + h as usize);
-        table[y1 * stride + x1] + table[y * stride + x]
-            - table[y * stride + x1]
-            - table[y1 * stride + x]
+        let (p, q) = (a.as_raw(), b.as_raw());
+        let d = (0..3)
+            .map(|c| p[4 * i + c].abs_diff(q[4 * i + c]))
+            .max()
+            .unwrap_or(0);
+        u64::from(d)
     };
+    // column[x]: the sum over rows y..y + h of column x.
+    let mut column: Vec<u64> = (0..cols)
+        .map(|x| (0..h as usize).map(|y| difference(x, y)).sum())
+        .collect();
     let mut best = (0u64, 0u32, 0u32);
     for y in 0..=(height - h) {
-        for x in 0..=(width - w) {
-            let s = sum(x as usize, y as usize);
-            if s > best.0 {
-                best = (s, x, y);
+        let mut sum: u64 = column[..win].iter().sum();
+        for x in 0..=(width - w) as usize {
+            if x > 0 {
+                sum = sum + column[x + win - 1] - column[x - 1];
+            }
+            if sum > best.0 {
+                best = (sum, x as u32, y);
+            }
+        }
+        if y < height - h {
+            let (top, bottom) = (y as usize, (y + h) as usize);
+            for (x, c) in column.iter_mut().enumerate() {
+                *c = *c + difference(x, bottom) - difference(x, top);
             }
         }
     }

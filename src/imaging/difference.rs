@@ -5,8 +5,6 @@
 use std::fmt;
 use std::str::FromStr;
 
-use image::Rgb;
-
 use super::colour_map::{heat, ColourBar};
 use super::metrics::{pixel_differences, Mask};
 use super::{RgbImage, RgbaImage};
@@ -94,15 +92,21 @@ impl FromStr for DiffScale {
 /// The difference map of `a` and `b` (same size): masked pixels grey,
 /// the rest through [`heat`] on `scale`.
 pub fn difference_map(a: &RgbaImage, b: &RgbaImage, mask: &Mask, scale: DiffScale) -> RgbImage {
-    let width = a.width();
-    let mut map = RgbImage::new(width, a.height());
-    for (i, d) in pixel_differences(a, b).enumerate() {
+    // A difference is one of 256 levels: each level's colour is worked out
+    // once, not once per pixel (at 4200x4200 the colour map's logarithm
+    // and interpolation per pixel were a fifth of a compare run).
+    let colours: Vec<[u8; 3]> = (0..=255u8).map(|d| heat(scale.position(d))).collect();
+    let mut map = RgbImage::new(a.width(), a.height());
+    for (i, (d, out)) in pixel_differences(a, b)
+        .zip(map.chunks_exact_mut(3))
+        .enumerate()
+    {
         let colour = if mask.counts_index(i) {
-            heat(scale.position(d))
+            colours[usize::from(d)]
         } else {
             MASKED
         };
-        map.put_pixel(i as u32 % width, i as u32 / width, Rgb(colour));
+        out.copy_from_slice(&colour);
     }
     map
 }

@@ -66,6 +66,22 @@ impl Mask {
     pub fn dimensions(&self) -> (u32, u32) {
         (self.width, self.height)
     }
+
+    /// The part of the mask inside the `w` x `h` rectangle at (`x`, `y`),
+    /// which must lie inside it.
+    pub fn crop(&self, x: u32, y: u32, w: u32, h: u32) -> Mask {
+        let counted = (y..y + h)
+            .flat_map(|row| {
+                let start = row as usize * self.width as usize + x as usize;
+                self.counted[start..start + w as usize].iter().copied()
+            })
+            .collect();
+        Mask {
+            width: w,
+            height: h,
+            counted,
+        }
+    }
 }
 
 /// The share of counted pixels over one threshold.
