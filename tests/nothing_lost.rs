@@ -1068,7 +1068,12 @@ fn writes_go_through_the_output_module() {
         "libc::open",
         "libc::unlink",
     ];
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The sources of another checkout can be scanned instead, to see the
+    // test fail on the code before a fix.
+    let root = std::env::var_os("SHADELAB_TEST_SOURCES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    let root = root.as_path();
     let mut stack = vec![root.join("src")];
     let mut found = Vec::new();
     while let Some(d) = stack.pop() {
@@ -1089,12 +1094,54 @@ fn writes_go_through_the_output_module() {
                     found.push(format!("{relative}: {call}"));
                 }
             }
+            if relative.starts_with("src/cli/") {
+                let writes = path_writes(code);
+                let allowed = single_file_writes(&relative);
+                if writes != allowed {
+                    found.push(format!(
+                        "{relative}: {writes} writes by path ({allowed} allowed: the \
+                         single-file outputs; an out-dir file goes through OutDir)"
+                    ));
+                }
+            }
         }
     }
     assert!(
         found.is_empty(),
         "writes outside the output module: {found:#?}"
     );
+}
+
+/// Calls in `code` of the writers that take a path (`write_bytes(path,
+/// ..)`, `write_png`, and compare's `save_rgb`/`save_rgba`), not the
+/// out-dir's methods of the same names (`out.write_bytes(name, ..)`) and
+/// not their definitions.
+fn path_writes(code: &str) -> usize {
+    let mut count = 0;
+    for name in ["write_bytes(", "write_png(", "save_rgb(", "save_rgba("] {
+        for (at, _) in code.match_indices(name) {
+            let before = code[..at].trim_end_matches(|c: char| c.is_alphanumeric() || c == '_');
+            let whole = before.len() == at;
+            let method = before.ends_with('.');
+            let definition = before.ends_with("fn ");
+            if whole && !method && !definition {
+                count += 1;
+            }
+        }
+    }
+    count
+}
+
+/// The writes by path a command's module may make: each writes one file a
+/// flag names (`-o`, `--json`), never one of an output folder.
+fn single_file_writes(relative: &str) -> usize {
+    match relative {
+        // -o FILE
+        "src/cli/render.rs" => 1,
+        // --json FILE
+        "src/cli/compare.rs" | "src/cli/diff.rs" | "src/cli/bench.rs" => 1,
+        _ => 0,
+    }
 }
 
 #[test]
