@@ -54,7 +54,9 @@ impl From<OutputError> for crate::error::Error {
     }
 }
 
-pub use crate::pixels::png::{encode_png, encode_png_into};
+pub use crate::pixels::png::{
+    encode_png, encode_png_into, encode_rgb_as_rgba_png_into, encode_rgba_png_into,
+};
 
 /// Encodes `image` as an RGBA8 PNG and writes it to `path` atomically (see
 /// [`write_atomically`]).

@@ -15,8 +15,8 @@ use shadelab::animation::Motion;
 use shadelab::compare::html::{compare_report, CompareReport, PairReport};
 use shadelab::compare::profile::Profile;
 use shadelab::compare::run::{
-    animate, background_rgba8, compare, flip_by_default, measure_renders, Closeup, CompareOptions,
-    Comparison, Contender,
+    animate, background_rgba8, flip_by_default, measure_compared, render_compared, Closeup,
+    CompareOptions, Comparison, Contender, Rendered,
 };
 use shadelab::compare::{from_render, RgbaImage};
 use shadelab::gpu::{Context, RenderSettings, Renderer};
@@ -179,8 +179,11 @@ pub fn run(args: CompareArgs) -> Result<ExitCode> {
         renderer.check_settings(settings)?;
     }
     let device_name = renderer.context().device_name().to_string();
-    let result = render_and_measure(&args, &plan, &mut renderer)?;
+    let rendered = render_all(&args, &plan, &mut renderer)?;
+    // The renderer's render targets and readback buffers are as large as
+    // the images: freed before the measuring, which needs as much again.
     drop(renderer);
+    let result = measure_compared(rendered, &plan.options)?;
     let mut out = super::out_dir::start_run(&args.out_dir, &plan.written, &plan.inputs)?;
     let crops = write_images(&args, &plan, &result, &mut out)?;
     let description = describe(&args, &plan, &result, &device_name);
@@ -348,15 +351,11 @@ fn plan(args: &CompareArgs) -> Result<Plan> {
 }
 
 /// Renders every model (every frame, with --animate, whose animation is
-/// written here) and measures each pair.
-fn render_and_measure(
-    args: &CompareArgs,
-    plan: &Plan,
-    renderer: &mut Renderer,
-) -> Result<Comparison> {
+/// written here); the first frame's renders are measured.
+fn render_all(args: &CompareArgs, plan: &Plan, renderer: &mut Renderer) -> Result<Rendered> {
     let models = &plan.models;
     Ok(match &plan.animation {
-        None => compare(
+        None => render_compared(
             renderer,
             &plan.scene,
             contenders(&plan.scene, models, &plan.settings)?,
@@ -380,7 +379,10 @@ fn render_and_measure(
                     .collect::<Vec<_>>()
                     .join(", "),
             );
-            measure_renders(first, &plan.options)?
+            Rendered {
+                renders: first,
+                overlaid: None,
+            }
         }
     })
 }

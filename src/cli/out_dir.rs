@@ -335,33 +335,28 @@ impl OutDir {
         })
     }
 
-    /// Writes an RGBA image as a PNG to `name`.
+    /// Writes an RGBA image as a PNG to `name`, encoded from the image's
+    /// own pixels (no copy of them).
     pub fn save_rgba(&mut self, name: &str, image: &shadelab::compare::RgbaImage) -> Result<()> {
-        let render = shadelab::gpu::RenderedImage {
-            width: image.width(),
-            height: image.height(),
-            pixels: image.as_raw().clone(),
-            encoding: Default::default(),
-        };
-        self.save_render(name, &render)
-    }
-
-    /// Writes an RGB image as an opaque RGBA PNG to `name`.
-    pub fn save_rgb(&mut self, name: &str, image: &shadelab::compare::RgbImage) -> Result<()> {
-        let render = shadelab::gpu::RenderedImage {
-            width: image.width(),
-            height: image.height(),
-            pixels: shadelab::imaging::composite::opaque_pixels(image),
-            encoding: Default::default(),
-        };
-        self.save_render(name, &render)
-    }
-
-    fn save_render(&mut self, name: &str, render: &shadelab::gpu::RenderedImage) -> Result<()> {
         let path = self.path(name);
         self.write(name, |w| {
-            shadelab::output::encode_png_into(w, render)
+            shadelab::output::encode_rgba_png_into(w, image.width(), image.height(), image.as_raw())
                 .map_err(|source| OutputError::Encode { path, source })
+        })
+    }
+
+    /// Writes an RGB image as an opaque RGBA PNG to `name`, widened to RGBA
+    /// a band of rows at a time as it is encoded.
+    pub fn save_rgb(&mut self, name: &str, image: &shadelab::compare::RgbImage) -> Result<()> {
+        let path = self.path(name);
+        self.write(name, |w| {
+            shadelab::output::encode_rgb_as_rgba_png_into(
+                w,
+                image.width(),
+                image.height(),
+                image.as_raw(),
+            )
+            .map_err(|source| OutputError::Encode { path, source })
         })
     }
 

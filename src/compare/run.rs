@@ -207,23 +207,48 @@ impl Comparison {
     }
 }
 
-/// Renders the scene for every [`Contender::Render`] (in one batch, so the
-/// meshes are uploaded once) and measures them all against the reference.
+/// Renders every contender and measures each against the reference
+/// ([`render_compared`], then [`measure_compared`]).
 pub fn compare(
     renderer: &mut Renderer,
     scene: &Scene,
     contenders: Vec<Contender>,
     options: &CompareOptions,
 ) -> Result<Comparison, CompareError> {
+    let rendered = render_compared(renderer, scene, contenders, options)?;
+    measure_compared(rendered, options)
+}
+
+/// The images a comparison measures: the plain renders (and passed-through
+/// images) in the contenders' order, and, when some contender asked for
+/// overlays, the overlaid renders shown instead.
+pub struct Rendered {
+    /// The plain images, measured.
+    pub renders: Vec<Render>,
+    /// The overlaid renders, shown side by side, if any were asked for.
+    pub overlaid: Option<Vec<RgbaImage>>,
+}
+
+/// Renders every contender in one batch (the plain renders, then the
+/// overlaid ones when any contender has overlays). Nothing is measured, so
+/// that a caller can free the renderer (its render targets and readback
+/// buffers, as large as the images) before [`measure_compared`].
+pub fn render_compared(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    contenders: Vec<Contender>,
+    options: &CompareOptions,
+) -> Result<Rendered, CompareError> {
     check_contenders(contenders.iter().map(Contender::name), options.reference)?;
     let overlays = contenders
         .iter()
         .any(|c| matches!(c, Contender::Render { settings, .. } if !settings.overlay.is_none()));
     if !overlays {
-        let renders = render_contenders(renderer, scene, contenders)?;
-        return measure_renders(renders, options);
+        return Ok(Rendered {
+            renders: render_contenders(renderer, scene, contenders)?,
+            overlaid: None,
+        });
     }
-    // One batch: the plain renders, then the overlaid ones.
     let count = contenders.len();
     let plain: Vec<Contender> = contenders
         .iter()
@@ -246,7 +271,22 @@ pub fn compare(
         .into_iter()
         .map(|r| r.image)
         .collect();
-    let mut comparison = measure_renders(renders, options)?;
+    Ok(Rendered {
+        renders,
+        overlaid: Some(overlaid),
+    })
+}
+
+/// Measures what [`render_compared`] rendered; with overlays, the
+/// side-by-side image shows the overlaid renders.
+pub fn measure_compared(
+    rendered: Rendered,
+    options: &CompareOptions,
+) -> Result<Comparison, CompareError> {
+    let mut comparison = measure_renders(rendered.renders, options)?;
+    let Some(overlaid) = rendered.overlaid else {
+        return Ok(comparison);
+    };
     let shown: Vec<Render> = comparison
         .renders
         .iter()

@@ -22,12 +22,64 @@ const PNG_FILTER: FilterType = FilterType::Paeth;
 /// Encodes `image` as an RGBA8 PNG into `writer`, with the settings every
 /// file shadelab writes uses.
 pub fn encode_png_into(writer: impl Write, image: &Image) -> Result<(), image::ImageError> {
+    encode_rgba_png_into(writer, image.width, image.height, &image.pixels)
+}
+
+/// [`encode_png_into`] for RGBA8 pixels held elsewhere (an
+/// `image::RgbaImage`), without copying them into an [`Image`] first.
+pub fn encode_rgba_png_into(
+    writer: impl Write,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+) -> Result<(), image::ImageError> {
     PngEncoder::new_with_quality(writer, PNG_COMPRESSION, PNG_FILTER).write_image(
-        &image.pixels,
-        image.width,
-        image.height,
+        rgba,
+        width,
+        height,
         ExtendedColorType::Rgba8,
     )
+}
+
+/// Encodes the RGB8 pixels `rgb` (`width` x `height`, rows top first) as
+/// the same RGBA8 PNG, alpha 255, into `writer`: the rows are widened a
+/// band at a time while they stream into the encoder, so no RGBA copy of
+/// the whole image is made (for compare's side-by-side at 8192x8192 one
+/// such copy was over 1 GiB). The settings are [`PNG_COMPRESSION`] and
+/// [`PNG_FILTER`], as the png crate names them.
+pub fn encode_rgb_as_rgba_png_into(
+    writer: impl Write,
+    width: u32,
+    height: u32,
+    rgb: &[u8],
+) -> Result<(), image::ImageError> {
+    let io = |e: png::EncodingError| image::ImageError::IoError(std::io::Error::other(e));
+    let row = width as usize * 3;
+    if rgb.len() != row * height as usize {
+        return Err(image::ImageError::Parameter(
+            image::error::ParameterError::from_kind(
+                image::error::ParameterErrorKind::DimensionMismatch,
+            ),
+        ));
+    }
+    let mut encoder = png::Encoder::new(writer, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Paeth);
+    let mut writer = encoder.write_header().map_err(io)?;
+    let mut stream = writer.stream_writer().map_err(io)?;
+    const BAND_ROWS: usize = 64;
+    let mut band = Vec::with_capacity(width as usize * 4 * BAND_ROWS);
+    for rows in rgb.chunks(row.max(1) * BAND_ROWS) {
+        band.clear();
+        for p in rows.chunks_exact(3) {
+            band.extend_from_slice(&[p[0], p[1], p[2], 255]);
+        }
+        stream.write_all(&band).map_err(image::ImageError::IoError)?;
+    }
+    stream.finish().map_err(io)?;
+    writer.finish().map_err(io)
 }
 
 /// Encodes `image` as an RGBA8 PNG in memory, exactly as a file is
