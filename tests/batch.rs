@@ -252,3 +252,49 @@ fn cli_batches_run_clean_under_synchronisation_validation() {
     }
     assert!(dir.join("t-004.png").is_file() && dir.join("o.png").is_file());
 }
+
+/// Renderers made and dropped on several threads at once, as the tests and
+/// an embedding program do. The Vulkan loader changes its process-wide lists
+/// of instances and devices without a lock, so unserialised context creation
+/// and destruction crashed (SIGSEGV in `vkGetDeviceProcAddr` while another
+/// thread enumerated devices) on Debian 13's loader: without the lock, this
+/// test crashed in 5 runs of 10 under gdb (which widens the window; rarely
+/// without it), the batch tests above in 13 of 30. shadelab holds one lock
+/// around those calls. The last round renders, so a device that came up broken
+/// would show as a wrong frame.
+#[test]
+fn renderers_made_and_dropped_on_many_threads_at_once_all_render() {
+    const THREADS: usize = 4;
+    const ROUNDS: usize = 10;
+    let scene = Scene::default_scene();
+    let s = settings(16, 16, 1, ShadingModel::Gouraud);
+    let expected = common::with_renderer(|r| r.render(&scene, &s).expect("render").0);
+    let start = std::sync::Barrier::new(THREADS);
+    std::thread::scope(|threads| {
+        for thread in 0..THREADS {
+            let (scene, s, expected, start) = (&scene, &s, &expected, &start);
+            threads.spawn(move || {
+                // Both kinds of instance the batch tests make at once.
+                let options = if thread % 2 == 0 {
+                    sync_validation()
+                } else {
+                    ContextOptions {
+                        validation: true,
+                        ..ContextOptions::default()
+                    }
+                };
+                start.wait();
+                for _ in 1..ROUNDS {
+                    common::with_renderer_options(options.clone(), |_| ());
+                }
+                let image = common::with_renderer_options(options, |r| {
+                    r.render(scene, s).expect("render").0
+                });
+                assert_eq!(
+                    &image, expected,
+                    "a renderer made beside others draws the same frame"
+                );
+            });
+        }
+    });
+}

@@ -3,7 +3,7 @@
 use std::ffi::{c_char, CStr};
 use std::fmt;
 use std::str::FromStr;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
 use ash::vk;
@@ -14,6 +14,30 @@ use super::{GpuError, VkContext};
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 /// Dynamic rendering and synchronization2 are core in 1.3; lavapipe has it.
 const REQUIRED_API: u32 = vk::API_VERSION_1_3;
+
+/// Held while a context is made (instance, device choice, device) or
+/// destroyed.
+///
+/// The Vulkan loader keeps every instance and logical device of the process
+/// in lists that `vkCreateDevice`, `vkDestroyDevice` and device enumeration
+/// change without a lock, while `vkGetDeviceProcAddr` (which `ash` calls for
+/// every device function right after creation) walks them. Two contexts made
+/// or dropped on two threads at once can therefore read a freed entry: the
+/// batch tests crashed there in 13 runs of 30 on Debian 13's loader
+/// (docs/architecture.md, "Threads"). The Vulkan specification lets these
+/// calls run concurrently, so the fault is the loader's; until every
+/// supported loader is fixed, shadelab serialises them itself. It happens
+/// once per renderer, so the lock costs nothing measurable; rendering is not
+/// serialised.
+static LOADER_LIFECYCLE: Mutex<()> = Mutex::new(());
+
+/// Takes [`LOADER_LIFECYCLE`]. A panic while it was held cannot leave the
+/// `()` it guards in a bad state, so a poisoned lock is simply taken.
+fn loader_lifecycle() -> MutexGuard<'static, ()> {
+    LOADER_LIFECYCLE
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+}
 
 /// Which device to render on.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -307,6 +331,7 @@ fn enumerate(
 /// Lists the instance version and every device, for `shadelab info`.
 pub fn system_report() -> Result<SystemReport, GpuError> {
     let entry = load_entry()?;
+    let _lifecycle = loader_lifecycle();
     // SAFETY: a plain query.
     let version = unsafe { entry.try_enumerate_instance_version() }
         .call("vkEnumerateInstanceVersion")?
@@ -410,6 +435,9 @@ impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
         let entry = load_entry()?;
+        // Held until the device exists: every loader call below changes or
+        // walks the loader's process-wide lists (see LOADER_LIFECYCLE).
+        let _lifecycle = loader_lifecycle();
         let validation_on = options.validation || options.synchronization_validation;
         if validation_on && !layer_available(&entry)? {
             return Err(GpuError::ValidationLayerMissing);
@@ -573,12 +601,14 @@ impl Drop for Partial<'_> {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        // SAFETY: waiting is a plain call on the device the Context owns.
+        let _ = unsafe { self.device.device_wait_idle() };
+        let _lifecycle = loader_lifecycle();
         // SAFETY: the Context owns the device, messenger and instance and
         // destroys each once, children first. Renderer (which owns every
         // object made from the device) is dropped before its Context, and
-        // waiting for idle means no queue work still uses them.
+        // waiting for idle above means no queue work still uses them.
         unsafe {
-            let _ = self.device.device_wait_idle();
             self.device.destroy_device(None);
             if let Some((loader, messenger)) = self.debug.take() {
                 loader.destroy_debug_utils_messenger(messenger, None);
