@@ -1,12 +1,9 @@
 #version 450
-// One flat colour for the overlay; POINTS rounds the square point sprites
+// One flat colour for every overlay; POINTS rounds the square point sprites
 // into dots.
 // variants: POINTS
 
-layout(push_constant) uniform OverlayBlock {
-    vec4 colour;
-    float point_size;
-} overlay;
+#include "overlay.glsl"
 
 layout(location = 0) out vec4 out_colour;
 

@@ -8,13 +8,9 @@
 #define INSTANCED
 #define OBJECT_INDEX gl_InstanceIndex
 #include "lighting.glsl"
+#include "overlay.glsl"
 
 layout(location = 0) in vec3 in_position;
-
-layout(push_constant) uniform OverlayBlock {
-    vec4 colour;
-    float point_size;
-} overlay;
 
 void main() {
     gl_Position = scene.projection * (object.model_view * vec4(in_position, 1.0));

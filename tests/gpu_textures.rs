@@ -1099,7 +1099,7 @@ fn textured_sphere_images_for_looking_at() {
             srgb: true,
             overlay: shadelab::gpu::Overlay {
                 wireframe: true,
-                vertices: false,
+                ..shadelab::gpu::Overlay::NONE
             },
             ..settings(ShadingModel::Phong, 256, true)
         };

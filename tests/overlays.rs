@@ -2,11 +2,13 @@
 //! scene of two squares (a small one in front of a big one), the wireframe
 //! lies where the triangles' edges project, nowhere else, and not through
 //! the front square; vertex dots sit on the projected vertices; every pixel
-//! away from them is the plain render's.
+//! away from them is the plain render's. Normal lines end where the
+//! CPU-projected normals end, lights are drawn where they project and a
+//! spot's cone opens at its cutoff; bad overlay names fail cleanly.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec3, Vec4};
 use shadelab::gpu::{Overlay, RenderSettings, RenderedImage, Renderer};
-use shadelab::scene::{Mesh, Object, Scene};
+use shadelab::scene::{Light, LightKind, Mesh, Object, Scene};
 use shadelab::shading::ShadingModel;
 
 mod common;
@@ -138,7 +140,7 @@ fn wireframe_lies_on_the_visible_projected_edges_and_nowhere_else() {
                 model,
                 Overlay {
                     wireframe: true,
-                    vertices: false,
+                    ..Overlay::NONE
                 },
             );
             let test = format!("overlays-wireframe-{model}");
@@ -221,8 +223,8 @@ fn vertex_dots_sit_on_the_projected_vertices() {
                 renderer,
                 model,
                 Overlay {
-                    wireframe: false,
                     vertices: true,
+                    ..Overlay::NONE
                 },
             );
             let test = format!("overlays-vertices-{model}");
@@ -258,9 +260,12 @@ fn vertex_dots_sit_on_the_projected_vertices() {
 #[test]
 fn overlays_render_multisampled_and_leave_the_plain_frames_of_a_batch_alone() {
     common::with_renderer(|renderer| {
+        // Every overlay at once: the plain frames must not notice.
         let both = Overlay {
             wireframe: true,
             vertices: true,
+            normals: true,
+            lights: true,
         };
         let base = RenderSettings {
             width: SIZE,
@@ -306,4 +311,331 @@ fn overlays_render_multisampled_and_leave_the_plain_frames_of_a_batch_alone() {
             "the multisampled overlay has few wireframe pixels"
         );
     });
+}
+
+/// Whether a pixel of `colour` lies within one pixel of (x, y).
+fn colour_near(image: &RenderedImage, p: (f32, f32), colour: [u8; 4]) -> bool {
+    let (cx, cy) = (p.0.floor() as i32, p.1.floor() as i32);
+    (-1..=1).any(|dy| {
+        (-1..=1).any(|dx| {
+            let (x, y) = (cx + dx, cy + dy);
+            (0..SIZE as i32).contains(&x)
+                && (0..SIZE as i32).contains(&y)
+                && image.pixel(x as u32, y as u32) == colour
+        })
+    })
+}
+
+/// A square of half-side `HALF` in z = 0 whose vertex normals lean out
+/// from its centre (as a dome's would), so that every normal line shows
+/// on screen with its own direction.
+const HALF: f32 = 0.6;
+fn dome_square() -> Mesh {
+    let mut mesh = square(HALF, (0.0, 0.0, 0.0));
+    mesh.normals = mesh
+        .positions
+        .iter()
+        .map(|p| (0.6 * p.normalize() + Vec3::Z).normalize())
+        .collect();
+    mesh
+}
+
+/// The lines the normals overlay should draw for `mesh` under `transform`
+/// in `model`, as world-space (foot, tip) pairs: from each vertex along its
+/// normal for Gouraud, from each triangle's centroid along its face normal
+/// for flat. The length is `Overlay::NORMAL_LENGTH` of the square's
+/// bounding radius (half its diagonal), scaled with the object by the cube
+/// root of its volume scale, and the direction is the normal through the
+/// inverse transpose, which is the one the lighting uses.
+fn expected_normals(mesh: &Mesh, transform: Mat4, model: ShadingModel) -> Vec<(Vec3, Vec3)> {
+    let radius = HALF * 2f32.sqrt();
+    let linear = Mat3::from_mat4(transform);
+    let length = Overlay::NORMAL_LENGTH * radius * linear.determinant().abs().cbrt();
+    let normal_matrix = linear.inverse().transpose();
+    let line = |foot: Vec3, normal: Vec3| {
+        let foot = transform.transform_point3(foot);
+        (foot, foot + length * (normal_matrix * normal).normalize())
+    };
+    match model {
+        ShadingModel::Flat | ShadingModel::Interpolation => mesh
+            .indices
+            .chunks_exact(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|i| mesh.positions[t[i] as usize]);
+                line((a + b + c) / 3.0, (b - a).cross(c - a).normalize())
+            })
+            .collect(),
+        _ => mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(&p, &n)| line(p, n))
+            .collect(),
+    }
+}
+
+#[test]
+fn normal_lines_end_where_the_projected_normals_end() {
+    let tilt = Mat4::from_rotation_y(0.6) * Mat4::from_rotation_x(-0.35);
+    let transforms = [
+        ("uniform", Mat4::from_scale(Vec3::splat(0.9)) * tilt),
+        // Stretched along x: the lines follow the inverse transpose, so
+        // the face normals stay perpendicular to the stretched square.
+        (
+            "stretched",
+            tilt * Mat4::from_scale(Vec3::new(1.5, 0.7, 1.0)),
+        ),
+    ];
+    let green = Overlay::NORMAL_COLOUR;
+    common::with_renderer(|renderer| {
+        for (name, transform) in transforms {
+            let mesh = dome_square();
+            let mut scene = scene();
+            let material = scene.objects[0].material;
+            let mut object = Object::new(mesh.clone(), material);
+            object.transform = transform;
+            scene.objects = vec![object];
+            for model in [ShadingModel::Gouraud, ShadingModel::Flat] {
+                let settings = |overlay| RenderSettings {
+                    width: SIZE,
+                    height: SIZE,
+                    shading: model,
+                    overlay,
+                    ..RenderSettings::default()
+                };
+                let plain = renderer.render(&scene, &settings(Overlay::NONE)).expect("render").0;
+                let normals = Overlay {
+                    normals: true,
+                    ..Overlay::NONE
+                };
+                let overlaid = renderer.render(&scene, &settings(normals)).expect("render").0;
+                let lines: Vec<Segment> = expected_normals(&mesh, transform, model)
+                    .iter()
+                    .map(|&(foot, tip)| (project(&scene, foot), project(&scene, tip)))
+                    .collect();
+                let test = format!("overlays-normals-{name}-{model}");
+                let mut problems = Vec::new();
+                for &(foot, tip) in &lines {
+                    if !colour_near(&overlaid, tip, green) {
+                        problems.push(format!("no line end near ({:.1}, {:.1})", tip.0, tip.1));
+                    }
+                    for i in 3..10 {
+                        let t = i as f32 / 10.0;
+                        let p = (foot.0 + t * (tip.0 - foot.0), foot.1 + t * (tip.1 - foot.1));
+                        if !colour_near(&overlaid, p, green) {
+                            problems.push(format!("no line near ({:.1}, {:.1})", p.0, p.1));
+                        }
+                    }
+                }
+                for y in 0..SIZE {
+                    for x in 0..SIZE {
+                        if overlaid.pixel(x, y) == plain.pixel(x, y) {
+                            continue;
+                        }
+                        let p = (x as f32 + 0.5, y as f32 + 0.5);
+                        if overlaid.pixel(x, y) != green {
+                            problems.push(format!("pixel ({x}, {y}) changed, not to the normals' colour"));
+                        } else if !lines.iter().any(|&(a, b)| distance(p, a, b) <= 1.5) {
+                            problems.push(format!("pixel ({x}, {y}) drawn away from every normal"));
+                        }
+                    }
+                }
+                if !problems.is_empty() {
+                    save_on_failure(&test, &plain, &overlaid);
+                    panic!(
+                        "{name} {model}: {} problems (images in target/test-output/{test}/), first: {:?}",
+                        problems.len(),
+                        &problems[..problems.len().min(8)]
+                    );
+                }
+            }
+        }
+    });
+}
+
+/// The two squares' bounding sphere in world space (the default camera's
+/// view only translates, so eye-space directions are world ones): centre
+/// of their box, distance to the farthest corner.
+fn squares_sphere() -> (Vec3, f32) {
+    let corners: Vec<Vec3> = square(BACK.0, BACK.1)
+        .positions
+        .into_iter()
+        .chain(square(FRONT.0, FRONT.1).positions)
+        .collect();
+    let lo = corners.iter().fold(Vec3::splat(f32::MAX), |a, &p| a.min(p));
+    let hi = corners.iter().fold(Vec3::splat(f32::MIN), |a, &p| a.max(p));
+    let centre = 0.5 * (lo + hi);
+    let radius = corners.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
+    (centre, radius)
+}
+
+#[test]
+fn lights_are_drawn_where_they_project_and_spot_cones_open_at_the_cutoff() {
+    let magenta = Overlay::LIGHT_COLOUR;
+    let lights = Overlay {
+        lights: true,
+        ..Overlay::NONE
+    };
+    let point = Vec3::new(-0.5, 0.45, 0.3);
+    let apex = Vec3::new(-0.6, -0.5, 0.0);
+    let cutoff: f32 = 30.0;
+    let direction = Vec3::new(0.7, 0.5, 0.5).normalize();
+    let cases = [
+        ("point", LightKind::Point { position: point }),
+        (
+            "spot",
+            LightKind::Spot {
+                position: apex,
+                direction: Vec3::X,
+                cutoff_degrees: cutoff,
+                exponent: 0.0,
+            },
+        ),
+        ("directional", LightKind::Directional { direction }),
+    ];
+    common::with_renderer(|renderer| {
+        for (name, kind) in cases {
+            let mut scene = scene();
+            scene.lights = vec![Light::white(kind)];
+            let settings = |overlay| RenderSettings {
+                width: SIZE,
+                height: SIZE,
+                shading: ShadingModel::Gouraud,
+                overlay,
+                ..RenderSettings::default()
+            };
+            let plain = renderer.render(&scene, &settings(Overlay::NONE)).expect("render").0;
+            let overlaid = renderer.render(&scene, &settings(lights)).expect("render").0;
+            let test = format!("overlays-lights-{name}");
+            let mut problems = Vec::new();
+            let drawn = |x: u32, y: u32| overlaid.pixel(x, y) == magenta;
+            match name {
+                "point" => {
+                    let at = project(&scene, point);
+                    if !colour_near(&overlaid, at, magenta) {
+                        problems.push(format!("no marker at ({:.1}, {:.1})", at.0, at.1));
+                    }
+                    // And the arrow from the scene towards it.
+                    let (centre, radius) = squares_sphere();
+                    let towards = (point - centre).normalize();
+                    for t in [0.6, 0.75, 0.9] {
+                        let p = project(&scene, centre + t * radius * towards);
+                        if !colour_near(&overlaid, p, magenta) {
+                            problems.push(format!("no arrow near ({:.1}, {:.1})", p.0, p.1));
+                        }
+                    }
+                }
+                "spot" => {
+                    let at = project(&scene, apex);
+                    if !colour_near(&overlaid, at, magenta) {
+                        problems.push(format!("no marker at ({:.1}, {:.1})", at.0, at.1));
+                    }
+                    // The axis runs along +x on screen (the cone lies across
+                    // the view), so its two outermost lines leave the apex at
+                    // +-cutoff. Between 9 and 17 pixels out (past the marker,
+                    // short of the rim) every drawn pixel lies inside the
+                    // wedge, and both edges are drawn.
+                    let (sin, cos) = cutoff.to_radians().sin_cos();
+                    let edges = [(cos, sin), (cos, -sin)];
+                    for (ex, ey) in edges {
+                        for r in [10.0, 12.5, 15.0] {
+                            let p = (at.0 + r * ex, at.1 + r * ey);
+                            if !colour_near(&overlaid, p, magenta) {
+                                problems.push(format!("no cone edge near ({:.1}, {:.1})", p.0, p.1));
+                            }
+                        }
+                    }
+                    for y in 0..SIZE {
+                        for x in 0..SIZE {
+                            let (dx, dy) = (x as f32 + 0.5 - at.0, y as f32 + 0.5 - at.1);
+                            let r = (dx * dx + dy * dy).sqrt();
+                            if !(9.0..=17.0).contains(&r) || !drawn(x, y) {
+                                continue;
+                            }
+                            // Distance outside the wedge |angle| <= cutoff.
+                            let outside = edges
+                                .iter()
+                                .map(|&(ex, ey)| {
+                                    let along = dx * ex + dy * ey;
+                                    let across = (dx * ey - dy * ex).abs();
+                                    if along > 0.0 { across } else { r }
+                                })
+                                .fold(f32::MAX, f32::min);
+                            let angle = dy.atan2(dx).to_degrees().abs();
+                            if angle > cutoff && outside > 1.5 {
+                                problems.push(format!(
+                                    "pixel ({x}, {y}) drawn at {angle:.1} degrees, outside the {cutoff} degree cone"
+                                ));
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    // The arrow runs from the bounding sphere's edge
+                    // towards its centre, along the light's direction.
+                    let (centre, radius) = squares_sphere();
+                    for t in [0.6, 0.75, 0.9] {
+                        let p = project(&scene, centre + t * radius * direction);
+                        if !colour_near(&overlaid, p, magenta) {
+                            problems.push(format!("no arrow near ({:.1}, {:.1})", p.0, p.1));
+                        }
+                    }
+                }
+            }
+            // Nothing but the light's colour is drawn.
+            for y in 0..SIZE {
+                for x in 0..SIZE {
+                    if overlaid.pixel(x, y) != plain.pixel(x, y) && !drawn(x, y) {
+                        problems.push(format!("pixel ({x}, {y}) changed, not to the lights' colour"));
+                    }
+                }
+            }
+            if !overlaid.pixels.chunks_exact(4).any(|p| p == magenta) {
+                problems.push("nothing drawn".into());
+            }
+            if !problems.is_empty() {
+                save_on_failure(&test, &plain, &overlaid);
+                panic!(
+                    "{name}: {} problems (images in target/test-output/{test}/), first: {:?}",
+                    problems.len(),
+                    &problems[..problems.len().min(8)]
+                );
+            }
+        }
+    });
+}
+
+#[test]
+fn unknown_overlay_names_are_usage_errors_and_known_ones_render() {
+    use common::command::{scratch, shadelab, shadelab_ok, text};
+    for command in ["render", "compare", "figures"] {
+        let dir = scratch("overlays-cli", command);
+        let out = shadelab(&dir, &[command, "--overlay", "normals,arrows"]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command}: {stderr}");
+        assert!(
+            stderr.contains("unknown overlay 'arrows'")
+                && stderr.contains("wireframe, vertices, normals, lights"),
+            "{command}: {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{command}: {stderr}");
+        let left: Vec<_> = std::fs::read_dir(&dir).expect("scratch").collect();
+        assert!(left.is_empty(), "{command} left files behind");
+    }
+    let dir = scratch("overlays-cli", "render-ok");
+    shadelab_ok(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "64",
+            "-m",
+            "flat",
+            "--overlay",
+            "wireframe,normals,lights",
+            "-o",
+            "overlaid.png",
+        ],
+    );
+    assert!(dir.join("overlaid.png").is_file());
 }

@@ -199,7 +199,12 @@ fn objects_sharing_a_mesh_draw_as_instances_with_the_pixels_of_one_draw_each() {
                 Overlay::NONE,
                 Overlay {
                     wireframe: true,
-                    vertices: false,
+                    ..Overlay::NONE
+                },
+                // Normals are drawn per object, also inside an instanced batch.
+                Overlay {
+                    normals: true,
+                    ..Overlay::NONE
                 },
             ] {
                 let settings = RenderSettings {
@@ -226,14 +231,7 @@ fn objects_sharing_a_mesh_draw_as_instances_with_the_pixels_of_one_draw_each() {
                 assert_eq!(timings.draw_calls, 3, "{model}: shared draws");
                 assert_eq!(alone.draw_calls, objects, "{model}: unshared draws");
                 if instanced.pixels != one_each.pixels {
-                    let name = format!(
-                        "{model}-{}",
-                        if overlay.is_none() {
-                            "plain"
-                        } else {
-                            "wireframe"
-                        }
-                    );
+                    let name = format!("{model}-{overlay}");
                     common::save_comparison(
                         &format!("instanced_objects/{name}"),
                         settings.width,

@@ -278,4 +278,10 @@ fn rust_uniform_structs_match_the_glsl_blocks_in_every_lit_shader() {
     );
     // The overlay reads the same blocks to place its lines on the edges.
     check_module(shaders::OVERLAY_VERT, "overlay.vert");
+    // The normals read the object blocks to draw the normals the lighting used.
+    check_module(shaders::OVERLAY_NORMALS_VERT, "overlay_normals.vert");
+    check_module(
+        shaders::OVERLAY_NORMALS_VERT_FACES,
+        "overlay_normals.vert (faces)",
+    );
 }

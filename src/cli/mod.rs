@@ -476,8 +476,8 @@ struct FiguresArgs {
         allow_hyphen_values = true
     )]
     samples: u32,
-    /// Teaching overlays over every rendered panel: wireframe, vertices (comma-separated) or
-    /// none; the figures that need one have it already.
+    /// Teaching overlays over every rendered panel: wireframe, vertices, normals, lights
+    /// (comma-separated) or none; the figures that need one have it already.
     #[arg(long, value_name = "LIST", default_value = "none")]
     overlay: shadelab::gpu::Overlay,
     #[command(flatten)]

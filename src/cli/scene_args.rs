@@ -67,7 +67,8 @@ pub struct ImageArgs {
     #[arg(long)]
     pub srgb: bool,
     /// Teaching overlays over the shaded image: wireframe (the triangle edges), vertices
-    /// (dots), both comma-separated, or none.
+    /// (dots), normals (the normals the model used), lights (positions, directions, spot
+    /// cones), comma-separated, or none.
     #[arg(long, value_name = "LIST", default_value = "none")]
     pub overlay: Overlay,
 }

@@ -252,30 +252,101 @@ pub fn mach_strip(width: u32, height: u32, steps: u32) -> RgbaImage {
 /// How many panels [`catalogue`] holds, whatever the size: known without
 /// building it, so that a size too large for memory is refused before the
 /// scenes (some of whose images grow with the size) are built.
-pub const PANELS: usize = 42;
+pub const PANELS: usize = 44;
 
-/// Every figure, with panels of `width` x `height` pixels.
-pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
-    let red = Material::plastic(Vec3::new(0.8, 0.15, 0.1), 40.0);
-    let fine = || sphere(64, 32);
-    let mut figures = Vec::new();
+/// The red plastic of the sphere figures.
+fn red() -> Material {
+    Material::plastic(Vec3::new(0.8, 0.15, 0.1), 40.0)
+}
 
-    let mut ambient_scene = scene(fine(), red, UPPER_LEFT);
-    ambient_scene.options.global_ambient = Vec3::splat(0.35);
-    let only = |ambient, diffuse, specular| Components {
+/// The fine sphere of the lighting-equation figures, where the mesh must
+/// not show.
+fn fine() -> crate::scene::Mesh {
+    sphere(64, 32)
+}
+
+/// Only the lighting terms asked for (no emission).
+fn only(ambient: bool, diffuse: bool, specular: bool) -> Components {
+    Components {
         ambient,
         diffuse,
         specular,
         emission: false,
-    };
-    figures.push(Figure {
-        name: "diffuse-ambient",
-        notes_figure: "Figure 3.2",
-        title: "Diffuse, ambient, and their sum",
-        caption: "Lambert's diffuse term alone leaves the side facing away from the light \
-                  black; the ambient term alone is a flat silhouette; their sum is the \
-                  crude stand-in for indirect light that local lighting relies on.",
-        panels: vec![
+    }
+}
+
+/// A figure of panels side by side, neither a before/after pair nor a
+/// close-up.
+fn row(
+    name: &'static str,
+    notes_figure: &'static str,
+    title: &'static str,
+    caption: &'static str,
+    panels: Vec<PanelSpec>,
+) -> Figure {
+    Figure {
+        name,
+        notes_figure,
+        title,
+        caption,
+        panels,
+        layout: Layout::Row,
+        comparison: false,
+        closeup: None,
+    }
+}
+
+/// [`row`] whose first two panels are a before/after pair.
+fn pair(
+    name: &'static str,
+    notes_figure: &'static str,
+    title: &'static str,
+    caption: &'static str,
+    panels: Vec<PanelSpec>,
+) -> Figure {
+    Figure {
+        comparison: true,
+        ..row(name, notes_figure, title, caption, panels)
+    }
+}
+
+/// Every figure, with panels of `width` x `height` pixels, in the order of
+/// the notes.
+pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
+    // The 12x8 sphere of the Gouraud/Phong figures, and its light.
+    let head_on_direction = Vec3::new(0.4, 0.5, 1.0);
+    let coarse = coarse_glossy_sphere(head_on_direction);
+    vec![
+        diffuse_ambient(),
+        shininess(),
+        components(),
+        flat_snowman(),
+        mach_bands(width, height),
+        mach_cylinder(height),
+        interpolation_vs_gouraud(),
+        normals_at_a_shared_edge(),
+        gouraud_vs_phong(&coarse),
+        gouraud_vs_phong_wireframe(&coarse),
+        scanline_profile(&coarse, head_on_direction, height),
+        highlight_closeup(coarse),
+        texture_highlight::figure(),
+        spotlight(),
+        blinn_vs_phong(),
+        flat_vs_gl_flat(),
+    ]
+}
+
+fn diffuse_ambient() -> Figure {
+    let mut ambient_scene = scene(fine(), red(), UPPER_LEFT);
+    ambient_scene.options.global_ambient = Vec3::splat(0.35);
+    row(
+        "diffuse-ambient",
+        "Figure 3.2",
+        "Diffuse, ambient, and their sum",
+        "Lambert's diffuse term alone leaves the side facing away from the light \
+         black; the ambient term alone is a flat silhouette; their sum is the \
+         crude stand-in for indirect light that local lighting relies on.",
+        vec![
             render(
                 "diffuse",
                 with_components(ambient_scene.clone(), only(false, true, false)),
@@ -292,11 +363,10 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
                 ShadingModel::Phong,
             ),
         ],
-        layout: Layout::Row,
-        comparison: false,
-        closeup: None,
-    });
+    )
+}
 
+fn shininess() -> Figure {
     let blue = |shininess| Material {
         ambient: Vec3::new(0.1, 0.15, 0.4),
         diffuse: Vec3::new(0.1, 0.2, 0.6),
@@ -304,15 +374,15 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         shininess,
         ..Material::default()
     };
-    figures.push(Figure {
-        name: "shininess",
-        notes_figure: "Figure 3.6",
-        title: "The shininess exponent",
-        caption: "The same blue sphere with shininess 0.5, 2, 10, 40 and 160 (Blinn \
-                  specular, lit per pixel). Below 1 the curve flattens and the highlight \
-                  spreads over the whole lit side; larger values concentrate it into a \
-                  small, sharp spot.",
-        panels: [0.5, 2.0, 10.0, 40.0, 160.0]
+    row(
+        "shininess",
+        "Figure 3.6",
+        "The shininess exponent",
+        "The same blue sphere with shininess 0.5, 2, 10, 40 and 160 (Blinn \
+         specular, lit per pixel). Below 1 the curve flattens and the highlight \
+         spreads over the whole lit side; larger values concentrate it into a \
+         small, sharp spot.",
+        [0.5, 2.0, 10.0, 40.0, 160.0]
             .iter()
             .map(|&s| {
                 render(
@@ -322,22 +392,21 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
                 )
             })
             .collect(),
-        layout: Layout::Row,
-        comparison: false,
-        closeup: None,
-    });
+    )
+}
 
-    let mut base = scene(fine(), red, UPPER_LEFT);
+fn components() -> Figure {
+    let mut base = scene(fine(), red(), UPPER_LEFT);
     // Brighter than GL's 0.2 so the ambient panel reads on a projector.
     base.options.global_ambient = Vec3::splat(0.35);
-    figures.push(Figure {
-        name: "components",
-        notes_figure: "Figure 3.7",
-        title: "Ambient + diffuse + specular = final",
-        caption: "The three terms of the lighting equation rendered one at a time, and \
-                  their sum: GL clamps the sum to [0, 1], which is why the highlight \
-                  turns white.",
-        panels: vec![
+    row(
+        "components",
+        "Figure 3.7",
+        "Ambient + diffuse + specular = final",
+        "The three terms of the lighting equation rendered one at a time, and \
+         their sum: GL clamps the sum to [0, 1], which is why the highlight \
+         turns white.",
+        vec![
             render(
                 "ambient",
                 with_components(base.clone(), only(true, false, false)),
@@ -355,11 +424,10 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
             ),
             render("final", base, ShadingModel::Phong),
         ],
-        layout: Layout::Row,
-        comparison: false,
-        closeup: None,
-    });
+    )
+}
 
+fn flat_snowman() -> Figure {
     let snow = Material {
         specular: Vec3::splat(0.3),
         ..Material::plastic(Vec3::new(0.85, 0.87, 0.92), 20.0)
@@ -374,47 +442,47 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         target: Vec3::new(0.0, 0.0, 0.0),
         ..Camera::default()
     };
-    figures.push(Figure {
-        name: "flat-snowman",
-        notes_figure: "Figure 4.2",
-        title: "Flat shading",
-        caption: "Each triangle lit once, at its centroid, with its own face normal: every \
-                  facet of the 16x8 spheres is one colour, and triangles of different \
-                  orientation stand apart.",
-        panels: vec![render("flat", snowman, ShadingModel::Flat)],
-        layout: Layout::Row,
-        comparison: false,
-        closeup: None,
-    });
+    row(
+        "flat-snowman",
+        "Figure 4.2",
+        "Flat shading",
+        "Each triangle lit once, at its centroid, with its own face normal: every \
+         facet of the 16x8 spheres is one colour, and triangles of different \
+         orientation stand apart.",
+        vec![render("flat", snowman, ShadingModel::Flat)],
+    )
+}
 
+fn mach_bands(width: u32, height: u32) -> Figure {
     let strip_width = (width * 2).max(256);
     let strip_height = (height / 3).max(32);
-    figures.push(Figure {
-        name: "mach-bands",
-        notes_figure: "Figure 4.3",
-        title: "Mach bands",
-        caption: "Bands of constant grey rising in equal steps. Each band looks darker \
-                  near its brighter neighbour and lighter near its darker one, although \
-                  it is flat: the eye accentuates changes of brightness. The effect is \
-                  stronger with narrow bands, which is why finer flat-shaded meshes do \
-                  not simply look smooth.",
-        panels: vec![
-            PanelSpec {
-                label: "8 wide steps".into(),
-                source: Source::Image(mach_strip(strip_width, strip_height, 8)),
-            },
-            PanelSpec {
-                label: "32 narrow steps".into(),
-                source: Source::Image(mach_strip(strip_width, strip_height, 32)),
-            },
-        ],
+    Figure {
         layout: Layout::Column,
         comparison: true,
-        closeup: None,
-    });
+        ..row(
+            "mach-bands",
+            "Figure 4.3",
+            "Mach bands",
+            "Bands of constant grey rising in equal steps. Each band looks darker \
+             near its brighter neighbour and lighter near its darker one, although \
+             it is flat: the eye accentuates changes of brightness. The effect is \
+             stronger with narrow bands, which is why finer flat-shaded meshes do \
+             not simply look smooth.",
+            vec![
+                PanelSpec {
+                    label: "8 wide steps".into(),
+                    source: Source::Image(mach_strip(strip_width, strip_height, 8)),
+                },
+                PanelSpec {
+                    label: "32 narrow steps".into(),
+                    source: Source::Image(mach_strip(strip_width, strip_height, 32)),
+                },
+            ],
+        )
+    }
+}
 
-    figures.push(mach_cylinder(height));
-
+fn interpolation_vs_gouraud() -> Figure {
     let near_light = LightKind::Point {
         position: Vec3::new(1.2, 1.4, 2.2),
     };
@@ -423,16 +491,16 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
         ..Material::plastic(Vec3::new(0.3, 0.6, 0.25), 10.0)
     };
     let coarse_near = scene(sphere(16, 8), matte, near_light);
-    figures.push(Figure {
-        name: "interpolation-vs-gouraud",
-        notes_figure: "Figure 4.7",
-        title: "Interpolation versus Gouraud shading",
-        caption: "A 16x8 sphere lit by a nearby point light. Interpolation shading lights \
-                  each vertex with its triangle's face normal: colours vary inside a \
-                  triangle but jump across every edge. Gouraud shading uses one smooth \
-                  normal per vertex, shared by the triangles around it, and the edges \
-                  disappear.",
-        panels: vec![
+    pair(
+        "interpolation-vs-gouraud",
+        "Figure 4.7",
+        "Interpolation versus Gouraud shading",
+        "A 16x8 sphere lit by a nearby point light. Interpolation shading lights \
+         each vertex with its triangle's face normal: colours vary inside a \
+         triangle but jump across every edge. Gouraud shading uses one smooth \
+         normal per vertex, shared by the triangles around it, and the edges \
+         disappear.",
+        vec![
             render(
                 "interpolation",
                 coarse_near.clone(),
@@ -440,101 +508,164 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
             ),
             render("gouraud", coarse_near, ShadingModel::Gouraud),
         ],
-        layout: Layout::Row,
-        comparison: true,
-        closeup: None,
-    });
+    )
+}
 
-    let glossy = Material::plastic(Vec3::new(0.6, 0.2, 0.2), 80.0);
-    let head_on_direction = Vec3::new(0.4, 0.5, 1.0);
-    let head_on = LightKind::Directional {
-        direction: head_on_direction,
+/// Two triangles P and Q sharing the edge p2p3 = q2q3, cut from a cylinder
+/// of radius 1 round the Y axis (corners at -60, 0 and 60 degrees round
+/// it), with the cylinder's own normals at the corners: the picture of the
+/// notes' Figures 4.5 and 4.6.
+pub fn shared_edge_mesh() -> crate::scene::Mesh {
+    let at = |degrees: f32, y: f32| {
+        let (s, c) = degrees.to_radians().sin_cos();
+        (Vec3::new(s, y, c), Vec3::new(s, 0.0, c))
     };
-    let coarse = scene(sphere(12, 8), glossy, head_on);
-    figures.push(Figure {
-        name: "gouraud-vs-phong",
-        notes_figure: "Figure 4.9",
-        title: "Gouraud versus Phong shading",
-        caption: "A 12x8 sphere with a sharp highlight (shininess 80). Gouraud shading \
-                  evaluates the equation at the vertices and interpolates colours, so the \
-                  highlight, which falls between vertices, is smeared into a dim \
-                  polygon. Phong shading interpolates the normals and lights every pixel: \
-                  the highlight is round and where it belongs.",
-        panels: vec![
+    let corners = [at(-60.0, 0.0), at(0.0, -1.0), at(0.0, 1.0), at(60.0, 0.0)];
+    crate::scene::Mesh {
+        positions: corners.iter().map(|c| c.0).collect(),
+        normals: corners.iter().map(|c| c.1).collect(),
+        // P = (p1, p2, p3), Q = (q1, q3, q2), both counter-clockwise from +Z.
+        indices: vec![0, 1, 2, 3, 2, 1],
+        colours: Vec::new(),
+        texcoords: Default::default(),
+    }
+}
+
+fn normals_at_a_shared_edge() -> Figure {
+    let light = LightKind::Point {
+        position: Vec3::new(-0.6, 1.3, 2.2),
+    };
+    let matte = Material {
+        specular: Vec3::splat(0.2),
+        ..Material::plastic(Vec3::new(0.75, 0.6, 0.3), 10.0)
+    };
+    let mut edge = scene(shared_edge_mesh(), matte, light);
+    edge.camera = Camera {
+        eye: Vec3::new(1.6, 0.9, 3.4),
+        target: Vec3::new(0.0, 0.0, 0.5),
+        ..Camera::default()
+    };
+    let drawn = Overlay {
+        wireframe: true,
+        normals: true,
+        lights: true,
+        ..Overlay::NONE
+    };
+    pair(
+        "normals-at-a-shared-edge",
+        "Figures 4.5 and 4.6",
+        "Normals at a shared edge: interpolation versus Gouraud",
+        "Two triangles sharing an edge, cut from a cylinder, under a nearby point \
+         light (the magenta ring), with the normals each model used drawn in \
+         green. Interpolation shading gives each triangle its face normal (drawn \
+         from its centre), so the two triangles light the shared vertices \
+         differently and their colours jump across the edge. Gouraud shading \
+         gives each vertex the cylinder's normal (drawn at the vertices), shared \
+         by both triangles, so the colour is continuous across the edge.",
+        vec![
+            overlaid(
+                "interpolation",
+                edge.clone(),
+                ShadingModel::Interpolation,
+                drawn,
+            ),
+            overlaid("gouraud", edge, ShadingModel::Gouraud, drawn),
+        ],
+    )
+}
+
+/// The 12x8 sphere with a sharp highlight lit from `direction`.
+fn coarse_glossy_sphere(direction: Vec3) -> Scene {
+    let glossy = Material::plastic(Vec3::new(0.6, 0.2, 0.2), 80.0);
+    scene(sphere(12, 8), glossy, LightKind::Directional { direction })
+}
+
+fn gouraud_vs_phong(coarse: &Scene) -> Figure {
+    pair(
+        "gouraud-vs-phong",
+        "Figure 4.9",
+        "Gouraud versus Phong shading",
+        "A 12x8 sphere with a sharp highlight (shininess 80). Gouraud shading \
+         evaluates the equation at the vertices and interpolates colours, so the \
+         highlight, which falls between vertices, is smeared into a dim \
+         polygon. Phong shading interpolates the normals and lights every pixel: \
+         the highlight is round and where it belongs.",
+        vec![
             render("gouraud", coarse.clone(), ShadingModel::Gouraud),
             render("phong", coarse.clone(), ShadingModel::Phong),
         ],
-        layout: Layout::Row,
-        comparison: true,
-        closeup: None,
-    });
+    )
+}
+
+fn gouraud_vs_phong_wireframe(coarse: &Scene) -> Figure {
     let both = Overlay {
         wireframe: true,
         vertices: true,
+        ..Overlay::NONE
     };
-    figures.push(Figure {
-        name: "gouraud-vs-phong-wireframe",
-        notes_figure: "Figure 4.9",
-        title: "Gouraud versus Phong, with the mesh",
-        caption: "The previous figure with the triangles' edges and the vertices drawn \
-                  over it, from the very vertex stream each render drew. The highlight \
-                  falls between vertices: Gouraud lights only the vertices (the dots) and \
-                  interpolates, so the spot becomes a dim patch spanning the triangles \
-                  around it; Phong lights every pixel.",
-        panels: vec![
+    pair(
+        "gouraud-vs-phong-wireframe",
+        "Figure 4.9",
+        "Gouraud versus Phong, with the mesh",
+        "The previous figure with the triangles' edges and the vertices drawn \
+         over it, from the very vertex stream each render drew. The highlight \
+         falls between vertices: Gouraud lights only the vertices (the dots) and \
+         interpolates, so the spot becomes a dim patch spanning the triangles \
+         around it; Phong lights every pixel.",
+        vec![
             overlaid("gouraud", coarse.clone(), ShadingModel::Gouraud, both),
             overlaid("phong", coarse.clone(), ShadingModel::Phong, both),
         ],
-        layout: Layout::Row,
-        comparison: true,
-        closeup: None,
-    });
-    let row = highlight_row(&coarse, head_on_direction, height);
-    figures.push(Figure {
-        name: "scanline-profile",
-        notes_figure: "Figures 4.3 and 4.9",
-        title: "Intensity along the row through the highlight",
-        caption: "The same 12x8 sphere, one pixel row through the highlight, plotted for \
-                  flat, Gouraud and Phong shading and for the analytic sphere. Flat shading \
-                  is a staircase (the steps the eye turns into Mach bands); Gouraud is \
-                  straight between the edges it crosses and misses the peak; Phong follows \
-                  the analytic curve closely.",
-        panels: vec![
+    )
+}
+
+fn scanline_profile(coarse: &Scene, direction: Vec3, height: u32) -> Figure {
+    let row_y = highlight_row(coarse, direction, height);
+    row(
+        "scanline-profile",
+        "Figures 4.3 and 4.9",
+        "Intensity along the row through the highlight",
+        "The same 12x8 sphere, one pixel row through the highlight, plotted for \
+         flat, Gouraud and Phong shading and for the analytic sphere. Flat shading \
+         is a staircase (the steps the eye turns into Mach bands); Gouraud is \
+         straight between the edges it crosses and misses the peak; Phong follows \
+         the analytic curve closely.",
+        vec![
             render("flat", coarse.clone(), ShadingModel::Flat),
             render("gouraud", coarse.clone(), ShadingModel::Gouraud),
             render("phong", coarse.clone(), ShadingModel::Phong),
             PanelSpec {
-                label: format!("profile of row {row}"),
+                label: format!("profile of row {row_y}"),
                 source: Source::Profile {
                     of: vec![0, 1, 2],
-                    line: ProfileLine::Row(row),
+                    line: ProfileLine::Row(row_y),
                     scene: Box::new(coarse.clone()),
                 },
             },
         ],
-        layout: Layout::Row,
-        comparison: false,
-        closeup: None,
-    });
-    figures.push(Figure {
-        name: "highlight-closeup",
-        notes_figure: "Figure 4.10",
-        title: "Close-up of the highlight",
-        caption: "The region where the two renders of the previous figure differ most, \
-                  found automatically and enlarged four times by nearest neighbour (each \
-                  square is one pixel): Gouraud's highlight follows the triangles, Phong's \
-                  follows the sphere.",
-        panels: vec![
-            render("gouraud", coarse.clone(), ShadingModel::Gouraud),
-            render("phong", coarse, ShadingModel::Phong),
-        ],
-        layout: Layout::Row,
-        comparison: true,
+    )
+}
+
+fn highlight_closeup(coarse: Scene) -> Figure {
+    Figure {
         closeup: Some(4),
-    });
+        ..pair(
+            "highlight-closeup",
+            "Figure 4.10",
+            "Close-up of the highlight",
+            "The region where the two renders of the previous figure differ most, \
+             found automatically and enlarged four times by nearest neighbour (each \
+             square is one pixel): Gouraud's highlight follows the triangles, Phong's \
+             follows the sphere.",
+            vec![
+                render("gouraud", coarse.clone(), ShadingModel::Gouraud),
+                render("phong", coarse, ShadingModel::Phong),
+            ],
+        )
+    }
+}
 
-    figures.push(texture_highlight::figure());
-
+fn spotlight() -> Figure {
     let grey = Material {
         ambient: Vec3::ZERO,
         ..Material::plastic(Vec3::splat(0.8), 20.0)
@@ -549,23 +680,22 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
     let mut spot_scene = scene(MeshSpec::Triangle.build().expect("valid"), grey, spot);
     // A lighter background, so that the unlit (black) triangle still shows.
     spot_scene.background = Vec4::new(0.3, 0.32, 0.36, 1.0);
-    figures.push(Figure {
-        name: "spotlight",
-        notes_figure: "Section 4.4",
-        title: "A spotlight that misses every vertex",
-        caption: "One large triangle and a narrow spotlight (15 degree cone) aimed at its \
-                  centre. No vertex is inside the cone, so Gouraud shading computes black \
-                  at all three and interpolates black everywhere. Phong shading evaluates \
-                  the equation at every pixel and finds the spot.",
-        panels: vec![
+    pair(
+        "spotlight",
+        "Section 4.4",
+        "A spotlight that misses every vertex",
+        "One large triangle and a narrow spotlight (15 degree cone) aimed at its \
+         centre. No vertex is inside the cone, so Gouraud shading computes black \
+         at all three and interpolates black everywhere. Phong shading evaluates \
+         the equation at every pixel and finds the spot.",
+        vec![
             render("gouraud", spot_scene.clone(), ShadingModel::Gouraud),
             render("phong", spot_scene, ShadingModel::Phong),
         ],
-        layout: Layout::Row,
-        comparison: true,
-        closeup: None,
-    });
+    )
+}
 
+fn blinn_vs_phong() -> Figure {
     let side = LightKind::Directional {
         direction: Vec3::new(1.0, 0.6, 0.4),
     };
@@ -577,49 +707,43 @@ pub fn catalogue(width: u32, height: u32) -> Vec<Figure> {
     let mut phong = blinn.clone();
     blinn.options.specular = SpecularModel::Blinn;
     phong.options.specular = SpecularModel::Phong;
-    figures.push(Figure {
-        name: "blinn-vs-phong",
-        notes_figure: "Figures 3.3 to 3.5",
-        title: "Blinn's half vector versus Phong's reflection vector",
-        caption: "The same shininess (30) with the light well to the side of the viewer. \
-                  Blinn's term, max(n.h, 0)^s, falls off more slowly than Phong's \
-                  max(r.v, 0)^s, so its highlight is larger and rounder; a Phong exponent \
-                  about four times Blinn's gives a similar spot. OpenGL uses Blinn's.",
-        panels: vec![
+    pair(
+        "blinn-vs-phong",
+        "Figures 3.3 to 3.5",
+        "Blinn's half vector versus Phong's reflection vector",
+        "The same shininess (30) with the light well to the side of the viewer. \
+         Blinn's term, max(n.h, 0)^s, falls off more slowly than Phong's \
+         max(r.v, 0)^s, so its highlight is larger and rounder; a Phong exponent \
+         about four times Blinn's gives a similar spot. OpenGL uses Blinn's.",
+        vec![
             render("Blinn specular", blinn, ShadingModel::Phong),
             render("Phong specular", phong, ShadingModel::Phong),
         ],
-        layout: Layout::Row,
-        comparison: true,
-        closeup: None,
-    });
+    )
+}
 
-    // Not a figure of the notes: what a GL program's glShadeModel(GL_FLAT)
-    // draws, beside the notes' flat, on the same smooth sphere.
+/// Not a figure of the notes: what a GL program's glShadeModel(GL_FLAT)
+/// draws, beside the notes' flat, on the same smooth sphere.
+fn flat_vs_gl_flat() -> Figure {
     let smooth_sphere = scene(
         sphere(16, 8),
         Material::plastic(Vec3::new(0.3, 0.45, 0.75), 30.0),
         UPPER_LEFT,
     );
-    figures.push(Figure {
-        name: "flat-vs-gl-flat",
-        notes_figure: "OpenGL's GL_FLAT (not in the notes)",
-        title: "The notes' flat shading versus OpenGL's",
-        caption: "A 16x8 sphere. The notes' flat shading lights each triangle once, at its \
-                  centroid, with its face normal. OpenGL's glShadeModel(GL_FLAT) lights every \
-                  vertex with its own smooth normal and paints each triangle with the colour \
-                  of its last (provoking) vertex, so the facets are shifted toward that \
-                  corner's light and a highlight can jump to one triangle of a vertex's fan.",
-        panels: vec![
+    pair(
+        "flat-vs-gl-flat",
+        "OpenGL's GL_FLAT (not in the notes)",
+        "The notes' flat shading versus OpenGL's",
+        "A 16x8 sphere. The notes' flat shading lights each triangle once, at its \
+         centroid, with its face normal. OpenGL's glShadeModel(GL_FLAT) lights every \
+         vertex with its own smooth normal and paints each triangle with the colour \
+         of its last (provoking) vertex, so the facets are shifted toward that \
+         corner's light and a highlight can jump to one triangle of a vertex's fan.",
+        vec![
             render("flat (notes)", smooth_sphere.clone(), ShadingModel::Flat),
             render("gl-flat (GL_FLAT)", smooth_sphere, ShadingModel::GlFlat),
         ],
-        layout: Layout::Row,
-        comparison: true,
-        closeup: None,
-    });
-
-    figures
+    )
 }
 
 /// Puts a figure together from its panels' images (in panel order):
@@ -664,23 +788,27 @@ mod tests {
     #[test]
     fn every_figure_is_valid_and_named_uniquely() {
         let figures = catalogue(64, 64);
-        assert_eq!(figures.len(), 15);
+        assert_eq!(figures.len(), 16);
         let mut names: Vec<_> = figures.iter().map(|f| f.name).collect();
         names.sort();
         names.dedup();
-        assert_eq!(names.len(), 15);
+        assert_eq!(names.len(), 16);
         for f in &figures {
             assert!(!f.panels.is_empty());
             assert!(!f.comparison || f.panels.len() >= 2, "{}", f.name);
             for p in &f.panels {
-                if let Source::Render { scene, .. } = &p.source {
+                if let Source::Render { scene, .. } | Source::Overlaid { scene, .. } = &p.source {
                     scene
                         .validate()
                         .unwrap_or_else(|e| panic!("{}: {e}", f.name));
                 }
             }
         }
-        assert_eq!(figures[7].panel_file(1), "gouraud-vs-phong-2-phong.png");
+        let gouraud_vs_phong = figures.iter().find(|f| f.name == "gouraud-vs-phong");
+        assert_eq!(
+            gouraud_vs_phong.map(|f| f.panel_file(1)).as_deref(),
+            Some("gouraud-vs-phong-2-phong.png")
+        );
     }
 
     #[test]

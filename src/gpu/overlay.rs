@@ -1,17 +1,26 @@
-//! Teaching overlays: the triangle edges (wireframe) and the vertices (dots)
-//! of the mesh as it was rendered, drawn over the shaded image in the same
-//! render pass.
+//! Teaching overlays drawn over the shaded image in the same render pass:
+//! the triangle edges (wireframe), the vertices (dots), the normals the
+//! shading used (short lines) and the lights (markers, arrows and cones).
 //!
-//! Exact by construction: the overlay draws the very vertex buffer and draw
-//! ranges the shading model used (faceted or smooth, indexed or not), with
-//! the polygon mode LINE or POINT instead of FILL and the same transform in
-//! the vertex shader, so every line lies on an edge the rasteriser drew.
+//! Exact by construction: the wireframe and the dots draw the very vertex
+//! buffer and draw ranges the shading model used (faceted or smooth,
+//! indexed or not), with the polygon mode LINE or POINT instead of FILL and
+//! the same transform in the vertex shader, so every line lies on an edge
+//! the rasteriser drew. The normals read the same vertex buffer again, one
+//! vertex (or, for the faceted models, one triangle) per instance, and the
+//! lights are drawn from the scene block the lighting equation reads
+//! (shaders/overlay_normals.vert, shaders/overlay_lights.vert): no second
+//! copy of either is made on the CPU.
 //!
-//! Depth-tested against the shaded surface (LESS_OR_EQUAL, no depth writes)
-//! with a slope-scaled depth bias towards the viewer: only the edges and
-//! vertices of the visible surface show, as a hidden-line drawing does, and
-//! a line never loses to the triangle it bounds. The bias is per polygon, so
-//! it follows the triangle's slope in depth and holds at grazing angles.
+//! The wireframe, dots and normals are depth-tested against the shaded
+//! surface (LESS_OR_EQUAL, no depth writes) with a bias towards the viewer:
+//! only what the visible surface carries shows, as a hidden-line drawing
+//! does. The edge bias is per polygon, so it follows the triangle's slope
+//! in depth and holds at grazing angles; normal lines are line primitives,
+//! which Vulkan's depth bias does not reach, so their shader pulls them
+//! forward itself. Lights are drawn over everything: a light is often
+//! behind the object it lights, and a marker hidden there would teach
+//! nothing.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -21,6 +30,7 @@ use ash::vk;
 
 use super::shaders;
 use super::{Context, GpuError, VkContext};
+use crate::scene::{Mesh, Scene};
 use crate::shading::ShadedVertex;
 
 /// Which overlays a render draws over the shaded image.
@@ -30,6 +40,21 @@ pub struct Overlay {
     pub wireframe: bool,
     /// The vertices, as round dots.
     pub vertices: bool,
+    /// The normals the shading model used, as short lines leaving the
+    /// surface: each vertex's normal for Gouraud, Phong and GL's flat, and
+    /// each triangle's face normal from its centroid for the notes' flat
+    /// and interpolation models (the arrows of the course notes' Figures
+    /// 4.5, 4.6 and 4.8). [`Overlay::NORMAL_LENGTH`] of the mesh's
+    /// bounding radius long.
+    pub normals: bool,
+    /// Each light: a ring and cross on a positional light's position, the
+    /// cone of a spot light (its axis reaching the scene's centre, its
+    /// half-angle the cutoff), and for a directional or point light an
+    /// arrow pointing the way its light travels, from the edge of the
+    /// scene's bounding sphere halfway to its centre (so a point light
+    /// behind the viewer or off the image still shows where it is). Drawn
+    /// over everything, never hidden by the surface.
+    pub lights: bool,
 }
 
 impl Overlay {
@@ -37,11 +62,16 @@ impl Overlay {
     pub const NONE: Overlay = Overlay {
         wireframe: false,
         vertices: false,
+        normals: false,
+        lights: false,
     };
+
+    /// The overlay names [`str::parse`] accepts, in the order they print.
+    pub const NAMES: [&'static str; 4] = ["wireframe", "vertices", "normals", "lights"];
 
     /// Whether nothing is drawn over the image.
     pub fn is_none(&self) -> bool {
-        !self.wireframe && !self.vertices
+        *self == Overlay::NONE
     }
 
     /// Colour of the wireframe (RGBA8, stored as is in a linear target): a
@@ -51,6 +81,21 @@ impl Overlay {
     /// Colour of the vertex dots (RGBA8): a yellow apart from the
     /// wireframe's cyan and from the built-in scene's red.
     pub const VERTEX_COLOUR: [u8; 4] = [255, 230, 0, 255];
+    /// Colour of the normal lines (RGBA8): a saturated green, bright enough
+    /// to read on the unlit (near-black) side, saturated enough to read on
+    /// a white highlight, and apart from the cyan, yellow and the scenes'
+    /// usual red.
+    pub const NORMAL_COLOUR: [u8; 4] = [40, 255, 40, 255];
+    /// Colour of the lights' drawing (RGBA8): a magenta, apart from every
+    /// other overlay and from the black or grey backgrounds it mostly lies on.
+    pub const LIGHT_COLOUR: [u8; 4] = [255, 60, 255, 255];
+
+    /// Length of a normal line as a fraction of the mesh's bounding radius
+    /// (the distance from the centre of its bounding box to its farthest
+    /// position, in object space; scaled with the object as drawn). A
+    /// fifth: long enough to read the direction, short enough that the
+    /// lines of neighbouring vertices of a 16x8 sphere do not cross.
+    pub const NORMAL_LENGTH: f32 = 0.2;
 
     /// Line width in pixels for an image: 1 at 512 pixels, growing with the
     /// image so a projected image keeps the same look.
@@ -62,12 +107,36 @@ impl Overlay {
     pub fn point_size(width: u32, height: u32) -> f32 {
         (width.min(height) as f32 / 85.0).round().max(3.0)
     }
+
+    /// Radius in pixels of the ring round a positional light: 11 at 512
+    /// pixels, at least 4. Its cross is 1.6 times as long each way.
+    pub fn light_marker_radius(width: u32, height: u32) -> f32 {
+        (width.min(height) as f32 / 48.0).round().max(4.0)
+    }
+
+    /// The normal lines' length for `mesh` in its object space:
+    /// [`Overlay::NORMAL_LENGTH`] of its bounding radius (0 without
+    /// positions).
+    pub fn normal_length(mesh: &Mesh) -> f32 {
+        let Some((lo, hi)) = mesh.bounds() else {
+            return 0.0;
+        };
+        let centre = 0.5 * (lo + hi);
+        let radius = mesh
+            .positions
+            .iter()
+            .map(|p| p.distance_squared(centre))
+            .fold(0.0f32, f32::max)
+            .sqrt();
+        Overlay::NORMAL_LENGTH * radius
+    }
 }
 
 impl std::str::FromStr for Overlay {
     type Err = String;
 
-    /// `wireframe`, `vertices`, both comma-separated, or `none`.
+    /// `wireframe`, `vertices`, `normals`, `lights`, several
+    /// comma-separated, or `none`.
     fn from_str(s: &str) -> Result<Self, String> {
         let mut overlay = Overlay::NONE;
         if s.trim().eq_ignore_ascii_case("none") {
@@ -77,9 +146,12 @@ impl std::str::FromStr for Overlay {
             match part.trim().to_ascii_lowercase().as_str() {
                 "wireframe" | "wire" | "edges" => overlay.wireframe = true,
                 "vertices" | "vertex" | "points" => overlay.vertices = true,
+                "normals" | "normal" => overlay.normals = true,
+                "lights" | "light" => overlay.lights = true,
                 other => {
                     return Err(format!(
-                        "unknown overlay '{other}': expected wireframe, vertices (comma-separated) or none"
+                        "unknown overlay '{other}': expected {} (comma-separated) or none",
+                        Overlay::NAMES.join(", ")
                     ))
                 }
             }
@@ -90,36 +162,103 @@ impl std::str::FromStr for Overlay {
 
 impl fmt::Display for Overlay {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match (self.wireframe, self.vertices) {
-            (false, false) => f.write_str("none"),
-            (true, false) => f.write_str("wireframe"),
-            (false, true) => f.write_str("vertices"),
-            (true, true) => f.write_str("wireframe,vertices"),
+        let on = [self.wireframe, self.vertices, self.normals, self.lights];
+        let names: Vec<&str> = Overlay::NAMES
+            .iter()
+            .zip(on)
+            .filter_map(|(&name, on)| on.then_some(name))
+            .collect();
+        if names.is_empty() {
+            f.write_str("none")
+        } else {
+            f.write_str(&names.join(","))
         }
     }
 }
 
-/// The push constants of shaders/overlay.vert and overlay.frag.
+/// Vertices drawn per light by shaders/overlay_lights.vert: 51 line
+/// segments (a 12-segment ring and a cross, an 8-line cone with a
+/// 24-segment rim, a 5-line arrow), of which each light's kind uses some
+/// and clips the rest away.
+const LIGHT_VERTICES: u32 = 2 * (12 + 2 + 8 + 24 + 5);
+
+/// The push constants of the overlay shaders (shaders/overlay.glsl).
 #[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub(crate) struct OverlayPush {
     pub colour: [f32; 4],
+    /// The scene's bounding sphere in eye space: centre, radius.
+    pub centre_radius: [f32; 4],
+    /// One pixel in normalised device coordinates: (2 / width, 2 / height).
+    pub pixel: [f32; 2],
     pub point_size: f32,
+    /// The drawn object's normal length in its object space.
+    pub normal_length: f32,
+    /// The drawn object's index (its block in the storage buffer).
+    pub object_index: u32,
+    /// The ring round a positional light, in pixels.
+    pub marker_radius: f32,
+}
+
+/// What one overlay pass draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum OverlayKind {
+    Wireframe,
+    Vertices,
+    /// The normals of indexed (smooth) meshes: one line per vertex.
+    VertexNormals,
+    /// The face normals of unwelded (faceted) meshes: one line per
+    /// triangle, from its centroid.
+    FaceNormals,
+    Lights,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct OverlayKey {
-    points: bool,
+    kind: OverlayKind,
     colour_format: vk::Format,
     samples: vk::SampleCountFlags,
 }
 
-/// One overlay draw over a frame: its pipeline, push constants and width.
+/// One overlay draw over a frame: what it draws, its pipeline, push
+/// constants and width.
 #[derive(Clone, Copy)]
 pub(crate) struct OverlayPass {
+    pub kind: OverlayKind,
     pub pipeline: vk::Pipeline,
     pub push: OverlayPush,
     pub line_width: f32,
+}
+
+/// What the overlays need of a frame besides its meshes: how many lights
+/// the scene block holds and where the scene is.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct OverlayFrame {
+    pub light_count: u32,
+    /// Eye-space bounding sphere of every object: centre, radius (the
+    /// camera's target and 1 for a scene without vertices).
+    pub centre_radius: [f32; 4],
+}
+
+impl OverlayFrame {
+    /// The frame data for `scene`, whose scene block holds `light_count`
+    /// lights.
+    pub fn new(scene: &Scene, light_count: usize) -> Self {
+        let view = scene.camera.view();
+        let (centre, radius) = crate::scene::framing::bounding_sphere(&scene.objects)
+            .filter(|&(_, r)| r > 0.0 && r.is_finite())
+            .unwrap_or((scene.camera.target, 1.0));
+        let centre = view.transform_point3(centre);
+        OverlayFrame {
+            light_count: light_count.min(crate::shared_constants::MAX_LIGHTS) as u32,
+            centre_radius: centre.extend(radius).to_array(),
+        }
+    }
+
+    /// The lights' draw: vertices per light and the number of lights.
+    pub fn light_draw(&self) -> (u32, u32) {
+        (LIGHT_VERTICES, self.light_count)
+    }
 }
 
 /// The overlay pipelines and their layout (the shading pipelines' set
@@ -152,7 +291,8 @@ impl OverlayPipelines {
     }
 
     /// The passes drawing `overlay` on a target of this format, sample count
-    /// and size, building pipelines on first use.
+    /// and size, building pipelines on first use, in drawing order: edges,
+    /// dots, normals, then the lights over everything.
     pub fn passes(
         &mut self,
         ctx: &Context,
@@ -164,9 +304,10 @@ impl OverlayPipelines {
         if overlay.is_none() {
             return Ok(Vec::new());
         }
-        if ctx.features.fill_mode_non_solid != vk::TRUE {
+        if (overlay.wireframe || overlay.vertices) && ctx.features.fill_mode_non_solid != vk::TRUE
+        {
             return Err(GpuError::Unsupported(format!(
-                "overlays need the fillModeNonSolid feature, which {} lacks",
+                "the wireframe and vertex overlays need the fillModeNonSolid feature, which {} lacks",
                 ctx.device_name()
             )));
         }
@@ -187,15 +328,34 @@ impl OverlayPipelines {
             1.0
         };
         let mut passes = Vec::new();
-        for (wanted, points, colour) in [
-            (overlay.wireframe, false, Overlay::WIREFRAME_COLOUR),
-            (overlay.vertices, true, Overlay::VERTEX_COLOUR),
+        for (wanted, kind, colour) in [
+            (
+                overlay.wireframe,
+                OverlayKind::Wireframe,
+                Overlay::WIREFRAME_COLOUR,
+            ),
+            (
+                overlay.vertices,
+                OverlayKind::Vertices,
+                Overlay::VERTEX_COLOUR,
+            ),
+            (
+                overlay.normals,
+                OverlayKind::VertexNormals,
+                Overlay::NORMAL_COLOUR,
+            ),
+            (
+                overlay.normals,
+                OverlayKind::FaceNormals,
+                Overlay::NORMAL_COLOUR,
+            ),
+            (overlay.lights, OverlayKind::Lights, Overlay::LIGHT_COLOUR),
         ] {
             if !wanted {
                 continue;
             }
             let key = OverlayKey {
-                points,
+                kind,
                 colour_format,
                 samples,
             };
@@ -208,11 +368,15 @@ impl OverlayPipelines {
                 }
             };
             passes.push(OverlayPass {
+                kind,
                 pipeline,
-                // k/255 converts back to exactly k in a UNORM target.
                 push: OverlayPush {
+                    // k/255 converts back to exactly k in a UNORM target.
                     colour: colour.map(|c| f32::from(c) / 255.0),
+                    pixel: [2.0 / width as f32, 2.0 / height as f32],
                     point_size,
+                    marker_radius: Overlay::light_marker_radius(width, height),
+                    ..OverlayPush::default()
                 },
                 line_width,
             });
@@ -222,12 +386,16 @@ impl OverlayPipelines {
 
     fn build(&self, ctx: &Context, key: OverlayKey) -> Result<vk::Pipeline, GpuError> {
         let device = &ctx.device;
-        let fragment_spirv = if key.points {
-            shaders::OVERLAY_FRAG_POINTS
-        } else {
-            shaders::OVERLAY_FRAG
+        let (vertex_spirv, fragment_spirv) = match key.kind {
+            OverlayKind::Wireframe => (shaders::OVERLAY_VERT, shaders::OVERLAY_FRAG),
+            OverlayKind::Vertices => (shaders::OVERLAY_VERT, shaders::OVERLAY_FRAG_POINTS),
+            OverlayKind::VertexNormals => (shaders::OVERLAY_NORMALS_VERT, shaders::OVERLAY_FRAG),
+            OverlayKind::FaceNormals => {
+                (shaders::OVERLAY_NORMALS_VERT_FACES, shaders::OVERLAY_FRAG)
+            }
+            OverlayKind::Lights => (shaders::OVERLAY_LIGHTS_VERT, shaders::OVERLAY_FRAG),
         };
-        let vertex = super::pipelines::shader_module(device, shaders::OVERLAY_VERT)?;
+        let vertex = super::pipelines::shader_module(device, vertex_spirv)?;
         let fragment = match super::pipelines::shader_module(device, fragment_spirv) {
             Ok(m) => m,
             Err(e) => {
@@ -246,46 +414,91 @@ impl OverlayPipelines {
                 .module(fragment)
                 .name(c"main"),
         ];
-        // The shading pipelines' binding 0, of which only the position is read.
-        let bindings = [vk::VertexInputBindingDescription {
+        let vertex_size = std::mem::size_of::<ShadedVertex>() as u32;
+        let position = offset_of!(ShadedVertex, position) as u32;
+        let normal = offset_of!(ShadedVertex, normal) as u32;
+        let attribute = |location, offset, format| vk::VertexInputAttributeDescription {
+            location,
             binding: 0,
-            stride: std::mem::size_of::<ShadedVertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
-        let attributes = [vk::VertexInputAttributeDescription {
-            location: 0,
-            binding: 0,
-            format: vk::Format::R32G32B32_SFLOAT,
-            offset: offset_of!(ShadedVertex, position) as u32,
-        }];
+            format,
+            offset,
+        };
+        let xyz = vk::Format::R32G32B32_SFLOAT;
+        // The normal exactly as the shading pipelines fetch it.
+        let snorm = vk::Format::R16G16B16A16_SNORM;
+        let (bindings, attributes): (Vec<_>, Vec<_>) = match key.kind {
+            // The shading pipelines' binding 0, of which only the position is read.
+            OverlayKind::Wireframe | OverlayKind::Vertices => (
+                vec![vk::VertexInputBindingDescription {
+                    binding: 0,
+                    stride: vertex_size,
+                    input_rate: vk::VertexInputRate::VERTEX,
+                }],
+                vec![attribute(0, position, xyz)],
+            ),
+            // The same stream read one vertex per instance: instance i is
+            // vertex i, and the line's two vertices are its two ends.
+            OverlayKind::VertexNormals => (
+                vec![vk::VertexInputBindingDescription {
+                    binding: 0,
+                    stride: vertex_size,
+                    input_rate: vk::VertexInputRate::INSTANCE,
+                }],
+                vec![attribute(0, position, xyz), attribute(1, normal, snorm)],
+            ),
+            // An unwelded stream read one triangle per instance: its three
+            // positions (for the centroid) and its first corner's normal,
+            // which all three carry (the face normal).
+            OverlayKind::FaceNormals => (
+                vec![vk::VertexInputBindingDescription {
+                    binding: 0,
+                    stride: 3 * vertex_size,
+                    input_rate: vk::VertexInputRate::INSTANCE,
+                }],
+                vec![
+                    attribute(0, position, xyz),
+                    attribute(1, normal, snorm),
+                    attribute(2, vertex_size + position, xyz),
+                    attribute(3, 2 * vertex_size + position, xyz),
+                ],
+            ),
+            // Made in the shader from the scene block's lights.
+            OverlayKind::Lights => (Vec::new(), Vec::new()),
+        };
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let mesh_edges = matches!(key.kind, OverlayKind::Wireframe | OverlayKind::Vertices);
+        let input_assembly =
+            vk::PipelineInputAssemblyStateCreateInfo::default().topology(if mesh_edges {
+                vk::PrimitiveTopology::TRIANGLE_LIST
+            } else {
+                vk::PrimitiveTopology::LINE_LIST
+            });
         let viewport = vk::PipelineViewportStateCreateInfo::default()
             .viewport_count(1)
             .scissor_count(1);
         // Pulled towards the viewer by one unit of depth resolution plus the
         // triangle's depth slope over about a pixel: enough for a line's
         // pixel to win against the triangle it borders, too little for an
-        // edge behind the surface to show through.
+        // edge behind the surface to show through. Line primitives (normals,
+        // lights) are not biased by Vulkan; the normals' shader does it.
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(if key.points {
-                vk::PolygonMode::POINT
-            } else {
-                vk::PolygonMode::LINE
+            .polygon_mode(match key.kind {
+                OverlayKind::Wireframe => vk::PolygonMode::LINE,
+                OverlayKind::Vertices => vk::PolygonMode::POINT,
+                _ => vk::PolygonMode::FILL,
             })
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .depth_bias_enable(true)
-            .depth_bias_constant_factor(-2.0)
-            .depth_bias_slope_factor(-1.5)
+            .depth_bias_enable(mesh_edges)
+            .depth_bias_constant_factor(if mesh_edges { -2.0 } else { 0.0 })
+            .depth_bias_slope_factor(if mesh_edges { -1.5 } else { 0.0 })
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(key.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
+            .depth_test_enable(key.kind != OverlayKind::Lights)
             .depth_write_enable(false)
             .depth_compare_op(vk::CompareOp::LESS_OR_EQUAL);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
@@ -350,7 +563,16 @@ mod tests {
 
     #[test]
     fn overlay_lists_parse_and_print_back() {
-        for text in ["none", "wireframe", "vertices", "wireframe,vertices"] {
+        for text in [
+            "none",
+            "wireframe",
+            "vertices",
+            "wireframe,vertices",
+            "normals",
+            "lights",
+            "normals,lights",
+            "wireframe,vertices,normals,lights",
+        ] {
             let overlay: Overlay = text.parse().unwrap();
             assert_eq!(overlay.to_string(), text);
         }
@@ -358,10 +580,20 @@ mod tests {
             " Vertices , wireframe".parse::<Overlay>().unwrap(),
             Overlay {
                 wireframe: true,
-                vertices: true
+                vertices: true,
+                ..Overlay::NONE
             }
         );
-        let err = "wireframe,normals".parse::<Overlay>().unwrap_err();
-        assert!(err.contains("'normals'"), "{err}");
+        assert_eq!(
+            "lights,Normals".parse::<Overlay>().unwrap(),
+            Overlay {
+                normals: true,
+                lights: true,
+                ..Overlay::NONE
+            }
+        );
+        let err = "wireframe,arrows".parse::<Overlay>().unwrap_err();
+        assert!(err.contains("'arrows'"), "{err}");
+        assert!(err.contains("normals, lights"), "{err}");
     }
 }

@@ -11,7 +11,9 @@ use ash::vk;
 
 use super::geometry::{self, Draw, GeometryCache, Layout, SceneGeometry, Submitter};
 use super::memory::{subresource_range, Buffer, ResourceSet};
-use super::overlay::{Overlay, OverlayPass, OverlayPipelines};
+use super::overlay::{
+    Overlay, OverlayFrame, OverlayKind, OverlayPass, OverlayPipelines, OverlayPush,
+};
 use super::pipelines::{
     Faces, PipelineKey, PipelineKind, Pipelines, TextureVariant, TEXCOORD_BINDING,
 };
@@ -530,6 +532,7 @@ impl Renderer {
             }
             timings.draw_calls = batches.len() as u32;
             let overlay_passes = self.overlay_passes(&settings, samples)?;
+            let overlay_frame = OverlayFrame::new(scene, lighting.lights.len());
             timings.pipelines = start.elapsed();
 
             self.check_object_count(scene.objects.len())?;
@@ -544,7 +547,11 @@ impl Renderer {
             self.prepare_slot(slot, key)?;
             self.write_uniforms(slot, scene, &lighting)?;
             let geometry = self.geometry.get(geometry);
-            self.record(slot, &batches, &overlay_passes, geometry, scene)?;
+            let overlays = Overlays {
+                passes: &overlay_passes,
+                frame: &overlay_frame,
+            };
+            self.record(slot, &batches, &overlays, geometry, scene)?;
             // Everything the device needs is recorded or uploaded: a scene
             // handed over by value (and with it, if this was its last
             // reference, its meshes) is freed before the draw, not after.
@@ -876,7 +883,7 @@ impl Renderer {
         &self,
         slot: usize,
         batches: &[Batch],
-        overlay_passes: &[OverlayPass],
+        overlays: &Overlays<'_>,
         geometry: &SceneGeometry,
         scene: &Scene,
     ) -> Result<(), GpuError> {
@@ -907,21 +914,13 @@ impl Renderer {
             }
             record_to_attachments(device, cb, target);
             record_begin_rendering(device, cb, target, scene.background);
-            if let Some(buffer) = &geometry.buffer {
-                self.record_batches(cb, buffer.buffer, batches, resources.descriptor_set);
-                if let Some(overlays) = &self.overlays {
-                    let objects = resources.descriptor_set;
-                    let passes = overlay_passes;
-                    record_overlays(
-                        device,
-                        cb,
-                        buffer.buffer,
-                        batches,
-                        objects,
-                        overlays,
-                        passes,
-                    );
-                }
+            let buffer = geometry.buffer.as_ref().map(|b| b.buffer);
+            if let Some(buffer) = buffer {
+                self.record_batches(cb, buffer, batches, resources.descriptor_set);
+            }
+            if let Some(pipelines) = &self.overlays {
+                let objects = resources.descriptor_set;
+                record_overlays(device, cb, buffer, batches, objects, pipelines, overlays, scene);
             }
             device.cmd_end_rendering(cb);
             if let Some(pool) = self.queries {
@@ -1061,22 +1060,45 @@ unsafe fn draw_instances(device: &ash::Device, cb: vk::CommandBuffer, batch: &Ba
     }
 }
 
-/// The same batches again, as lines or points, over the shaded image.
+/// A frame's overlay passes and what they need of the frame.
+struct Overlays<'a> {
+    passes: &'a [OverlayPass],
+    frame: &'a OverlayFrame,
+}
+
+/// The overlays over the shaded image: the same batches again as lines or
+/// points (wireframe, dots), their vertex streams read as normals, then
+/// the lights. `buffer` is the frame's geometry (`None`: no triangles).
 ///
 /// # Safety
 /// As [`Renderer::record_batches`]; the overlay pipelines are live.
+#[allow(clippy::too_many_arguments)]
 unsafe fn record_overlays(
     device: &ash::Device,
     cb: vk::CommandBuffer,
-    buffer: vk::Buffer,
+    buffer: Option<vk::Buffer>,
     batches: &[Batch],
     objects: vk::DescriptorSet,
-    overlays: &OverlayPipelines,
-    passes: &[OverlayPass],
+    pipelines: &OverlayPipelines,
+    overlays: &Overlays<'_>,
+    scene: &Scene,
 ) {
-    if passes.is_empty() {
+    if overlays.passes.is_empty() {
         return;
     }
+    let push = |push: &OverlayPush| {
+        // SAFETY: `cb` is recording (the caller's promise) and the range
+        // is the layout's.
+        unsafe {
+            device.cmd_push_constants(
+                cb,
+                pipelines.layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytemuck::bytes_of(push),
+            );
+        }
+    };
     // SAFETY: guaranteed by the caller; `objects` is the frame's set 0.
     // The overlay layout has a push constant range the shading layout
     // lacks, so the two are not compatible for set 0 and it is bound again.
@@ -1084,24 +1106,62 @@ unsafe fn record_overlays(
         device.cmd_bind_descriptor_sets(
             cb,
             vk::PipelineBindPoint::GRAPHICS,
-            overlays.layout,
+            pipelines.layout,
             0,
             &[objects],
             &[0],
         );
-        for pass in passes {
+        for pass in overlays.passes {
             device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pass.pipeline);
             device.cmd_set_line_width(cb, pass.line_width);
-            device.cmd_push_constants(
-                cb,
-                overlays.layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::bytes_of(&pass.push),
-            );
-            for batch in batches {
-                bind_mesh(device, cb, buffer, &batch.draw, false);
-                draw_instances(device, cb, batch);
+            match pass.kind {
+                OverlayKind::Wireframe | OverlayKind::Vertices => {
+                    let Some(buffer) = buffer else { continue };
+                    push(&pass.push);
+                    for batch in batches {
+                        bind_mesh(device, cb, buffer, &batch.draw, false);
+                        draw_instances(device, cb, batch);
+                    }
+                }
+                OverlayKind::VertexNormals | OverlayKind::FaceNormals => {
+                    let Some(buffer) = buffer else { continue };
+                    let faces = pass.kind == OverlayKind::FaceNormals;
+                    // Indexed draws are the smooth (vertex-normal) meshes,
+                    // unwelded ones the face-normal meshes, three vertices
+                    // per triangle (PreparedSize::of).
+                    for batch in batches.iter().filter(|b| b.draw.indices.is_none() == faces) {
+                        let draw = &batch.draw;
+                        let elements = if faces {
+                            draw.vertex_count / 3
+                        } else {
+                            draw.vertex_count
+                        };
+                        device.cmd_bind_vertex_buffers(cb, 0, &[buffer], &[draw.vertex_offset]);
+                        // The objects of a batch share the mesh, so its length.
+                        let length = Overlay::normal_length(&scene.objects[batch.first as usize].mesh);
+                        for object in batch.first..batch.first + batch.count {
+                            let object_push = OverlayPush {
+                                normal_length: length,
+                                object_index: object,
+                                ..pass.push
+                            };
+                            push(&object_push);
+                            device.cmd_draw(cb, 2, elements, 0, 0);
+                        }
+                    }
+                }
+                OverlayKind::Lights => {
+                    let (vertices, lights) = overlays.frame.light_draw();
+                    if lights == 0 {
+                        continue;
+                    }
+                    let light_push = OverlayPush {
+                        centre_radius: overlays.frame.centre_radius,
+                        ..pass.push
+                    };
+                    push(&light_push);
+                    device.cmd_draw(cb, vertices, lights, 0, 0);
+                }
             }
         }
     }

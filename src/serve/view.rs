@@ -603,7 +603,7 @@ mod tests {
             ("slices=1000", "slices must be between 3 and 256"),
             ("subdivisions=7", "subdivisions must be between 0 and 6"),
             ("local=yes", "local must be 0 or 1"),
-            ("overlay=normals", "unknown overlay"),
+            ("overlay=arrows", "unknown overlay"),
             ("size=256&row=256", "row must be between 0 and 255"),
             ("row=-1", "row must be a whole number"),
             ("row=5000", "row must be between 0 and 1023"),
