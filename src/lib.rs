@@ -62,7 +62,7 @@ pub use facade::{analytic_sphere, compare, cpu_reference, opengl_reference, rend
 pub use pixels::{Encoding, Image};
 
 pub use compare::run::{CompareOptions, Comparison, Contender, Pair};
-pub use gpu::{ContextOptions, DeviceSelector, RenderSettings, Timings};
+pub use gpu::{ContextOptions, DeviceSelector, Overlay, RenderSettings, Timings};
 pub use imaging::flip::FlipStats;
 pub use imaging::metrics::Metrics;
 pub use loaders::load::{LoadOptions, Loaded};

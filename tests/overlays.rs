@@ -379,11 +379,13 @@ fn normal_lines_end_where_the_projected_normals_end() {
     let tilt = Mat4::from_rotation_y(0.6) * Mat4::from_rotation_x(-0.35);
     let transforms = [
         ("uniform", Mat4::from_scale(Vec3::splat(0.9)) * tilt),
-        // Stretched along x: the lines follow the inverse transpose, so
-        // the face normals stay perpendicular to the stretched square.
+        // Stretched along the world's x after the tilt (so across the
+        // square's normal, not along it): the lines follow the inverse
+        // transpose, so the face normals stay perpendicular to the
+        // stretched square rather than leaning with the stretch.
         (
             "stretched",
-            tilt * Mat4::from_scale(Vec3::new(1.5, 0.7, 1.0)),
+            Mat4::from_scale(Vec3::new(1.5, 0.7, 1.0)) * tilt,
         ),
     ];
     let green = Overlay::NORMAL_COLOUR;

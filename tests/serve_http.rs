@@ -104,7 +104,7 @@ fn hostile_requests_get_a_clear_refusal_and_the_server_keeps_serving() {
             400,
             "twosided must be 0 or 1",
         ),
-        ("/frame?overlay=normals".into(), 400, "unknown overlay"),
+        ("/frame?overlay=arrows".into(), 400, "unknown overlay"),
         (
             "/frame?size=128&row=128".into(),
             400,

@@ -30,6 +30,7 @@ alone, for the page's sliders) and index.html (captions, sliders) into
   mach-bands                   Mach bands, wide and narrow steps
   mach-bands-cylinder          Mach bands on a flat-shaded cylinder, with its profile
   interpolation-vs-gouraud     interpolation versus Gouraud shading
+  normals-at-a-shared-edge     the normals each of them uses at a shared edge, drawn
   gouraud-vs-phong             Gouraud versus Phong shading
   gouraud-vs-phong-wireframe   the same, with the mesh drawn over it
   scanline-profile             intensity along the row through the highlight

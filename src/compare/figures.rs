@@ -532,17 +532,21 @@ pub fn shared_edge_mesh() -> crate::scene::Mesh {
 }
 
 fn normals_at_a_shared_edge() -> Figure {
+    // In front of the edge and a little to its left, inside the view, so
+    // that its marker shows and each face meets it at its own angle.
     let light = LightKind::Point {
-        position: Vec3::new(-0.6, 1.3, 2.2),
+        position: Vec3::new(-0.25, 1.0, 1.6),
     };
     let matte = Material {
         specular: Vec3::splat(0.2),
         ..Material::plastic(Vec3::new(0.75, 0.6, 0.3), 10.0)
     };
     let mut edge = scene(shared_edge_mesh(), matte, light);
+    // From above the edge's middle, so the normals, which lie across the
+    // edge, are seen from the side rather than end on.
     edge.camera = Camera {
-        eye: Vec3::new(1.6, 0.9, 3.4),
-        target: Vec3::new(0.0, 0.0, 0.5),
+        eye: Vec3::new(0.0, 1.8, 2.6),
+        target: Vec3::new(0.0, 0.0, 0.6),
         ..Camera::default()
     };
     let drawn = Overlay {
@@ -556,8 +560,8 @@ fn normals_at_a_shared_edge() -> Figure {
         "Figures 4.5 and 4.6",
         "Normals at a shared edge: interpolation versus Gouraud",
         "Two triangles sharing an edge, cut from a cylinder, under a nearby point \
-         light (the magenta ring), with the normals each model used drawn in \
-         green. Interpolation shading gives each triangle its face normal (drawn \
+         light (the magenta ring and arrow), with the normals each model used \
+         drawn in green. Interpolation shading gives each triangle its face normal (drawn \
          from its centre), so the two triangles light the shared vertices \
          differently and their colours jump across the edge. Gouraud shading \
          gives each vertex the cylinder's normal (drawn at the vertices), shared \
