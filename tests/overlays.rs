@@ -405,12 +405,18 @@ fn normal_lines_end_where_the_projected_normals_end() {
                     overlay,
                     ..RenderSettings::default()
                 };
-                let plain = renderer.render(&scene, &settings(Overlay::NONE)).expect("render").0;
+                let plain = renderer
+                    .render(&scene, &settings(Overlay::NONE))
+                    .expect("render")
+                    .0;
                 let normals = Overlay {
                     normals: true,
                     ..Overlay::NONE
                 };
-                let overlaid = renderer.render(&scene, &settings(normals)).expect("render").0;
+                let overlaid = renderer
+                    .render(&scene, &settings(normals))
+                    .expect("render")
+                    .0;
                 let lines: Vec<Segment> = expected_normals(&mesh, transform, model)
                     .iter()
                     .map(|&(foot, tip)| (project(&scene, foot), project(&scene, tip)))
@@ -436,7 +442,9 @@ fn normal_lines_end_where_the_projected_normals_end() {
                         }
                         let p = (x as f32 + 0.5, y as f32 + 0.5);
                         if overlaid.pixel(x, y) != green {
-                            problems.push(format!("pixel ({x}, {y}) changed, not to the normals' colour"));
+                            problems.push(format!(
+                                "pixel ({x}, {y}) changed, not to the normals' colour"
+                            ));
                         } else if !lines.iter().any(|&(a, b)| distance(p, a, b) <= 1.5) {
                             problems.push(format!("pixel ({x}, {y}) drawn away from every normal"));
                         }
@@ -467,7 +475,10 @@ fn squares_sphere() -> (Vec3, f32) {
     let lo = corners.iter().fold(Vec3::splat(f32::MAX), |a, &p| a.min(p));
     let hi = corners.iter().fold(Vec3::splat(f32::MIN), |a, &p| a.max(p));
     let centre = 0.5 * (lo + hi);
-    let radius = corners.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
+    let radius = corners
+        .iter()
+        .map(|p| p.distance(centre))
+        .fold(0.0, f32::max);
     (centre, radius)
 }
 
@@ -506,8 +517,14 @@ fn lights_are_drawn_where_they_project_and_spot_cones_open_at_the_cutoff() {
                 overlay,
                 ..RenderSettings::default()
             };
-            let plain = renderer.render(&scene, &settings(Overlay::NONE)).expect("render").0;
-            let overlaid = renderer.render(&scene, &settings(lights)).expect("render").0;
+            let plain = renderer
+                .render(&scene, &settings(Overlay::NONE))
+                .expect("render")
+                .0;
+            let overlaid = renderer
+                .render(&scene, &settings(lights))
+                .expect("render")
+                .0;
             let test = format!("overlays-lights-{name}");
             let mut problems = Vec::new();
             let drawn = |x: u32, y: u32| overlaid.pixel(x, y) == magenta;
@@ -543,7 +560,8 @@ fn lights_are_drawn_where_they_project_and_spot_cones_open_at_the_cutoff() {
                         for r in [10.0, 12.5, 15.0] {
                             let p = (at.0 + r * ex, at.1 + r * ey);
                             if !colour_near(&overlaid, p, magenta) {
-                                problems.push(format!("no cone edge near ({:.1}, {:.1})", p.0, p.1));
+                                problems
+                                    .push(format!("no cone edge near ({:.1}, {:.1})", p.0, p.1));
                             }
                         }
                     }
@@ -560,7 +578,11 @@ fn lights_are_drawn_where_they_project_and_spot_cones_open_at_the_cutoff() {
                                 .map(|&(ex, ey)| {
                                     let along = dx * ex + dy * ey;
                                     let across = (dx * ey - dy * ex).abs();
-                                    if along > 0.0 { across } else { r }
+                                    if along > 0.0 {
+                                        across
+                                    } else {
+                                        r
+                                    }
                                 })
                                 .fold(f32::MAX, f32::min);
                             let angle = dy.atan2(dx).to_degrees().abs();
@@ -588,7 +610,9 @@ fn lights_are_drawn_where_they_project_and_spot_cones_open_at_the_cutoff() {
             for y in 0..SIZE {
                 for x in 0..SIZE {
                     if overlaid.pixel(x, y) != plain.pixel(x, y) && !drawn(x, y) {
-                        problems.push(format!("pixel ({x}, {y}) changed, not to the lights' colour"));
+                        problems.push(format!(
+                            "pixel ({x}, {y}) changed, not to the lights' colour"
+                        ));
                     }
                 }
             }

@@ -304,8 +304,7 @@ impl OverlayPipelines {
         if overlay.is_none() {
             return Ok(Vec::new());
         }
-        if (overlay.wireframe || overlay.vertices) && ctx.features.fill_mode_non_solid != vk::TRUE
-        {
+        if (overlay.wireframe || overlay.vertices) && ctx.features.fill_mode_non_solid != vk::TRUE {
             return Err(GpuError::Unsupported(format!(
                 "the wireframe and vertex overlays need the fillModeNonSolid feature, which {} lacks",
                 ctx.device_name()

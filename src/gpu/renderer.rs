@@ -920,7 +920,9 @@ impl Renderer {
             }
             if let Some(pipelines) = &self.overlays {
                 let objects = resources.descriptor_set;
-                record_overlays(device, cb, buffer, batches, objects, pipelines, overlays, scene);
+                record_overlays(
+                    device, cb, buffer, batches, objects, pipelines, overlays, scene,
+                );
             }
             device.cmd_end_rendering(cb);
             if let Some(pool) = self.queries {
@@ -1138,7 +1140,8 @@ unsafe fn record_overlays(
                         };
                         device.cmd_bind_vertex_buffers(cb, 0, &[buffer], &[draw.vertex_offset]);
                         // The objects of a batch share the mesh, so its length.
-                        let length = Overlay::normal_length(&scene.objects[batch.first as usize].mesh);
+                        let length =
+                            Overlay::normal_length(&scene.objects[batch.first as usize].mesh);
                         for object in batch.first..batch.first + batch.count {
                             let object_push = OverlayPush {
                                 normal_length: length,
