@@ -732,3 +732,35 @@ fn clients_that_never_read_their_frames_do_not_starve_the_others() {
     }
     server.assert_healthy();
 }
+
+/// The explorer's normals and lights toggles (`overlay=normals,lights`)
+/// reach the panels: green normal lines and the magenta light drawing on
+/// each, and the equivalent command carries the flag.
+#[test]
+fn the_normals_and_lights_overlays_reach_the_panels() {
+    use base64::Engine as _;
+    let mut server = Served::start(&[]);
+    let (status, body) = server.get("/frame?size=96&slices=8&stacks=4&overlay=normals,lights");
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert!(
+        json["command"]
+            .as_str()
+            .unwrap()
+            .contains("--overlay normals,lights"),
+        "{}",
+        json["command"]
+    );
+    for panel in json["panels"].as_array().unwrap() {
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(panel["png"].as_str().unwrap())
+            .unwrap();
+        let image = image::load_from_memory(&bytes).unwrap().to_rgba8();
+        let count = |wanted: fn(&[u8; 4]) -> bool| image.pixels().filter(|p| wanted(&p.0)).count();
+        let green = count(|p| p[1] > 200 && p[0] < 100 && p[2] < 100);
+        let magenta = count(|p| p[0] > 200 && p[2] > 200 && p[1] < 120);
+        assert!(green > 20, "{green} normal-line pixels");
+        assert!(magenta > 5, "{magenta} light pixels");
+    }
+    server.assert_healthy();
+}
