@@ -364,3 +364,298 @@ fn readme_screenshot() {
     let status = browser.eval("document.getElementById('status').textContent");
     println!("wrote {} (status: {status})", file.display());
 }
+
+/// The viewport's size exactly (a headless window's is not).
+fn set_viewport(browser: &mut Browser, (width, height): (u32, u32)) {
+    browser.call(
+        "Emulation.setDeviceMetricsOverride",
+        serde_json::json!({"width": width, "height": height, "deviceScaleFactor": 1, "mobile": false}),
+    );
+}
+
+fn screenshot(browser: &mut Browser, name: &str) -> std::path::PathBuf {
+    let shot = browser.call(
+        "Page.captureScreenshot",
+        serde_json::json!({"format": "png"}),
+    );
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(shot["data"].as_str().expect("a screenshot"))
+        .unwrap();
+    let file = common::output_dir("serve-browser").join(format!("{name}.png"));
+    std::fs::write(&file, bytes).unwrap();
+    file
+}
+
+/// Nothing scrolls, and the panels, the difference map and the profile
+/// lie inside the viewport: (what, left, top, right, bottom) of each
+/// element that is not.
+const OUTSIDE: &str = "(() => { const w = innerWidth, h = innerHeight; \
+     const items = Array.from(document.querySelectorAll('#panels canvas')).concat(\
+       [document.getElementById('diff'), document.getElementById('profile')]); \
+     const out = items.map((e) => [e.id || e.dataset.model, e.getBoundingClientRect()]) \
+       .filter(([, r]) => r.width < 40 || r.left < 0 || r.top < 0 || r.right > w + 0.5 || r.bottom > h + 0.5) \
+       .map(([n, r]) => [n, r.left, r.top, r.right, r.bottom]); \
+     const s = document.scrollingElement; \
+     if (s.scrollHeight > h || s.scrollWidth > w) out.push(['page scrolls', s.scrollWidth, s.scrollHeight]); \
+     return out; })()";
+
+fn wait_for_frame_after(browser: &mut Browser, frames: u64) {
+    browser.wait_for(&format!("window.shadelabFrames() > {frames}"), 60);
+}
+
+fn frames(browser: &mut Browser) -> u64 {
+    browser.eval("window.shadelabFrames()").as_u64().unwrap()
+}
+
+/// Where the light marker is drawn on the first panel, as fractions of
+/// the panel (its centre), or null when hidden.
+const MARKER: &str = "(() => { const c = document.querySelector('#panels canvas'); \
+     const l = c.parentElement.querySelector('.light'); if (l.hidden) return null; \
+     const r = c.getBoundingClientRect(), m = l.getBoundingClientRect(); \
+     return [((m.left + m.right) / 2 - r.left) / r.width, ((m.top + m.bottom) / 2 - r.top) / r.height, \
+       l.classList.contains('behind')]; })()";
+
+/// Where the light at (`az`, `el`) degrees projects on the unit sphere's
+/// panels (as fractions of the panel), computed here through the default
+/// camera, apart from the page.
+fn expected_marker(az: f32, el: f32) -> (f32, f32) {
+    let camera = shadelab::scene::Camera::default();
+    let (a, e) = (az.to_radians(), el.to_radians());
+    let l = glam::Vec3::new(a.sin() * e.cos(), e.sin(), a.cos() * e.cos());
+    let ndc = (camera.projection(1.0) * camera.view()).project_point3(l);
+    ((ndc.x + 1.0) / 2.0, (ndc.y + 1.0) / 2.0)
+}
+
+fn assert_marker_at(browser: &mut Browser, (x, y): (f32, f32), tolerance: f32, what: &str) {
+    let marker = browser.eval(MARKER);
+    let (mx, my) = (
+        marker[0].as_f64().unwrap_or(f64::NAN) as f32,
+        marker[1].as_f64().unwrap_or(f64::NAN) as f32,
+    );
+    assert!(
+        (mx - x).abs() <= tolerance && (my - y).abs() <= tolerance,
+        "{what}: the light is drawn at {marker}, expected ({x}, {y})"
+    );
+}
+
+/// The explorer on a lecture hall's projector, at 1280x720 and 1920x1080:
+/// the panels, the difference map and the profile in view without
+/// scrolling; controls that do not apply disabled (and enabled when they
+/// do); the light drawn where the render's projection puts it and dragged
+/// there (the render follows, through previews, to a full frame); the
+/// profile on the highlight's row; presentation mode (key and button)
+/// hiding the controls and enlarging panels and text. Screenshots of each
+/// state go to target/test-output/serve-browser/projector-*.png.
+#[test]
+fn the_explorer_fits_a_projector() {
+    let mut server = Served::start(&[]);
+    let dir = common::command::scratch("serve-browser", "projector");
+    for (width, height) in [(1280u32, 720u32), (1920, 1080)] {
+        let name = format!("projector-{width}x{height}");
+        let mut browser = Browser::open(
+            &server.url("/"),
+            dir.join(format!("chromium-{width}")),
+            (width, height),
+        );
+        set_viewport(&mut browser, (width, height));
+        browser.wait_for(
+            "typeof window.shadelabFrames === 'function' && window.shadelabFrames() >= 1",
+            90,
+        );
+        let outside = browser.eval(OUTSIDE);
+        screenshot(&mut browser, &name);
+        assert_eq!(outside, serde_json::json!([]), "{name}: out of view");
+
+        // Under the default directional light, on the UV sphere: no spot,
+        // no distance, no subdivisions.
+        let disabled =
+            "['dist', 'cutoff', 'exponent', 'slices', 'stacks', 'subdivisions', 'shininess'] \
+            .map((id) => document.getElementById(id).disabled)";
+        assert_eq!(
+            browser.eval(disabled),
+            serde_json::json!([true, true, true, false, false, true, false]),
+            "{name}: directional light, UV sphere"
+        );
+
+        // The light where the camera projects it; the profile on the
+        // Phong panel's brightest row (checked against the pixels in
+        // serve_http): here, its middle is the marker's half-vector row.
+        assert_marker_at(&mut browser, expected_marker(-30.0, 35.0), 0.004, &name);
+        assert_eq!(
+            browser.eval("document.getElementById('onhighlight').checked"),
+            serde_json::json!(true)
+        );
+        let row = browser.eval("window.shadelabProfile.row").as_u64().unwrap();
+        let shown = browser.eval("+document.getElementById('row').value");
+        assert_eq!(shown.as_u64(), Some(row), "the slider shows the row used");
+        assert!(
+            (150..256).contains(&row),
+            "{name}: row {row} is not on the upper left highlight"
+        );
+
+        // Dragging the light on a panel: previews while held, the full
+        // frame on release, and the light ends under the pointer.
+        let before = frames(&mut browser);
+        browser.eval(
+            "(() => { const c = document.querySelector('#panels canvas'); const r = c.getBoundingClientRect(); \
+             const at = (fx, fy) => ({bubbles: true, clientX: r.left + fx * r.width, clientY: r.top + fy * r.height}); \
+             c.dispatchEvent(new PointerEvent('pointerdown', at(0.62, 0.40))); \
+             c.dispatchEvent(new PointerEvent('pointermove', at(0.66, 0.36))); return true; })()",
+        );
+        wait_for_frame_after(&mut browser, before);
+        let preview = browser.eval(
+            "[window.shadelabTimings[window.shadelabTimings.length - 1].preview, \
+              document.querySelector('#panels canvas').width]",
+        );
+        assert_eq!(
+            preview,
+            serde_json::json!([true, 256]),
+            "{name}: a preview while held"
+        );
+        screenshot(&mut browser, &format!("{name}-dragging"));
+        browser.eval(
+            "(() => { const c = document.querySelector('#panels canvas'); const r = c.getBoundingClientRect(); \
+             c.dispatchEvent(new PointerEvent('pointerup', {bubbles: true, clientX: r.left + 0.66 * r.width, \
+               clientY: r.top + 0.36 * r.height})); return true; })()",
+        );
+        browser.wait_for(
+            "!window.shadelabTimings[window.shadelabTimings.length - 1].preview \
+             && document.querySelector('#panels canvas').width === 512",
+            60,
+        );
+        let search = browser.eval("location.search");
+        assert!(
+            search.as_str().unwrap().contains("az="),
+            "{name}: the drag did not move the light: {search}"
+        );
+        // Rounded to whole degrees: about 3.5 pixels of 512 here.
+        assert_marker_at(
+            &mut browser,
+            (0.66, 0.36),
+            0.012,
+            &format!("{name} after the drag"),
+        );
+        let (az, el) = (
+            browser
+                .eval("+document.getElementById('az').value")
+                .as_f64()
+                .unwrap() as f32,
+            browser
+                .eval("+document.getElementById('el').value")
+                .as_f64()
+                .unwrap() as f32,
+        );
+        assert_marker_at(&mut browser, expected_marker(az, el), 0.004, &name);
+        let row = browser.eval("window.shadelabProfile.row").as_u64().unwrap();
+        assert!(
+            row < 256,
+            "{name}: the light moved up and right, the highlight row {row} did not follow"
+        );
+        screenshot(&mut browser, &format!("{name}-dragged"));
+
+        // A spot light: its cutoff, exponent and distance apply.
+        let before = frames(&mut browser);
+        browser.eval(
+            "(() => { const s = document.getElementById('light'); s.value = 'spot'; \
+             s.dispatchEvent(new Event('input', {bubbles: true})); return true; })()",
+        );
+        wait_for_frame_after(&mut browser, before);
+        assert_eq!(
+            browser.eval(disabled),
+            serde_json::json!([false, false, false, false, false, true, false]),
+            "{name}: spot light"
+        );
+        let before = frames(&mut browser);
+        browser.eval(
+            "(() => { const s = document.getElementById('mesh'); s.value = 'icosphere'; \
+             s.dispatchEvent(new Event('input', {bubbles: true})); return true; })()",
+        );
+        wait_for_frame_after(&mut browser, before);
+        assert_eq!(
+            browser.eval(disabled),
+            serde_json::json!([false, false, false, true, true, false, false]),
+            "{name}: icosphere"
+        );
+        screenshot(&mut browser, &format!("{name}-spot"));
+
+        // Presentation mode, by its key: no controls, bigger panels and
+        // text, still all in view; the button leaves it.
+        let panel_width = |b: &mut Browser| {
+            b.eval("document.querySelector('#panels canvas').getBoundingClientRect().width")
+                .as_f64()
+                .unwrap()
+        };
+        let font = |b: &mut Browser| {
+            b.eval("parseFloat(getComputedStyle(document.body).fontSize)")
+                .as_f64()
+                .unwrap()
+        };
+        let (normal_width, normal_font) = (panel_width(&mut browser), font(&mut browser));
+        browser.eval(
+            "document.dispatchEvent(new KeyboardEvent('keydown', {key: 'p', bubbles: true})); true",
+        );
+        assert_eq!(
+            browser.eval(
+                "[document.body.classList.contains('presenting'), \
+                document.getElementById('controls').offsetParent === null]"
+            ),
+            serde_json::json!([true, true]),
+            "{name}: presentation mode"
+        );
+        let (wide, big) = (panel_width(&mut browser), font(&mut browser));
+        let outside = browser.eval(OUTSIDE);
+        screenshot(&mut browser, &format!("{name}-presenting"));
+        assert!(
+            // At 720 rows the height bounds the panels (the profile and the
+            // metrics share it): they gain the controls' width, the text half
+            // its size.
+            wide > 1.08 * normal_width && big > 1.3 * normal_font,
+            "{name}: presentation panels {wide} (were {normal_width}), text {big} (was {normal_font})"
+        );
+        assert_eq!(
+            outside,
+            serde_json::json!([]),
+            "{name} presenting: out of view"
+        );
+        browser.eval("document.getElementById('present').click(); true");
+        assert_eq!(
+            browser.eval("document.body.classList.contains('presenting')"),
+            serde_json::json!(false)
+        );
+        let problems: Vec<&String> = browser
+            .console
+            .iter()
+            .filter(|m| !m.starts_with("log verbose") && !m.starts_with("log info"))
+            .collect();
+        assert!(problems.is_empty(), "the page logged: {problems:?}");
+    }
+    server.assert_healthy();
+}
+
+/// `serve MODEL` opens on the model in the page: "the scene's" chosen, the
+/// model's triangles drawn, no mesh key in the address; a screenshot at
+/// 1280x720 (projector-model.png).
+#[test]
+fn the_page_opens_on_the_model_it_was_given() {
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/obj/cube.obj");
+    let mut server = Served::start(&[model]);
+    let dir = common::command::scratch("serve-browser", "model");
+    let mut browser = Browser::open(&server.url("/"), dir.join("chromium"), (1280, 720));
+    set_viewport(&mut browser, (1280, 720));
+    browser.wait_for(
+        "typeof window.shadelabFrames === 'function' && window.shadelabFrames() >= 1",
+        90,
+    );
+    screenshot(&mut browser, "projector-model");
+    assert_eq!(
+        browser.eval("document.getElementById('mesh').value"),
+        serde_json::json!("scene")
+    );
+    let status = browser.eval("document.getElementById('status').textContent");
+    assert!(
+        status.as_str().unwrap().contains("panels of 12 triangles"),
+        "not the cube: {status}"
+    );
+    assert_eq!(browser.eval("location.search"), serde_json::json!(""));
+    server.assert_healthy();
+}

@@ -732,3 +732,109 @@ fn clients_that_never_read_their_frames_do_not_starve_the_others() {
     }
     server.assert_healthy();
 }
+
+/// `serve MODEL` opens on the model: the page is told to start on the
+/// scene's meshes and a query that names no mesh renders the model's
+/// triangles, not a sphere wearing its texture; the sphere is still one
+/// choice away. Without a model the page starts on the UV sphere.
+#[test]
+fn a_server_given_a_model_starts_on_it() {
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/obj/cube.obj");
+    let mut server = Served::start(&[model]);
+    let (status, page) = server.get("/");
+    assert_eq!(status, 200);
+    assert!(
+        text(&page).contains("data-mesh=\"scene\""),
+        "the page is not told to start on the model"
+    );
+    let (status, body) = server.get("/frame?size=64");
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(json["triangles"].as_u64(), Some(12), "the cube's triangles");
+    assert!(!json["command"].as_str().unwrap().contains("--mesh"));
+    let (status, body) = server.get("/frame?size=64&mesh=uv-sphere");
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(json["triangles"].as_u64(), Some(2 * 12 * 7));
+    server.assert_healthy();
+
+    let mut plain = Served::start(&[]);
+    let (_, page) = plain.get("/");
+    assert!(text(&page).contains("data-mesh=\"uv-sphere\""));
+    plain.assert_healthy();
+}
+
+fn decode_panel(panel: &serde_json::Value) -> image::RgbaImage {
+    use base64::Engine as _;
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(panel["png"].as_str().unwrap())
+        .unwrap();
+    image::load_from_memory(&bytes).unwrap().to_rgba8()
+}
+
+/// Without a chosen row the profile runs through the highlight: the row of
+/// the Phong panel's brightest pixels (found here in the decoded PNG), which
+/// is within a few pixels of where the unit sphere's normal is the half
+/// vector (Blinn's highlight under an infinite viewer, computed here from
+/// the camera). A preview is half the side and says so; its command is the
+/// full frame's.
+#[test]
+fn the_profile_starts_on_the_highlight_and_a_preview_is_half_size() {
+    let mut server = Served::start(&[]);
+    let size = 256u32;
+    for (az, el) in [(-30.0f32, 35.0f32), (40.0, -20.0), (0.0, 0.0)] {
+        let (status, body) = server.get(&format!("/frame?size={size}&az={az}&el={el}"));
+        assert_eq!(status, 200, "{}", text(&body));
+        let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        let phong = decode_panel(&json["panels"][1]);
+        assert_eq!(json["panels"][1]["model"].as_str(), Some("phong"));
+        let background = phong.get_pixel(0, 0).0;
+        let mut best = -1.0;
+        let mut rows = Vec::new();
+        for (x, y, p) in phong.enumerate_pixels() {
+            let _ = x;
+            if p.0 == background {
+                continue;
+            }
+            let l = luma(p.0);
+            if l > best + 1e-12 {
+                best = l;
+                rows = vec![y];
+            } else if (l - best).abs() <= 1e-12 {
+                rows.push(y);
+            }
+        }
+        let expected = (rows[0] + rows[rows.len() - 1]) / 2;
+        let row = json["profile"]["row"].as_u64().unwrap() as u32;
+        assert_eq!(row, expected, "az {az} el {el}: not the brightest row");
+        assert!(json["command"]
+            .as_str()
+            .unwrap()
+            .ends_with(&format!("--profile row:{row}")));
+        // Where n = h on the unit sphere, through the default camera.
+        let camera = shadelab::scene::Camera::default();
+        let view = camera.view();
+        let (a, e) = (az.to_radians(), el.to_radians());
+        let l = glam::Vec3::new(a.sin() * e.cos(), e.sin(), a.cos() * e.cos());
+        let h = (view.transform_vector3(l).normalize() + glam::Vec3::Z).normalize();
+        let point = view.inverse().transform_vector3(h);
+        let ndc = (camera.projection(1.0) * view).project_point3(point);
+        let analytic = (ndc.y + 1.0) * 0.5 * size as f32;
+        assert!(
+            (row as f32 - analytic).abs() <= 0.04 * size as f32,
+            "az {az} el {el}: row {row}, the analytic highlight at {analytic}"
+        );
+    }
+    let (status, body) = server.get(&format!("/frame?size={size}&row=101&preview=1"));
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(json["preview"].as_bool(), Some(true));
+    assert_eq!(decode_panel(&json["panels"][0]).dimensions(), (128, 128));
+    assert_eq!(json["profile"]["row"].as_u64(), Some(50));
+    let command = json["command"].as_str().unwrap();
+    assert!(
+        command.contains("--size 256") && command.ends_with("--profile row:101"),
+        "{command}"
+    );
+    server.assert_healthy();
+}

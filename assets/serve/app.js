@@ -2,15 +2,19 @@
 // request in flight at a time (a change while it runs is sent when it
 // returns, so a drag never queues stale frames). Frames come from
 // /frame.raw as raw RGBA pixels (docs/serve.md, "Frames on the wire") and
-// are put on canvases all at once: nothing to decode.
+// are put on canvases all at once: nothing to decode. While a slider or
+// the light is dragged the page asks for half-resolution previews and, when
+// the drag stops, the full frame (docs/serve.md, "How it stays responsive").
 'use strict';
 
 const DEFAULTS = {
   models: 'gouraud,phong', pair: 'gouraud,phong', light: 'directional', az: '-30', el: '35',
   dist: '5', cutoff: '20', exponent: '10', shininess: '40', specular: 'blinn',
-  components: 'ambient,diffuse,specular,emission', mesh: 'uv-sphere', slices: '12', stacks: '8',
+  // The server says which mesh its views start on: a model it was given.
+  components: 'ambient,diffuse,specular,emission', mesh: document.documentElement.dataset.mesh || 'uv-sphere',
+  slices: '12', stacks: '8',
   subdivisions: '3', local: '0', twosided: '0', size: '512', overlay: 'none',
-  // The profile's row; empty: the middle row, whatever the size.
+  // The profile's row; empty: the highlight's row, found in each frame.
   row: '',
 };
 // Curve colours of the profile, as shadelab's plots draw the models.
@@ -28,6 +32,13 @@ let pending = false;
 let changedAt = 0;
 let frames = 0;
 let decodedAt = 0;
+// A pointer is held on a slider or a panel: frames are previews.
+let held = false;
+// The last frame shown was a preview (a full one is owed).
+let shownPreview = false;
+// The last frame's light projection (LightMarkerJson) and sizes.
+let camera = null;
+let lastFrame = null;
 // Control change to updated panels, in ms (read by the benchmark).
 window.shadelabLatencies = [];
 // The server's breakdown of each of those frames.
@@ -53,8 +64,33 @@ function fillPairSelects() {
   }
 }
 
+// The row shown: the chosen one, or the highlight's of the last full frame.
+let highlightRow = null;
 function profileRow() {
-  return state.row === '' ? Math.floor(+state.size / 2) : +state.row;
+  if (state.row !== '') return +state.row;
+  return highlightRow === null ? Math.floor(+state.size / 2) : highlightRow;
+}
+
+// Which controls apply to the state, in one place: a control whose rule
+// fails is disabled (and greyed with its label).
+const APPLIES = {
+  dist: (s) => s.light !== 'directional',
+  cutoff: (s) => s.light === 'spot',
+  exponent: (s) => s.light === 'spot',
+  slices: (s) => s.mesh === 'uv-sphere',
+  stacks: (s) => s.mesh === 'uv-sphere',
+  subdivisions: (s) => s.mesh === 'icosphere',
+  shininess: (s) => s.components.split(',').includes('specular'),
+  specular: (s) => s.components.split(',').includes('specular'),
+};
+window.shadelabApplies = APPLIES;
+
+function applyRules() {
+  for (const [id, rule] of Object.entries(APPLIES)) {
+    const on = rule(state);
+    $(id).disabled = !on;
+    $(id).closest('label').classList.toggle('off', !on);
+  }
 }
 
 function stateToControls() {
@@ -70,7 +106,9 @@ function stateToControls() {
   set('overlay', state.overlay.split(','));
   $('row').max = String(+state.size - 1);
   $('row').value = String(profileRow());
+  $('onhighlight').checked = state.row === '';
   fillPairSelects();
+  applyRules();
   showOutputs();
 }
 
@@ -108,7 +146,10 @@ function query() {
 }
 
 function changed(event) {
-  if (event && event.target && event.target.id === 'row') state.row = $('row').value;
+  const id = event && event.target ? event.target.id : '';
+  if (id === 'row') state.row = $('row').value;
+  if (id === 'onhighlight') state.row = $('onhighlight').checked ? '' : String(profileRow());
+  if (id === 'lod') return;
   // Only the slider itself changes the shininess: read back from its
   // rounded position it would drift (80 became 80.23).
   if (event && event.target && event.target.id === 'shininess') {
@@ -127,8 +168,9 @@ async function request() {
   inFlight = true;
   pending = false;
   const started = changedAt;
+  const preview = held && $('lod').checked;
   try {
-    const q = query();
+    const q = query() + (preview ? (query() ? '&' : '') + 'preview=1' : '');
     const url = new URL('/frame.raw?' + q + (q ? '&' : '') + 'client=' + client, location.href).href;
     const response = await fetch(url);
     const headers = performance.now();
@@ -156,7 +198,8 @@ async function request() {
         draws: body.renders.map((r) => r.draw_ms), devices: body.renders.map((r) => r.device_draw_ms),
         readbacks: body.renders.map((r) => r.readback_ms), handled: timing ? +timing[1] : null,
         head: headers - started, ...requestTiming(url, started), body: received - headers, json: parsed - received,
-        decode: decodedAt - parsed, update: shown - decodedAt, paint: started + ms - shown });
+        decode: decodedAt - parsed, update: shown - decodedAt, paint: started + ms - shown,
+        preview: body.preview });
       $('status').textContent = statusLine(body, ms);
       $('error').textContent = '';
     } else if (response.status !== 409) {
@@ -166,7 +209,16 @@ async function request() {
     $('error').textContent = 'No answer from the server: ' + e;
   }
   inFlight = false;
-  if (pending) request();
+  if (pending || (shownPreview && !held)) request();
+}
+
+// A drag starts on a slider or a panel: frames become previews until the
+// pointer is let go, then the full frame is asked for.
+function hold() { held = true; }
+function release() {
+  if (!held) return;
+  held = false;
+  if (shownPreview || inFlight) { changedAt = performance.now(); request(); }
 }
 
 // The server's own clock gives render, measure-and-encode and total time.
@@ -243,7 +295,10 @@ function show(frame, pixels) {
     const canvas = document.createElement('canvas');
     const marker = document.createElement('div');
     marker.className = 'marker';
-    frameBox.append(canvas, marker);
+    const light = document.createElement('div');
+    light.className = 'light';
+    light.hidden = true;
+    frameBox.append(canvas, marker, light);
     figure.append(document.createElement('figcaption'), frameBox);
     attachDrag(canvas);
     panels.append(figure);
@@ -257,10 +312,19 @@ function show(frame, pixels) {
     figure.querySelector('figcaption').textContent = p.model;
     figure.querySelector('canvas').dataset.model = p.model;
   });
-  const size = +state.size;
+  // A preview's row is in its own, smaller pixels.
+  const height = frame.panels[0].pixels ? frame.panels[0].pixels.height : +state.size;
   panels.querySelectorAll('.marker').forEach((m) => {
-    m.style.top = (100 * (frame.profile.row + 0.5) / size) + '%';
+    m.style.top = (100 * (frame.profile.row + 0.5) / height) + '%';
   });
+  shownPreview = frame.preview;
+  if (!frame.preview) {
+    highlightRow = frame.profile.row;
+    if (state.row === '') { $('row').value = String(highlightRow); showOutputs(); }
+  }
+  camera = frame.light;
+  lastFrame = { diffAspect: frame.difference_pixels ? frame.difference_pixels.width / frame.difference_pixels.height : 1.15 };
+  placeLights();
   window.shadelabProfile = frame.profile;
   drawProfile(frame.profile);
   $('pair').textContent = 'difference ' + frame.test + ' against ' + frame.reference + ' (log scale)';
@@ -276,6 +340,133 @@ function show(frame, pixels) {
     tr.insertCell().textContent = v;
   }
   $('command').textContent = frame.command;
+  layout();
+}
+
+// The light's position on a panel, as fractions of its width and height,
+// through the projection the render uses (the frame's light.matrix): a
+// point or spot light at its position, a directional one on the scene's
+// bounding sphere towards it. null when it is behind the eye.
+function lightDirection() {
+  const az = +state.az * Math.PI / 180;
+  const el = +state.el * Math.PI / 180;
+  return [Math.sin(az) * Math.cos(el), Math.sin(el), Math.cos(az) * Math.cos(el)];
+}
+function lightRadius() { return state.light === 'directional' ? camera.radius : +state.dist; }
+function transform(m, [x, y, z, w]) {
+  return [0, 1, 2, 3].map((r) => m[r] * x + m[4 + r] * y + m[8 + r] * z + m[12 + r] * w);
+}
+function lightOnPanel() {
+  if (!camera) return null;
+  const r = lightRadius();
+  const p = lightDirection().map((v) => v * r);
+  const clip = transform(camera.matrix, [p[0], p[1], p[2], 1]);
+  if (clip[3] <= 1e-6) return null;
+  const [fx, fy] = [(clip[0] / clip[3] + 1) / 2, (clip[1] / clip[3] + 1) / 2];
+  // A directional light's point on the far side of its sphere.
+  const e = camera.eye;
+  const facing = p[0] * (e[0] - p[0]) + p[1] * (e[1] - p[1]) + p[2] * (e[2] - p[2]) >= 0;
+  return { x: fx, y: fy, behind: state.light === 'directional' && !facing };
+}
+window.shadelabLightOnPanel = lightOnPanel;
+
+function placeLights() {
+  const at = lightOnPanel();
+  const inside = at && at.x >= 0 && at.x <= 1 && at.y >= 0 && at.y <= 1;
+  document.querySelectorAll('#panels .light').forEach((l) => {
+    l.hidden = !inside;
+    if (!inside) return;
+    l.style.left = (100 * at.x) + '%';
+    l.style.top = (100 * at.y) + '%';
+    l.classList.toggle('behind', at.behind);
+  });
+}
+
+// A pointer at fractions (fx, fy) of a panel back to a light direction: the
+// ray through that pixel (the inverse projection) meets the light's sphere
+// (the near side; the far side when the eye is inside it), or passes it,
+// and then the sphere's nearest point to the ray is taken.
+function pointToDirection(fx, fy) {
+  const ndc = [2 * fx - 1, 2 * fy - 1];
+  const unproject = (depth) => {
+    const p = transform(camera.inverse, [ndc[0], ndc[1], depth, 1]);
+    return [p[0] / p[3], p[1] / p[3], p[2] / p[3]];
+  };
+  const o = unproject(0);
+  const far = unproject(1);
+  let d = far.map((v, i) => v - o[i]);
+  const len = Math.hypot(...d);
+  d = d.map((v) => v / len);
+  const r = lightRadius();
+  const b = o[0] * d[0] + o[1] * d[1] + o[2] * d[2];
+  const c = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - r * r;
+  const disc = b * b - c;
+  let t = -b;
+  if (disc >= 0) { t = -b - Math.sqrt(disc); if (t < 0) t = -b + Math.sqrt(disc); }
+  const p = o.map((v, i) => v + t * d[i]);
+  const n = Math.hypot(...p) || 1;
+  return [p[0] / n, p[1] / n, p[2] / n];
+}
+
+// Sizes the panels, the difference map and the profile to the window, so
+// that all of them are in view without scrolling (the controls scroll in
+// their own column). Presentation mode puts the difference map beside the
+// panels and the profile under them, with larger text.
+function layout() {
+  const view = $('view');
+  const box = view.getBoundingClientRect();
+  const font = parseFloat(getComputedStyle(document.body).fontSize);
+  const gap = 0.8 * font;
+  const caption = 1.5 * 1.05 * font;
+  const W = box.width;
+  const H = window.innerHeight - box.top - 0.6 * font - ($('error').textContent ? 2 * font : 0);
+  const n = Math.max(1, $('panels').children.length || state.models.split(',').length);
+  const aspect = lastFrame ? lastFrame.diffAspect : 1.15;
+  const metrics = $('metrics').getBoundingClientRect();
+  const metricsW = metrics.width || 12 * font;
+  const legend = 1.5 * font;
+  // The lower row holds at least the metrics table and a readable profile.
+  const presenting = document.body.classList.contains('presenting');
+  const lowest = Math.max(metrics.height + (presenting ? 0 : 1.6 * font), legend + 8 * font);
+  let side;
+  let diffH;
+  let profileW;
+  let profileH;
+  const tallest = H - 2 * caption - gap - lowest;
+  if (presenting) {
+    side = Math.min((W - n * gap) / (n + aspect), 0.66 * (H - 2 * caption - gap), tallest);
+    diffH = side;
+    const lower = H - side - 2 * caption - gap - legend;
+    profileW = Math.min(n * side + (n - 1) * gap, W - metricsW - gap);
+    profileH = lower;
+  } else {
+    side = Math.min((W - (n - 1) * gap) / n, 0.55 * (H - 2 * caption - gap), tallest);
+    const lower = H - side - 2 * caption - gap;
+    diffH = lower;
+    profileW = W - diffH * aspect - metricsW - 2 * gap;
+    profileH = lower - legend;
+  }
+  side = Math.max(64, Math.floor(side));
+  document.querySelectorAll('#panels canvas').forEach((c) => {
+    c.style.width = side + 'px';
+    c.style.height = side + 'px';
+  });
+  $('diff').style.height = Math.max(40, Math.floor(diffH)) + 'px';
+  $('diff').style.width = Math.max(40, Math.floor(diffH * aspect)) + 'px';
+  const profile = $('profile');
+  const [pw, ph] = [Math.max(160, Math.floor(profileW)), Math.max(100, Math.floor(profileH))];
+  if (profile.width !== pw || profile.height !== ph) {
+    profile.width = pw;
+    profile.height = ph;
+    if (window.shadelabProfile) drawProfile(window.shadelabProfile);
+  }
+}
+
+function present(on) {
+  document.body.classList.toggle('presenting', on);
+  $('present').textContent = on ? 'leave presentation (Esc)' : 'present (P)';
+  layout();
+  if (window.shadelabProfile) drawProfile(window.shadelabProfile);
 }
 
 // The live profile: luma 0 to 1 along the row, one curve per model (gaps
@@ -285,9 +476,11 @@ function drawProfile(profile) {
   const canvas = $('profile');
   const ctx = canvas.getContext('2d');
   const [w, h] = [canvas.width, canvas.height];
-  const box = { left: 46, right: w - 14, top: 12, bottom: h - 34 };
+  // Text as large as the page's (presentation mode enlarges it).
+  const px = Math.round(0.86 * parseFloat(getComputedStyle(document.body).fontSize));
+  const box = { left: 4 * px, right: w - 14, top: px, bottom: h - 3 * px };
   ctx.clearRect(0, 0, w, h);
-  ctx.font = '12px system-ui, sans-serif';
+  ctx.font = px + 'px system-ui, sans-serif';
   ctx.lineWidth = 1;
   const n = Math.max(2, profile.series.length ? profile.series[0].values.length : 2);
   const xOf = (i) => box.left + (box.right - box.left) * i / (n - 1);
@@ -308,7 +501,7 @@ function drawProfile(profile) {
     ctx.beginPath(); ctx.moveTo(xOf(i), box.bottom); ctx.lineTo(xOf(i), box.bottom + 4); ctx.stroke();
     ctx.fillText(String(i), xOf(i), box.bottom + 6);
   }
-  ctx.fillText('pixel along row ' + profile.row + ' (luma, 0 to 1)', (box.left + box.right) / 2, box.bottom + 20);
+  ctx.fillText('pixel along row ' + profile.row + ' (luma, 0 to 1)', (box.left + box.right) / 2, box.bottom + 1.6 * px);
   const legend = $('profile-legend');
   legend.innerHTML = '';
   profile.series.forEach((s, k) => {
@@ -334,19 +527,25 @@ function drawProfile(profile) {
 
 function attachDrag(canvas) {
   let dragging = false;
+  // Dragging puts the light under the pointer: the pixel back through the
+  // render's projection onto the light's sphere (pointToDirection).
   const move = (e) => {
+    if (!camera) return;
     const r = canvas.getBoundingClientRect();
-    const x = 2 * (e.clientX - r.left) / r.width - 1;
-    const y = 1 - 2 * (e.clientY - r.top) / r.height;
-    const d = Math.min(1, Math.hypot(x, y));
-    const z = Math.sqrt(Math.max(0, 1 - d * d));
-    const scale = d > 0 ? Math.min(1, 1 / Math.hypot(x, y)) : 1;
-    const [px, py] = [x * scale, y * scale];
-    $('az').value = Math.round(Math.atan2(px, z) * 180 / Math.PI);
-    $('el').value = Math.round(Math.asin(Math.max(-1, Math.min(1, py))) * 180 / Math.PI);
+    const [x, y, z] = pointToDirection((e.clientX - r.left) / r.width, (e.clientY - r.top) / r.height);
+    $('az').value = Math.round(Math.atan2(x, z) * 180 / Math.PI);
+    $('el').value = Math.round(Math.asin(Math.max(-1, Math.min(1, y))) * 180 / Math.PI);
     changed();
+    placeLights();
   };
-  canvas.addEventListener('pointerdown', (e) => { dragging = true; canvas.setPointerCapture(e.pointerId); move(e); });
+  canvas.addEventListener('pointerdown', (e) => {
+    dragging = true;
+    hold();
+    if (canvas.setPointerCapture && e.pointerId !== undefined) {
+      try { canvas.setPointerCapture(e.pointerId); } catch (_) { /* a synthetic event has no pointer */ }
+    }
+    move(e);
+  });
   canvas.addEventListener('pointermove', (e) => {
     if (dragging) { move(e); return; }
     if (!$('follow').checked) return;
@@ -355,7 +554,7 @@ function attachDrag(canvas) {
     const row = Math.max(0, Math.min(size - 1, Math.floor(size * (e.clientY - r.top) / r.height)));
     if (row !== profileRow()) { $('row').value = String(row); state.row = String(row); changed(); }
   });
-  canvas.addEventListener('pointerup', () => { dragging = false; });
+  canvas.addEventListener('pointerup', () => { dragging = false; release(); });
   canvas.addEventListener('dragstart', (e) => e.preventDefault());
 }
 
@@ -373,6 +572,19 @@ async function save() {
 readUrl();
 stateToControls();
 $('controls').addEventListener('input', changed);
+// A slider held down is a drag: previews until it is let go.
+$('controls').addEventListener('pointerdown', (e) => { if (e.target.type === 'range') hold(); });
+window.addEventListener('pointerup', release);
+window.addEventListener('pointercancel', release);
+$('controls').addEventListener('change', (e) => { if (e.target.type === 'range') release(); });
 $('save').addEventListener('click', save);
+$('present').addEventListener('click', () => present(!document.body.classList.contains('presenting')));
+document.addEventListener('keydown', (e) => {
+  if (e.ctrlKey || e.metaKey || e.altKey || (e.target && e.target.tagName === 'SELECT')) return;
+  if (e.key === 'p' || e.key === 'P') present(!document.body.classList.contains('presenting'));
+  else if (e.key === 'Escape') present(false);
+});
+window.addEventListener('resize', layout);
+layout();
 changedAt = performance.now();
 request();

@@ -7,12 +7,28 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use super::jobs::{submit, JobError, JobKind, Shared};
-use super::view::View;
+use super::view::{MeshChoice, View};
 
 /// Longest request head (request line and headers) accepted, in bytes.
 pub const MAX_HEAD: usize = 8192;
 
 pub(super) const INDEX_HTML: &str = include_str!("../../assets/serve/index.html");
+
+/// The attribute of the page's `<html>` that tells its script which mesh
+/// the server's views start on (the page writes only what differs from its
+/// defaults into the address, so it must know the server's).
+const MESH_ATTRIBUTE: &str = "data-mesh=\"uv-sphere\"";
+
+/// The page as this server hands it out: its starting mesh in the
+/// `data-mesh` attribute.
+pub(super) fn page_for(initial: &View) -> String {
+    let mesh = match initial.mesh {
+        MeshChoice::Scene => "scene",
+        MeshChoice::UvSphere { .. } => "uv-sphere",
+        MeshChoice::Icosphere { .. } => "icosphere",
+    };
+    INDEX_HTML.replacen(MESH_ATTRIBUTE, &format!("data-mesh=\"{mesh}\""), 1)
+}
 pub(super) const APP_JS: &str = include_str!("../../assets/serve/app.js");
 pub(super) const STYLE_CSS: &str = include_str!("../../assets/serve/style.css");
 
@@ -450,7 +466,7 @@ pub(super) fn handle(
             load,
             200,
             "text/html; charset=utf-8",
-            INDEX_HTML.as_bytes(),
+            shared.index_html.as_bytes(),
             head_only,
         ),
         "/app.js" => respond(
@@ -476,7 +492,7 @@ pub(super) fn handle(
                 JobKind::Frame
             };
             let raw = request.path == "/frame.raw";
-            let (view, client) = match View::from_query(&request.query) {
+            let (view, client) = match View::from_query_on(&request.query, &shared.initial) {
                 Ok(v) => v,
                 Err(why) => {
                     return respond(

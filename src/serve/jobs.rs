@@ -7,7 +7,8 @@ use std::sync::{mpsc, Condvar, Mutex};
 use std::time::Instant;
 
 use super::cache::{MeshCache, PanelCache};
-use super::view::View;
+use super::light::{highlight_row, scene_radius, LightMarkerJson};
+use super::view::{MeshChoice, View};
 use super::wire::{
     png_rgb, png_rgba, FrameImage, FrameJson, FramePanelJson, ImageRef, PanelJson, ProfileJson,
     RenderTiming, SaveJson, SavedPair, PIXEL_BLOCK_START,
@@ -26,6 +27,11 @@ use crate::scene::Scene;
 pub(super) struct Shared {
     pub(super) jobs: Mutex<VecDeque<Job>>,
     pub(super) ready: Condvar,
+    /// The view a query starts from (on the scene's own meshes when serve
+    /// was given a file).
+    pub(super) initial: View,
+    /// The page, telling its script that starting view.
+    pub(super) index_html: String,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -97,6 +103,7 @@ pub(super) fn render_loop(
 ) {
     let mut meshes = MeshCache(Vec::new());
     let mut panels = PanelCache::default();
+    let mut radii = Radii(Vec::new());
     loop {
         let job = {
             let Ok(mut jobs) = shared.jobs.lock() else {
@@ -116,12 +123,49 @@ pub(super) fn render_loop(
             &mut renderer,
             &mut meshes,
             &mut panels,
+            &mut radii,
             base,
             scene_file,
             &job,
         );
         let _ = job.reply.send(result.map_err(JobError::Failed));
     }
+}
+
+/// The bounding radius of each mesh choice seen (the light marker's
+/// sphere), so that a big model's vertices are walked once, not per frame.
+pub(super) struct Radii(Vec<(MeshChoice, f32)>);
+
+impl Radii {
+    fn of(&mut self, choice: MeshChoice, scene: &Scene) -> f32 {
+        if let Some((_, r)) = self.0.iter().find(|(c, _)| *c == choice) {
+            return *r;
+        }
+        let r = scene_radius(scene);
+        if self.0.len() >= 8 {
+            self.0.remove(0);
+        }
+        self.0.push((choice, r));
+        r
+    }
+}
+
+/// The panel the profile's row is looked for in when the view leaves the
+/// row open: Phong's (its highlight is the one per-pixel lighting draws),
+/// else the pair's reference.
+fn highlight_panel(view: &View) -> usize {
+    view.models
+        .iter()
+        .position(|&m| m == crate::shading::ShadingModel::Phong)
+        .or_else(|| view.models.iter().position(|&m| m == view.pair.1))
+        .unwrap_or(0)
+}
+
+/// The profile's row: the view's, or the highlight's in `image`.
+fn resolve_row(view: &View, image: &RgbaImage, background: [u8; 4]) -> u32 {
+    view.row
+        .or_else(|| highlight_row(image, background))
+        .unwrap_or(view.size / 2)
 }
 
 /// Milliseconds from `from` to `to`.
@@ -133,18 +177,22 @@ pub(super) fn run_job(
     renderer: &mut Renderer,
     meshes: &mut MeshCache,
     panels_cache: &mut PanelCache,
+    radii: &mut Radii,
     base: &Scene,
     scene_file: Option<&str>,
     job: &Job,
 ) -> Result<Vec<u8>, String> {
     let start = Instant::now();
-    let view = &job.view;
+    // A preview renders a smaller view; the command shown is the full
+    // frame's, which the drag ends on.
+    let full = &job.view;
+    let previewed = (job.kind == JobKind::Frame && full.preview).then(|| full.preview_view());
+    let view = previewed.as_ref().unwrap_or(full);
     let mesh = meshes.get(view.mesh, view)?;
     let scene = view.scene(base, mesh);
     scene.validate().map_err(|e| e.to_string())?;
     let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
     let background = background_rgba8(scene.background, false);
-    let command = view.command(scene_file);
     let contenders = |overlay: Overlay| -> Vec<Contender> {
         view.models
             .iter()
@@ -171,6 +219,11 @@ pub(super) fn run_job(
             };
             let result = compare(renderer, &scene, contenders(view.overlay), &options)
                 .map_err(|e| e.to_string())?;
+            let shown = result
+                .renders
+                .get(highlight_panel(view))
+                .ok_or("no render to find the highlight in")?;
+            let command = view.command(scene_file, resolve_row(view, &shown.image, background));
             let renders = (0..result.renders.len())
                 .map(|i| {
                     Ok(PanelJson {
@@ -225,7 +278,12 @@ pub(super) fn run_job(
             let map = difference_map(a, b, &mask, DiffScale::Log);
             let map =
                 with_colour_bar(&map, &DiffScale::Log.colour_bar()).map_err(|e| e.to_string())?;
-            let row = view.profile_row();
+            let row = resolve_row(view, &rendered[highlight_panel(view)].image, background);
+            // The full frame's row: a preview's scaled back up.
+            let full_row = full.row.unwrap_or_else(|| {
+                (u64::from(row) * u64::from(full.size) / u64::from(view.size)) as u32
+            });
+            let command = full.command(scene_file, full_row);
             let plain: Vec<(&str, &RgbaImage)> = view
                 .models
                 .iter()
@@ -264,6 +322,8 @@ pub(super) fn run_job(
                 difference: difference.into(),
                 metrics,
                 profile: ProfileJson::new(row, &profile),
+                light: LightMarkerJson::new(&scene, radii.of(view.mesh, &scene)),
+                preview: full.preview,
                 triangles,
                 prepare_ms: ms(start, prepared),
                 render_ms: ms(prepared, rendered_at),

@@ -16,6 +16,7 @@
 mod cache;
 mod http;
 mod jobs;
+pub mod light;
 pub mod view;
 mod wire;
 
@@ -31,6 +32,7 @@ use crate::gpu::{Context, ContextOptions, Renderer};
 use crate::scene::Scene;
 use http::{handle, respond, Load};
 use jobs::{render_loop, Shared};
+use view::View;
 
 pub use http::{
     parse_head, Gate, Refusal, Request, ANSWER_DEADLINE, ANSWER_STALL_BUSY, HEAD_DEADLINE,
@@ -111,9 +113,12 @@ impl Server {
             address: options.address,
             source,
         })?;
+        let initial = View::initial(options.scene_file.is_some());
         let shared = Arc::new(Shared {
             jobs: Mutex::new(VecDeque::new()),
             ready: Condvar::new(),
+            index_html: http::page_for(&initial),
+            initial,
         });
         let (started, ready) = mpsc::channel();
         let context = options.context.clone();

@@ -92,9 +92,14 @@ pub struct View {
     pub size: u32,
     /// Overlays on the panels.
     pub overlay: Overlay,
-    /// The pixel row of the live scanline profile; `None` is the middle
-    /// row (it follows the size).
+    /// The pixel row of the live scanline profile; `None` is the row of
+    /// the highlight (see [`super::light::highlight_row`]), found in each
+    /// frame's render.
     pub row: Option<u32>,
+    /// A reduced-resolution preview, asked for while a control is being
+    /// dragged ([`View::preview_view`]); the full frame follows when the
+    /// drag stops.
+    pub preview: bool,
 }
 
 impl Default for View {
@@ -120,6 +125,39 @@ impl Default for View {
             size: 512,
             overlay: Overlay::NONE,
             row: None,
+            preview: false,
+        }
+    }
+}
+
+impl View {
+    /// The view a page starts from: the defaults, on the scene's own
+    /// meshes when `serve` was given a scene file or model (a teacher who
+    /// names a model wants to see it, not a sphere wearing its texture).
+    pub fn initial(scene_given: bool) -> View {
+        View {
+            mesh: if scene_given {
+                MeshChoice::Scene
+            } else {
+                View::default().mesh
+            },
+            ..View::default()
+        }
+    }
+
+    /// The view a preview renders: half the side (at least the smallest
+    /// size), the profile row scaled with it; everything else as the full
+    /// frame. A quarter of the pixels is what lets a drag answer within
+    /// the live view's budget (docs/serve.md, "How it stays responsive").
+    pub fn preview_view(&self) -> View {
+        let size = (self.size / 2).max(SIZE_RANGE.0);
+        View {
+            size,
+            row: self
+                .row
+                .map(|r| (u64::from(r) * u64::from(size) / u64::from(self.size)) as u32),
+            preview: false,
+            ..self.clone()
         }
     }
 }
@@ -146,6 +184,7 @@ pub const KEYS: &[&str] = &[
     "size",
     "overlay",
     "row",
+    "preview",
     "client",
 ];
 
@@ -262,11 +301,31 @@ impl View {
     /// The view a query string describes: defaults for what it leaves out.
     /// Also returns the `client` value (which page sent it), if any.
     pub fn from_query(query: &str) -> Result<(View, Option<String>), String> {
-        let mut view = View::default();
+        View::from_query_on(query, &View::default())
+    }
+
+    /// [`View::from_query`] on another starting view: a key the query
+    /// leaves out keeps `initial`'s value.
+    pub fn from_query_on(query: &str, initial: &View) -> Result<(View, Option<String>), String> {
+        let mut view = initial.clone();
         let mut client = None;
         let mut pair = None;
         let (mut slices, mut stacks, mut subdivisions) = (12, 8, 3);
-        let mut mesh_kind = "uv-sphere".to_string();
+        let mut mesh_kind = match initial.mesh {
+            MeshChoice::Scene => "scene",
+            MeshChoice::UvSphere {
+                slices: s,
+                stacks: t,
+            } => {
+                (slices, stacks) = (s, t);
+                "uv-sphere"
+            }
+            MeshChoice::Icosphere { subdivisions: d } => {
+                subdivisions = d;
+                "icosphere"
+            }
+        }
+        .to_string();
         for (key, value) in parse_query(query)? {
             let v = value.as_str();
             match key.as_str() {
@@ -366,6 +425,7 @@ impl View {
                 "size" => view.size = whole("size", v, SIZE_RANGE)?,
                 "overlay" => view.overlay = v.parse()?,
                 "row" => view.row = Some(whole("row", v, (0, SIZE_RANGE.1 - 1))?),
+                "preview" => view.preview = flag("preview", v)?,
                 "client" => {
                     if v.is_empty() || v.len() > 64 || !v.bytes().all(|b| b.is_ascii_alphanumeric())
                     {
@@ -403,18 +463,14 @@ impl View {
         Ok((view, client))
     }
 
-    /// The row the live profile runs along.
-    pub fn profile_row(&self) -> u32 {
-        self.row.unwrap_or(self.size / 2)
-    }
-
     /// Unit vector toward the light from the two angles.
     pub fn direction(&self) -> Vec3 {
         let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
         Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos())
     }
 
-    fn light_kind(&self) -> LightKind {
+    /// The light as the scene gets it.
+    pub fn light_kind(&self) -> LightKind {
         let d = self.direction();
         match self.light {
             LightChoice::Directional => LightKind::Directional { direction: d },
@@ -478,8 +534,9 @@ impl View {
     }
 
     /// The `shadelab compare` command that renders and measures the same:
-    /// `scene_file` is the file the server was started with.
-    pub fn command(&self, scene_file: Option<&str>) -> String {
+    /// `scene_file` is the file the server was started with, `row` the
+    /// profile's row (the highlight's when the view leaves it open).
+    pub fn command(&self, scene_file: Option<&str>, row: u32) -> String {
         let mut c = String::from("shadelab compare");
         if let Some(file) = scene_file {
             let _ = write!(c, " '{}'", file.replace('\'', "'\\''"));
@@ -540,7 +597,7 @@ impl View {
         if !self.overlay.is_none() {
             let _ = write!(c, " --overlay {}", self.overlay);
         }
-        let _ = write!(c, " --profile row:{}", self.profile_row());
+        let _ = write!(c, " --profile row:{row}");
         c
     }
 
@@ -576,10 +633,41 @@ mod tests {
         assert_eq!(view.mesh, MeshChoice::Icosphere { subdivisions: 2 });
         assert_eq!(client.as_deref(), Some("abc1"));
         assert!(view
-            .command(None)
+            .command(None, 40)
             .contains("--mesh icosphere:subdivisions=2"));
-        assert!(view.command(None).ends_with(" --profile row:40"));
-        assert_eq!(View::default().profile_row(), 256);
+        assert!(view.command(None, 40).ends_with(" --profile row:40"));
+        assert_eq!(View::default().row, None);
+    }
+
+    #[test]
+    fn a_server_given_a_model_starts_on_it() {
+        let initial = View::initial(true);
+        let (view, _) = View::from_query_on("", &initial).unwrap();
+        assert_eq!(view.mesh, MeshChoice::Scene);
+        // The page names the sphere when the user picks it.
+        let (view, _) = View::from_query_on("mesh=uv-sphere", &initial).unwrap();
+        assert_eq!(
+            view.mesh,
+            MeshChoice::UvSphere {
+                slices: 12,
+                stacks: 8
+            }
+        );
+        assert_eq!(View::initial(false), View::default());
+    }
+
+    #[test]
+    fn a_preview_is_half_the_side_with_the_row_scaled() {
+        let (view, _) = View::from_query("size=512&row=301&preview=1").unwrap();
+        assert!(view.preview);
+        let preview = view.preview_view();
+        assert_eq!(
+            (preview.size, preview.row, preview.preview),
+            (256, Some(150), false)
+        );
+        let (small, _) = View::from_query("size=64&preview=1").unwrap();
+        assert_eq!(small.preview_view().size, 64);
+        assert!(View::from_query("preview=2").is_err());
     }
 
     #[test]

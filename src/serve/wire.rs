@@ -237,6 +237,10 @@ pub(super) struct FrameJson {
     pub(super) difference: DifferenceJson,
     pub(super) metrics: Metrics,
     pub(super) profile: ProfileJson,
+    /// How the page draws and drags the light on the panels.
+    pub(super) light: super::light::LightMarkerJson,
+    /// Whether this is a reduced-resolution preview (while dragging).
+    pub(super) preview: bool,
     pub(super) triangles: usize,
     /// Server time in milliseconds: the scene built and checked, the
     /// panels rendered and read back, metrics, difference map and profile
