@@ -66,10 +66,29 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
         90,
     );
     let before = browser.eval(PANELS);
-    move_control(&mut browser, "az", "60");
+    // The azimuth dragged: previews while the slider is held, then the
+    // full frame on release, which is what compare must match.
+    browser.eval(
+        "document.getElementById('az').dispatchEvent(new PointerEvent('pointerdown', {bubbles: true})); true",
+    );
+    move_control(&mut browser, "az", "50");
     browser.wait_for("window.shadelabFrames() >= 2", 60);
-    move_control(&mut browser, "row", "100");
+    move_control(&mut browser, "az", "60");
     browser.wait_for("window.shadelabFrames() >= 3", 60);
+    assert_eq!(
+        browser.eval("window.shadelabTimings.map((t) => t.preview)"),
+        serde_json::json!([false, true, true]),
+        "previews while the slider is held"
+    );
+    browser.eval("window.dispatchEvent(new PointerEvent('pointerup')); true");
+    browser.wait_for("window.shadelabFrames() >= 4", 60);
+    move_control(&mut browser, "row", "100");
+    browser.wait_for("window.shadelabFrames() >= 5", 60);
+    assert_eq!(
+        browser.eval("window.shadelabTimings.slice(3).map((t) => t.preview)"),
+        serde_json::json!([false, false]),
+        "full frames once it is let go"
+    );
     let after = browser.eval(PANELS);
     assert_ne!(before, after, "the images did not change");
     let search = browser.eval("location.search");
@@ -210,7 +229,8 @@ fn the_page_follows_a_control_and_shows_what_compare_renders() {
 #[test]
 #[ignore = "a benchmark: run with --ignored --nocapture"]
 fn latency_benchmark_control_change_to_painted_panels() {
-    const CHANGES: usize = 40;
+    const ROUNDS: usize = 3;
+    const CHANGES: usize = 14;
     let server = Served::start(&[]);
     let dir = common::command::scratch("serve-browser", "latency");
     let mut browser = Browser::open(
@@ -222,109 +242,153 @@ fn latency_benchmark_control_change_to_painted_panels() {
         "typeof window.shadelabFrames === 'function' && window.shadelabFrames() >= 1",
         90,
     );
-    // Warm-up changes: pipelines and frame slots exist before timing.
-    for i in 0..3 {
-        let frames = browser.eval("window.shadelabFrames()").as_u64().unwrap();
-        move_control(&mut browser, "az", &format!("{}", -80 + i));
-        browser.wait_for(&format!("window.shadelabFrames() > {frames}"), 60);
+    // Warm-up changes, both sizes: pipelines and frame slots exist before
+    // timing.
+    for (i, lod) in [false, true, false, true].into_iter().enumerate() {
+        drag(&mut browser, lod, 2, -80 + 3 * i as i32);
     }
+    let load_before = load_average();
+    // Alternating, in one run: a slider dragged with full frames (the
+    // explorer before previews; "fast preview" off) and with half-size
+    // previews, then the full frame when the slider is let go.
+    let (mut full, mut previews, mut finals, mut timings) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for round in 0..ROUNDS {
+        let at = -60 + (round as i32) * 40;
+        let (during, _, t) = drag(&mut browser, false, CHANGES, at);
+        full.extend(during);
+        timings.extend(t.into_iter().map(|t| (false, t)));
+        let (during, last, t) = drag(&mut browser, true, CHANGES, at + 1);
+        previews.extend(during);
+        finals.extend(last);
+        timings.extend(t.into_iter().map(|t| (true, t)));
+    }
+    let load_after = load_average();
+    let status = browser.eval("document.getElementById('status').textContent");
+    let summary = |ms: &mut Vec<f64>| {
+        ms.sort_by(f64::total_cmp);
+        let at = |p: f64| ms[((ms.len() - 1) as f64 * p).round() as usize];
+        format!(
+            "{} changes: median {:.1} ms, p95 {:.1} ms, min {:.1}, max {:.1}",
+            ms.len(),
+            at(0.5),
+            at(0.95),
+            ms[0],
+            ms[ms.len() - 1]
+        )
+    };
+    // Where the time goes: the server's parts and the renderer's, per
+    // kind of frame (a step the browser did not time counts as NaN).
+    for (kind, preview) in [("full frames", false), ("previews", true)] {
+        let of: Vec<&Value> = timings
+            .iter()
+            .filter(|(lod, t)| *lod == preview && t["preview"].as_bool() == Some(preview))
+            .map(|(_, t)| t)
+            .collect();
+        if of.is_empty() {
+            continue;
+        }
+        let median_of = |key: &str| {
+            let mut v: Vec<f64> = of
+                .iter()
+                .map(|t| t[key].as_f64().unwrap_or(f64::NAN))
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let median_sum = |key: &str| {
+            let mut v: Vec<f64> = of
+                .iter()
+                .map(|t| {
+                    t[key]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .filter_map(Value::as_f64)
+                        .sum()
+                })
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        println!(
+            "{kind}, medians: server {:.1} ms (render {:.1}, measure {:.1}, encode {:.1}; renderer's \
+             draw {:.1}, on the device's clock {:.1}, readback {:.1}), page {:.1} ms, {:.0} KiB",
+            median_of("server"),
+            median_of("render"),
+            median_of("measure"),
+            median_of("encode"),
+            median_sum("draws"),
+            median_sum("devices"),
+            median_sum("readbacks"),
+            median_of("page"),
+            median_of("bytes") / 1024.0,
+        );
+    }
+    println!(
+        "explorer latency, gouraud+phong at 512x512, icosphere:6 (81920 triangles), {ROUNDS} \
+         alternating rounds, load average {load_before} / {load_after}:"
+    );
+    println!("  full frames while dragging: {}", summary(&mut full));
+    println!("  previews while dragging:    {}", summary(&mut previews));
+    println!("  the full frame on release:  {}", summary(&mut finals));
+    println!("  (last: {status})");
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .unwrap_or_default()
+        .split_whitespace()
+        .next()
+        .unwrap_or("?")
+        .to_string()
+}
+
+/// A drag of the azimuth slider: pressed, `changes` moves (each waited
+/// for), let go. Returns the latency of each move, that of the full frame
+/// after the release (previews only) and the page's timings of them all.
+fn drag(
+    browser: &mut Browser,
+    lod: bool,
+    changes: usize,
+    from: i32,
+) -> (Vec<f64>, Option<f64>, Vec<Value>) {
+    browser.eval(&format!(
+        "(() => {{ document.getElementById('lod').checked = {lod}; \
+         document.getElementById('az').dispatchEvent(new PointerEvent('pointerdown', {{bubbles: true}})); \
+         return true; }})()"
+    ));
     let first = browser
         .eval("window.shadelabLatencies.length")
         .as_u64()
         .unwrap() as usize;
-    for i in 0..CHANGES {
-        let frames = browser.eval("window.shadelabFrames()").as_u64().unwrap();
-        move_control(&mut browser, "az", &format!("{}", -60 + 3 * i as i32));
-        browser.wait_for(&format!("window.shadelabFrames() > {frames}"), 60);
+    let mut during = Vec::new();
+    for i in 0..changes {
+        let frames = frames(browser);
+        move_control(browser, "az", &format!("{}", from + 2 * i as i32));
+        wait_for_frame_after(browser, frames);
+        during.push(
+            browser
+                .eval("window.shadelabLatencies[window.shadelabLatencies.length - 1]")
+                .as_f64()
+                .unwrap(),
+        );
     }
-    let all = browser.eval("window.shadelabLatencies");
-    let mut ms: Vec<f64> = all.as_array().unwrap()[first..]
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    ms.sort_by(f64::total_cmp);
-    let at = |p: f64| ms[((ms.len() - 1) as f64 * p).round() as usize];
-    let status = browser.eval("document.getElementById('status').textContent");
-    // Where the time goes: the server's parts, and what is left for the
-    // transfer, decoding and painting in the browser.
-    let timings = browser.eval("window.shadelabTimings");
-    let timings = &timings.as_array().unwrap()[first..];
-    // A step the browser did not time (Resource Timing can leave one
-    // out) counts as NaN, printed as such.
-    let median_of = |key: &str| {
-        let mut v: Vec<f64> = timings
-            .iter()
-            .map(|t| t[key].as_f64().unwrap_or(f64::NAN))
-            .collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    // The renderer's own stages, summed over the frame's renders.
-    let median_sum = |key: &str| {
-        let mut v: Vec<f64> = timings
-            .iter()
-            .map(|t| {
-                t[key]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .filter_map(Value::as_f64)
-                    .sum()
-            })
-            .collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    println!(
-        "server, from the parsed request to the answer ready to send: {:.1} ms (the job {:.1})",
-        median_of("handled"),
-        median_of("server")
-    );
-    println!(
-        "renderer, summed over the renders of a frame: draw {:.1} ms (on the device's clock {:.1}), \
-         readback {:.1} ms",
-        median_sum("draws"),
-        median_sum("devices"),
-        median_sum("readbacks")
-    );
-    let mut browser_side: Vec<f64> = timings
-        .iter()
-        .map(|t| t["page"].as_f64().unwrap() - t["server"].as_f64().unwrap())
-        .collect();
-    browser_side.sort_by(f64::total_cmp);
-    println!(
-        "medians: server {:.1} ms (prepare {:.1}, render {:.1}, measure {:.1}, encode {:.1}), \
-         page minus server {:.1} ms; in the page: head {:.1} (request sent after {:.1}, \
-         first byte {:.1} later), body {:.1}, JSON {:.1}, decode {:.1}, update {:.1}, \
-         paint {:.1} ms; response {:.0} KiB; load average {}",
-        median_of("server"),
-        median_of("prepare"),
-        median_of("render"),
-        median_of("measure"),
-        median_of("encode"),
-        browser_side[browser_side.len() / 2],
-        median_of("head"),
-        median_of("sent"),
-        median_of("waited"),
-        median_of("body"),
-        median_of("json"),
-        median_of("decode"),
-        median_of("update"),
-        median_of("paint"),
-        median_of("bytes") / 1024.0,
-        std::fs::read_to_string("/proc/loadavg")
-            .unwrap_or_default()
-            .trim()
-    );
-    println!(
-        "explorer latency, {} changes, gouraud+phong at 512x512, icosphere:6 (81920 triangles): \
-         median {:.1} ms, p95 {:.1} ms, min {:.1} ms, max {:.1} ms (last: {status})",
-        ms.len(),
-        at(0.5),
-        at(0.95),
-        ms[0],
-        ms[ms.len() - 1]
-    );
+    let frames_before = frames(browser);
+    browser.eval("window.dispatchEvent(new PointerEvent('pointerup')); true");
+    let last = lod.then(|| {
+        wait_for_frame_after(browser, frames_before);
+        browser.wait_for(
+            "window.shadelabTimings[window.shadelabTimings.length - 1].preview === false",
+            60,
+        );
+        browser
+            .eval("window.shadelabLatencies[window.shadelabLatencies.length - 1]")
+            .as_f64()
+            .unwrap()
+    });
+    let timings = browser.eval(&format!("window.shadelabTimings.slice({first})"));
+    (during, last, timings.as_array().unwrap().clone())
 }
 
 /// The README's screenshot of the explorer, taken in real time (not a

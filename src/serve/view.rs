@@ -22,6 +22,10 @@ pub const STACKS_RANGE: (u32, u32) = (2, 128);
 pub const SUBDIVISIONS_MAX: u32 = 6;
 /// Shininess range (the page's slider is logarithmic over it).
 pub const SHININESS_RANGE: (f32, f32) = (0.5, 256.0);
+/// Most triangles a preview draws of a built-in mesh (icosphere:4 has
+/// 5,120, uv-sphere:64x32 4,032; the explorer's largest, icosphere:6, has
+/// 81,920).
+pub const PREVIEW_TRIANGLES: u64 = 8192;
 /// Longest query string accepted, in bytes.
 pub const MAX_QUERY: usize = 2048;
 
@@ -146,13 +150,43 @@ impl View {
     }
 
     /// The view a preview renders: half the side (at least the smallest
-    /// size), the profile row scaled with it; everything else as the full
-    /// frame. A quarter of the pixels is what lets a drag answer within
-    /// the live view's budget (docs/serve.md, "How it stays responsive").
+    /// size), the profile row scaled with it, and a built-in mesh over
+    /// [`PREVIEW_TRIANGLES`] made coarser until it is not; everything else
+    /// as the full frame. lavapipe's time for a dense mesh is in its
+    /// vertex stage, which pixels do not change (docs/serve.md, "How it
+    /// stays responsive"); a scene's own meshes are drawn as they are.
     pub fn preview_view(&self) -> View {
         let size = (self.size / 2).max(SIZE_RANGE.0);
+        let mut mesh = self.mesh;
+        loop {
+            let coarser = match mesh {
+                MeshChoice::Icosphere { subdivisions } if subdivisions > 0 => {
+                    MeshChoice::Icosphere {
+                        subdivisions: subdivisions - 1,
+                    }
+                }
+                MeshChoice::UvSphere { slices, stacks } if slices > 8 && stacks > 4 => {
+                    MeshChoice::UvSphere {
+                        slices: slices / 2,
+                        stacks: stacks / 2,
+                    }
+                }
+                _ => break,
+            };
+            let over = View {
+                mesh,
+                ..View::default()
+            }
+            .builtin_triangles()
+            .is_some_and(|t| t > PREVIEW_TRIANGLES);
+            if !over {
+                break;
+            }
+            mesh = coarser;
+        }
         View {
             size,
+            mesh,
             row: self
                 .row
                 .map(|r| (u64::from(r) * u64::from(size) / u64::from(self.size)) as u32),
@@ -667,6 +701,36 @@ mod tests {
         );
         let (small, _) = View::from_query("size=64&preview=1").unwrap();
         assert_eq!(small.preview_view().size, 64);
+        // Dense built-in meshes are drawn coarser, light ones as they are.
+        assert_eq!(view.preview_view().mesh, view.mesh);
+        for (query, mesh) in [
+            (
+                "mesh=icosphere&subdivisions=6",
+                MeshChoice::Icosphere { subdivisions: 4 },
+            ),
+            (
+                "mesh=icosphere&subdivisions=4",
+                MeshChoice::Icosphere { subdivisions: 4 },
+            ),
+            (
+                "slices=256&stacks=128",
+                MeshChoice::UvSphere {
+                    slices: 64,
+                    stacks: 32,
+                },
+            ),
+            (
+                "slices=64&stacks=8",
+                MeshChoice::UvSphere {
+                    slices: 64,
+                    stacks: 8,
+                },
+            ),
+            ("mesh=scene", MeshChoice::Scene),
+        ] {
+            let (v, _) = View::from_query(query).unwrap();
+            assert_eq!(v.preview_view().mesh, mesh, "{query}");
+        }
         assert!(View::from_query("preview=2").is_err());
     }
 
