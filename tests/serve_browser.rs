@@ -599,6 +599,13 @@ fn the_explorer_fits_a_projector() {
             0.012,
             &format!("{name} after the drag"),
         );
+        // On the near side: the sphere's point under the pointer, not the
+        // one behind it on the same ray.
+        assert_eq!(
+            browser.eval(MARKER)[2],
+            serde_json::json!(false),
+            "{name}: the dragged light went behind the sphere"
+        );
         let (az, el) = (
             browser
                 .eval("+document.getElementById('az').value")

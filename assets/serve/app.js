@@ -230,8 +230,9 @@ function statusLine(frame, pageMs) {
   const server = 'server ' + frame.total_ms.toFixed(0) + ' ms (render ' + frame.render_ms.toFixed(0) +
     ', measure ' + frame.measure_ms.toFixed(0) + ', encode ' + frame.encode_ms.toFixed(0) + ')';
   const page = pageMs >= frame.total_ms ? 'updated in ' + pageMs.toFixed(0) + ' ms, ' : '';
+  const side = frame.panels[0].pixels ? frame.panels[0].pixels.width : +state.size;
   return page + server + ', ' + frame.panels.length + ' panels of ' + frame.triangles + ' triangles at ' +
-    state.size + 'x' + state.size;
+    side + 'x' + side + (frame.preview ? ' (preview while dragging)' : '');
 }
 
 // The browser's own timing of the request (Resource Timing): from the
