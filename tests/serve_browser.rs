@@ -403,10 +403,12 @@ fn readme_screenshot() {
     let server = Served::start(&[]);
     let dir = common::command::scratch("serve-browser", "screenshot");
     let mut browser = Browser::open(
-        &server.url("/?size=384&overlay=wireframe,vertices&shininess=80&el=30&row=150"),
+        &server.url("/?overlay=wireframe,vertices&shininess=80&el=30"),
         dir.join("chromium-profile"),
-        (1500, 1100),
+        (1280, 720),
     );
+    // A projector's screen, the size the page is laid out for.
+    set_viewport(&mut browser, (1280, 720));
     browser.wait_for(
         "typeof window.shadelabFrames === 'function' && window.shadelabFrames() >= 1",
         90,
