@@ -650,6 +650,45 @@ fn the_explorer_fits_a_projector() {
             "{name}: icosphere"
         );
         screenshot(&mut browser, &format!("{name}-spot"));
+        // This spot (5 from the origin, the eye at 3.5) is behind the eye:
+        // no marker, and the panel says so.
+        assert_eq!(
+            browser.eval(MARKER),
+            Value::Null,
+            "{name}: spot behind the eye"
+        );
+        assert_eq!(
+            browser.eval("document.querySelector('#panels .light-note').textContent"),
+            serde_json::json!("the light is behind the eye")
+        );
+
+        // All four models side by side still fit.
+        let before = frames(&mut browser);
+        browser.eval(
+            "(() => { for (const m of ['flat', 'interpolation']) \
+               document.querySelector('input[name=model][value=' + m + ']').checked = true; \
+             document.getElementById('controls').dispatchEvent(new Event('input', {bubbles: true})); \
+             return true; })()",
+        );
+        wait_for_frame_after(&mut browser, before);
+        browser.wait_for(
+            "document.querySelectorAll('#panels canvas').length === 4",
+            60,
+        );
+        // The pair chosen before stays (the page used to leave it out of
+        // the query, and the server took flat against phong).
+        assert_eq!(
+            browser.eval("document.getElementById('pair').textContent"),
+            serde_json::json!("gouraud against phong (log)"),
+            "{name}: the difference pair"
+        );
+        let outside = browser.eval(OUTSIDE);
+        screenshot(&mut browser, &format!("{name}-four"));
+        assert_eq!(
+            outside,
+            serde_json::json!([]),
+            "{name}: four models out of view"
+        );
 
         // Presentation mode, by its key: no controls, bigger panels and
         // text, still all in view; the button leaves it.

@@ -141,7 +141,10 @@ function controlsToState() {
 
 function query() {
   const q = new URLSearchParams();
-  for (const k of KEYS) if (state[k] !== DEFAULTS[k]) q.set(k, state[k]);
+  // The server's pair without one is the first model against the last.
+  const models = state.models.split(',');
+  const implied = { pair: models[0] + ',' + models[models.length - 1] };
+  for (const k of KEYS) if (state[k] !== (k in implied ? implied[k] : DEFAULTS[k])) q.set(k, state[k]);
   return q.toString();
 }
 
@@ -299,7 +302,9 @@ function show(frame, pixels) {
     const light = document.createElement('div');
     light.className = 'light';
     light.hidden = true;
-    frameBox.append(canvas, marker, light);
+    const note = document.createElement('div');
+    note.className = 'light-note';
+    frameBox.append(canvas, marker, light, note);
     figure.append(document.createElement('figcaption'), frameBox);
     attachDrag(canvas);
     panels.append(figure);
@@ -328,7 +333,9 @@ function show(frame, pixels) {
   placeLights();
   window.shadelabProfile = frame.profile;
   drawProfile(frame.profile);
-  $('pair').textContent = 'difference ' + frame.test + ' against ' + frame.reference + ' (log scale)';
+  // Short enough for the map's width at 1280x720.
+  $('pair').textContent = frame.test + ' against ' + frame.reference + ' (log)';
+  $('pair').title = 'difference of ' + frame.test + ' against ' + frame.reference + ', log scale';
   const m = frame.metrics;
   const rows = [['max difference', m.max_difference], ['mean abs', m.mean_absolute_error.toFixed(3)],
     ['RMSE', m.rmse.toFixed(3)], ['PSNR dB', m.psnr_db == null ? 'inf' : m.psnr_db.toFixed(2)]]
@@ -374,6 +381,9 @@ window.shadelabLightOnPanel = lightOnPanel;
 function placeLights() {
   const at = lightOnPanel();
   const inside = at && at.x >= 0 && at.x <= 1 && at.y >= 0 && at.y <= 1;
+  // Where the light cannot be drawn, the panel says why.
+  const note = inside ? '' : at ? 'the light is outside the view' : 'the light is behind the eye';
+  document.querySelectorAll('#panels .light-note').forEach((n) => { n.textContent = note; });
   document.querySelectorAll('#panels .light').forEach((l) => {
     l.hidden = !inside;
     if (!inside) return;
@@ -434,7 +444,11 @@ function layout() {
   let profileW;
   let profileH;
   const tallest = H - 2 * caption - gap - lowest;
-  if (presenting) {
+  // Two panels leave room for the difference map beside them when
+  // presenting; more take the whole width.
+  const beside = presenting && n <= 2;
+  view.classList.toggle('beside', beside);
+  if (beside) {
     side = Math.min((W - n * gap) / (n + aspect), 0.66 * (H - 2 * caption - gap), tallest);
     diffH = side;
     const lower = H - side - 2 * caption - gap - legend;
@@ -443,7 +457,8 @@ function layout() {
   } else {
     side = Math.min((W - (n - 1) * gap) / n, 0.55 * (H - 2 * caption - gap), tallest);
     const lower = H - side - 2 * caption - gap;
-    diffH = lower;
+    // The profile keeps at least half of the row's width.
+    diffH = Math.min(lower, 0.5 * (W - metricsW - 2 * gap) / aspect);
     profileW = W - diffH * aspect - metricsW - 2 * gap;
     profileH = lower - legend;
   }
