@@ -473,6 +473,18 @@ fn frames(browser: &mut Browser) -> u64 {
     browser.eval("window.shadelabFrames()").as_u64().unwrap()
 }
 
+/// The middle row of the Phong panel's brightest pixels (Rec. 709 luma,
+/// the background colour of its top left pixel left out), read from the
+/// canvas apart from the page's code.
+const BRIGHTEST_PHONG_ROW: &str = "(() => { const c = document.querySelector('#panels canvas[data-model=phong]'); \
+     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data; \
+     const bg = [d[0], d[1], d[2]]; let best = -1, first = 0, last = 0; \
+     for (let i = 0; i < d.length; i += 4) { \
+       if (d[i] === bg[0] && d[i + 1] === bg[1] && d[i + 2] === bg[2]) continue; \
+       const l = 2126 * d[i] + 7152 * d[i + 1] + 722 * d[i + 2]; const y = Math.floor(i / 4 / c.width); \
+       if (l > best) { best = l; first = y; last = y; } else if (l === best) last = y; } \
+     return Math.floor((first + last) / 2); })()";
+
 /// Where the light marker is drawn on the first panel, as fractions of
 /// the panel (its centre), or null when hidden.
 const MARKER: &str = "(() => { const c = document.querySelector('#panels canvas'); \
@@ -558,6 +570,11 @@ fn the_explorer_fits_a_projector() {
             (150..256).contains(&row),
             "{name}: row {row} is not on the upper left highlight"
         );
+        assert_eq!(
+            browser.eval(BRIGHTEST_PHONG_ROW).as_u64(),
+            Some(row),
+            "{name}: the profile is not on the Phong panel's brightest row"
+        );
 
         // Dragging the light on a panel: previews while held, the full
         // frame on release, and the light ends under the pointer.
@@ -620,6 +637,11 @@ fn the_explorer_fits_a_projector() {
         );
         assert_marker_at(&mut browser, expected_marker(az, el), 0.004, &name);
         let row = browser.eval("window.shadelabProfile.row").as_u64().unwrap();
+        assert_eq!(
+            browser.eval(BRIGHTEST_PHONG_ROW).as_u64(),
+            Some(row),
+            "{name}"
+        );
         assert!(
             row < 256,
             "{name}: the light moved up and right, the highlight row {row} did not follow"
