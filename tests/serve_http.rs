@@ -838,3 +838,34 @@ fn the_profile_starts_on_the_highlight_and_a_preview_is_half_size() {
     );
     server.assert_healthy();
 }
+
+/// On a textured model the brightest pixel can be a bright texel, so the
+/// profile starts on the projected reflection point instead: on the
+/// checker-textured cube under the default light (up and left, in front)
+/// that is the middle of the front face, whose four vertices share the
+/// normal nearest the half vector; projected here with the frame's own
+/// matrix.
+#[test]
+fn on_a_textured_model_the_profile_starts_on_the_reflection_point() {
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/obj/cube.obj");
+    let mut server = Served::start(&[model]);
+    let size = 256u32;
+    let (status, body) = server.get(&format!("/frame?size={size}"));
+    assert_eq!(status, 200, "{}", text(&body));
+    let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let m: Vec<f32> = json["light"]["matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect();
+    let m = glam::Mat4::from_cols_slice(&m);
+    let centre = m.project_point3(glam::Vec3::new(0.0, 0.0, 1.0));
+    let expected = ((centre.y + 1.0) * 0.5 * size as f32) as u64;
+    let row = json["profile"]["row"].as_u64().unwrap();
+    assert!(
+        row.abs_diff(expected) <= 1,
+        "row {row}, the front face's middle at {expected}"
+    );
+    server.assert_healthy();
+}

@@ -7,7 +7,7 @@ use std::sync::{mpsc, Condvar, Mutex};
 use std::time::Instant;
 
 use super::cache::{MeshCache, PanelCache};
-use super::light::{highlight_row, scene_radius, LightMarkerJson};
+use super::light::{highlight_row, reflection_row, scene_radius, surface_varies, LightMarkerJson};
 use super::view::{MeshChoice, View};
 use super::wire::{
     png_rgb, png_rgba, FrameImage, FrameJson, FramePanelJson, ImageRef, PanelJson, ProfileJson,
@@ -161,10 +161,18 @@ fn highlight_panel(view: &View) -> usize {
         .unwrap_or(0)
 }
 
-/// The profile's row: the view's, or the highlight's in `image`.
-fn resolve_row(view: &View, image: &RgbaImage, background: [u8; 4]) -> u32 {
+/// The profile's row: the view's, or the highlight's: the brightest
+/// pixels of `image`, or, where a texture or vertex colours make the
+/// surface's own brightness vary, the projected reflection point.
+fn resolve_row(view: &View, scene: &Scene, image: &RgbaImage, background: [u8; 4]) -> u32 {
     view.row
-        .or_else(|| highlight_row(image, background))
+        .or_else(|| {
+            if surface_varies(scene) {
+                reflection_row(scene, view.light_kind(), view.size)
+            } else {
+                highlight_row(image, background)
+            }
+        })
         .unwrap_or(view.size / 2)
 }
 
@@ -223,7 +231,10 @@ pub(super) fn run_job(
                 .renders
                 .get(highlight_panel(view))
                 .ok_or("no render to find the highlight in")?;
-            let command = view.command(scene_file, resolve_row(view, &shown.image, background));
+            let command = view.command(
+                scene_file,
+                resolve_row(view, &scene, &shown.image, background),
+            );
             let renders = (0..result.renders.len())
                 .map(|i| {
                     Ok(PanelJson {
@@ -278,7 +289,12 @@ pub(super) fn run_job(
             let map = difference_map(a, b, &mask, DiffScale::Log);
             let map =
                 with_colour_bar(&map, &DiffScale::Log.colour_bar()).map_err(|e| e.to_string())?;
-            let row = resolve_row(view, &rendered[highlight_panel(view)].image, background);
+            let row = resolve_row(
+                view,
+                &scene,
+                &rendered[highlight_panel(view)].image,
+                background,
+            );
             // The full frame's row: a preview's scaled back up.
             let full_row = full.row.unwrap_or_else(|| {
                 (u64::from(row) * u64::from(full.size) / u64::from(view.size)) as u32
