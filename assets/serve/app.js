@@ -329,7 +329,13 @@ function show(frame, pixels) {
     if (state.row === '') { $('row').value = String(highlightRow); showOutputs(); }
   }
   camera = frame.light;
-  lastFrame = { diffAspect: frame.difference_pixels ? frame.difference_pixels.width / frame.difference_pixels.height : 1.15 };
+  // A preview's map has the full frame's colour bar on a smaller map, so
+  // another shape: the layout keeps the full frame's (and the canvas
+  // fits the preview into it), so nothing jumps while dragging.
+  if (!frame.preview || !lastFrame) {
+    const d = frame.difference_pixels;
+    lastFrame = { diffAspect: d ? d.width / d.height : 1.15 };
+  }
   placeLights();
   window.shadelabProfile = frame.profile;
   drawProfile(frame.profile);
