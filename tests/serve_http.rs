@@ -825,6 +825,15 @@ fn the_profile_starts_on_the_highlight_and_a_preview_is_half_size() {
             "az {az} el {el}: row {row}, the analytic highlight at {analytic}"
         );
     }
+    // Save finds the same row, so its command is the frame's.
+    let (_, frame) = server.get(&format!(
+        "/frame?size={size}&az=40&el=-20&overlay=wireframe"
+    ));
+    let (status, saved) = server.get(&format!("/save?size={size}&az=40&el=-20&overlay=wireframe"));
+    assert_eq!(status, 200, "{}", text(&saved));
+    let frame: serde_json::Value = serde_json::from_slice(&frame).unwrap();
+    let saved: serde_json::Value = serde_json::from_slice(&saved).unwrap();
+    assert_eq!(frame["command"], saved["command"]);
     let (status, body) = server.get(&format!("/frame?size={size}&row=101&preview=1"));
     assert_eq!(status, 200, "{}", text(&body));
     let json: serde_json::Value = serde_json::from_slice(&body).unwrap();
