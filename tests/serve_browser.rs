@@ -684,6 +684,26 @@ fn the_explorer_fits_a_projector() {
             serde_json::json!("the light is behind the eye")
         );
 
+        // Dragging it over the sphere's lit side keeps it on the viewer's
+        // side (the ray meets its distance's sphere, which holds the eye,
+        // only behind the surface).
+        let before = frames(&mut browser);
+        browser.eval(
+            "(() => { const c = document.querySelector('#panels canvas'); const r = c.getBoundingClientRect(); \
+             const at = {bubbles: true, clientX: r.left + 0.4 * r.width, clientY: r.top + 0.45 * r.height}; \
+             c.dispatchEvent(new PointerEvent('pointerdown', at)); \
+             c.dispatchEvent(new PointerEvent('pointerup', at)); return true; })()",
+        );
+        wait_for_frame_after(&mut browser, before);
+        let az = browser
+            .eval("+document.getElementById('az').value")
+            .as_f64()
+            .unwrap();
+        assert!(
+            (-60.0..0.0).contains(&az),
+            "{name}: the spot was dragged to azimuth {az}, not in front and to the left"
+        );
+
         // All four models side by side still fit.
         let before = frames(&mut browser);
         browser.eval(

@@ -414,7 +414,13 @@ function pointToDirection(fx, fy) {
   let d = far.map((v, i) => v - o[i]);
   const len = Math.hypot(...d);
   d = d.map((v) => v / len);
-  const r = lightRadius();
+  // With the eye inside a point or spot light's sphere the ray meets it
+  // only beyond the surface, which would light the far side: the
+  // direction is then taken from the scene's sphere, as for a
+  // directional light (the light is at its distance that way, behind the
+  // eye, and the panel says so).
+  const eyeInside = Math.hypot(...camera.eye) < lightRadius();
+  const r = eyeInside ? camera.radius : lightRadius();
   const b = o[0] * d[0] + o[1] * d[1] + o[2] * d[2];
   const c = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - r * r;
   const disc = b * b - c;
