@@ -76,7 +76,9 @@ pub fn encode_rgb_as_rgba_png_into(
         for p in rows.chunks_exact(3) {
             band.extend_from_slice(&[p[0], p[1], p[2], 255]);
         }
-        stream.write_all(&band).map_err(image::ImageError::IoError)?;
+        stream
+            .write_all(&band)
+            .map_err(image::ImageError::IoError)?;
     }
     stream.finish().map_err(io)?;
     writer.finish().map_err(io)
