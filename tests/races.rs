@@ -45,6 +45,13 @@ fn identities(dir: &Path) -> Vec<(String, u64)> {
 /// Exchanges the names `a` and `b` atomically (`renameat2` with
 /// `RENAME_EXCHANGE`): each path always names one of the two.
 fn exchange(a: &Path, b: &Path) {
+    if let Err(e) = try_exchange(a, b) {
+        panic!("renameat2: {e}");
+    }
+}
+
+/// [`exchange`], or why the file system cannot.
+fn try_exchange(a: &Path, b: &Path) -> std::io::Result<()> {
     use std::os::unix::ffi::OsStrExt as _;
     let c = |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes()).unwrap();
     let (a, b) = (c(a), c(b));
@@ -59,7 +66,11 @@ fn exchange(a: &Path, b: &Path) {
             libc::RENAME_EXCHANGE,
         )
     };
-    assert_eq!(done, 0, "renameat2: {}", std::io::Error::last_os_error());
+    if done == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
 }
 
 /// A thread flipping something until stopped; `stop` returns how many
@@ -131,6 +142,12 @@ fn a_panels_folder_swapped_during_removal_leads_nowhere() {
     let elsewhere = dir.join("elsewhere");
     fs::create_dir_all(&elsewhere).unwrap();
     std::os::unix::fs::symlink("../elsewhere", dir.join("o/link")).unwrap();
+    // Some file systems (older overlayfs) cannot exchange two names.
+    if let Err(e) = try_exchange(&dir.join("o/panels"), &dir.join("o/link")) {
+        eprintln!("skipped: this file system cannot exchange names atomically ({e})");
+        return;
+    }
+    exchange(&dir.join("o/panels"), &dir.join("o/link"));
     let deadline = Instant::now() + RACE;
     let (mut runs, mut failed, mut exercised, mut flips) = (0, 0, 0, 0);
     let mut lost = Vec::new();
