@@ -336,3 +336,58 @@ fn the_mach_band_cylinder_is_flat_steps_under_flat_shading() {
     assert!((3..=9).contains(&flat), "flat: {flat} levels along the row");
     assert!(gouraud > 3 * flat, "gouraud: {gouraud} levels, flat {flat}");
 }
+
+/// A model framed automatically gets clip planes fitted to the framed eye;
+/// `--eye` moving the camera closer must not cut the model off with them.
+/// A 2x2 square at z = 0 seen from 2 units away fills the 40-degree view
+/// (its half-angle is 26.6 degrees); the framed near plane (about 2.4 from
+/// the eye, for a framing distance of about 4.6) would clip all of it.
+#[test]
+fn eye_moved_closer_to_a_framed_model_does_not_clip_it() {
+    let dir = scratch("eye_closer");
+    fs::write(
+        dir.join("square.obj"),
+        "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1 4//1\n",
+    )
+    .unwrap();
+    shadelab_ok(
+        &dir,
+        &[
+            "render",
+            "square.obj",
+            "--eye",
+            "0,0,2",
+            "--target",
+            "0,0,0",
+            "--up",
+            "0,1,0",
+            "-s",
+            "32x32",
+            "-o",
+            "near.png",
+        ],
+    );
+    // From far away the square is small: its corner pixel is the background.
+    shadelab_ok(
+        &dir,
+        &[
+            "render",
+            "square.obj",
+            "--eye",
+            "0,0,20",
+            "--target",
+            "0,0,0",
+            "-s",
+            "32x32",
+            "-o",
+            "far.png",
+        ],
+    );
+    let background = *read(&dir.join("far.png")).get_pixel(0, 0);
+    let image = read(&dir.join("near.png"));
+    let uncovered = image.pixels().filter(|p| **p == background).count();
+    assert_eq!(
+        uncovered, 0,
+        "{uncovered} of 1024 pixels show the background {background:?}: the square was clipped"
+    );
+}

@@ -19,8 +19,8 @@ use shadelab::scene::framing::{self, View};
 use shadelab::scene::normals::{NormalOptions, NormalWeighting};
 use shadelab::scene::texture::MAX_TEXTURE_SIDE;
 use shadelab::scene::{
-    ColourMaterial, Components, CullFace, FrontFace, Light, LightKind, MeshSpec, NormalMode,
-    Projection, Scene, SpecularModel, Texture, TextureImage,
+    Camera, ColourMaterial, Components, CullFace, FrontFace, Light, LightKind, MeshSpec,
+    NormalMode, Object, Projection, Scene, SpecularModel, Texture, TextureImage,
 };
 use shadelab::shading::ShadingModel;
 
@@ -215,7 +215,8 @@ pub struct SceneArgs {
     #[arg(long, value_name = "FILE")]
     pub texture: Option<std::path::PathBuf>,
     /// Eye position [default: the input's camera; without an input 0,0,3.5; a glTF model
-    /// without a camera is framed].
+    /// without a camera is framed]. A perspective camera's clip planes widen to keep the
+    /// scene whole from the new eye.
     #[arg(long, value_name = "X,Y,Z", value_parser = spec::vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
     /// Point looked at [default: the input's; without an input 0,0,0].
@@ -353,6 +354,31 @@ fn default_camera_sees(scene: &Scene, aspect: f32) -> bool {
     distance > radius && (radius / distance).asin() <= half.atan()
 }
 
+/// Widens a perspective camera's clip planes, when `--eye` or `--target`
+/// moved it, so that they still hold every object's bounding sphere.
+///
+/// A model without a camera is framed with clip planes fitted to the framed
+/// eye (`framing::frame`); kept for an eye the flags moved closer, they cut
+/// the nearest part of the model off, or all of it. The planes only ever
+/// widen: a scene that clips on purpose from the new eye keeps its cut.
+fn widen_clip_planes(camera: &mut Camera, objects: &[Object]) {
+    if camera.projection != Projection::Perspective {
+        return;
+    }
+    let Some((centre, radius)) = framing::bounding_sphere(objects) else {
+        return;
+    };
+    let distance = camera.eye.distance(centre);
+    // The same margins framing uses; the near plane stays in front of the
+    // eye when the eye is inside the sphere.
+    let near = (distance - radius * 1.5).max(1e-3 * distance.max(radius));
+    let far = distance + radius * 1.5;
+    if near.is_finite() && far.is_finite() && near > 0.0 {
+        camera.near = camera.near.min(near);
+        camera.far = camera.far.max(far);
+    }
+}
+
 impl SceneArgs {
     /// Frames the built-in scene for an image of `aspect`: from `--view`
     /// when given, else from the front when `--mesh` made something the
@@ -447,9 +473,14 @@ impl SceneArgs {
         if let Some(aspect) = built_in {
             self.frame_built_in(scene, aspect);
         }
+        let moved = self.eye.is_some() || self.target.is_some();
         let camera = &mut scene.camera;
         camera.eye = self.eye.unwrap_or(camera.eye);
         camera.target = self.target.unwrap_or(camera.target);
+        if moved {
+            widen_clip_planes(camera, &scene.objects);
+        }
+        let camera = &mut scene.camera;
         camera.up = self.up.unwrap_or(camera.up);
         camera.fov_y_degrees = self.fov.unwrap_or(camera.fov_y_degrees);
         if let Some(ymag) = self.ortho {
