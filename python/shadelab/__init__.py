@@ -27,11 +27,13 @@ from ._errors import (
     SceneNotFoundError,
     ShadelabError,
 )
+from ._frames import Frames
 from ._image import Image
 from ._scene import Camera, Light, Material, Mesh, Object, Scene
 
 __all__ = [
-    "render", "compare", "analytic_sphere", "settings", "Renderer", "Comparison", "Pair",
+    "render", "compare", "analytic_sphere", "settings", "Renderer", "Frames", "Comparison",
+    "Pair",
     "Image", "Scene", "Object", "Mesh", "Material", "Light", "Camera",
     "MODELS", "OPENGL_MODELS", "MESHES",
     "ShadelabError", "OptionError", "InvalidSceneError", "SceneNotFoundError",
@@ -172,7 +174,15 @@ class Renderer:
         """Renders a batch in one go, frames overlapping on the device:
         ``frames`` is an iterable of scenes (anything ``render`` takes) or
         of ``(scene, options)`` pairs, ``options`` a dict of ``render``'s
-        keyword options. Returns the images in order."""
+        keyword options. Returns the images in order (a list of what
+        :meth:`iter_many` hands over)."""
+        return list(self.iter_many(frames))
+
+    def iter_many(self, frames):
+        """:meth:`render_many` as a :class:`Frames` iterator: each image is
+        handed over as soon as it is read back, while the next ones render,
+        and one you do not keep is freed at once. Every frame's options are
+        checked (and their errors raised) before the first one renders."""
         jobs = []
         for frame in frames:
             if isinstance(frame, tuple) and len(frame) == 2 and isinstance(frame[1], dict):
@@ -183,22 +193,34 @@ class Renderer:
             model = options.pop("model", None)
             size = options.pop("size", None)
             jobs.append(_job(scene, model, size, options))
-        return [Image._from_native(n) for n in self._native.render_many(jobs)]
+        return Frames(self._native.stream_many(jobs), len(jobs))
 
     def turntable(self, frames, scene=None, *, model=None, size=None, **options):
         """``frames`` images of one full turn of the eye about the target,
         as ``shadelab render --turntable N`` makes them (frame 0 is the
-        scene as given)."""
-        objects, argv = _job(scene, model, size, options)
-        return [Image._from_native(n)
-                for n in self._native.render_motion(objects, argv, "turntable", int(frames))]
+        scene as given), in a list (see :meth:`iter_turntable`)."""
+        return list(self.iter_turntable(frames, scene, model=model, size=size, **options))
+
+    def iter_turntable(self, frames, scene=None, *, model=None, size=None, **options):
+        """:meth:`turntable` as a :class:`Frames` iterator, each frame
+        handed over as it is rendered: a loop that saves or reduces each
+        frame keeps one or two in memory, not all of them."""
+        return self._motion("turntable", frames, scene, model, size, options)
 
     def orbit_light(self, frames, scene=None, *, model=None, size=None, **options):
         """``frames`` images of every light circling the view axis once, as
-        ``shadelab render --orbit-light N`` makes them."""
+        ``shadelab render --orbit-light N`` makes them, in a list (see
+        :meth:`iter_orbit_light`)."""
+        return list(self.iter_orbit_light(frames, scene, model=model, size=size, **options))
+
+    def iter_orbit_light(self, frames, scene=None, *, model=None, size=None, **options):
+        """:meth:`orbit_light` as a :class:`Frames` iterator."""
+        return self._motion("orbit-light", frames, scene, model, size, options)
+
+    def _motion(self, motion, frames, scene, model, size, options):
         objects, argv = _job(scene, model, size, options)
-        return [Image._from_native(n)
-                for n in self._native.render_motion(objects, argv, "orbit-light", int(frames))]
+        count = int(frames)
+        return Frames(self._native.stream_motion(objects, argv, motion, count), count)
 
     def compare(self, scene=None, *, models=("gouraud", "phong"), reference=None, size=None,
                 mask_background=True, diff_scale="log", **options):
@@ -347,10 +369,10 @@ class Pair:
         self.reference = reference
         self.metrics = json.loads(native["metrics"])
         self.flip = json.loads(native["flip"])
-        self.difference_map = Image._from_native(native["difference_map"], channels=3)
+        self.difference_map = Image._from_native(native["difference_map"])
         # FLIP is skipped above 4096x4096 pixels, as `shadelab compare` skips it.
         self.flip_map = (None if native["flip_map"] is None
-                         else Image._from_native(native["flip_map"], channels=3))
+                         else Image._from_native(native["flip_map"]))
 
     def __repr__(self):
         m = self.metrics
@@ -369,7 +391,7 @@ class Comparison:
         renders = [(name, Image._from_native(image)) for name, image in native["renders"]]
         self.renders = dict(renders)
         self.reference = renders[native["reference"]][0]
-        self.side_by_side = Image._from_native(native["side_by_side"], channels=3)
+        self.side_by_side = Image._from_native(native["side_by_side"])
         self.pairs = [Pair(renders[p["test"]][0], self.reference, p) for p in native["pairs"]]
 
     def __getitem__(self, name):

@@ -21,10 +21,11 @@ class Image(np.ndarray):
     """
 
     @classmethod
-    def _from_native(cls, native, channels=4):
-        width, height, pixels = native
-        array = np.frombuffer(pixels, dtype=np.uint8)
-        return array.reshape(height, width, channels).view(cls)
+    def _from_native(cls, native):
+        # `native` is the renderer's own buffer, lent through numpy's array
+        # interface (shape included): the array views it without a copy and
+        # keeps it alive.
+        return np.asarray(native).view(cls)
 
     @property
     def width(self):

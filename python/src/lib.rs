@@ -5,14 +5,16 @@
 //! through the library with the GIL released, and raises errors as the
 //! exceptions of `shadelab/_errors.py`. See docs/python.md.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, bail, Result};
 use pyo3::prelude::*;
-use pyo3::types::{PyByteArray, PyBytes, PyDict};
+use pyo3::types::{PyBytes, PyDict};
 
 use errors::IntoPy as _;
+use frames::{FrameStream, SharedRenderer, Stream};
 use options::{Model, Prepared};
+use pixels::Pixels;
 use shadelab::animation::Motion;
 use shadelab::compare::run::{background_rgba8, flip_by_default};
 use shadelab::imaging::difference::DiffScale;
@@ -34,23 +36,20 @@ mod cli {
     pub mod spec;
 }
 mod errors;
+mod frames;
 mod options;
+mod pixels;
 mod scene;
 
-/// An image for Python: width, height and the pixels in a `bytearray`
-/// (writable, so that numpy's view of it is too).
-type PyImage<'py> = (u32, u32, Bound<'py, PyByteArray>);
-
-fn rgba<'py>(py: Python<'py>, image: &Image) -> PyImage<'py> {
-    (
-        image.width,
-        image.height,
-        PyByteArray::new(py, &image.pixels),
-    )
+/// An RGBA image for Python, lent to numpy without a copy.
+fn rgba(image: Image) -> PyResult<Pixels> {
+    Pixels::new(image.width, image.height, 4, image.pixels)
 }
 
-fn rgb<'py>(py: Python<'py>, image: &RgbImage) -> PyImage<'py> {
-    (image.width(), image.height(), PyByteArray::new(py, image))
+/// An RGB image (difference maps, composites) for Python.
+fn rgb(image: RgbImage) -> PyResult<Pixels> {
+    let (width, height) = image.dimensions();
+    Pixels::new(width, height, 3, image.into_raw())
 }
 
 /// The objects of a scene built in Python (`Scene._native_objects()`), or
@@ -95,13 +94,34 @@ fn opengl_image(prepared: &Prepared, gl_model: GlModel) -> Result<Image> {
 #[pyclass(module = "shadelab._native", name = "Renderer")]
 struct NativeRenderer {
     /// `None` once closed. The lock is taken with the GIL released, so a
-    /// second Python thread using the same renderer waits for the first.
-    renderer: Mutex<Option<Renderer>>,
+    /// second Python thread using the same renderer waits for the first;
+    /// a frame iterator's thread holds it for the whole sequence.
+    renderer: SharedRenderer,
+    /// The frame iterator started last, while it may still be rendering.
+    stream: Mutex<Option<Arc<Stream>>>,
     device_name: String,
 }
 
 impl NativeRenderer {
+    /// Refuses to wait for a frame iterator's thread: the caller may be the
+    /// very code that consumes the iterator, and the thread waits for it.
+    fn check_not_streaming(&self) -> Result<()> {
+        let stream = self
+            .stream
+            .lock()
+            .map_err(|_| anyhow!("the renderer was poisoned by an earlier failure"))?;
+        if stream.as_ref().is_some_and(|s| s.running()) {
+            bail!(
+                "this renderer is rendering the frames of an iterator: take them all, or call \
+                 the iterator's close(), before using the renderer again (or use a second \
+                 Renderer)"
+            );
+        }
+        Ok(())
+    }
+
     fn with<T>(&self, f: impl FnOnce(&mut Renderer) -> Result<T>) -> Result<T> {
+        self.check_not_streaming()?;
         let mut guard = self
             .renderer
             .lock()
@@ -110,6 +130,32 @@ impl NativeRenderer {
             Some(renderer) => f(renderer),
             None => bail!("the renderer is closed"),
         }
+    }
+
+    /// Starts a frame iterator: `render` runs on its thread with the
+    /// renderer.
+    fn stream<F>(&self, render: F) -> Result<FrameStream>
+    where
+        F: FnOnce(
+                &mut Renderer,
+                &mut dyn FnMut(Image) -> Result<(), shadelab::Error>,
+            ) -> Result<(), shadelab::Error>
+            + Send
+            + 'static,
+    {
+        let mut current = self
+            .stream
+            .lock()
+            .map_err(|_| anyhow!("the renderer was poisoned by an earlier failure"))?;
+        if current.as_ref().is_some_and(|s| s.running()) {
+            bail!(
+                "this renderer is already rendering the frames of an iterator: take them all, \
+                 or call its close(), first (or use a second Renderer)"
+            );
+        }
+        let stream = Stream::start(Arc::clone(&self.renderer), render)?;
+        *current = Some(Arc::clone(&stream));
+        Ok(FrameStream::new(stream))
     }
 
     /// Renders a prepared scene: shadelab's models on this device, OpenGL's
@@ -132,7 +178,8 @@ impl NativeRenderer {
             let renderer = Renderer::with_options(&options)?;
             Ok(NativeRenderer {
                 device_name: renderer.device_name().to_string(),
-                renderer: Mutex::new(Some(renderer)),
+                renderer: Arc::new(Mutex::new(Some(renderer))),
+                stream: Mutex::new(None),
             })
         })
         .py_err(py)
@@ -151,7 +198,7 @@ impl NativeRenderer {
         py: Python<'py>,
         objects: PyObjects<'py>,
         argv: Vec<String>,
-    ) -> PyResult<(PyImage<'py>, Vec<String>)> {
+    ) -> PyResult<(Pixels, Vec<String>)> {
         let objects = python_scene(objects)?;
         let (image, warnings) = py
             .detach(|| -> Result<_> {
@@ -160,76 +207,87 @@ impl NativeRenderer {
                 Ok((self.image(prepared)?, warnings))
             })
             .py_err(py)?;
-        Ok((rgba(py, &image), warnings))
+        Ok((rgba(image)?, warnings))
     }
 
-    /// Renders several scenes in one batch (frames in flight overlap).
-    fn render_many<'py>(
+    /// Renders several scenes in one batch (frames in flight overlap), as
+    /// an iterator of their pixels. Every job is prepared (and its errors
+    /// raised) before the first frame.
+    fn stream_many<'py>(
         &self,
         py: Python<'py>,
         jobs: Vec<(PyObjects<'py>, Vec<String>)>,
-    ) -> PyResult<Vec<PyImage<'py>>> {
+    ) -> PyResult<FrameStream> {
         let jobs = jobs
             .into_iter()
             .map(|(objects, argv)| Ok((python_scene(objects)?, argv)))
             .collect::<PyResult<Vec<_>>>()?;
-        let images = py
-            .detach(|| -> Result<Vec<Image>> {
-                let prepared = jobs
-                    .into_iter()
-                    .map(|(objects, argv)| prepared(objects, &argv))
-                    .collect::<Result<Vec<_>>>()?;
-                if let Some(p) = prepared
-                    .iter()
-                    .find(|p| matches!(p.model, Model::OpenGl(_)))
-                {
-                    bail!(
-                        "render_many renders shadelab's models; {} is OpenGL's (use render)",
-                        p.model.name()
-                    );
-                }
-                self.with(
-                    |r| Ok(r.render_all(prepared.into_iter().map(|p| (p.scene, p.settings)))?),
+        py.detach(|| -> Result<FrameStream> {
+            let prepared = jobs
+                .into_iter()
+                .map(|(objects, argv)| prepared(objects, &argv))
+                .collect::<Result<Vec<_>>>()?;
+            if let Some(p) = prepared
+                .iter()
+                .find(|p| matches!(p.model, Model::OpenGl(_)))
+            {
+                bail!(
+                    "render_many renders shadelab's models; {} is OpenGL's (use render)",
+                    p.model.name()
+                );
+            }
+            self.stream(move |r, hand_over| {
+                r.render_many(
+                    prepared.into_iter().map(|p| (p.scene, p.settings)),
+                    |_, image| hand_over(image),
                 )
             })
-            .py_err(py)?;
-        Ok(images.iter().map(|i| rgba(py, i)).collect())
+        })
+        .py_err(py)
     }
 
     /// `count` frames of a turntable (`turntable`) or an orbiting light
     /// (`orbit-light`), as `render --turntable N` / `--orbit-light N` makes
-    /// them, in one batch.
-    fn render_motion<'py>(
+    /// them, in one batch, as an iterator of their pixels. Options and the
+    /// sequence are checked before the first frame.
+    fn stream_motion<'py>(
         &self,
         py: Python<'py>,
         objects: PyObjects<'py>,
         argv: Vec<String>,
         motion: &str,
         count: usize,
-    ) -> PyResult<Vec<PyImage<'py>>> {
+    ) -> PyResult<FrameStream> {
         let objects = python_scene(objects)?;
-        let images = py
-            .detach(|| -> Result<Vec<Image>> {
-                let motion = match motion {
-                    "turntable" => Motion::Turntable,
-                    "orbit-light" | "orbit_light" => Motion::OrbitLight,
-                    other => bail!("unknown motion '{other}' (expected turntable or orbit-light)"),
-                };
-                shadelab::animation::check_frame_count(count)
-                    .map_err(|e| options::OptionError(format!("frames: {e}")))?;
-                let prepared = prepared(objects, &argv)?;
-                if let Model::OpenGl(m) = prepared.model {
-                    bail!(
-                        "frame sequences render shadelab's models; {} is OpenGL's",
-                        m.name()
-                    );
-                }
-                let frames = motion.frames(&prepared.scene, count)?;
+        py.detach(|| -> Result<FrameStream> {
+            let motion = match motion {
+                "turntable" => Motion::Turntable,
+                "orbit-light" | "orbit_light" => Motion::OrbitLight,
+                other => bail!("unknown motion '{other}' (expected turntable or orbit-light)"),
+            };
+            shadelab::animation::check_frame_count(count)
+                .map_err(|e| options::OptionError(format!("frames: {e}")))?;
+            let prepared = prepared(objects, &argv)?;
+            if let Model::OpenGl(m) = prepared.model {
+                bail!(
+                    "frame sequences render shadelab's models; {} is OpenGL's",
+                    m.name()
+                );
+            }
+            // The sequence's own checks (an axis to turn about), here
+            // rather than at the first frame.
+            motion.frames(&prepared.scene, count)?;
+            self.stream(move |r, hand_over| {
+                let frames = motion
+                    .frames(&prepared.scene, count)
+                    .map_err(|e| shadelab::Error::InvalidScene { source: e.into() })?;
                 let settings = prepared.settings;
-                self.with(|r| Ok(r.render_all(frames.map(|frame| (frame, settings)))?))
+                r.render_many(frames.map(|frame| (frame, settings)), |_, image| {
+                    hand_over(image)
+                })
             })
-            .py_err(py)?;
-        Ok(images.iter().map(|i| rgba(py, i)).collect())
+        })
+        .py_err(py)
     }
 
     /// `shadelab compare`'s renders, maps and metrics (as its `--json`
@@ -323,31 +381,28 @@ impl NativeRenderer {
             .py_err(py)?;
         let (comparison, metrics) = comparison;
         let result = PyDict::new(py);
-        let renders: Vec<(String, PyImage<'py>)> = comparison
+        let renders = comparison
             .renders
-            .iter()
+            .into_iter()
             .map(|r| {
                 let (w, h) = r.image.dimensions();
-                (
-                    r.name.clone(),
-                    (w, h, PyByteArray::new(py, r.image.as_raw())),
-                )
+                Ok((r.name, Pixels::new(w, h, 4, r.image.into_raw())?))
             })
-            .collect();
+            .collect::<PyResult<Vec<_>>>()?;
         result.set_item("renders", renders)?;
         result.set_item("reference", comparison.reference)?;
-        result.set_item("side_by_side", rgb(py, &comparison.side_by_side))?;
+        result.set_item("side_by_side", rgb(comparison.side_by_side)?)?;
         let pairs = comparison
             .pairs
-            .iter()
+            .into_iter()
             .zip(metrics)
             .map(|(p, (metrics, flip))| {
                 let pair = PyDict::new(py);
                 pair.set_item("test", p.test)?;
                 pair.set_item("metrics", metrics)?;
                 pair.set_item("flip", flip)?;
-                pair.set_item("difference_map", rgb(py, &p.difference_map))?;
-                pair.set_item("flip_map", p.flip_map.as_ref().map(|m| rgb(py, m)))?;
+                pair.set_item("difference_map", rgb(p.difference_map)?)?;
+                pair.set_item("flip_map", p.flip_map.map(rgb).transpose()?)?;
                 Ok(pair)
             })
             .collect::<PyResult<Vec<_>>>()?;
@@ -367,9 +422,14 @@ impl NativeRenderer {
         .py_err(py)
     }
 
-    /// Waits for the device and destroys it; later calls raise.
+    /// Stops a frame iterator still rendering, waits for the device and
+    /// destroys it; later calls raise.
     fn close(&self, py: Python<'_>) -> PyResult<()> {
         py.detach(|| {
+            let stream = self.stream.lock().ok().and_then(|mut s| s.take());
+            if let Some(stream) = stream {
+                stream.stop();
+            }
             if let Ok(mut guard) = self.renderer.lock() {
                 guard.take();
             }
@@ -387,7 +447,7 @@ fn analytic_sphere<'py>(
     py: Python<'py>,
     objects: PyObjects<'py>,
     argv: Vec<String>,
-) -> PyResult<(PyImage<'py>, Bound<'py, PyBytes>)> {
+) -> PyResult<(Pixels, Bound<'py, PyBytes>)> {
     let objects = python_scene(objects)?;
     let (image, coverage) = py
         .detach(|| -> Result<_> {
@@ -412,7 +472,7 @@ fn analytic_sphere<'py>(
             Ok((image, coverage))
         })
         .py_err(py)?;
-    Ok((rgba(py, &image), PyBytes::new(py, &coverage)))
+    Ok((rgba(image)?, PyBytes::new(py, &coverage)))
 }
 
 /// PNG bytes of RGBA8 pixels, encoded as `shadelab render` writes them.
@@ -468,6 +528,8 @@ fn settings<'py>(
 #[pymodule]
 fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<NativeRenderer>()?;
+    module.add_class::<FrameStream>()?;
+    module.add_class::<Pixels>()?;
     module.add_function(wrap_pyfunction!(analytic_sphere, module)?)?;
     module.add_function(wrap_pyfunction!(encode_png, module)?)?;
     module.add_function(wrap_pyfunction!(settings, module)?)?;
