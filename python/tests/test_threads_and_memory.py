@@ -4,22 +4,32 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 import shadelab
 
 
-def test_another_python_thread_runs_during_a_render(renderer):
+HEAVY = dict(size=1536, samples=4)
+
+
+@pytest.mark.parametrize("how", ["render", "iterator"])
+def test_another_python_thread_runs_during_a_render(renderer, how):
     # A render long enough to see (a fine mesh, a large image) on a second
     # thread, while this one keeps noting the time in a pure-Python loop.
     # With the GIL released this loop runs all through the render; held, it
     # stops for the whole render: the longest gap between two notes inside
-    # the render's window is then about the render's duration.
+    # the render's window is then about the render's duration. The
+    # iterator's next() waits for its render thread the same way.
     renderer.render("uv-sphere:8x6", size=16)  # device and pipelines ready
     window = {}
 
     def work():
         window["start"] = time.perf_counter()
-        renderer.render("uv-sphere:512x256", size=1536, samples=4)
+        if how == "render":
+            renderer.render("uv-sphere:512x256", **HEAVY)
+        else:
+            frames = renderer.iter_turntable(1, "uv-sphere:512x256", **HEAVY)
+            assert len(list(frames)) == 1
         window["end"] = time.perf_counter()
 
     ticks = []
