@@ -11,7 +11,7 @@
 //! Python, so it needs no GIL; the iterator waits for it with the GIL
 //! released.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -37,13 +37,16 @@ pub struct Stream {
     worker: Mutex<Option<JoinHandle<()>>>,
     /// Set by the worker when it has let go of the renderer.
     finished: Arc<AtomicBool>,
+    /// Frames not yet handed over: after the last one the worker is
+    /// waited for, so the renderer is free as soon as the caller has it.
+    left: AtomicUsize,
 }
 
 impl Stream {
-    /// Starts rendering on a new thread. `render` gets the renderer and the
-    /// hand-over for each frame; the hand-over fails once the iterator is
-    /// gone, and that error stops the batch.
-    pub fn start<F>(renderer: SharedRenderer, render: F) -> Result<Arc<Stream>>
+    /// Starts rendering `count` frames on a new thread. `render` gets the
+    /// renderer and the hand-over for each frame; the hand-over fails once
+    /// the iterator is gone, and that error stops the batch.
+    pub fn start<F>(renderer: SharedRenderer, count: usize, render: F) -> Result<Arc<Stream>>
     where
         F: FnOnce(
                 &mut Renderer,
@@ -101,6 +104,7 @@ impl Stream {
             receiver: Mutex::new(Some(receiver)),
             worker: Mutex::new(Some(worker)),
             finished,
+            left: AtomicUsize::new(count),
         }))
     }
 
@@ -116,7 +120,11 @@ impl Stream {
             let guard = self.receiver.lock().ok()?;
             guard.as_ref()?.recv().ok()
         };
-        if !matches!(item, Some(Ok(_))) {
+        let last = match item {
+            Some(Ok(_)) => self.left.fetch_sub(1, Ordering::AcqRel) <= 1,
+            _ => true,
+        };
+        if last {
             self.stop();
         }
         item

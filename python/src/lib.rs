@@ -134,7 +134,7 @@ impl NativeRenderer {
 
     /// Starts a frame iterator: `render` runs on its thread with the
     /// renderer.
-    fn stream<F>(&self, render: F) -> Result<FrameStream>
+    fn stream<F>(&self, count: usize, render: F) -> Result<FrameStream>
     where
         F: FnOnce(
                 &mut Renderer,
@@ -153,7 +153,7 @@ impl NativeRenderer {
                  or call its close(), first (or use a second Renderer)"
             );
         }
-        let stream = Stream::start(Arc::clone(&self.renderer), render)?;
+        let stream = Stream::start(Arc::clone(&self.renderer), count, render)?;
         *current = Some(Arc::clone(&stream));
         Ok(FrameStream::new(stream))
     }
@@ -236,7 +236,7 @@ impl NativeRenderer {
                     p.model.name()
                 );
             }
-            self.stream(move |r, hand_over| {
+            self.stream(prepared.len(), move |r, hand_over| {
                 r.render_many(
                     prepared.into_iter().map(|p| (p.scene, p.settings)),
                     |_, image| hand_over(image),
@@ -277,7 +277,7 @@ impl NativeRenderer {
             // The sequence's own checks (an axis to turn about), here
             // rather than at the first frame.
             motion.frames(&prepared.scene, count)?;
-            self.stream(move |r, hand_over| {
+            self.stream(count, move |r, hand_over| {
                 let frames = motion
                     .frames(&prepared.scene, count)
                     .map_err(|e| shadelab::Error::InvalidScene { source: e.into() })?;

@@ -69,6 +69,14 @@ def test_a_renderer_busy_with_an_iterator_raises_instead_of_waiting():
         gc.collect()
         assert r.render("cube", size=16).shape == (16, 16, 4)
 
+        # Taking the last frame frees the renderer at once, before the
+        # iterator is asked for more.
+        for _ in range(5):
+            frames = r.iter_turntable(2, "torus", size=16)
+            next(frames), next(frames)
+            assert r.render("cube", size=16).shape == (16, 16, 4)
+        assert list(r.iter_many([])) == []
+
         # And closing the renderer stops an iterator still rendering.
         frames = r.iter_turntable(50, "torus", size=32)
         next(frames)
