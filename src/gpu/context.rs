@@ -1,6 +1,6 @@
 //! Instance, device choice and logical device.
 
-use std::ffi::{c_char, CStr};
+use std::ffi::CStr;
 use std::fmt;
 use std::str::FromStr;
 use std::sync::Arc;
@@ -8,12 +8,9 @@ use std::time::{Duration, Instant};
 
 use ash::vk;
 
-use super::debug::{messenger_info, ValidationCounts};
+use super::debug::ValidationCounts;
+use super::instance::{layer_available, Instance, REQUIRED_API};
 use super::{GpuError, VkContext};
-
-const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
-/// Dynamic rendering and synchronization2 are core in 1.3; lavapipe has it.
-const REQUIRED_API: u32 = vk::API_VERSION_1_3;
 
 /// Which device to render on.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -103,12 +100,10 @@ pub struct SystemReport {
 
 /// The Vulkan instance and device shadelab renders with.
 pub struct Context {
-    // Field order is irrelevant to destruction: Drop does it explicitly.
+    /// The instance's function table (a copy of `shared.handle`).
     pub(crate) instance: ash::Instance,
     /// The device chosen, for format queries.
     pub(crate) physical: vk::PhysicalDevice,
-    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    validation: Arc<ValidationCounts>,
     pub(crate) limits: vk::PhysicalDeviceLimits,
     /// Identity of the device and driver (the pipeline cache's key).
     pub(crate) properties: vk::PhysicalDeviceProperties,
@@ -129,16 +124,12 @@ pub struct Context {
     pub instance_time: Duration,
     /// Time spent choosing and creating the device.
     pub device_time: Duration,
-    // Keeps the loader library loaded for as long as the function pointers
-    // above are used; dropped last.
-    _entry: ash::Entry,
-}
-
-fn load_entry() -> Result<ash::Entry, GpuError> {
-    // SAFETY: loading libvulkan runs its initialisers; the Khronos loader is
-    // designed to be loaded this way, and the Entry is kept alive for as
-    // long as any function pointer taken from it (Context::_entry).
-    unsafe { ash::Entry::load() }.map_err(|e| GpuError::Loader(e.to_string()))
+    /// Whether the instance was given lavapipe alone (no driver search).
+    pub direct_driver: bool,
+    // Owns the instance, the messenger and the loader; dropped after
+    // Context::drop has destroyed the device. Shared with a helper device
+    // made by Context::helper.
+    shared: Arc<Instance>,
 }
 
 fn version_string(v: u32) -> String {
@@ -148,57 +139,6 @@ fn version_string(v: u32) -> String {
         vk::api_version_minor(v),
         vk::api_version_patch(v)
     )
-}
-
-fn layer_available(entry: &ash::Entry) -> Result<bool, GpuError> {
-    // SAFETY: a plain query with no inputs.
-    let layers = unsafe { entry.enumerate_instance_layer_properties() }
-        .call("vkEnumerateInstanceLayerProperties")?;
-    Ok(layers
-        .iter()
-        .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)))
-}
-
-/// Creates an instance, with the validation layer and a messenger chained
-/// in (so instance creation itself is validated) when `counts` is given.
-fn create_instance(
-    entry: &ash::Entry,
-    counts: Option<&ValidationCounts>,
-    synchronization: bool,
-) -> Result<ash::Instance, GpuError> {
-    let app = vk::ApplicationInfo::default()
-        .application_name(c"shadelab")
-        .engine_name(c"shadelab")
-        .api_version(REQUIRED_API);
-    let layers: Vec<*const c_char> = if counts.is_some() {
-        vec![VALIDATION_LAYER.as_ptr()]
-    } else {
-        vec![]
-    };
-    let synchronization = synchronization && counts.is_some();
-    let mut extensions: Vec<*const c_char> = Vec::new();
-    if counts.is_some() {
-        extensions.push(ash::ext::debug_utils::NAME.as_ptr());
-    }
-    if synchronization {
-        // Provided by the validation layer itself.
-        extensions.push(ash::ext::validation_features::NAME.as_ptr());
-    }
-    let enabled = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled);
-    let mut messenger = counts.map(messenger_info);
-    let mut info = vk::InstanceCreateInfo::default()
-        .application_info(&app)
-        .enabled_layer_names(&layers)
-        .enabled_extension_names(&extensions);
-    if let Some(messenger) = messenger.as_mut() {
-        info = info.push_next(messenger);
-    }
-    if synchronization {
-        info = info.push_next(&mut features);
-    }
-    // SAFETY: every pointer in `info` refers to locals that outlive the call.
-    unsafe { entry.create_instance(&info, None) }.call("vkCreateInstance")
 }
 
 /// The kind of a physical device, in the order the default choice prefers.
@@ -306,21 +246,19 @@ fn enumerate(
 
 /// Lists the instance version and every device, for `shadelab info`.
 pub fn system_report() -> Result<SystemReport, GpuError> {
-    let entry = load_entry()?;
+    // Every driver, as the loader finds them: this is the list to choose from.
+    let instance = Instance::new(&ContextOptions::default(), false)?;
+    let entry = instance.entry();
     // SAFETY: a plain query.
     let version = unsafe { entry.try_enumerate_instance_version() }
         .call("vkEnumerateInstanceVersion")?
         .unwrap_or(vk::API_VERSION_1_0);
-    let validation_layer = layer_available(&entry)?;
-    let instance = create_instance(&entry, None, false)?;
-    let devices = enumerate(&instance);
-    // SAFETY: nothing was created from this instance except physical-device
-    // handles, which need no destruction.
-    unsafe { instance.destroy_instance(None) };
+    let validation_layer = layer_available(entry)?;
+    let devices = enumerate(&instance.handle)?;
     Ok(SystemReport {
         instance_version: version_string(version),
         validation_layer,
-        devices: devices?.into_iter().map(|(_, d)| d).collect(),
+        devices: devices.into_iter().map(|(_, d)| d).collect(),
     })
 }
 
@@ -407,41 +345,64 @@ fn pick_depth_format(
 impl Context {
     /// Opens the loader, creates the instance (with validation if asked),
     /// picks a device and creates it with one graphics queue.
+    ///
+    /// Where the device is sure to be lavapipe (asked for by name, or the
+    /// default on a machine with no GPU: src/gpu/driver_files.rs), the
+    /// loader is handed lavapipe alone instead of searching every
+    /// installed driver; if that fails in any way, the loader's own search
+    /// is used, so the shortcut can only make a render faster.
     pub fn new(options: &ContextOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
-        let entry = load_entry()?;
-        let validation_on = options.validation || options.synchronization_validation;
-        if validation_on && !layer_available(&entry)? {
-            return Err(GpuError::ValidationLayerMissing);
-        }
-        let validation = Arc::new(ValidationCounts::default());
-        let instance = create_instance(
-            &entry,
-            validation_on.then_some(&*validation),
-            options.synchronization_validation,
-        )?;
-        // From here on, a failure must destroy what exists: the guard below
-        // is disarmed once the Context owns everything.
-        let mut partial = Partial {
-            instance: Some(&instance),
-            debug: None,
+        let shared = Instance::new(options, true)?;
+        let found = enumerate(&shared.handle)
+            .and_then(|devices| choose(&devices, options.device.as_ref()));
+        let (shared, (physical, report)) = match found {
+            Ok(chosen) => (shared, chosen),
+            Err(_) if shared.direct => {
+                drop(shared);
+                let shared = Instance::new(options, false)?;
+                let devices = enumerate(&shared.handle)?;
+                let chosen = choose(&devices, options.device.as_ref())?;
+                (shared, chosen)
+            }
+            Err(e) => return Err(e),
         };
-        if validation_on {
-            let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
-            let info = messenger_info(&validation);
-            // SAFETY: `info` points at `validation`, which the Context keeps
-            // alive (Arc) until after the messenger is destroyed.
-            let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
-                .call("vkCreateDebugUtilsMessengerEXT")?;
-            partial.debug = Some((loader, messenger));
-        }
         let instance_time = start.elapsed();
+        Context::open(
+            Arc::new(shared),
+            physical,
+            report.name,
+            options.staging_uploads,
+            instance_time,
+        )
+    }
 
+    /// A second device on the same physical device and instance, with its
+    /// own queue: on lavapipe each device runs its commands on a thread of
+    /// its own, so two can draw at once (src/gpu/sort_last.rs). Costs no
+    /// instance creation.
+    pub fn helper(&self) -> Result<Context, GpuError> {
+        Context::open(
+            Arc::clone(&self.shared),
+            self.physical,
+            self.device_name.clone(),
+            self.staging_uploads,
+            Duration::ZERO,
+        )
+    }
+
+    /// Creates the device on `physical` (a usable 1.3 device of `shared`).
+    fn open(
+        shared: Arc<Instance>,
+        physical: vk::PhysicalDevice,
+        device_name: String,
+        staging_uploads: bool,
+        instance_time: Duration,
+    ) -> Result<Self, GpuError> {
         let start = Instant::now();
-        let devices = enumerate(&instance)?;
-        let (physical, report) = choose(&devices, options.device.as_ref())?;
+        let instance = shared.handle.clone();
         let queue_family = graphics_queue_family(&instance, physical)
-            .ok_or_else(|| GpuError::NoDevice(format!("{} has no graphics queue", report.name)))?;
+            .ok_or_else(|| GpuError::NoDevice(format!("{device_name} has no graphics queue")))?;
         let priorities = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
@@ -488,28 +449,24 @@ impl Context {
                 return Err(e);
             }
         };
-        let debug = partial.debug.take();
-        partial.instance = None;
-        drop(partial);
         Ok(Context {
             instance,
             physical,
-            debug,
-            validation,
             limits: props.limits,
             properties: props,
             memory,
             timestamp_valid_bits,
-            staging_uploads: options.staging_uploads,
+            staging_uploads,
             device,
             queue,
             queue_family,
             depth_format,
             features,
-            device_name: report.name,
+            device_name,
             instance_time,
             device_time: start.elapsed(),
-            _entry: entry,
+            direct_driver: shared.direct,
+            shared,
         })
     }
 
@@ -543,47 +500,20 @@ impl Context {
     /// `Arc` past the context's drop to see messages sent at destruction,
     /// such as leak reports.
     pub fn validation_counts(&self) -> Arc<ValidationCounts> {
-        Arc::clone(&self.validation)
-    }
-}
-
-/// Destroys a half-built instance (and messenger) when `Context::new` fails
-/// after creating it.
-struct Partial<'a> {
-    instance: Option<&'a ash::Instance>,
-    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-}
-
-impl Drop for Partial<'_> {
-    fn drop(&mut self) {
-        let Some(instance) = self.instance else {
-            return;
-        };
-        // SAFETY: only reached on an error path of Context::new, where no
-        // device exists yet; the messenger and then the instance are
-        // destroyed once, children first.
-        unsafe {
-            if let Some((loader, messenger)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(messenger, None);
-            }
-            instance.destroy_instance(None);
-        }
+        Arc::clone(&self.shared.validation)
     }
 }
 
 impl Drop for Context {
     fn drop(&mut self) {
-        // SAFETY: the Context owns the device, messenger and instance and
-        // destroys each once, children first. Renderer (which owns every
-        // object made from the device) is dropped before its Context, and
-        // waiting for idle means no queue work still uses them.
+        // SAFETY: the Context owns the device and destroys it once. Renderer
+        // (which owns every object made from the device) is dropped before
+        // its Context, and waiting for idle means no queue work still uses
+        // them. The instance is destroyed after this, when the last Arc to
+        // it (this one, or a helper's) drops.
         unsafe {
             let _ = self.device.device_wait_idle();
             self.device.destroy_device(None);
-            if let Some((loader, messenger)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(messenger, None);
-            }
-            self.instance.destroy_instance(None);
         }
     }
 }

@@ -2,8 +2,9 @@
 //! imports `ash`; the rest of the crate hands it a [`Scene`](crate::scene::Scene)
 //! and gets pixels back.
 //!
-//! Ownership: [`Context`] owns the instance, the debug messenger and the
-//! device and destroys them in its `Drop`; [`Renderer`] owns what lives as
+//! Ownership: [`Context`] owns the device and destroys it in its `Drop`,
+//! and shares (`Arc`) the instance, the debug messenger and the loader,
+//! which go when the last device made from them does; [`Renderer`] owns what lives as
 //! long as it does (pipelines, layouts, command pool, fences, queries);
 //! buffers, images and their memory live in a `memory::ResourceSet`
 //! (one per frame slot, one per uploaded scene geometry) that destroys
@@ -12,7 +13,9 @@
 mod context;
 mod conv;
 mod debug;
+mod driver_files;
 mod geometry;
+mod instance;
 mod memory;
 mod overlay;
 pub mod pipeline_cache;
@@ -28,6 +31,7 @@ pub use context::{
 };
 pub use conv::VulkanCode;
 pub use debug::ValidationCounts;
+pub use driver_files::DIRECT_DRIVER_ENV;
 pub use overlay::Overlay;
 pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
 pub use textures::{
