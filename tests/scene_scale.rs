@@ -247,3 +247,112 @@ fn objects_sharing_a_mesh_draw_as_instances_with_the_pixels_of_one_draw_each() {
         }
     });
 }
+
+/// A wavy surface drawn twice in one mesh: the second copy has other
+/// vertex colours and lies at exactly the same depths as the first, except
+/// where x > 0.3, where it is nearer. With the cut between the copies,
+/// every covered pixel is a depth tie between the halves (the first must
+/// win) or a pixel where the second half is nearer (the second must win).
+fn surface_drawn_twice(quads: u32) -> Mesh {
+    let mut mesh = Mesh {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        indices: Vec::new(),
+        colours: Vec::new(),
+        texcoords: Default::default(),
+    };
+    let side = quads + 1;
+    for (copy, colour) in [Vec3::new(1.0, 0.3, 0.3), Vec3::new(0.3, 0.4, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let base = mesh.positions.len() as u32;
+        for j in 0..side {
+            for i in 0..side {
+                let x = -1.0 + 2.0 * i as f32 / quads as f32;
+                let y = -1.0 + 2.0 * j as f32 / quads as f32;
+                let z = 0.2 * (5.0 * x).sin() * (4.0 * y).cos();
+                let nearer = if copy == 1 && x > 0.3 { 0.05 } else { 0.0 };
+                let dx = (5.0 * x).cos() * (4.0 * y).cos();
+                let dy = -0.8 * (5.0 * x).sin() * (4.0 * y).sin();
+                mesh.positions.push(Vec3::new(x, y, z + nearer));
+                mesh.normals.push(Vec3::new(-dx, -dy, 1.0).normalize());
+                mesh.colours.push(colour);
+            }
+        }
+        for j in 0..quads {
+            for i in 0..quads {
+                let at = base + j * side + i;
+                mesh.indices
+                    .extend([at, at + 1, at + side + 1, at, at + side + 1, at + side]);
+            }
+        }
+    }
+    mesh
+}
+
+#[test]
+fn sort_last_over_two_devices_gives_the_pixels_of_one_bit_for_bit() {
+    let surface = Arc::new(surface_drawn_twice(260));
+    let mut ties = common::scene_with(MeshSpec::Triangle, Material::default(), Vec::new());
+    ties.objects = vec![Object::new(
+        surface,
+        Material::plastic(Vec3::ONE, 30.0),
+    )];
+    ties.lights = vec![Light::white(LightKind::Point {
+        position: Vec3::new(-1.0, 1.0, 2.0),
+    })];
+    ties.background = Vec4::new(0.1, 0.1, 0.1, 1.0);
+    // 89 instanced spheres and a cube: the cut falls inside a batch of
+    // instances, and the grid's last row ties with its first.
+    let sphere = Arc::new(
+        MeshSpec::UvSphere {
+            slices: 64,
+            stacks: 32,
+        }
+        .build()
+        .unwrap(),
+    );
+    let cube = Arc::new(MeshSpec::Cube.build().unwrap());
+    let grid = instanced_grid(&sphere, &cube);
+    common::with_renderer(|renderer| {
+        if !renderer.add_sort_last_helper().expect("helper device") {
+            eprintln!("skipped: the device is not a CPU device, which sort-last is for");
+            return;
+        }
+        for (name, scene) in [("ties", &ties), ("instanced", &grid)] {
+            for model in ShadingModel::EVERY {
+                let settings = RenderSettings {
+                    width: 160,
+                    height: 160,
+                    shading: model,
+                    ..RenderSettings::default()
+                };
+                assert!(renderer.sorts_last(scene, &settings), "{name}: not split");
+                let (one, one_timings) = render_with(renderer, scene, &settings);
+                let (two, two_timings) = renderer
+                    .render_sort_last(scene.clone(), &settings)
+                    .expect("sort-last render");
+                // Each half drew its own share: one more draw where the
+                // cut splits a batch.
+                assert_eq!(
+                    two_timings.draw_calls,
+                    one_timings.draw_calls + 1,
+                    "{name} {model}: draws"
+                );
+                let background = [26, 26, 26, 255];
+                let covered = one
+                    .pixels
+                    .chunks_exact(4)
+                    .filter(|p| *p != background)
+                    .count();
+                assert!(covered > 160 * 160 / 4, "{name} {model}: {covered} pixels drawn");
+                if one.pixels != two.pixels {
+                    let test = format!("sort_last/{name}-{model}");
+                    common::save_comparison(&test, 160, 160, &two.pixels, &one.pixels);
+                    panic!("{name} {model}: two devices differ from one (images in target/test-output/sort_last)");
+                }
+            }
+        }
+    });
+}

@@ -16,7 +16,7 @@ use shadelab::animation::encode::{check_memory, write_animation, AnimationFormat
 use shadelab::animation::{frame_path, Frames};
 use shadelab::bench::targets;
 use shadelab::compare::from_render;
-use shadelab::gpu::{Context, RenderSettings, Renderer};
+use shadelab::gpu::{self, Context, RenderSettings, Renderer};
 use shadelab::output::{write_png, PngWriterPool};
 use shadelab::scene::Scene;
 use shadelab::shading::ShadingModel;
@@ -156,8 +156,17 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let mut renderer = Renderer::new(context)?;
     let device_name = renderer.context().device_name().to_string();
     let triangles = triangle_count(&scene);
+    // A big mesh on lavapipe is drawn in two halves on two devices at once
+    // and composited by depth, with the same pixels (docs/performance.md).
+    let sort_last = triangles >= gpu::SORT_LAST_MIN_TRIANGLES
+        && !std::env::var(gpu::SORT_LAST_ENV).is_ok_and(|v| v.trim() == "0")
+        && renderer.add_sort_last_helper()?;
     // By value: the mesh is freed once uploaded, before the draw.
-    let (image, timings) = renderer.render(scene, &settings)?;
+    let (image, timings) = if sort_last {
+        renderer.render_sort_last(scene, &settings)?
+    } else {
+        renderer.render(scene, &settings)?
+    };
     let start = Instant::now();
     write_png(&args.output, &image)?;
     let encode = start.elapsed();

@@ -33,7 +33,9 @@ pub use conv::VulkanCode;
 pub use debug::ValidationCounts;
 pub use driver_files::DIRECT_DRIVER_ENV;
 pub use overlay::Overlay;
-pub use renderer::{RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT};
+pub use renderer::{
+    RenderSettings, RenderedImage, Renderer, Timings, FRAMES_IN_FLIGHT, SORT_LAST_MIN_TRIANGLES,
+};
 pub use textures::{
     TextureCacheUsage, BUDGET_BYTES as TEXTURE_BUDGET_BYTES, MAX_IMAGES as TEXTURE_MAX_IMAGES,
 };
@@ -48,6 +50,10 @@ pub(crate) const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
 pub const VALIDATION_ENV: &str = "SHADELAB_VALIDATION";
 /// Environment variable that adds synchronisation validation (`1`, `true`).
 pub const SYNC_VALIDATION_ENV: &str = "SHADELAB_SYNC_VALIDATION";
+/// Environment variable that, set to `0`, draws every render on one
+/// device, where a big render on lavapipe is otherwise split over two
+/// (`Renderer::render_sort_last`).
+pub const SORT_LAST_ENV: &str = "SHADELAB_SORT_LAST";
 /// Environment variable that chooses the device like `--device`.
 pub const DEVICE_ENV: &str = "SHADELAB_DEVICE";
 

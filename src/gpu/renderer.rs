@@ -26,6 +26,10 @@ use crate::shading::{Recipe, ShadingModel};
 
 use super::FENCE_TIMEOUT_NS;
 
+mod sort_last;
+pub use sort_last::SORT_LAST_MIN_TRIANGLES;
+use sort_last::Half;
+
 /// Frames a batch keeps in flight: one drawing while the other is read
 /// back. More would only add memory on a device with one queue.
 pub const FRAMES_IN_FLIGHT: usize = 2;
@@ -110,6 +114,11 @@ pub struct Renderer {
     upload_fence: vk::Fence,
     /// Two timestamps per slot, when the queue has timestamps.
     queries: Option<vk::QueryPool>,
+    /// A second renderer on a helper device of the same instance, drawing
+    /// the second half of a big scene's triangles (sort_last.rs).
+    helper: Option<Box<Renderer>>,
+    /// The depth of the last frame delivered from a slot that reads it back.
+    depth_out: Option<Vec<u8>>,
     // Declared last so that it drops after Renderer::drop has destroyed
     // everything made from its device.
     ctx: Context,
@@ -141,6 +150,8 @@ struct SlotKey {
     samples: vk::SampleCountFlags,
     srgb: bool,
     objects: usize,
+    /// Whether the depth is read back too (a half of a sort-last render).
+    keep_depth: bool,
 }
 
 /// One draw of a frame: `count` objects from `first` on, in scene order,
@@ -161,6 +172,10 @@ struct Batch {
     texture_set: Option<vk::DescriptorSet>,
     first: u32,
     count: u32,
+    /// The stretch of the mesh's indices (or, unindexed, its vertices)
+    /// drawn: the whole mesh, except where a sort-last half cuts it.
+    first_element: u32,
+    elements: u32,
 }
 
 impl Batch {
@@ -220,6 +235,8 @@ fn batches(
                 texture_set,
                 first,
                 count: 1,
+                first_element: 0,
+                elements: draw.indices.map_or(draw.vertex_count, |(_, _, n)| n),
             }),
         }
         last_region = Some(region);
@@ -296,6 +313,8 @@ impl Renderer {
             upload_commands: vk::CommandBuffer::null(),
             upload_fence: vk::Fence::null(),
             queries: None,
+            helper: None,
+            depth_out: None,
             ctx,
         };
         // On failure, Drop destroys whatever was made (null handles are
@@ -433,7 +452,7 @@ impl Renderer {
         S: Borrow<Scene>,
         E: From<GpuError>,
     {
-        let result = self.run_batch(frames, &mut on_frame);
+        let result = self.run_batch(frames, &mut on_frame, None);
         if result.is_err() {
             // Whatever is still in flight is waited for and dropped, so the
             // next batch starts from idle slots.
@@ -442,10 +461,13 @@ impl Renderer {
         result
     }
 
+    /// [`Renderer::render_many`], or with `half` that half of each frame's
+    /// triangles alone, its depth kept for [`Renderer::depth_out`].
     fn run_batch<S, E>(
         &mut self,
         frames: impl IntoIterator<Item = (S, RenderSettings)>,
         on_frame: &mut impl FnMut(usize, RenderedImage, Timings) -> Result<(), E>,
+        half: Option<Half>,
     ) -> Result<(), E>
     where
         S: Borrow<Scene>,
@@ -525,6 +547,9 @@ impl Renderer {
                 })
                 .collect();
             let mut batches = batches(self.geometry.get(geometry), &keys, &texture_sets);
+            if let Some(half) = half {
+                batches = sort_last::half_of(&batches, half);
+            }
             for batch in &mut batches {
                 batch.pipeline = self.pipelines.get(&self.ctx, batch.key)?;
             }
@@ -540,6 +565,7 @@ impl Renderer {
                 samples,
                 srgb: settings.srgb,
                 objects: scene.objects.len().max(1),
+                keep_depth: half.is_some(),
             };
             self.prepare_slot(slot, key)?;
             self.write_uniforms(slot, scene, &lighting)?;
@@ -667,6 +693,9 @@ impl Renderer {
             .expect("a slot with a frame in flight has its resources");
         let len = pending.width as usize * pending.height as usize * 4;
         let pixels = resources.set.read(&resources.target.readback, len)?;
+        if let Some(depth) = &resources.target.depth_readback {
+            self.depth_out = Some(resources.set.read(depth, len)?);
+        }
         pending.timings.readback = start.elapsed();
         let image = Image {
             width: pending.width,
@@ -750,7 +779,14 @@ impl Renderer {
             width: key.width,
             height: key.height,
         };
-        let target = Target::new(&mut set, &self.ctx, extent, key.samples, key.srgb)?;
+        let target = Target::new(
+            &mut set,
+            &self.ctx,
+            extent,
+            key.samples,
+            key.srgb,
+            key.keep_depth,
+        )?;
         let layout = UniformLayout::new(&self.ctx);
         let uniforms = set.buffer(
             layout.bytes(key.objects),
@@ -1052,11 +1088,10 @@ unsafe fn bind_mesh(
 unsafe fn draw_instances(device: &ash::Device, cb: vk::CommandBuffer, batch: &Batch) {
     // SAFETY: guaranteed by the caller.
     unsafe {
+        let (first, elements) = (batch.first_element, batch.elements);
         match batch.draw.indices {
-            Some((_, _, count)) => {
-                device.cmd_draw_indexed(cb, count, batch.count, 0, 0, batch.first)
-            }
-            None => device.cmd_draw(cb, batch.draw.vertex_count, batch.count, 0, batch.first),
+            Some(_) => device.cmd_draw_indexed(cb, elements, batch.count, first, 0, batch.first),
+            None => device.cmd_draw(cb, elements, batch.count, first, batch.first),
         }
     }
 }
@@ -1193,7 +1228,11 @@ unsafe fn record_begin_rendering(
         // DEPTH_ATTACHMENT_OPTIMAL, which needs separateDepthStencilLayouts.
         .image_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
         .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .store_op(if target.depth_readback.is_some() {
+            vk::AttachmentStoreOp::STORE
+        } else {
+            vk::AttachmentStoreOp::DONT_CARE
+        })
         .clear_value(vk::ClearValue {
             depth_stencil: vk::ClearDepthStencilValue {
                 depth: 1.0,
@@ -1278,6 +1317,77 @@ unsafe fn record_readback(device: &ash::Device, cb: vk::CommandBuffer, target: &
             target.output().image,
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
             target.readback.buffer,
+            &[region],
+        );
+        device.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+        );
+        if let Some(depth) = &target.depth_readback {
+            record_depth_readback(device, cb, target, depth);
+        }
+    }
+}
+
+/// Copies the depth image into `buffer` (4 bytes a pixel: the caller made
+/// the target `D32_SFLOAT` and single sampled) and makes it visible to the
+/// host.
+///
+/// # Safety
+/// `cb` is recording, after the rendering ended; the depth image was
+/// stored (`STORE`) and made with `TRANSFER_SRC`.
+unsafe fn record_depth_readback(
+    device: &ash::Device,
+    cb: vk::CommandBuffer,
+    target: &Target,
+    buffer: &Buffer,
+) {
+    let to_transfer = [vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS)
+        .src_access_mask(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::COPY)
+        .dst_access_mask(vk::AccessFlags2::TRANSFER_READ)
+        .old_layout(vk::ImageLayout::ATTACHMENT_OPTIMAL)
+        .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+        .image(target.depth.image)
+        .subresource_range(subresource_range(target.depth_aspect))];
+    let region = vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::DEPTH,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        },
+        image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
+        image_extent: vk::Extent3D {
+            width: target.extent.width,
+            height: target.extent.height,
+            depth: 1,
+        },
+    };
+    let to_host = [vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::COPY)
+        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+        .dst_access_mask(vk::AccessFlags2::HOST_READ)
+        .buffer(buffer.buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)];
+    // SAFETY: guaranteed by the caller; the image and buffer are the
+    // target's, the region lies inside both (4 bytes a texel both sides).
+    unsafe {
+        device.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_transfer),
+        );
+        device.cmd_copy_image_to_buffer(
+            cb,
+            target.depth.image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer.buffer,
             &[region],
         );
         device.cmd_pipeline_barrier2(

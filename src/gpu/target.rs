@@ -16,6 +16,9 @@ pub(crate) struct Target {
     pub depth: Image,
     pub depth_aspect: vk::ImageAspectFlags,
     pub readback: Buffer,
+    /// The depth image read back too (4 bytes a pixel, `D32_SFLOAT`), for
+    /// a render that is one half of a sort-last pair (src/gpu/sort_last.rs).
+    pub depth_readback: Option<Buffer>,
 }
 
 impl Target {
@@ -59,13 +62,16 @@ impl Target {
             * ((4 + depth_bytes) * u64::from(samples) + resolve + 4)
     }
 
-    /// Creates the attachments (sizes and samples already checked).
+    /// Creates the attachments (sizes and samples already checked), and
+    /// with `keep_depth` a buffer the depth is read back into (single
+    /// sampled, `D32_SFLOAT` only: the caller checks).
     pub fn new(
         frame: &mut ResourceSet,
         ctx: &Context,
         extent: vk::Extent2D,
         samples: vk::SampleCountFlags,
         srgb: bool,
+        keep_depth: bool,
     ) -> Result<Target, GpuError> {
         let colour_format = Target::colour_format(srgb);
         let multisampled = samples != vk::SampleCountFlags::TYPE_1;
@@ -100,16 +106,32 @@ impl Target {
             }
             _ => vk::ImageAspectFlags::DEPTH,
         };
+        let depth_usage = if keep_depth {
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC
+        } else {
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT
+        };
         let depth = frame.image(
             extent,
             ctx.depth_format,
             samples,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            depth_usage,
             vk::ImageAspectFlags::DEPTH,
             "the depth attachment",
         )?;
         let bytes = u64::from(extent.width) * u64::from(extent.height) * 4;
+        let depth_readback = if keep_depth {
+            Some(frame.buffer(
+                bytes,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                vk::MemoryPropertyFlags::HOST_VISIBLE,
+                vk::MemoryPropertyFlags::HOST_CACHED,
+                "the depth readback buffer",
+            )?)
+        } else {
+            None
+        };
         let readback = frame.buffer(
             bytes,
             vk::BufferUsageFlags::TRANSFER_DST,
@@ -124,6 +146,7 @@ impl Target {
             depth,
             depth_aspect,
             readback,
+            depth_readback,
         })
     }
 
