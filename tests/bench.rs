@@ -200,10 +200,12 @@ fn targets_run_the_binary_and_clean_up_their_images() {
         Target {
             name: "small".into(),
             args: ["render", "--size", "32x32"].map(String::from).to_vec(),
+            env: Vec::new(),
         },
         Target {
             name: "broken".into(),
             args: ["render", "--mesh", "nope"].map(String::from).to_vec(),
+            env: Vec::new(),
         },
     ];
     let mut heard = Vec::new();
@@ -214,6 +216,9 @@ fn targets_run_the_binary_and_clean_up_their_images() {
     assert!(results[0].median().is_some() && results[0].failure.is_none());
     if cfg!(target_os = "linux") {
         assert!(results[0].peak_memory_mib.is_some_and(|m| m > 0));
+        // Each run's CPU time, which a render cannot do without.
+        assert_eq!(results[0].cpu.len(), 2);
+        assert!(results[0].cpu.iter().all(|t| !t.is_zero()));
     }
     let failure = results[1].failure.as_deref().unwrap_or_default();
     assert!(failure.contains("exit status 2"), "{failure}");

@@ -14,6 +14,7 @@
 pub mod gltf;
 pub mod report;
 pub mod stats;
+pub mod big_mesh;
 pub mod targets;
 
 use std::sync::Arc;

@@ -174,7 +174,14 @@ pub fn matrix_table(report: &MatrixReport) -> String {
 
 /// The targets as text: median wall time and peak memory per target.
 pub fn targets_table(results: &[TargetResult]) -> String {
-    let headers = ["target", "runs", "median wall ms", "peak MiB", "command"];
+    let headers = [
+        "target",
+        "runs",
+        "median wall ms",
+        "median cpu ms",
+        "peak MiB",
+        "command",
+    ];
     let rows: Vec<Row> = results
         .iter()
         .map(|r| Row {
@@ -182,14 +189,23 @@ pub fn targets_table(results: &[TargetResult]) -> String {
                 Cell::Left(r.target.name.clone()),
                 Cell::Right(r.runs.len().to_string()),
                 Cell::Right(ms(r.median())),
+                Cell::Right(ms(r.median_cpu())),
                 Cell::Right(r.peak_memory_mib.map_or("-".into(), |m| m.to_string())),
-                Cell::Left(format!("shadelab {}", r.target.args.join(" "))),
+                Cell::Left(format!(
+                    "{}shadelab {}",
+                    r.target
+                        .env
+                        .iter()
+                        .map(|(k, v)| format!("{k}={v} "))
+                        .collect::<String>(),
+                    r.target.args.join(" ")
+                )),
             ],
             note: r.failure.as_ref().map(|f| format!("FAILED: {f}")),
         })
         .collect();
     let mut out = String::from(
-        "whole processes (wall time from spawn to exit; peak memory: the child's VmHWM)\n\n",
+        "whole processes, in rounds (wall time from spawn to exit; cpu: user and system, all threads; peak memory: the child's VmHWM)\n\n",
     );
     out.push_str(&aligned(&headers, &rows));
     out
@@ -244,8 +260,11 @@ struct JsonConfig {
 struct JsonTarget {
     name: String,
     command: Vec<String>,
+    env: Vec<(String, String)>,
     runs_ms: Vec<f64>,
+    cpu_ms: Vec<f64>,
     median_wall_ms: Option<f64>,
+    median_cpu_ms: Option<f64>,
     peak_memory_mib: Option<u64>,
     status: &'static str,
     note: Option<String>,
@@ -282,8 +301,11 @@ fn json_target(result: &TargetResult) -> JsonTarget {
     JsonTarget {
         name: result.target.name.clone(),
         command: result.target.args.clone(),
+        env: result.target.env.clone(),
         runs_ms: result.runs.iter().copied().map(ms).collect(),
+        cpu_ms: result.cpu.iter().copied().map(ms).collect(),
         median_wall_ms: result.median().map(ms),
+        median_cpu_ms: result.median_cpu().map(ms),
         peak_memory_mib: result.peak_memory_mib,
         status: if result.failure.is_some() {
             "failed"

@@ -54,13 +54,24 @@ pub struct Target {
     pub name: String,
     /// The arguments after the binary (the output file is added).
     pub args: Vec<String>,
+    /// Environment variables set for it, e.g. one that turns an
+    /// optimisation off to measure it against the same binary.
+    pub env: Vec<(String, String)>,
 }
 
 /// The targets: the 1,000,000-triangle UV sphere at 1024x1024 under
-/// gouraud and phong, and the default render with no scene arguments.
+/// gouraud and phong, and the default render with no scene arguments;
+/// the sphere also over two devices (`SHADELAB_SORT_LAST=1`) and the
+/// default render also with the Vulkan loader's driver search
+/// (`SHADELAB_DIRECT_DRIVER=0`), so that one run compares each option
+/// with the default, round by round.
 pub fn default_targets() -> Vec<Target> {
-    let sphere = |model: &str| Target {
-        name: format!("1M triangles, 1024x1024, {model}"),
+    let sphere = |model: &str, env: &[(&str, &str)]| Target {
+        name: format!(
+            "1M triangles, 1024x1024, {model}{}",
+            if env.is_empty() { "" } else { ", two devices" }
+        ),
+        env: owned(env),
         args: [
             "render",
             "--mesh",
@@ -73,14 +84,29 @@ pub fn default_targets() -> Vec<Target> {
         .map(String::from)
         .to_vec(),
     };
+    let two_devices = [(crate::gpu::SORT_LAST_ENV, "1")];
     vec![
-        sphere("gouraud"),
-        sphere("phong"),
+        sphere("gouraud", &[]),
+        sphere("gouraud", &two_devices),
+        sphere("phong", &[]),
+        sphere("phong", &two_devices),
         Target {
             name: "default render".into(),
             args: vec!["render".into()],
+            env: Vec::new(),
+        },
+        Target {
+            name: "default render, loader's driver search".into(),
+            args: vec!["render".into()],
+            env: owned(&[(crate::gpu::DIRECT_DRIVER_ENV, "0")]),
         },
     ]
+}
+
+fn owned(env: &[(&str, &str)]) -> Vec<(String, String)> {
+    env.iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
 }
 
 /// What running a target gave.
@@ -90,6 +116,8 @@ pub struct TargetResult {
     pub target: Target,
     /// Wall time of each run, from spawn to exit.
     pub runs: Vec<Duration>,
+    /// CPU time (user and system, all threads) of each run.
+    pub cpu: Vec<Duration>,
     /// The largest peak memory the runs reported, in MiB (`None` where the
     /// system does not report it).
     pub peak_memory_mib: Option<u64>,
@@ -102,6 +130,12 @@ impl TargetResult {
     /// The median wall time of the runs.
     pub fn median(&self) -> Option<Duration> {
         let runs: Vec<Option<Duration>> = self.runs.iter().copied().map(Some).collect();
+        median(&runs)
+    }
+
+    /// The median CPU time of the runs.
+    pub fn median_cpu(&self) -> Option<Duration> {
+        let runs: Vec<Option<Duration>> = self.cpu.iter().copied().map(Some).collect();
         median(&runs)
     }
 }
@@ -159,6 +193,7 @@ pub fn run_object_targets(
                 "--size".into(),
                 OBJECTS_IMAGE_SIZE.into(),
             ],
+            env: Vec::new(),
         });
     }
     run_targets(exe, &targets, runs, extra, progress)
@@ -188,9 +223,11 @@ impl Drop for TemporaryFolder {
 
 /// Runs each target `runs` times as `exe ARGS EXTRA --timings -o TMP/N.png`
 /// (EXTRA: device choice and the like), writing the images into a
-/// temporary folder that is removed afterwards. `progress` hears each
-/// target's name before its runs. Fails only when the folder cannot be
-/// made; a target that fails is recorded in its result.
+/// temporary folder that is removed afterwards. The runs go in rounds,
+/// every target once per round, so that a change in the machine's load
+/// falls on all of them alike. `progress` hears each target's name before
+/// its first run. Fails only when the folder cannot be made; a target that
+/// fails is recorded in its result and not run again.
 pub fn run_targets(
     exe: &Path,
     targets: &[Target],
@@ -199,44 +236,69 @@ pub fn run_targets(
     mut progress: impl FnMut(&Target),
 ) -> io::Result<Vec<TargetResult>> {
     let folder = TemporaryFolder::new("images")?;
-    let mut results = Vec::with_capacity(targets.len());
-    for (i, target) in targets.iter().enumerate() {
-        progress(target);
-        let output = folder.0.join(format!("target-{i}.png"));
-        let mut result = TargetResult {
+    let mut results: Vec<TargetResult> = targets
+        .iter()
+        .map(|target| TargetResult {
             target: target.clone(),
             runs: Vec::new(),
+            cpu: Vec::new(),
             peak_memory_mib: None,
             failure: None,
-        };
-        for _ in 0..runs {
-            match run_once(exe, target, extra, &output) {
-                Ok((wall, peak)) => {
+        })
+        .collect();
+    for round in 0..runs {
+        for (i, result) in results.iter_mut().enumerate() {
+            if round == 0 {
+                progress(&result.target);
+            }
+            if result.failure.is_some() {
+                continue;
+            }
+            let output = folder.0.join(format!("target-{i}.png"));
+            match run_once(exe, &result.target, extra, &output) {
+                Ok((wall, cpu, peak)) => {
                     result.runs.push(wall);
+                    result.cpu.extend(cpu);
                     result.peak_memory_mib = result.peak_memory_mib.max(peak);
                 }
-                Err(why) => {
-                    result.failure = Some(why);
-                    break;
-                }
+                Err(why) => result.failure = Some(why),
             }
         }
-        results.push(result);
     }
     Ok(results)
 }
 
-/// One child process: its wall time and reported peak memory, or why it
-/// failed.
+/// CPU time (user and system) of the waited-for children of this process
+/// so far; `None` where the system does not say.
+fn children_cpu() -> Option<Duration> {
+    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
+    // SAFETY: getrusage writes a whole rusage into the pointer it is given,
+    // which points at one; it is read only when the call succeeded.
+    let usage = unsafe {
+        if libc::getrusage(libc::RUSAGE_CHILDREN, usage.as_mut_ptr()) != 0 {
+            return None;
+        }
+        usage.assume_init()
+    };
+    let time = |t: libc::timeval| {
+        Duration::from_secs(t.tv_sec.max(0) as u64) + Duration::from_micros(t.tv_usec.max(0) as u64)
+    };
+    Some(time(usage.ru_utime) + time(usage.ru_stime))
+}
+
+/// One child process: its wall time, CPU time and reported peak memory,
+/// or why it failed.
 fn run_once(
     exe: &Path,
     target: &Target,
     extra: &[String],
     output: &Path,
-) -> Result<(Duration, Option<u64>), String> {
+) -> Result<(Duration, Option<Duration>, Option<u64>), String> {
+    let cpu_before = children_cpu();
     let start = Instant::now();
     let out = Command::new(exe)
         .args(&target.args)
+        .envs(target.env.iter().map(|(k, v)| (k, v)))
         .args(extra)
         .arg("--timings")
         .arg("--output")
@@ -244,6 +306,10 @@ fn run_once(
         .output()
         .map_err(|e| format!("cannot run {}: {e}", exe.display()))?;
     let wall = start.elapsed();
+    // The child was waited for by output(), so its time is counted now.
+    let cpu = children_cpu()
+        .zip(cpu_before)
+        .map(|(after, before)| after.saturating_sub(before));
     if !out.status.success() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         let last = stderr.lines().rev().find(|l| !l.trim().is_empty());
@@ -257,6 +323,7 @@ fn run_once(
     }
     Ok((
         wall,
+        cpu,
         parse_peak_memory(&String::from_utf8_lossy(&out.stdout)),
     ))
 }
@@ -311,11 +378,13 @@ mod tests {
     #[test]
     fn the_medians_are_of_the_runs() {
         let result = TargetResult {
-            target: default_targets().remove(2),
+            target: default_targets().remove(4),
             runs: [3, 1, 2].map(Duration::from_millis).to_vec(),
+            cpu: [5, 4, 6].map(Duration::from_millis).to_vec(),
             peak_memory_mib: None,
             failure: None,
         };
         assert_eq!(result.median(), Some(Duration::from_millis(2)));
+        assert_eq!(result.median_cpu(), Some(Duration::from_millis(5)));
     }
 }

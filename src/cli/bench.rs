@@ -25,6 +25,7 @@ Examples:
   shadelab bench --quick --json bench.json           the same numbers as JSON
   shadelab bench --targets                           whole render processes: wall time, peak memory
   shadelab bench --objects --runs 5                  whole renders of 2,500 to 100,000 one-triangle objects
+  shadelab bench --big-mesh --frames 5               1M triangles: as built, vertex-cache order, two devices
 
 Each configuration (mesh x size x model x samples) gets a fresh renderer:
 'first' is its first frame, which includes pipeline creation and, on
@@ -141,6 +142,12 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
     }
     if let Some(files) = &args.gltf {
         return run_gltf(&args, files);
+    }
+    if args.big_mesh {
+        let (rows, reorder) =
+            shadelab::bench::big_mesh::run(&args.device.options(), args.frames.unwrap_or(3))?;
+        out!("{}", shadelab::bench::big_mesh::table(&rows, reorder));
+        return Ok(ExitCode::SUCCESS);
     }
     let plan = args.plan();
     let total = plan.configurations().len() as u64;

@@ -511,6 +511,11 @@ struct BenchArgs {
     /// the listed counts [default: 2500,5000,10000,20000,100000].
     #[arg(long, value_name = "COUNTS", num_args = 0.., value_delimiter = ',', value_parser = clap::value_parser!(u32).range(1..=1_000_000), conflicts_with_all = ["quick", "targets", "gltf", "frames", "meshes", "sizes", "models", "samples"])]
     objects: Option<Vec<u32>>,
+    /// Instead of the matrix, the 1,000,000-triangle sphere at 1024x1024 (gouraud, phong)
+    /// drawn three ways in one process, frames alternating: as built, reordered for the
+    /// vertex cache, and over two devices (sort-last); --frames frames each [default: 3].
+    #[arg(long, conflicts_with_all = ["quick", "targets", "gltf", "objects", "meshes", "sizes", "models", "samples"])]
+    big_mesh: bool,
     /// Frames measured per configuration after its first frame [default: 5, --quick: 3].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000), allow_hyphen_values = true)]
     frames: Option<u32>,

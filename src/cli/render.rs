@@ -156,10 +156,12 @@ pub fn run(args: RenderArgs) -> Result<ExitCode> {
     let mut renderer = Renderer::new(context)?;
     let device_name = renderer.context().device_name().to_string();
     let triangles = triangle_count(&scene);
-    // A big mesh on lavapipe is drawn in two halves on two devices at once
-    // and composited by depth, with the same pixels (docs/performance.md).
+    // Asked for, a big mesh on lavapipe is drawn in two halves on two
+    // devices at once and composited by depth, with the same pixels. Not
+    // by default: it costs more CPU and memory than it was shown to save
+    // (docs/performance.md, "Big meshes").
     let sort_last = triangles >= gpu::SORT_LAST_MIN_TRIANGLES
-        && !std::env::var(gpu::SORT_LAST_ENV).is_ok_and(|v| v.trim() == "0")
+        && std::env::var(gpu::SORT_LAST_ENV).is_ok_and(|v| v.trim() == "1")
         && renderer.add_sort_last_helper()?;
     // By value: the mesh is freed once uploaded, before the draw.
     let (image, timings) = if sort_last {

@@ -50,9 +50,9 @@ pub(crate) const FENCE_TIMEOUT_NS: u64 = 600_000_000_000;
 pub const VALIDATION_ENV: &str = "SHADELAB_VALIDATION";
 /// Environment variable that adds synchronisation validation (`1`, `true`).
 pub const SYNC_VALIDATION_ENV: &str = "SHADELAB_SYNC_VALIDATION";
-/// Environment variable that, set to `0`, draws every render on one
-/// device, where a big render on lavapipe is otherwise split over two
-/// (`Renderer::render_sort_last`).
+/// Environment variable that, set to `1`, has `shadelab render` draw a
+/// big render on lavapipe over two devices (`Renderer::render_sort_last`)
+/// instead of one.
 pub const SORT_LAST_ENV: &str = "SHADELAB_SORT_LAST";
 /// Environment variable that chooses the device like `--device`.
 pub const DEVICE_ENV: &str = "SHADELAB_DEVICE";

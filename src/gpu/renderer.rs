@@ -475,7 +475,10 @@ impl Renderer {
     {
         for (index, (item, settings)) in frames.into_iter().enumerate() {
             let scene: &Scene = item.borrow();
-            scene.validate().map_err(GpuError::from)?;
+            // A sort-last half's scene was validated once for both halves.
+            if half.is_none() {
+                scene.validate().map_err(GpuError::from)?;
+            }
             let samples = self.checked_samples(&settings)?;
             let slot = index % FRAMES_IN_FLIGHT;
             // The slot's last frame is the oldest in flight: handing it on

@@ -10,6 +10,7 @@ pub mod mesh;
 pub mod normals;
 pub mod primitives;
 pub mod texture;
+pub mod vertex_cache;
 
 pub use builder::SceneBuilder;
 pub use camera::{Camera, Projection};

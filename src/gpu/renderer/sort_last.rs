@@ -158,6 +158,9 @@ impl Renderer {
         if !self.sorts_last(&scene, settings) {
             return self.render(scene, settings);
         }
+        // Once for both halves (which skip it): a million triangles take a
+        // few milliseconds to check.
+        scene.validate()?;
         let Some(mut helper) = self.helper.take() else {
             return self.render(scene, settings);
         };
