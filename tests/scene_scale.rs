@@ -295,10 +295,7 @@ fn surface_drawn_twice(quads: u32) -> Mesh {
 fn sort_last_over_two_devices_gives_the_pixels_of_one_bit_for_bit() {
     let surface = Arc::new(surface_drawn_twice(260));
     let mut ties = common::scene_with(MeshSpec::Triangle, Material::default(), Vec::new());
-    ties.objects = vec![Object::new(
-        surface,
-        Material::plastic(Vec3::ONE, 30.0),
-    )];
+    ties.objects = vec![Object::new(surface, Material::plastic(Vec3::ONE, 30.0))];
     ties.lights = vec![Light::white(LightKind::Point {
         position: Vec3::new(-1.0, 1.0, 2.0),
     })];
@@ -346,7 +343,10 @@ fn sort_last_over_two_devices_gives_the_pixels_of_one_bit_for_bit() {
                     .chunks_exact(4)
                     .filter(|p| *p != background)
                     .count();
-                assert!(covered > 160 * 160 / 4, "{name} {model}: {covered} pixels drawn");
+                assert!(
+                    covered > 160 * 160 / 4,
+                    "{name} {model}: {covered} pixels drawn"
+                );
                 if one.pixels != two.pixels {
                     let test = format!("sort_last/{name}-{model}");
                     common::save_comparison(&test, 160, 160, &two.pixels, &one.pixels);

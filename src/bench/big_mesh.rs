@@ -20,6 +20,9 @@ use crate::shading::ShadingModel;
 /// compact patch (docs/performance.md).
 pub const TIPSIFY_CACHE: usize = 64;
 
+/// One frame's draw, whole render call and process CPU time.
+type Sample = (Duration, Duration, Option<Duration>);
+
 /// One way of drawing, measured.
 #[derive(Clone, Debug)]
 pub struct BigMeshRow {
@@ -61,10 +64,7 @@ fn process_cpu() -> Option<Duration> {
 /// gouraud and phong, `frames` frames each after one uncounted frame,
 /// the options alternating frame by frame. Returns the rows and the time
 /// the reorder took.
-pub fn run(
-    options: &ContextOptions,
-    frames: u32,
-) -> Result<(Vec<BigMeshRow>, Duration), GpuError> {
+pub fn run(options: &ContextOptions, frames: u32) -> Result<(Vec<BigMeshRow>, Duration), GpuError> {
     let built = MeshSpec::UvSphere {
         slices: 1000,
         stacks: 501,
@@ -97,13 +97,22 @@ pub fn run(
         };
         let mut options: Vec<(&'static str, &Scene, bool, usize)> = vec![
             ("as built, one device", &as_built, false, built_misses),
-            ("Tipsify order, one device", &reordered_scene, false, tipsified_misses),
+            (
+                "Tipsify order, one device",
+                &reordered_scene,
+                false,
+                tipsified_misses,
+            ),
         ];
         if two_devices {
-            options.push(("as built, two devices (sort-last)", &as_built, true, built_misses));
+            options.push((
+                "as built, two devices (sort-last)",
+                &as_built,
+                true,
+                built_misses,
+            ));
         }
-        let mut samples: Vec<Vec<(Duration, Duration, Option<Duration>)>> =
-            vec![Vec::new(); options.len()];
+        let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); options.len()];
         let mut images: Vec<Option<RenderedImage>> = vec![None; options.len()];
         for frame in 0..=frames {
             for (i, &(_, scene, split, _)) in options.iter().enumerate() {
@@ -126,7 +135,7 @@ pub fn run(
         }
         let reference = images[0].as_ref().map(|i| &i.pixels);
         for (i, &(option, _, _, shaded_vertices)) in options.iter().enumerate() {
-            let pick = |f: fn(&(Duration, Duration, Option<Duration>)) -> Option<Duration>| {
+            let pick = |f: fn(&Sample) -> Option<Duration>| {
                 median(&samples[i].iter().map(f).collect::<Vec<_>>())
             };
             rows.push(BigMeshRow {
@@ -145,7 +154,8 @@ pub fn run(
 
 /// The rows as a text table.
 pub fn table(rows: &[BigMeshRow], reorder: Duration) -> String {
-    let ms = |d: Option<Duration>| d.map_or("-".into(), |d| format!("{:.1}", d.as_secs_f64() * 1e3));
+    let ms =
+        |d: Option<Duration>| d.map_or("-".into(), |d| format!("{:.1}", d.as_secs_f64() * 1e3));
     let mut out = format!(
         "1,000,000-triangle UV sphere at 1024x1024; medians; the reorder took {:.1} ms\n\n",
         reorder.as_secs_f64() * 1e3

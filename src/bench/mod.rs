@@ -11,10 +11,10 @@
 //! Everything here is plain Rust over [`crate::gpu`]'s public API; the
 //! statistics, table and JSON live in [`stats`] and [`report`].
 
+pub mod big_mesh;
 pub mod gltf;
 pub mod report;
 pub mod stats;
-pub mod big_mesh;
 pub mod targets;
 
 use std::sync::Arc;

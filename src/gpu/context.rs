@@ -354,8 +354,8 @@ impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
         let shared = Instance::new(options, true)?;
-        let found = enumerate(&shared.handle)
-            .and_then(|devices| choose(&devices, options.device.as_ref()));
+        let found =
+            enumerate(&shared.handle).and_then(|devices| choose(&devices, options.device.as_ref()));
         let (shared, (physical, report)) = match found {
             Ok(chosen) => (shared, chosen),
             Err(_) if shared.direct => {

@@ -21,7 +21,8 @@ pub const DIRECT_DRIVER_ENV: &str = "SHADELAB_DIRECT_DRIVER";
 
 /// The loader's variables that choose or add drivers: when one is set, the
 /// user has said which drivers to use, and the loader is left to honour it.
-const LOADER_DRIVER_VARIABLES: [&str; 3] = ["VK_ICD_FILENAMES", "VK_DRIVER_FILES", "VK_ADD_DRIVER_FILES"];
+const LOADER_DRIVER_VARIABLES: [&str; 3] =
+    ["VK_ICD_FILENAMES", "VK_DRIVER_FILES", "VK_ADD_DRIVER_FILES"];
 
 /// Device nodes through which a GPU driver reaches hardware: the kernel's
 /// DRM nodes (Mesa's drivers, virtual GPUs), NVIDIA's own driver and WSL's.
@@ -157,7 +158,10 @@ mod tests {
         ));
         for variable in LOADER_DRIVER_VARIABLES {
             let set = env(&[(variable, "/x/icd.json")]);
-            assert!(!wants_lavapipe_alone(Some(&llvmpipe), set, no_gpu), "{variable}");
+            assert!(
+                !wants_lavapipe_alone(Some(&llvmpipe), set, no_gpu),
+                "{variable}"
+            );
         }
         for off in ["0", "false", "OFF", "no"] {
             let set = env(&[(DIRECT_DRIVER_ENV, off)]);

@@ -27,8 +27,8 @@ use crate::shading::{Recipe, ShadingModel};
 use super::FENCE_TIMEOUT_NS;
 
 mod sort_last;
-pub use sort_last::SORT_LAST_MIN_TRIANGLES;
 use sort_last::Half;
+pub use sort_last::SORT_LAST_MIN_TRIANGLES;
 
 /// Frames a batch keeps in flight: one drawing while the other is read
 /// back. More would only add memory on a device with one queue.

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use ash::vk;
 
-use super::{Batch, Renderer, RenderSettings, RenderedImage, Timings};
+use super::{Batch, RenderSettings, RenderedImage, Renderer, Timings};
 use crate::gpu::{Context, GpuError};
 use crate::scene::Scene;
 
@@ -171,7 +171,8 @@ impl Renderer {
         let settings = *settings;
         let (first, second) = std::thread::scope(|scope| {
             let helper = &mut helper;
-            let second = scope.spawn(move || helper.render_half(second_scene, settings, Half::Second));
+            let second =
+                scope.spawn(move || helper.render_half(second_scene, settings, Half::Second));
             let first = self.render_half(scene, settings, Half::First);
             let second = second
                 .join()
@@ -182,7 +183,12 @@ impl Renderer {
         let (mut image, first_depth, a) = first?;
         let (second_image, second_depth, b) = second?;
         let start = Instant::now();
-        composite(&mut image.pixels, &first_depth, &second_image.pixels, &second_depth);
+        composite(
+            &mut image.pixels,
+            &first_depth,
+            &second_image.pixels,
+            &second_depth,
+        );
         let timings = Timings {
             prepare: a.prepare.max(b.prepare),
             pipelines: a.pipelines.max(b.pipelines),
@@ -279,9 +285,17 @@ mod tests {
         let key = key();
         let cases: Vec<Vec<Batch>> = vec![
             vec![batch(0, 1, 1_000_001, key)],
-            vec![batch(0, 1, 10, key), batch(1, 1, 7, key), batch(2, 1, 3, key)],
+            vec![
+                batch(0, 1, 10, key),
+                batch(1, 1, 7, key),
+                batch(2, 1, 3, key),
+            ],
             vec![batch(0, 5, 4, key)],
-            vec![batch(0, 1, 9, key), batch(1, 6, 2, key), batch(7, 1, 1, key)],
+            vec![
+                batch(0, 1, 9, key),
+                batch(1, 6, 2, key),
+                batch(7, 1, 1, key),
+            ],
             vec![batch(0, 1, 1, key)],
         ];
         for batches in cases {
@@ -291,7 +305,11 @@ mod tests {
             assert_eq!([first.clone(), second.clone()].concat(), whole);
             let total = whole.len() as i64;
             // Within one instance of the middle.
-            assert!((first.len() as i64 - total / 2).abs() <= 6, "{} of {total}", first.len());
+            assert!(
+                (first.len() as i64 - total / 2).abs() <= 6,
+                "{} of {total}",
+                first.len()
+            );
         }
     }
 
