@@ -3,7 +3,8 @@
 use std::ffi::CStr;
 use std::fmt;
 use std::str::FromStr;
-use std::sync::Arc;
+use std::cell::Cell;
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
 use ash::vk;
@@ -11,6 +12,55 @@ use ash::vk;
 use super::debug::ValidationCounts;
 use super::instance::{layer_available, Instance, REQUIRED_API};
 use super::{GpuError, VkContext};
+
+/// Held while a context is made (instance, device choice, device) or
+/// destroyed.
+///
+/// The Vulkan loader keeps every instance and logical device of the process
+/// in lists that `vkCreateDevice`, `vkDestroyDevice` and device enumeration
+/// change without a lock, while `vkGetDeviceProcAddr` (which `ash` calls for
+/// every device function right after creation) walks them. Two contexts made
+/// or dropped on two threads at once can therefore read a freed entry: the
+/// batch tests crashed there in 13 runs of 30 on Debian 13's loader
+/// (docs/architecture.md, "Threads"). The Vulkan specification lets these
+/// calls run concurrently, so the fault is the loader's; until every
+/// supported loader is fixed, shadelab serialises them itself. It happens
+/// once per renderer, so the lock costs nothing measurable; rendering is not
+/// serialised.
+static LOADER_LIFECYCLE: Mutex<()> = Mutex::new(());
+
+thread_local! {
+    /// Whether this thread holds [`LOADER_LIFECYCLE`]: making a context
+    /// holds it throughout and makes (and on an error path drops) an
+    /// instance inside, which takes it too.
+    static LIFECYCLE_HELD: Cell<bool> = const { Cell::new(false) };
+}
+
+/// [`LOADER_LIFECYCLE`], held until dropped; taken again on a thread that
+/// holds it already, it is a no-op.
+pub(super) struct Lifecycle(Option<MutexGuard<'static, ()>>);
+
+impl Drop for Lifecycle {
+    fn drop(&mut self) {
+        if self.0.is_some() {
+            LIFECYCLE_HELD.with(|held| held.set(false));
+        }
+    }
+}
+
+/// Takes [`LOADER_LIFECYCLE`] unless this thread holds it. A panic while it
+/// was held cannot leave the `()` it guards in a bad state, so a poisoned
+/// lock is simply taken.
+pub(super) fn loader_lifecycle() -> Lifecycle {
+    if LIFECYCLE_HELD.with(Cell::get) {
+        return Lifecycle(None);
+    }
+    let guard = LOADER_LIFECYCLE
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner);
+    LIFECYCLE_HELD.with(|held| held.set(true));
+    Lifecycle(Some(guard))
+}
 
 /// Which device to render on.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -246,6 +296,7 @@ fn enumerate(
 
 /// Lists the instance version and every device, for `shadelab info`.
 pub fn system_report() -> Result<SystemReport, GpuError> {
+    let _lifecycle = loader_lifecycle();
     // Every driver, as the loader finds them: this is the list to choose from.
     let instance = Instance::new(&ContextOptions::default(), false)?;
     let entry = instance.entry();
@@ -353,6 +404,9 @@ impl Context {
     /// is used, so the shortcut can only make a render faster.
     pub fn new(options: &ContextOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
+        // Held until the device exists: every loader call below changes or
+        // walks the loader's process-wide lists (see LOADER_LIFECYCLE).
+        let _lifecycle = loader_lifecycle();
         let shared = Instance::new(options, true)?;
         let found =
             enumerate(&shared.handle).and_then(|devices| choose(&devices, options.device.as_ref()));
@@ -400,6 +454,8 @@ impl Context {
         instance_time: Duration,
     ) -> Result<Self, GpuError> {
         let start = Instant::now();
+        // Also for a helper device, made outside Context::new.
+        let _lifecycle = loader_lifecycle();
         let instance = shared.handle.clone();
         let queue_family = graphics_queue_family(&instance, physical)
             .ok_or_else(|| GpuError::NoDevice(format!("{device_name} has no graphics queue")))?;
@@ -513,6 +569,7 @@ impl Drop for Context {
         // it (this one, or a helper's) drops.
         unsafe {
             let _ = self.device.device_wait_idle();
+            let _lifecycle = loader_lifecycle();
             self.device.destroy_device(None);
         }
     }

@@ -146,6 +146,7 @@ impl Instance {
     /// does not implement `VK_LUNARG_direct_driver_loading`, which would
     /// keep the loader and skip only its driver search.
     pub fn new(options: &ContextOptions, lavapipe_alone: bool) -> Result<Instance, GpuError> {
+        let _lifecycle = super::context::loader_lifecycle();
         let validation_on = options.validation || options.synchronization_validation;
         let validation = Arc::new(ValidationCounts::default());
         if lavapipe_alone && !validation_on {
@@ -199,6 +200,7 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        let _lifecycle = super::context::loader_lifecycle();
         // SAFETY: every device made from this instance is gone (each
         // Context holds an Arc to it and destroys its device first); the
         // messenger and then the instance are destroyed once, children
