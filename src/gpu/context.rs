@@ -1,9 +1,9 @@
 //! Instance, device choice and logical device.
 
+use std::cell::Cell;
 use std::ffi::CStr;
 use std::fmt;
 use std::str::FromStr;
-use std::cell::Cell;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
