@@ -19,10 +19,16 @@ use super::DeviceSelector;
 /// find the drivers itself.
 pub const DIRECT_DRIVER_ENV: &str = "SHADELAB_DIRECT_DRIVER";
 
-/// The loader's variables that choose or add drivers: when one is set, the
-/// user has said which drivers to use, and the loader is left to honour it.
-const LOADER_DRIVER_VARIABLES: [&str; 3] =
-    ["VK_ICD_FILENAMES", "VK_DRIVER_FILES", "VK_ADD_DRIVER_FILES"];
+/// The loader's variables that choose or add drivers, or add layers:
+/// when one is set, the user has said which drivers or layers to use, and
+/// the loader is left to honour it (without the loader no layer loads).
+const LOADER_DRIVER_VARIABLES: [&str; 5] = [
+    "VK_ICD_FILENAMES",
+    "VK_DRIVER_FILES",
+    "VK_ADD_DRIVER_FILES",
+    "VK_INSTANCE_LAYERS",
+    "VK_LOADER_LAYERS_ENABLE",
+];
 
 /// Device nodes through which a GPU driver reaches hardware: the kernel's
 /// DRM nodes (Mesa's drivers, virtual GPUs), NVIDIA's own driver and WSL's.
