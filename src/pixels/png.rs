@@ -45,8 +45,8 @@ pub fn encode_rgba_png_into(
 /// the same RGBA8 PNG, alpha 255, into `writer`: the rows are widened a
 /// band at a time while they stream into the encoder, so no RGBA copy of
 /// the whole image is made (for compare's side-by-side at 8192x8192 one
-/// such copy was over 1 GiB). The settings are [`PNG_COMPRESSION`] and
-/// [`PNG_FILTER`], as the png crate names them.
+/// such copy was over 1 GiB). The compression and filter settings are the
+/// ones every other PNG shadelab writes uses (fast compression, Paeth).
 pub fn encode_rgb_as_rgba_png_into(
     writer: impl Write,
     width: u32,
