@@ -238,8 +238,14 @@ fn a_models_files_stay_inside_its_folder() {
 /// Runs shadelab with a deadline: a read of /dev/zero or a FIFO must not
 /// hang or grow without bound.
 fn shadelab_within(dir: &Path, args: &[&str], limit: Duration) -> Output {
+    shadelab_within_env(dir, args, limit, &[])
+}
+
+/// [`shadelab_within`] with extra environment variables.
+fn shadelab_within_env(dir: &Path, args: &[&str], limit: Duration, env: &[(&str, &str)]) -> Output {
     let mut child = Command::new(common::command::binary())
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -1319,11 +1325,15 @@ fn truncated_images_are_refused_with_a_message() {
 
 #[test]
 fn sizes_are_refused_before_the_work() {
-    // On the tests' device (lavapipe), a 16384x16384 target does not fit
-    // in device memory: refused in seconds, not after computing the
-    // analytic sphere (43 s) or drawing OpenGL's image (6.5 s) first.
+    // A 16384x16384 sweep needs about 10 GiB, the comparison about 8 GiB:
+    // under a 4 GiB ceiling both are refused in seconds, not after
+    // computing the analytic sphere (43 s) or drawing OpenGL's image
+    // (6.5 s) first. The ceiling is set, not the machine's: Mesa 22.3's
+    // lavapipe refused these for device memory, Mesa 25's has room for
+    // them, and a machine may have the host memory too.
     let dir = scratch("sizes");
     let limit = Duration::from_secs(20);
+    let ceiling = [("SHADELAB_MAX_MEMORY", "4G")];
     for args in [
         &["sweep", "-s", "16384", "--slices", "8", "--out-dir", "o"][..],
         &[
@@ -1337,7 +1347,7 @@ fn sizes_are_refused_before_the_work() {
         ],
     ] {
         let start = Instant::now();
-        let out = shadelab_within(&dir, args, limit);
+        let out = shadelab_within_env(&dir, args, limit, &ceiling);
         let took = start.elapsed();
         assert_eq!(
             out.status.code(),
@@ -1353,6 +1363,14 @@ fn sizes_are_refused_before_the_work() {
         eprintln!("{args:?}: refused in {took:?}");
         assert!(names(&dir).iter().all(|n| !n.ends_with(".png")));
     }
+    // A ceiling that is not a size is an error naming the variable.
+    let out = shadelab_within_env(
+        &dir,
+        &["sweep", "-s", "64", "--slices", "8", "--out-dir", "o"],
+        limit,
+        &[("SHADELAB_MAX_MEMORY", "lots")],
+    );
+    assert_error(&out, 1, &["SHADELAB_MAX_MEMORY=lots"]);
 }
 
 #[test]
@@ -1584,24 +1602,19 @@ fn a_texture_named_through_two_paths_is_read_once() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `MemAvailable` of `/proc/meminfo`, in bytes.
-fn memory_available() -> Option<u64> {
-    let text = fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
-}
-
 #[test]
 fn figures_too_large_for_memory_are_refused_before_anything() {
     let dir = scratch("figures-size");
     let side = 12_000u64;
     let needed = side * side * 12 * shadelab::compare::figures::PANELS as u64;
-    if memory_available().is_none_or(|m| m >= needed) {
-        eprintln!("skipped: this machine has {needed} bytes available");
-        return;
-    }
-    let out = shadelab(&dir, &["figures", "-s", "12000", "--out-dir", "f"]);
+    // A ceiling below the need, whatever this machine has.
+    let ceiling = (needed / 2).to_string();
+    let out = shadelab_within_env(
+        &dir,
+        &["figures", "-s", "12000", "--out-dir", "f"],
+        Duration::from_secs(20),
+        &[("SHADELAB_MAX_MEMORY", ceiling.as_str())],
+    );
     assert_error(&out, 1, &["memory", "--size", "panels of 12000x12000"]);
     // Refused before the out-dir was made, and so before the scenes
     // (built after it) were: nothing on disk.
