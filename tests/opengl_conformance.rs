@@ -1236,17 +1236,17 @@ fn mesa_fixed_function_shininess_zero_deviates() {
     );
 }
 
-/// A second known deviation of Mesa's fixed function, pinned like the one
-/// above: under `glColorMaterial(GL_BACK, GL_AMBIENT_AND_DIFFUSE)` with
-/// two-sided lighting, Mesa does not light the back faces with the vertex
-/// colour as their ambient and diffuse colour, where GL 2.1 section 2.14.3
-/// says the back material follows the current colour. shadelab follows the
-/// specification: its back faces are checked against what Mesa itself
-/// draws for them under `GL_FRONT_AND_BACK`, where the back material
-/// follows the colour just the same, and its front faces against Mesa's
-/// under `GL_BACK`.
+/// `glColorMaterial(GL_BACK, GL_AMBIENT_AND_DIFFUSE)` with two-sided
+/// lighting: GL 2.1 section 2.14.3 says the back material follows the
+/// current colour. Mesa 22.3 (Debian 12) does not light the back faces with
+/// the vertex colour; Mesa 25 (Debian 13) does. shadelab follows the
+/// specification either way: its back faces are checked against what Mesa
+/// draws for them under `GL_FRONT_AND_BACK` (where the back material follows
+/// the colour just the same) and, where Mesa follows the specification,
+/// against Mesa's `GL_BACK` itself; its front faces against Mesa's under
+/// `GL_BACK`. A Mesa that follows it only in part fails the test.
 #[test]
-fn mesa_fixed_function_colour_material_back_deviates() {
+fn colour_material_on_back_faces_follows_the_specification() {
     use shadelab::scene::ColourMaterialFace;
     let size = 64;
     let back = gl_programs::colour_material_planes(ColourMaterialFace::Back, true);
@@ -1262,6 +1262,7 @@ fn mesa_fixed_function_colour_material_back_deviates() {
     let near = |a: [u8; 4], b: [u8; 4]| (0..3).all(|i| a[i].abs_diff(b[i]) <= 1);
     let (mut back_pixels, mut back_agree, mut mesa_spec, mut front_pixels, mut front_agree) =
         (0, 0, 0, 0, 0);
+    let mut back_agree_gl_back = 0;
     for y in 8..56 {
         for x in 4..60 {
             if gl_back.pixel(x, y)[3] == 0 || ours.pixel(x, y)[3] == 0 {
@@ -1272,6 +1273,7 @@ fn mesa_fixed_function_colour_material_back_deviates() {
                 back_pixels += 1;
                 back_agree += usize::from(near(ours.pixel(x, y), gl_both.pixel(x, y)));
                 mesa_spec += usize::from(near(gl_back.pixel(x, y), gl_both.pixel(x, y)));
+                back_agree_gl_back += usize::from(near(ours.pixel(x, y), gl_back.pixel(x, y)));
             } else if x < 30 {
                 front_pixels += 1;
                 front_agree += usize::from(near(ours.pixel(x, y), gl_back.pixel(x, y)));
@@ -1290,10 +1292,19 @@ fn mesa_fixed_function_colour_material_back_deviates() {
         front_agree * 1000 >= front_pixels * 999,
         "front faces: {front_agree} of {front_pixels} as Mesa's under GL_BACK"
     );
-    assert!(
-        mesa_spec * 2 < back_pixels,
-        "Mesa now colours the back material under GL_BACK ({mesa_spec} of {back_pixels} \
-         pixels as the specification's): compare colour material on the back face in the \
-         suite again"
-    );
+    if mesa_spec * 1000 >= back_pixels * 999 {
+        // This Mesa follows the specification: compare with it directly.
+        assert!(
+            back_agree_gl_back * 1000 >= back_pixels * 999,
+            "shadelab's back faces: {back_agree_gl_back} of {back_pixels} as Mesa's under GL_BACK"
+        );
+        eprintln!("Mesa colours the back material under GL_BACK, as the specification says");
+    } else {
+        assert!(
+            mesa_spec * 2 < back_pixels,
+            "Mesa colours the back material under GL_BACK in {mesa_spec} of {back_pixels} \
+             pixels: neither the specification's picture nor Mesa 22.3's"
+        );
+        eprintln!("Mesa leaves the back material uncoloured under GL_BACK (Mesa 22.3's deviation)");
+    }
 }

@@ -209,35 +209,52 @@ fn hostile_requests_get_a_clear_refusal_and_the_server_keeps_serving() {
 #[test]
 fn a_bounded_number_is_served_at_once_and_the_rest_get_503() {
     // Two workers and eight waiting places (and the channel's hand-over
-    // to a waiting worker): sixteen silent connections fill them all. A
-    // silent connection holds its place for 0.25 s at most while the
-    // server is short of workers, so each try opens its own.
+    // to a waiting worker). A silent connection holds its place for 0.25 s
+    // at most while the server is short of workers, so on a loaded machine
+    // one batch of silent connections may be gone before the request that
+    // should find them: a thread keeps opening them instead (each held for
+    // the last 64 opened), and the request is asked until one finds every
+    // place taken.
     let mut server = Served::start(&["--workers", "2"]);
-    // The acceptor may lag behind on a loaded machine: ask until it has
-    // taken every silent connection of a try before this request.
+    let address = server.address;
+    let flooding = std::sync::atomic::AtomicBool::new(true);
     let deadline = Instant::now() + Duration::from_secs(10);
-    let mut held = Vec::new();
-    let (status, body) = loop {
-        let idle: Vec<TcpStream> = (0..16)
-            .map(|_| TcpStream::connect(server.address).unwrap())
-            .collect();
+    let (status, body) = std::thread::scope(|threads| {
+        threads.spawn(|| {
+            let mut held = std::collections::VecDeque::new();
+            while flooding.load(std::sync::atomic::Ordering::Relaxed) {
+                if let Ok(connection) = TcpStream::connect(address) {
+                    held.push_back(connection);
+                }
+                if held.len() > 64 {
+                    held.pop_front();
+                }
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        });
+        // Let the first silent connections fill the places.
         std::thread::sleep(Duration::from_millis(100));
-        let start = Instant::now();
-        let (status, body) = server.get("/");
-        held.push(idle);
-        if status == 503 {
-            assert!(
-                start.elapsed() < Duration::from_secs(2),
-                "503 took {:?}",
-                start.elapsed()
-            );
-            break (status, body);
-        }
-        assert!(Instant::now() < deadline, "never refused: {status}");
-    };
-    assert_eq!(status, 503);
+        let answer = loop {
+            let start = Instant::now();
+            let (status, body) = server.get("/");
+            if status == 503 {
+                assert!(
+                    start.elapsed() < Duration::from_secs(2),
+                    "503 took {:?}",
+                    start.elapsed()
+                );
+                break (status, body);
+            }
+            if Instant::now() > deadline {
+                break (status, body);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        flooding.store(false, std::sync::atomic::Ordering::Relaxed);
+        answer
+    });
+    assert_eq!(status, 503, "never refused: {}", text(&body));
     assert!(text(&body).contains("busy"));
-    drop(held);
     let deadline = Instant::now() + Duration::from_secs(10);
     loop {
         let (status, _) = server.get("/");

@@ -588,7 +588,7 @@ pub fn colour_material_planes(face: ColourMaterialFace, two_sided: bool) -> Scen
 /// back faces without two-sided lighting (GL lights them with the front
 /// material). `GL_BACK` with two-sided lighting is not compared: Mesa's
 /// fixed function colours no face there
-/// (`mesa_fixed_function_colour_material_back_deviates`).
+/// (`colour_material_on_back_faces_follows_the_specification`).
 pub fn colour_material_one_face() -> Vec<Case> {
     [
         (
