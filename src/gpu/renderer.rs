@@ -1346,31 +1346,8 @@ unsafe fn record_readback(device: &ash::Device, cb: vk::CommandBuffer, target: &
         .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
         .image(target.output().image)
         .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))];
-    let region = vk::BufferImageCopy {
-        buffer_offset: 0,
-        buffer_row_length: 0,
-        buffer_image_height: 0,
-        image_subresource: vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        },
-        image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
-        image_extent: vk::Extent3D {
-            width: target.extent.width,
-            height: target.extent.height,
-            depth: 1,
-        },
-    };
-    let to_host = [vk::BufferMemoryBarrier2::default()
-        .src_stage_mask(vk::PipelineStageFlags2::COPY)
-        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-        .dst_access_mask(vk::AccessFlags2::HOST_READ)
-        .buffer(target.readback.buffer)
-        .offset(0)
-        .size(vk::WHOLE_SIZE)];
+    let region = whole_image_copy(vk::ImageAspectFlags::COLOR, target.extent);
+    let to_host = [copied_for_the_host(target.readback.buffer)];
     // SAFETY: guaranteed by the caller; the image and buffer are the
     // target's, the region lies inside both.
     unsafe {
@@ -1417,31 +1394,8 @@ unsafe fn record_depth_readback(
         .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
         .image(target.depth.image)
         .subresource_range(subresource_range(target.depth_aspect))];
-    let region = vk::BufferImageCopy {
-        buffer_offset: 0,
-        buffer_row_length: 0,
-        buffer_image_height: 0,
-        image_subresource: vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::DEPTH,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        },
-        image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
-        image_extent: vk::Extent3D {
-            width: target.extent.width,
-            height: target.extent.height,
-            depth: 1,
-        },
-    };
-    let to_host = [vk::BufferMemoryBarrier2::default()
-        .src_stage_mask(vk::PipelineStageFlags2::COPY)
-        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-        .dst_access_mask(vk::AccessFlags2::HOST_READ)
-        .buffer(buffer.buffer)
-        .offset(0)
-        .size(vk::WHOLE_SIZE)];
+    let region = whole_image_copy(vk::ImageAspectFlags::DEPTH, target.extent);
+    let to_host = [copied_for_the_host(buffer.buffer)];
     // SAFETY: guaranteed by the caller; the image and buffer are the
     // target's, the region lies inside both (4 bytes a texel both sides).
     unsafe {
@@ -1565,4 +1519,38 @@ impl Drop for Renderer {
             self.pipelines.destroy(device);
         }
     }
+}
+
+/// A copy of one aspect of a whole single-level image, tightly packed from
+/// the start of a buffer.
+fn whole_image_copy(aspect: vk::ImageAspectFlags, extent: vk::Extent2D) -> vk::BufferImageCopy {
+    vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: aspect,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        },
+        image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
+        image_extent: vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        },
+    }
+}
+
+/// Makes a copy's writes to `buffer` visible to the host's reads.
+fn copied_for_the_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static> {
+    vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::COPY)
+        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+        .dst_access_mask(vk::AccessFlags2::HOST_READ)
+        .buffer(buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)
 }
