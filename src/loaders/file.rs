@@ -16,37 +16,10 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
 use toml::Spanned;
 
-/// A fixed-length array that refuses a list of another length: serde's own
-/// array impls stop reading after N elements, so `size = [64, 64, 64]` or
-/// `eye = [0, 0, 3, 1]` would lose their extra numbers silently.
-fn exact<'de, D, T, const N: usize>(d: D) -> Result<[T; N], D::Error>
-where
-    D: serde::Deserializer<'de>,
-    T: Deserialize<'de>,
-{
-    struct Length(usize);
-    impl serde::de::Expected for Length {
-        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            write!(f, "a list of {}", self.0)
-        }
-    }
-    let values = Vec::<T>::deserialize(d)?;
-    let n = values.len();
-    values
-        .try_into()
-        .map_err(|_| serde::de::Error::invalid_length(n, &Length(N)))
-}
-
-/// [`exact`] for an optional key.
-fn exact_opt<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-    T: Deserialize<'de>,
-{
-    exact(d).map(Some)
-}
-
 mod texture;
+mod values;
+
+use values::{exact_opt, Background, Colour, ComponentList, LightPosition, Scale};
 
 use super::gltf::{self as gltf_loader, GltfError, GltfOptions};
 use crate::input::{read_file, read_inside_once, FileAccess};
@@ -113,54 +86,6 @@ pub enum SceneFileError {
     },
 }
 
-/// A colour: one grey level or red, green, blue.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged, expecting = "a colour: a number or [red, green, blue]")]
-enum Colour {
-    Grey(f32),
-    Rgb(#[serde(deserialize_with = "exact")] [f32; 3]),
-}
-
-impl Colour {
-    fn rgb(self) -> Vec3 {
-        match self {
-            Colour::Grey(g) => Vec3::splat(g),
-            Colour::Rgb(c) => Vec3::from(c),
-        }
-    }
-}
-
-/// A background: grey, RGB or RGBA.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(
-    untagged,
-    expecting = "a colour: a number, [red, green, blue] or [red, green, blue, alpha]"
-)]
-enum Background {
-    Grey(f32),
-    Rgb(#[serde(deserialize_with = "exact")] [f32; 3]),
-    Rgba(#[serde(deserialize_with = "exact")] [f32; 4]),
-}
-
-/// A uniform or per-axis scale.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged, expecting = "a scale: a number or [x, y, z]")]
-enum Scale {
-    Uniform(f32),
-    Axes(#[serde(deserialize_with = "exact")] [f32; 3]),
-}
-
-/// `components = "all"` or a list of term names.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(
-    untagged,
-    expecting = "\"all\" or a list of \"ambient\", \"diffuse\", \"specular\", \"emission\""
-)]
-enum ComponentList {
-    One(String),
-    Many(Vec<String>),
-}
-
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ImageTable {
@@ -215,23 +140,6 @@ struct PolygonTable {
     cull_face: Option<String>,
     front_face: Option<String>,
     provoking_vertex: Option<String>,
-}
-
-/// A light position: a point, or homogeneous as `glLightfv(GL_POSITION)`.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged, expecting = "a position: [x, y, z] or [x, y, z, w]")]
-enum LightPosition {
-    Point(#[serde(deserialize_with = "exact")] [f32; 3]),
-    Homogeneous(#[serde(deserialize_with = "exact")] [f32; 4]),
-}
-
-impl LightPosition {
-    fn homogeneous(self) -> Vec4 {
-        match self {
-            LightPosition::Point(p) => Vec3::from(p).extend(1.0),
-            LightPosition::Homogeneous(p) => Vec4::from(p),
-        }
-    }
 }
 
 #[derive(Debug, Deserialize)]

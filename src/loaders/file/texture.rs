@@ -11,19 +11,12 @@ use std::sync::Arc;
 use glam::Vec2;
 use serde::Deserialize;
 
+use super::values::Scale2;
 use crate::input::{decode_image, read_inside_once, FileAccess, FileId};
 use crate::scene::texture::{
     BorderColour, Filter, Sampler, Texture, TextureImage, TextureTransform, Wrap,
     MAX_TEXCOORD_SETS, MAX_TEXTURE_SIDE,
 };
-
-/// A 2D scale: uniform or per axis.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged, expecting = "a scale: a number or [u, v]")]
-pub(super) enum Scale2 {
-    Uniform(f32),
-    Axes(#[serde(deserialize_with = "super::exact")] [f32; 2]),
-}
 
 /// `[object.texture]` or `[object.emissive_texture]`.
 #[derive(Clone, Debug, Deserialize)]
@@ -36,7 +29,7 @@ pub(super) struct TextureTable {
     wrap_s: Option<String>,
     wrap_t: Option<String>,
     texcoord: Option<usize>,
-    #[serde(default, deserialize_with = "super::exact_opt")]
+    #[serde(default, deserialize_with = "super::values::exact_opt")]
     offset: Option<[f32; 2]>,
     rotation: Option<f32>,
     scale: Option<Scale2>,
