@@ -8,7 +8,7 @@
 //! variant that does not match; with two such keys on every object it was
 //! a measurable part of loading a scene of many objects
 //! (docs/performance.md, "Many objects"). The messages are the ones the
-//! untagged enums gave (`tests/scene_file.rs` holds some of them).
+//! untagged enums gave (the tests below hold them).
 
 use std::fmt;
 use std::marker::PhantomData;
