@@ -16,6 +16,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
 use toml::Spanned;
 
+mod pieces;
 mod texture;
 mod values;
 
@@ -531,15 +532,10 @@ pub fn parse_with(
             file: file.to_path_buf(),
         });
     }
-    let tables: FileTables = toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
-        SceneFileError::Syntax {
-            file: file.to_path_buf(),
-            line,
-            column,
-            message: e.message().trim().replace('\n', "; "),
-        }
-    })?;
+    let tables = match pieces::parse(text) {
+        Some(tables) => tables,
+        None => parse_whole(text, file)?,
+    };
     let mut builder = Builder {
         text,
         lines: LineIndex::new(text),
@@ -565,6 +561,19 @@ pub fn parse_with(
             .map_err(|e| builder.invalid(d.span(), e))?;
     }
     builder.build(tables)
+}
+
+/// Reads the whole text as one TOML document.
+fn parse_whole(text: &str, file: &Path) -> Result<FileTables, SceneFileError> {
+    toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+        SceneFileError::Syntax {
+            file: file.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim().replace('\n', "; "),
+        }
+    })
 }
 
 struct Builder<'a> {
