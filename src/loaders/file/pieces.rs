@@ -25,9 +25,12 @@ use toml::Spanned;
 
 use super::{FileTables, ObjectTable};
 
-/// Files with fewer objects than this are read whole: pieces only pay
-/// where the document tree is large.
-const MIN_OBJECTS: usize = 1024;
+/// Files with fewer objects than this are read whole. Pieces pay where
+/// the document tree is large; below this, reading the file takes no
+/// longer than making the Vulkan instance on the other thread, and a
+/// second reader only takes the core that thread runs on (2,500 objects
+/// on 2 cores: 77 ms whole against 84 ms in pieces).
+const MIN_OBJECTS: usize = 4096;
 
 /// Objects per piece: large enough that a piece's thread start and merge
 /// are nothing next to its parsing, small enough that its memory stays in
