@@ -9,7 +9,8 @@
 //! linear. The tests that always run check that error lines stay right
 //! deep into a large file, which the line index must get right, and that
 //! objects sharing a mesh, drawn as instances of one draw, give the very
-//! pixels of one draw per object.
+//! pixels of one draw per object, and that a glTF file's nodes share their
+//! mesh and are lit as when each was baked into a copy of it.
 
 mod common;
 
@@ -350,6 +351,147 @@ fn sort_last_over_two_devices_gives_the_pixels_of_one_bit_for_bit() {
                     common::save_comparison(&test, 160, 160, &two.pixels, &one.pixels);
                     panic!("{name} {model}: two devices differ from one (images in target/test-output/sort_last)");
                 }
+            }
+        }
+    });
+}
+
+/// A `.gltf` of one mesh placed by `nodes.len()` nodes (each a column-major
+/// matrix), its buffer embedded.
+fn gltf_of_nodes(mesh: &Mesh, nodes: &[Mat4]) -> String {
+    use base64::Engine as _;
+    let mut bytes = Vec::new();
+    for p in &mesh.positions {
+        bytes.extend(p.to_array().iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for n in &mesh.normals {
+        bytes.extend(n.to_array().iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for i in &mesh.indices {
+        bytes.extend(i.to_le_bytes());
+    }
+    let (count, vec3) = (mesh.positions.len(), mesh.positions.len() * 12);
+    let (lo, hi) = mesh.positions.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let nodes: Vec<String> = nodes
+        .iter()
+        .map(|m| format!("{{\"mesh\": 0, \"matrix\": {:?}}}", m.to_cols_array()))
+        .collect();
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0,
+  "scenes": [{{"nodes": {list:?}}}],
+  "nodes": [{nodes}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1}}, "indices": 2}}]}}],
+  "buffers": [{{"byteLength": {len}, "uri": "data:application/octet-stream;base64,{data}"}}],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": {vec3}}},
+    {{"buffer": 0, "byteOffset": {vec3}, "byteLength": {vec3}}},
+    {{"buffer": 0, "byteOffset": {two}, "byteLength": {index_bytes}}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": {count}, "type": "VEC3", "min": {lo:?}, "max": {hi:?}}},
+    {{"bufferView": 1, "componentType": 5126, "count": {count}, "type": "VEC3"}},
+    {{"bufferView": 2, "componentType": 5125, "count": {indices}, "type": "SCALAR"}}]}}"#,
+        list = (0..nodes.len()).collect::<Vec<_>>(),
+        nodes = nodes.join(", "),
+        len = bytes.len(),
+        data = base64::engine::general_purpose::STANDARD.encode(&bytes),
+        two = 2 * vec3,
+        index_bytes = mesh.indices.len() * 4,
+        indices = mesh.indices.len(),
+        lo = lo.to_array(),
+        hi = hi.to_array(),
+    )
+}
+
+#[test]
+fn gltf_nodes_sharing_a_mesh_draw_as_instances_lit_as_baked_copies() {
+    use shadelab::loaders::load::{model_scene, LoadOptions};
+    use shadelab::scene::NormalMode;
+    let sphere = MeshSpec::UvSphere {
+        slices: 12,
+        stacks: 7,
+    }
+    .build()
+    .unwrap();
+    // A 6x6 grid of turned, unevenly scaled spheres (the normals must be
+    // renormalised), then one mirrored by a negative scale.
+    let mut nodes: Vec<Mat4> = (0..36)
+        .map(|i| {
+            let (x, y) = ((i % 6) as f32 - 2.5, (i / 6) as f32 - 2.5);
+            Mat4::from_translation(Vec3::new(x, y, 0.0))
+                * Mat4::from_rotation_y(0.2 * i as f32)
+                * Mat4::from_scale(Vec3::new(0.45, 0.3, 0.2 + 0.01 * i as f32))
+        })
+        .collect();
+    nodes.push(
+        Mat4::from_translation(Vec3::new(0.0, 3.3, 0.0))
+            * Mat4::from_scale(Vec3::new(-0.4, 0.4, 0.4)),
+    );
+    let dir = common::command::scratch("scene_scale", "gltf_nodes");
+    let path = dir.join("nodes.gltf");
+    std::fs::write(&path, gltf_of_nodes(&sphere, &nodes)).unwrap();
+    let mut scene = model_scene(&path, &LoadOptions::default())
+        .expect("the model loads")
+        .scene;
+    assert_eq!(scene.objects.len(), nodes.len());
+    // Without the scene's GL_NORMALIZE, only the objects' own renormalise.
+    scene.options.normals = NormalMode::None;
+    let shared = &scene.objects[0].mesh;
+    for (object, node) in scene.objects.iter().zip(&nodes).take(36) {
+        assert!(
+            Arc::ptr_eq(&object.mesh, shared),
+            "a node's mesh was copied"
+        );
+        assert_eq!(object.transform, *node);
+    }
+    let mirrored = scene.objects.last().unwrap();
+    assert!(!Arc::ptr_eq(&mirrored.mesh, shared), "the mirror is baked");
+    assert_eq!(mirrored.transform, Mat4::IDENTITY);
+    // The same scene with every node baked into a copy of the mesh (unit
+    // normals in world space), drawn under GL_NORMALIZE as the loader asks
+    // for the nodes it does not bake.
+    let mut baked = scene.clone();
+    for object in &mut baked.objects {
+        if object.transform == Mat4::IDENTITY {
+            continue;
+        }
+        let mut mesh = Mesh::default();
+        mesh.append_transformed(&object.mesh, object.transform);
+        object.mesh = Arc::new(mesh);
+        object.transform = Mat4::IDENTITY;
+        object.state.normals = Some(NormalMode::Normalize);
+    }
+    common::with_renderer(|renderer| {
+        for model in ShadingModel::EVERY {
+            let settings = RenderSettings {
+                width: 192,
+                height: 192,
+                shading: model,
+                ..RenderSettings::default()
+            };
+            let (instanced, timings) = render_with(renderer, &scene, &settings);
+            let (one_each, _) = render_with(renderer, &baked, &settings);
+            // The 36 sharing nodes, then the mirror.
+            assert_eq!(timings.draw_calls, 2, "{model}: draws");
+            // The same triangles through a matrix applied on the device
+            // rather than on the host: a pixel whose centre lies on an edge
+            // may fall to the other side by a rounding; the lighting of
+            // every other pixel is the baked copies'.
+            let pixels = (settings.width * settings.height) as usize;
+            let over_one = (0..pixels)
+                .filter(|&p| common::max_channel_diff(&instanced.pixels, &one_each.pixels, p) > 1)
+                .count();
+            if over_one > pixels / 500 {
+                common::save_comparison(
+                    &format!("gltf_nodes/{model}"),
+                    settings.width,
+                    settings.height,
+                    &instanced.pixels,
+                    &one_each.pixels,
+                );
+                panic!("{model}: {over_one} of {pixels} pixels differ by more than 1 level from the baked nodes (images in target/test-output/gltf_nodes)");
             }
         }
     });

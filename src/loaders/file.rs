@@ -1192,7 +1192,9 @@ impl Builder<'_> {
             // program draws it (a mirror shows its back faces unless the
             // object says front_face = "cw"); rewinding is asked for.
             object.transform = transform * object.transform;
-            object.state = state;
+            // The file's GL state for this object; where it says nothing,
+            // what the model set (a glTF node's GL_NORMALIZE).
+            object.state = state.or(&object.state);
         }
         if t.rewind_mirrored == Some(true) {
             objects = objects.into_iter().map(Object::rewound_mirror).collect();

@@ -385,6 +385,20 @@ pub struct ObjectState {
     pub shade_model: Option<ShadeModel>,
 }
 
+impl ObjectState {
+    /// This state, with `other`'s settings where this one sets nothing.
+    pub fn or(&self, other: &ObjectState) -> ObjectState {
+        ObjectState {
+            normals: self.normals.or(other.normals),
+            colour_material: self.colour_material.or(other.colour_material),
+            colour_material_face: self.colour_material_face.or(other.colour_material_face),
+            cull_face: self.cull_face.or(other.cull_face),
+            front_face: self.front_face.or(other.front_face),
+            shade_model: self.shade_model.or(other.shade_model),
+        }
+    }
+}
+
 impl LightingOptions {
     /// The options one object is drawn with: the scene's, with what the
     /// object's `state` sets in their place.

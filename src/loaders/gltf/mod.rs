@@ -8,10 +8,12 @@
 //! A file can therefore be rejected with a message, never crash the
 //! program or make it allocate what the file merely claims.
 //!
-//! Each primitive instance is baked into world space (positions, normals
-//! by the inverse-transpose, winding flipped under a mirroring transform),
-//! so objects come out with identity transforms and counter-clockwise
-//! front faces whatever the node hierarchy did.
+//! Each primitive instance is an object. Under a node transform that does
+//! not mirror, the object shares the primitive's mesh and carries the
+//! transform, with `GL_NORMALIZE` on; under a mirroring one the instance
+//! is baked into world space (positions, normals by the inverse-transpose,
+//! winding flipped), with an identity transform. Either way the faces the
+//! file calls front are drawn as front, whatever the node hierarchy did.
 
 mod accessor;
 pub mod container;
@@ -34,7 +36,7 @@ pub use error::{GltfError, GltfProblem};
 use crate::scene::mesh::MAX_TRIANGLES;
 use crate::scene::normals::{self, NormalOptions};
 use crate::scene::texture::{Texture, MAX_TEXCOORD_SETS};
-use crate::scene::{Camera, Light, Material, Mesh, Object, Projection};
+use crate::scene::{Camera, Light, Material, Mesh, NormalMode, Object, Projection};
 use material::{PbrFactors, PunctualKind, PunctualLight};
 use textures::{MaterialTextures, TextureRef};
 
@@ -579,17 +581,27 @@ impl<'d> Loader<'d> {
                 limit: MAX_TRIANGLES,
             });
         }
-        let mesh = if world == Mat4::IDENTITY {
-            primitive.mesh.clone()
+        // Nodes that place one mesh without mirroring it share it, with
+        // the node's transform on the object: thousands of nodes are then
+        // one instanced draw, not a draw and a baked copy each
+        // (docs/performance.md, "Many objects"). GL_NORMALIZE on gives the
+        // normals baking gave, renormalised after any scale. A mirroring
+        // transform is baked, with each triangle rewound, so that the
+        // mesh's counter-clockwise faces stay its front (docs/gltf.md).
+        let object = if world.determinant() > 0.0 {
+            let mut object = Object::new(primitive.mesh.clone(), primitive.material);
+            object.transform = world;
+            if world != Mat4::IDENTITY {
+                object.state.normals = Some(NormalMode::Normalize);
+            }
+            object
         } else {
             let mut mesh = Mesh::default();
             mesh.append_transformed(&primitive.mesh, world);
-            std::sync::Arc::new(mesh)
+            Object::new(mesh, primitive.material)
         };
         self.model.two_sided |= primitive.double_sided;
-        self.model
-            .objects
-            .push(Object::new(mesh, primitive.material));
+        self.model.objects.push(object);
         self.pending.push(PendingTextures {
             textures: primitive.textures.clone(),
             label: primitive.label.clone(),
