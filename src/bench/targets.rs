@@ -169,9 +169,58 @@ pub fn objects_scene(count: usize) -> String {
     text
 }
 
+/// A `.gltf` of the same grid as [`objects_scene`]: one one-triangle mesh
+/// placed by `count` nodes, each with its own translation and scale, the
+/// buffer embedded. The shape of an exported scene of many instances.
+pub fn objects_gltf(count: usize) -> String {
+    use base64::Engine as _;
+    let side = (count as f64).sqrt().ceil().max(1.0) as usize;
+    let step = 30.0 / side as f64;
+    let mut bytes = Vec::with_capacity(80);
+    let positions = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let normals = [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    for v in positions.iter().chain(&normals) {
+        bytes.extend(v.to_le_bytes());
+    }
+    for i in [0u16, 1, 2] {
+        bytes.extend(i.to_le_bytes());
+    }
+    let data = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    let mut nodes = String::with_capacity(count * 72);
+    for i in 0..count {
+        let (x, y) = (
+            (i % side) as f64 * step - 15.0,
+            (i / side) as f64 * step - 15.0,
+        );
+        if i > 0 {
+            nodes.push(',');
+        }
+        nodes.push_str(&format!(
+            "{{\"mesh\":0,\"translation\":[{x:.4},{y:.4},0],\"scale\":[{step:.4},{step:.4},{step:.4}]}}"
+        ));
+    }
+    let roots = (0..count)
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    format!(
+        "{{\"asset\":{{\"version\":\"2.0\"}},\"scene\":0,\"scenes\":[{{\"nodes\":[{roots}]}}],\
+         \"nodes\":[{nodes}],\
+         \"meshes\":[{{\"primitives\":[{{\"attributes\":{{\"POSITION\":0,\"NORMAL\":1}},\"indices\":2}}]}}],\
+         \"buffers\":[{{\"byteLength\":{len},\"uri\":\"data:application/octet-stream;base64,{data}\"}}],\
+         \"bufferViews\":[{{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36}},\
+         {{\"buffer\":0,\"byteOffset\":36,\"byteLength\":36}},{{\"buffer\":0,\"byteOffset\":72,\"byteLength\":6}}],\
+         \"accessors\":[{{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}},\
+         {{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}},\
+         {{\"bufferView\":2,\"componentType\":5123,\"count\":3,\"type\":\"SCALAR\"}}]}}",
+        len = bytes.len(),
+    )
+}
+
 /// Runs the many-objects curve: for each count a scene file of
-/// [`objects_scene`], written to a temporary folder, rendered as
-/// `exe render FILE --size 32x32` (see [`run_targets`]).
+/// [`objects_scene`] and a glTF file of [`objects_gltf`], written to a
+/// temporary folder, each rendered as `exe render FILE --size 32x32` (see
+/// [`run_targets`]).
 pub fn run_object_targets(
     exe: &Path,
     counts: &[usize],
@@ -187,6 +236,21 @@ pub fn run_object_targets(
             .map_err(|e| io::Error::other(e.to_string()))?;
         targets.push(Target {
             name: format!("{count} objects, {OBJECTS_IMAGE_SIZE}"),
+            args: vec![
+                "render".into(),
+                path.display().to_string(),
+                "--size".into(),
+                OBJECTS_IMAGE_SIZE.into(),
+            ],
+            env: Vec::new(),
+        });
+    }
+    for &count in counts {
+        let path = folder.0.join(format!("nodes-{count}.gltf"));
+        crate::output::write_bytes(&path, objects_gltf(count).as_bytes())
+            .map_err(|e| io::Error::other(e.to_string()))?;
+        targets.push(Target {
+            name: format!("{count} glTF nodes, {OBJECTS_IMAGE_SIZE}"),
             args: vec![
                 "render".into(),
                 path.display().to_string(),
@@ -372,6 +436,22 @@ mod tests {
                 .objects
                 .iter()
                 .all(|o| o.mesh.triangle_count() == 1));
+        }
+    }
+
+    #[test]
+    fn the_objects_gltf_has_the_nodes_it_is_named_for_sharing_one_mesh() {
+        let folder = TemporaryFolder::new("objects-gltf-test").unwrap();
+        for count in [1, 7, 100] {
+            let path = folder.0.join(format!("nodes-{count}.gltf"));
+            fs::write(&path, objects_gltf(count)).unwrap();
+            let model = crate::loaders::gltf::load(&path, &Default::default()).unwrap();
+            assert_eq!(model.objects.len(), count);
+            assert!(model
+                .objects
+                .iter()
+                .all(|o| std::sync::Arc::ptr_eq(&o.mesh, &model.objects[0].mesh)
+                    && o.mesh.triangle_count() == 1));
         }
     }
 

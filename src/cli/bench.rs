@@ -24,7 +24,7 @@ Examples:
   shadelab bench --meshes 1m --sizes 1024 --models phong --samples 1,4 --frames 10
   shadelab bench --quick --json bench.json           the same numbers as JSON
   shadelab bench --targets                           whole render processes: wall time, peak memory
-  shadelab bench --objects --runs 5                  whole renders of 2,500 to 100,000 one-triangle objects
+  shadelab bench --objects --runs 5                  whole renders of 2,500 to 100,000 objects or glTF nodes
   shadelab bench --big-mesh --frames 5               1M triangles: as built, vertex-cache order, two devices
 
 Each configuration (mesh x size x model x samples) gets a fresh renderer:

@@ -507,8 +507,9 @@ struct BenchArgs {
     #[arg(long, value_name = "FILES", num_args = 0.., value_delimiter = ',', conflicts_with_all = ["quick", "targets", "frames", "meshes", "sizes", "models", "samples"])]
     gltf: Option<Vec<PathBuf>>,
     /// Instead of the matrix, the many-objects curve: whole `shadelab render` processes of
-    /// scene files with N one-triangle objects at 32x32 (median wall time, peak memory), for
-    /// the listed counts [default: 2500,5000,10000,20000,100000].
+    /// scene files with N one-triangle objects, and of glTF files with N nodes placing one
+    /// triangle mesh, at 32x32 (median wall time, peak memory), for the listed counts
+    /// [default: 2500,5000,10000,20000,100000].
     #[arg(long, value_name = "COUNTS", num_args = 0.., value_delimiter = ',', value_parser = clap::value_parser!(u32).range(1..=1_000_000), conflicts_with_all = ["quick", "targets", "gltf", "frames", "meshes", "sizes", "models", "samples"])]
     objects: Option<Vec<u32>>,
     /// Instead of the matrix, the 1,000,000-triangle sphere at 1024x1024 (gouraud, phong)
