@@ -229,36 +229,30 @@ pub fn run_object_targets(
     progress: impl FnMut(&Target),
 ) -> io::Result<Vec<TargetResult>> {
     let folder = TemporaryFolder::new("objects")?;
-    let mut targets = Vec::with_capacity(counts.len());
-    for &count in counts {
-        let path = folder.0.join(format!("objects-{count}.toml"));
-        crate::output::write_bytes(&path, objects_scene(count).as_bytes())
-            .map_err(|e| io::Error::other(e.to_string()))?;
-        targets.push(Target {
-            name: format!("{count} objects, {OBJECTS_IMAGE_SIZE}"),
-            args: vec![
-                "render".into(),
-                path.display().to_string(),
-                "--size".into(),
-                OBJECTS_IMAGE_SIZE.into(),
-            ],
-            env: Vec::new(),
-        });
-    }
-    for &count in counts {
-        let path = folder.0.join(format!("nodes-{count}.gltf"));
-        crate::output::write_bytes(&path, objects_gltf(count).as_bytes())
-            .map_err(|e| io::Error::other(e.to_string()))?;
-        targets.push(Target {
-            name: format!("{count} glTF nodes, {OBJECTS_IMAGE_SIZE}"),
-            args: vec![
-                "render".into(),
-                path.display().to_string(),
-                "--size".into(),
-                OBJECTS_IMAGE_SIZE.into(),
-            ],
-            env: Vec::new(),
-        });
+    // Scene files first, then the same counts as glTF files: the file
+    // name (with {} for the count), its text, and what the row calls it.
+    type Kind = (&'static str, fn(usize) -> String, &'static str);
+    let kinds: [Kind; 2] = [
+        ("objects-{}.toml", objects_scene, "objects"),
+        ("nodes-{}.gltf", objects_gltf, "glTF nodes"),
+    ];
+    let mut targets = Vec::with_capacity(2 * counts.len());
+    for (file, text, what) in kinds {
+        for &count in counts {
+            let path = folder.0.join(file.replace("{}", &count.to_string()));
+            crate::output::write_bytes(&path, text(count).as_bytes())
+                .map_err(|e| io::Error::other(e.to_string()))?;
+            targets.push(Target {
+                name: format!("{count} {what}, {OBJECTS_IMAGE_SIZE}"),
+                args: vec![
+                    "render".into(),
+                    path.display().to_string(),
+                    "--size".into(),
+                    OBJECTS_IMAGE_SIZE.into(),
+                ],
+                env: Vec::new(),
+            });
+        }
     }
     run_targets(exe, &targets, runs, extra, progress)
 }
